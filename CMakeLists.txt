@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.16)
+project(gridrl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRIDRL_WERROR "Treat warnings as errors" ON)
+option(GRIDRL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRIDRL_TESTS "Build the tests" ON)
+option(GRIDRL_FUZZ "Build the libFuzzer target (needs clang)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(GRIDRL_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(GRIDRL_WERROR)
+  list(APPEND GRIDRL_WARNINGS -Werror)
+endif()
+if(GRIDRL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# SuiteSparse KLU (Debian: libsuitesparse-dev).
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+find_library(AMD_LIBRARY amd REQUIRED)
+find_library(COLAMD_LIBRARY colamd REQUIRED)
+find_library(BTF_LIBRARY btf REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 QUIET)
+
+function(gridrl_module name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE ${GRIDRL_WARNINGS})
+endfunction()
+
+# Layering: common <- dss <- model <- powerflow <- app. Each module lists what it may use.
+gridrl_module(gridrl_common src/common/strings.cc src/common/log.cc)
+gridrl_module(gridrl_model src/model/elements.cc)
+target_link_libraries(gridrl_model PUBLIC gridrl_common)
+gridrl_module(gridrl_dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
+              src/dss/properties_transformer.cc src/dss/properties_other.cc)
+target_link_libraries(gridrl_dss PUBLIC gridrl_model gridrl_common)
+gridrl_module(gridrl_feeders src/feeders/builtin_feeder.cc)
+
+file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
+if(GRIDRL_POWERFLOW_SOURCES)
+  gridrl_module(gridrl_powerflow ${GRIDRL_POWERFLOW_SOURCES})
+  target_include_directories(gridrl_powerflow PRIVATE ${KLU_INCLUDE_DIR})
+  target_link_libraries(gridrl_powerflow PUBLIC gridrl_model gridrl_dss gridrl_common Eigen3::Eigen
+                        PRIVATE ${KLU_LIBRARY} ${AMD_LIBRARY} ${COLAMD_LIBRARY} ${BTF_LIBRARY}
+                        ${SUITESPARSECONFIG_LIBRARY})
+endif()
+
+file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
+if(GRIDRL_APP_SOURCES)
+  add_executable(gridrl ${GRIDRL_APP_SOURCES})
+  target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
+  target_link_libraries(gridrl PRIVATE gridrl_powerflow gridrl_feeders gridrl_dss Threads::Threads)
+  set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()
+
+if(GRIDRL_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(GRIDRL_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,122 @@
+// gridrl solve: run an OpenDSS script (or the built-in feeder) and report the solution.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "app/commands.h"
+#include "app/feeder_source.h"
+#include "common/error.h"
+#include "powerflow/controls.h"
+#include "powerflow/session.h"
+
+namespace gridrl::app {
+namespace {
+
+constexpr double kRadToDeg = 57.29577951308232;
+
+void print_csv(powerflow::Session& s) {
+  powerflow::PowerFlow& pf = s.powerflow();
+  const powerflow::Network& net = pf.network();
+  std::printf("bus.node,Vmag_volts,Vpu,angle_deg\n");
+  for (int node = 0; node < net.num_nodes(); ++node) {
+    const std::complex<double> v = pf.voltages()[static_cast<size_t>(node)];
+    std::printf("%s,%.6f,%.9f,%.6f\n", net.node_name(node).c_str(), std::abs(v), pf.vmag_pu(node),
+                std::arg(v) * kRadToDeg);
+  }
+}
+
+void print_summary(powerflow::Session& s) {
+  powerflow::PowerFlow& pf = s.powerflow();
+  const powerflow::Network& net = pf.network();
+  const powerflow::ControlSummary& c = s.last();
+  model::Circuit& circuit = s.circuit();
+  std::printf("circuit      %s: %zu buses, %d nodes, %zu loads, %zu lines, %zu transformers\n",
+              circuit.name.c_str(), net.buses().size(), net.num_nodes(), circuit.loads.size(),
+              circuit.lines.size(), circuit.transformers.size());
+  std::printf("solution     %s\n", c.last.report().c_str());
+  std::printf("controls     %d control iteration(s), %d power-flow iterations in all%s\n",
+              c.control_iterations, c.total_iterations,
+              c.controls_settled ? "" : " (NOT settled: MaxControlIter reached)");
+  const std::complex<double> src = pf.source_power_kva();
+  std::complex<double> load(0, 0);
+  for (int k = 0; k < pf.num_injections(); ++k) load += pf.injection_power_kva(k);
+  std::printf("source       %.3f kW  %.3f kvar\n", src.real(), src.imag());
+  std::printf("loads        %.3f kW  %.3f kvar\n", load.real(), load.imag());
+  std::printf("losses       %.3f kW  %.3f kvar\n", (src - load).real(), (src - load).imag());
+  int lo = -1, hi = -1;
+  for (int node = 0; node < net.num_nodes(); ++node) {
+    if (pf.node_vbase_v(node) <= 0) continue;
+    if (lo < 0 || pf.vmag_pu(node) < pf.vmag_pu(lo)) lo = node;
+    if (hi < 0 || pf.vmag_pu(node) > pf.vmag_pu(hi)) hi = node;
+  }
+  if (lo >= 0) {
+    std::printf("lowest       %.6f pu at %s\n", pf.vmag_pu(lo), net.node_name(lo).c_str());
+    std::printf("highest      %.6f pu at %s\n", pf.vmag_pu(hi), net.node_name(hi).c_str());
+  }
+  for (const model::RegControl& rc : circuit.regcontrols.items()) {
+    const model::Transformer* t = circuit.transformers.find(rc.transformer);
+    if (t == nullptr) continue;
+    const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+    std::printf("regulator    %s: tap %+d (%.5f pu)\n", rc.name.c_str(),
+                powerflow::tap_position(*t, w), t->windings[static_cast<size_t>(w)].tap);
+  }
+  for (const std::string& a : c.actions) std::printf("action       %s\n", a.c_str());
+}
+
+}  // namespace
+
+void register_solve(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "solve",
+      "Run an OpenDSS script and report the power flow. The script's commands run in order;\n"
+      "it is solved where it says Solve (RegControl/CapControl act as in OpenDSS's static\n"
+      "control mode) and once at the end if it never does.");
+  auto script = std::make_shared<std::string>();
+  auto csv = std::make_shared<bool>(false);
+  auto builtin = std::make_shared<bool>(false);
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto tolerance = std::make_shared<double>(0);
+  auto commands = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
+  cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder instead of a script");
+  cmd->add_option("--seed", *seed, "Seed of the built-in feeder")->capture_default_str();
+  cmd->add_flag("--csv", *csv,
+                "Print node voltages as CSV: bus.node,Vmag_volts,Vpu,angle_deg (Vpu on the bus's "
+                "line-to-neutral base)");
+  cmd->add_option("--tolerance", *tolerance,
+                  "After the script, re-solve to this tolerance (pu) with up to 500 iterations, as "
+                  "OpenDSS reference answers are computed (e.g. 1e-10)");
+  cmd->add_option("-c,--command", *commands,
+                  "OpenDSS command to run after the script (repeatable), e.g. "
+                  "\"Transformer.reg1.taps=[1 1.05]\"");
+  cmd->callback([=] {
+    if (script->empty() == !*builtin) {
+      throw Error("solve needs exactly one of SCRIPT or --builtin (see gridrl solve --help)");
+    }
+    powerflow::Session session;
+    load_feeder(&session, *builtin ? "" : *script, *seed);
+    for (const std::string& c : *commands) {
+      session.interpreter().run_command(c, SourceLocation{"--command", 0});
+    }
+    if (*tolerance > 0) {
+      session.circuit().settings.tolerance = *tolerance;
+      session.circuit().settings.max_iterations = 500;
+      session.solve();
+    }
+    session.ensure_solved();
+    const powerflow::ControlSummary& last = session.last();
+    if (!last.last.converged()) {
+      std::fprintf(stderr, "error: the power flow did not converge: %s\n",
+                   last.last.report().c_str());
+      *exit_code = 1;
+      return;
+    }
+    if (*csv) {
+      print_csv(session);
+    } else {
+      print_summary(session);
+    }
+  });
+}
+
+}  // namespace gridrl::app

@@ -1,0 +1,13 @@
+// The gridrl command-line interface: one function per subcommand.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace gridrl::app {
+
+// Each register_* adds a subcommand to `app`; its callback runs the command and records the
+// process exit code in *exit_code.
+void register_solve(CLI::App& app, int* exit_code);
+void register_bench(CLI::App& app, int* exit_code);
+
+}  // namespace gridrl::app

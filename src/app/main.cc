@@ -1,0 +1,36 @@
+// gridrl: decentralized RL control of PV inverters on unbalanced distribution feeders.
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.h"
+#include "common/error.h"
+#include "common/log.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "gridrl: exact three-phase power flow for OpenDSS feeders, and learned decentralized\n"
+      "control of PV smart inverters compared with IEEE 1547 Volt-VAR / Volt-Watt."};
+  app.require_subcommand(1);
+  bool verbose = false, quiet = false;
+  app.add_flag("-v,--verbose", verbose, "Print progress and informational messages");
+  app.add_flag("-q,--quiet", quiet, "Print errors only");
+  int exit_code = 0;
+  gridrl::app::register_solve(app, &exit_code);
+  gridrl::app::register_bench(app, &exit_code);
+  app.parse_complete_callback([&] {
+    gridrl::log::set_level(verbose ? gridrl::log::Level::kInfo
+                                   : (quiet ? gridrl::log::Level::kError : gridrl::log::Level::kWarn));
+  });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const gridrl::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;
+  }
+  return exit_code;
+}

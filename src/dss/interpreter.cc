@@ -1,0 +1,656 @@
+#include "dss/interpreter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "common/log.h"
+#include "common/strings.h"
+#include "dss/properties.h"
+
+namespace gridrl::dss {
+namespace fs = std::filesystem;
+using model::ElementClass;
+
+namespace {
+
+constexpr int kMaxIncludeDepth = 64;
+
+struct ClassName {
+  const char* name;
+  ElementClass cls;
+};
+
+const ClassName kClasses[] = {
+    {"vsource", ElementClass::kVsource},       {"line", ElementClass::kLine},
+    {"transformer", ElementClass::kTransformer}, {"capacitor", ElementClass::kCapacitor},
+    {"reactor", ElementClass::kReactor},       {"load", ElementClass::kLoad},
+    {"pvsystem", ElementClass::kPVSystem},     {"regcontrol", ElementClass::kRegControl},
+    {"capcontrol", ElementClass::kCapControl}, {"linecode", ElementClass::kLineCode},
+    {"xfmrcode", ElementClass::kXfmrCode},     {"loadshape", ElementClass::kLoadShape},
+    {"wiredata", ElementClass::kWireData},     {"linegeometry", ElementClass::kLineGeometry},
+};
+
+// Classes that exist in OpenDSS and do not change a snapshot power flow here.
+const char* const kPassiveClasses[] = {
+    "energymeter", "monitor", "fuse", "relay", "recloser", "swtcontrol", "sensor",
+    "growthshape", "tcc_curve", "spectrum", "xycurve", "tshape", "priceshape",
+};
+
+// Classes that change the power flow and that gridrl does not model (yet).
+const char* const kUnsupportedClasses[] = {
+    "generator", "storage", "storagecontroller", "isource", "invcontrol", "expcontrol",
+    "linespacing", "cndata", "tsdata", "indmach012", "upfc", "upfccontrol", "gicline",
+    "gictransformer", "vccs", "windgen", "gendispatcher", "esppvcontrol", "vsconverter",
+    "fault", "autotrans", "genericpccontrol", "dynamicexp",
+};
+
+enum class Verb {
+  kNew, kEdit, kMore, kRedirect, kCompile, kClear, kSet, kCalcVoltageBases, kBusCoords,
+  kSolve, kBatchEdit, kDisable, kEnable, kOpen, kClose, kIgnored, kSetkVBase, kUnknown
+};
+
+struct VerbName {
+  const char* name;
+  Verb verb;
+};
+
+// OpenDSS accepts abbreviated commands; the table order decides ties ("m" is More).
+const VerbName kVerbs[] = {
+    {"new", Verb::kNew},           {"edit", Verb::kEdit},
+    {"more", Verb::kMore},         {"m", Verb::kMore},
+    {"~", Verb::kMore},            {"redirect", Verb::kRedirect},
+    {"compile", Verb::kCompile},   {"clear", Verb::kClear},
+    {"set", Verb::kSet},           {"calcvoltagebases", Verb::kCalcVoltageBases},
+    {"buscoords", Verb::kBusCoords}, {"solve", Verb::kSolve},
+    {"batchedit", Verb::kBatchEdit}, {"disable", Verb::kDisable},
+    {"enable", Verb::kEnable},     {"open", Verb::kOpen},
+    {"close", Verb::kClose},       {"setkvbase", Verb::kSetkVBase},
+    {"show", Verb::kIgnored},      {"plot", Verb::kIgnored},
+    {"export", Verb::kIgnored},    {"visualize", Verb::kIgnored},
+    {"interpolate", Verb::kIgnored}, {"help", Verb::kIgnored},
+    {"cleanup", Verb::kIgnored},   {"closedi", Verb::kIgnored},
+    {"sample", Verb::kIgnored},    {"reset", Verb::kIgnored},
+    {"totals", Verb::kIgnored},    {"summary", Verb::kIgnored},
+    {"latlongcoords", Verb::kIgnored}, {"makebuslist", Verb::kIgnored},
+    {"guids", Verb::kIgnored},     {"fileedit", Verb::kIgnored},
+    {"obfuscate", Verb::kIgnored}, {"zsc", Verb::kIgnored},
+    {"currents", Verb::kIgnored},  {"voltages", Verb::kIgnored},
+    {"powers", Verb::kIgnored},    {"losses", Verb::kIgnored},
+    {"var", Verb::kIgnored},       {"addbusmarker", Verb::kIgnored},
+    {"clearbusmarkers", Verb::kIgnored}, {"relcalc", Verb::kIgnored},
+};
+
+Verb lookup_verb(const std::string& word) {
+  const std::string w = to_lower(word);
+  for (const VerbName& v : kVerbs)
+    if (w == v.name) return v.verb;
+  if (w.size() >= 3) {
+    for (const VerbName& v : kVerbs)
+      if (istarts_with(v.name, w)) return v.verb;
+  }
+  return Verb::kUnknown;
+}
+
+std::string class_label(ElementClass cls) {
+  for (const ClassName& c : kClasses)
+    if (c.cls == cls) return c.name;
+  return "passive";
+}
+
+// Splits "Class.name" -> class, name. Name may be empty.
+void split_object(const std::string& object, std::string* cls, std::string* name) {
+  const size_t dot = object.find('.');
+  *cls = to_lower(trim(object.substr(0, dot)));
+  *name = dot == std::string::npos ? "" : to_lower(trim(object.substr(dot + 1)));
+}
+
+std::string read_whole_file(const std::string& path, const SourceLocation& where) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(where, "cannot open file '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  if (s.find('\0') != std::string::npos) {
+    throw Error(SourceLocation{path, 0}, "this is a binary file, not an OpenDSS script");
+  }
+  return s;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::istringstream in(text);
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+template <class T>
+void apply_props(T& obj, const std::vector<Param>& params, size_t first,
+                 const PropertyTable<T>& table, model::ElementList<T>& list, PropContext& ctx) {
+  int last = -1;
+  for (size_t k = first; k < params.size(); ++k) {
+    const Param& p = params[k];
+    if (p.name.empty()) {
+      ++last;
+      if (last >= static_cast<int>(table.size())) {
+        throw Error(ctx.where, "too many positional values for " + ctx.element + " (at '" +
+                                   p.value + "')");
+      }
+    } else if (iequals(p.name, "like")) {
+      const T* other = list.find(to_lower(p.value));
+      if (other == nullptr) {
+        throw Error(ctx.where, ctx.element + ": like=" + p.value + " names no such element");
+      }
+      const std::string name = obj.name;
+      const SourceLocation at = obj.defined_at;
+      obj = *other;
+      obj.name = name;
+      obj.defined_at = at;
+      continue;
+    } else {
+      last = find_property(table, p.name);
+      if (last < 0) {
+        throw Error(ctx.where, "unknown property '" + p.name + "' on " + ctx.element);
+      }
+    }
+    table[static_cast<size_t>(last)].set(obj, p, ctx);
+  }
+}
+
+}  // namespace
+
+bool lookup_class(const std::string& name, ElementClass* cls) {
+  const std::string n = to_lower(name);
+  for (const ClassName& c : kClasses) {
+    if (n == c.name) {
+      *cls = c.cls;
+      return true;
+    }
+  }
+  for (const char* p : kPassiveClasses) {
+    if (n == p) {
+      *cls = ElementClass::kPassive;
+      return true;
+    }
+  }
+  return false;
+}
+
+void Interpreter::run_file(const std::string& path) {
+  dir_stack_.push_back(fs::current_path().string());
+  include(path, true, SourceLocation{});
+  dir_stack_.pop_back();
+}
+
+void Interpreter::run_text(const std::string& text, const std::string& origin,
+                           const std::string& directory) {
+  dir_stack_.push_back(directory);
+  try {
+    run_lines(split_lines(text), origin);
+  } catch (...) {
+    dir_stack_.pop_back();
+    throw;
+  }
+  dir_stack_.pop_back();
+}
+
+void Interpreter::run_command(const std::string& line, const SourceLocation& where) {
+  if (dir_stack_.empty()) dir_stack_.push_back(fs::current_path().string());
+  const std::string text = trim(strip_comment(line));
+  if (text.empty()) return;
+  execute(tokenize(text, where), where);
+}
+
+void Interpreter::run_lines(const std::vector<std::string>& lines, const std::string& file) {
+  bool in_block_comment = false;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const SourceLocation where{file, static_cast<int>(i + 1)};
+    std::string line = trim(lines[i]);
+    if (in_block_comment) {
+      const size_t end = line.find("*/");
+      if (end == std::string::npos) continue;
+      in_block_comment = false;
+      line = trim(line.substr(end + 2));
+    }
+    if (line.rfind("/*", 0) == 0) {
+      const size_t end = line.find("*/", 2);
+      if (end == std::string::npos) {
+        in_block_comment = true;
+        continue;
+      }
+      line = trim(line.substr(end + 2));
+    }
+    line = trim(strip_comment(line));
+    if (line.empty()) continue;
+    execute(tokenize(line, where), where);
+  }
+}
+
+std::string Interpreter::resolve_path(const std::string& path_text) const {
+  std::string p = trim(path_text);
+  for (char& c : p) {
+    if (c == '\\') c = '/';
+  }
+  fs::path path(p);
+  if (path.is_relative() && !dir_stack_.empty()) path = fs::path(dir_stack_.back()) / path;
+  if (fs::exists(path)) return path.lexically_normal().string();
+  // Scripts written on Windows name files case-insensitively.
+  std::error_code ec;
+  const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (iequals(entry.path().filename().string(), path.filename().string())) {
+      return entry.path().lexically_normal().string();
+    }
+  }
+  return path.lexically_normal().string();
+}
+
+void Interpreter::include(const std::string& path_text, bool is_compile,
+                          const SourceLocation& where) {
+  const std::string path = resolve_path(path_text);
+  if (!fs::exists(path)) {
+    throw Error(where, std::string(is_compile ? "Compile" : "Redirect") + ": file '" +
+                           path_text + "' not found (looked for " + path + ")");
+  }
+  if (fs::is_directory(path)) throw Error(where, "'" + path + "' is a directory, not a script");
+  const std::string canonical = fs::weakly_canonical(path).string();
+  if (std::find(include_stack_.begin(), include_stack_.end(), canonical) != include_stack_.end()) {
+    throw Error(where, "'" + path_text + "' includes itself (Redirect/Compile loop)");
+  }
+  if (static_cast<int>(include_stack_.size()) >= kMaxIncludeDepth) {
+    throw Error(where, "Redirect/Compile nested deeper than " + std::to_string(kMaxIncludeDepth));
+  }
+  const std::string text = read_whole_file(path, where);
+  const std::string dir = fs::path(canonical).parent_path().string();
+  include_stack_.push_back(canonical);
+  dir_stack_.push_back(dir);
+  try {
+    run_lines(split_lines(text), path);
+  } catch (...) {
+    include_stack_.pop_back();
+    dir_stack_.pop_back();
+    throw;
+  }
+  include_stack_.pop_back();
+  dir_stack_.pop_back();
+  // Compile moves the current directory to the compiled file's folder (OpenDSS behaviour).
+  if (is_compile && !dir_stack_.empty()) dir_stack_.back() = dir;
+}
+
+void Interpreter::require_circuit(const SourceLocation& where, const std::string& what) const {
+  if (!has_circuit_) {
+    throw Error(where, what + " before any 'New Circuit.<name>': the script defines no circuit");
+  }
+}
+
+void Interpreter::execute(const std::vector<Param>& params, const SourceLocation& where) {
+  if (params.empty()) return;
+  const Param& head = params[0];
+  if (!head.name.empty()) {
+    // Implicit edit: "Transformer.reg1.Taps=[...]" or an option-less "Class.name.prop=value".
+    const std::string full = head.name;
+    const size_t last_dot = full.rfind('.');
+    const size_t first_dot = full.find('.');
+    if (first_dot == std::string::npos || first_dot == last_dot) {
+      throw Error(where, "unknown command '" + full + "=" + head.value + "'");
+    }
+    std::vector<Param> rest = params;
+    rest[0].name = full.substr(last_dot + 1);
+    cmd_edit(full.substr(0, last_dot), rest, 0, where, false);
+    return;
+  }
+  const Verb verb = lookup_verb(head.value);
+  std::string arg = params.size() > 1 ? params[1].value : "";
+  switch (verb) {
+    case Verb::kNew:
+      cmd_new(params, 1, where);
+      break;
+    case Verb::kEdit:
+      if (params.size() < 2) throw Error(where, "Edit needs Class.name");
+      cmd_edit(params[1].value, params, 2, where, false);
+      break;
+    case Verb::kMore:
+      if (!target_.valid) throw Error(where, "'~'/More with no element to continue");
+      apply(target_.cls, target_.name, params, 1, where, false);
+      break;
+    case Verb::kRedirect:
+    case Verb::kCompile:
+      if (params.size() < 2) throw Error(where, head.value + " needs a file name");
+      include(arg, verb == Verb::kCompile, where);
+      break;
+    case Verb::kClear:
+      circuit_ = model::Circuit{};
+      has_circuit_ = false;
+      target_ = Target{};
+      break;
+    case Verb::kSet:
+      cmd_set(params, 1, where);
+      break;
+    case Verb::kCalcVoltageBases:
+      require_circuit(where, "CalcVoltageBases");
+      if (on_calc_voltage_bases) on_calc_voltage_bases(circuit_, where);
+      break;
+    case Verb::kBusCoords:
+      require_circuit(where, "BusCoords");
+      if (params.size() < 2) throw Error(where, "BusCoords needs a file name");
+      cmd_buscoords(arg, where);
+      break;
+    case Verb::kSolve:
+      require_circuit(where, "Solve");
+      for (size_t k = 1; k < params.size(); ++k) {
+        const std::string n = to_lower(params[k].name);
+        const std::string v = to_lower(params[k].value);
+        if ((n == "mode" || n == "m") && v.rfind("snap", 0) != 0) {
+          throw Error(where, "Solve mode=" + params[k].value +
+                                 " is not supported (gridrl solves snapshots)");
+        }
+      }
+      ++solve_count_;
+      if (on_solve) on_solve(circuit_, where);
+      break;
+    case Verb::kBatchEdit:
+      cmd_batchedit(params, where);
+      break;
+    case Verb::kDisable:
+    case Verb::kEnable:
+      cmd_enable(params, verb == Verb::kEnable, where);
+      break;
+    case Verb::kOpen:
+    case Verb::kClose:
+      cmd_switch(params, verb == Verb::kOpen, where);
+      break;
+    case Verb::kSetkVBase: {
+      require_circuit(where, "SetkVBase");
+      std::string bus;
+      double kv_ln = -1;
+      for (size_t k = 1; k < params.size(); ++k) {
+        const std::string n = to_lower(params[k].name);
+        if (n == "bus") bus = to_lower(params[k].value);
+        if (n == "kvll") kv_ln = to_double(params[k], "kVLL", where) / std::sqrt(3.0);
+        if (n == "kvln") kv_ln = to_double(params[k], "kVLN", where);
+      }
+      if (bus.empty() || kv_ln <= 0) throw Error(where, "SetkVBase needs bus= and kVLL= or kVLN=");
+      circuit_.bus_kv_base_ln[bus] = kv_ln;
+      break;
+    }
+    case Verb::kIgnored:
+      ignored_.push_back(where.str() + ": " + head.value);
+      log::debug(where.str() + ": '" + head.value + "' has no effect in gridrl; skipped");
+      break;
+    case Verb::kUnknown:
+      throw Error(where, "unknown command '" + head.value + "'");
+  }
+}
+
+void Interpreter::cmd_new(const std::vector<Param>& params, size_t first,
+                          const SourceLocation& where) {
+  if (params.size() <= first) throw Error(where, "New needs Class.name");
+  const Param& obj = params[first];
+  std::string object = obj.value;
+  if (!obj.name.empty()) {
+    if (!iequals(obj.name, "object")) {
+      throw Error(where, "New expects Class.name, found '" + obj.name + "=" + obj.value + "'");
+    }
+  }
+  std::string cls, name;
+  split_object(object, &cls, &name);
+  if (name.empty()) throw Error(where, "New " + object + ": the element needs a name (Class.name)");
+  if (cls == "circuit") {
+    new_circuit(name, params, first + 1, where);
+    return;
+  }
+  cmd_edit(object, params, first + 1, where, true);
+}
+
+void Interpreter::new_circuit(const std::string& name, const std::vector<Param>& params,
+                              size_t first, const SourceLocation& where) {
+  const double base_frequency = circuit_.base_frequency_hz;
+  circuit_ = model::Circuit{};
+  circuit_.base_frequency_hz = base_frequency;
+  circuit_.name = name;
+  has_circuit_ = true;
+  // The circuit's properties are those of its Vsource "source" on bus "sourcebus".
+  std::vector<Param> with_bus;
+  with_bus.push_back(Param{"bus1", "sourcebus", 0});
+  with_bus.insert(with_bus.end(), params.begin() + static_cast<long>(first), params.end());
+  cmd_edit("vsource.source", with_bus, 0, where, true);
+}
+
+void Interpreter::cmd_edit(const std::string& object, const std::vector<Param>& params,
+                           size_t first, const SourceLocation& where, bool create) {
+  std::string cls_name, name;
+  split_object(object, &cls_name, &name);
+  ElementClass cls;
+  if (!lookup_class(cls_name, &cls)) {
+    for (const char* u : kUnsupportedClasses) {
+      if (cls_name == u) {
+        throw Error(where, "element class '" + cls_name + "' (" + object +
+                               ") is not supported by gridrl; see docs/opendss-support.md");
+      }
+    }
+    throw Error(where, "unknown element class '" + cls_name + "' in '" + object + "'");
+  }
+  if (name.empty()) throw Error(where, "'" + object + "' needs an element name (Class.name)");
+  const bool is_code = cls == ElementClass::kLineCode || cls == ElementClass::kXfmrCode ||
+                       cls == ElementClass::kLoadShape || cls == ElementClass::kWireData ||
+                       cls == ElementClass::kLineGeometry;
+  if (!is_code && cls != ElementClass::kPassive) {
+    require_circuit(where, "'" + object + "'");
+  }
+  if (cls == ElementClass::kPassive) {
+    // Parsed so that scripts load; these classes do not change the power flow.
+    if (create) {
+      auto added = circuit_.passives.add(cls_name + "." + name);
+      added.first->class_name = cls_name;
+      added.first->defined_at = where;
+    } else if (circuit_.passives.find(cls_name + "." + name) == nullptr) {
+      throw Error(where, "Edit: " + object + " does not exist");
+    }
+    target_ = Target{cls, cls_name + "." + name, true};
+    return;
+  }
+  apply(cls, name, params, first, where, create);
+}
+
+void Interpreter::apply(ElementClass cls, const std::string& name, const std::vector<Param>& params,
+                        size_t first, const SourceLocation& where, bool create) {
+  PropContext ctx;
+  ctx.where = where;
+  ctx.circuit = &circuit_;
+  ctx.element = class_label(cls) + "." + name;
+  ctx.directory = dir_stack_.empty() ? "." : dir_stack_.back();
+  target_ = Target{cls, name, true};
+  ++circuit_.revision;
+
+  auto edit = [&](auto& list, const auto& table, bool in_device_order) -> auto& {
+    auto* obj = list.find(name);
+    if (obj == nullptr) {
+      if (!create) throw Error(where, "Edit: " + ctx.element + " does not exist");
+      auto added = list.add(name);
+      obj = added.first;
+      obj->defined_at = where;
+      if (in_device_order) circuit_.device_order.push_back({cls, added.second});
+    } else if (create) {
+      log::warn(where.str() + ": " + ctx.element + " is defined again; the new definition "
+                "replaces it");
+      auto added = list.add(name);
+      obj = added.first;
+      obj->defined_at = where;
+    }
+    apply_props(*obj, params, first, table, list, ctx);
+    return *obj;
+  };
+
+  switch (cls) {
+    case ElementClass::kVsource: edit(circuit_.vsources, vsource_properties(), true); break;
+    case ElementClass::kLine: edit(circuit_.lines, line_properties(), true); break;
+    case ElementClass::kTransformer: {
+      model::Transformer& t = edit(circuit_.transformers, transformer_properties(), true);
+      end_transformer_edit(t);
+      break;
+    }
+    case ElementClass::kCapacitor: edit(circuit_.capacitors, capacitor_properties(), true); break;
+    case ElementClass::kReactor: edit(circuit_.reactors, reactor_properties(), true); break;
+    case ElementClass::kLoad: edit(circuit_.loads, load_properties(), true); break;
+    case ElementClass::kPVSystem: edit(circuit_.pvsystems, pvsystem_properties(), true); break;
+    case ElementClass::kRegControl:
+      edit(circuit_.regcontrols, regcontrol_properties(), false);
+      break;
+    case ElementClass::kCapControl:
+      edit(circuit_.capcontrols, capcontrol_properties(), false);
+      break;
+    case ElementClass::kLineCode: edit(circuit_.linecodes, linecode_properties(), false); break;
+    case ElementClass::kXfmrCode: {
+      model::XfmrCode& t = edit(circuit_.xfmrcodes, xfmrcode_properties(), false);
+      end_transformer_edit(t);
+      break;
+    }
+    case ElementClass::kLoadShape: edit(circuit_.loadshapes, loadshape_properties(), false); break;
+    case ElementClass::kWireData: edit(circuit_.wiredata, wiredata_properties(), false); break;
+    case ElementClass::kLineGeometry:
+      edit(circuit_.linegeometries, linegeometry_properties(), false);
+      break;
+    case ElementClass::kPassive: break;
+  }
+}
+
+void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
+                          const SourceLocation& where) {
+  for (size_t k = first; k < params.size(); ++k) {
+    const Param& p = params[k];
+    const std::string opt = to_lower(p.name.empty() ? p.value : p.name);
+    if (p.name.empty()) {
+      throw Error(where, "Set expects option=value, found '" + p.value + "'");
+    }
+    if (opt == "voltagebases" || opt == "vbases") {
+      circuit_.voltage_bases_kv = to_doubles(p, "voltagebases", where);
+    } else if (opt == "defaultbasefrequency" || opt == "defaultbasefreq" ||
+               opt == "basefrequency") {
+      const double f = to_double(p, opt, where);
+      if (f <= 0) throw Error(where, "base frequency must be positive");
+      circuit_.base_frequency_hz = f;
+    } else if (opt == "tolerance") {
+      const double tol = to_double(p, opt, where);
+      if (!(tol > 0)) throw Error(where, "tolerance must be positive");
+      circuit_.settings.tolerance = tol;
+    } else if (opt == "maxiterations" || opt == "maxiter") {
+      const int n = to_int(p, opt, where);
+      if (n < 1) throw Error(where, "maxiterations must be >= 1");
+      circuit_.settings.max_iterations = n;
+    } else if (opt == "maxcontroliter") {
+      const int n = to_int(p, opt, where);
+      if (n < 1) throw Error(where, "maxcontroliter must be >= 1");
+      circuit_.settings.max_control_iterations = n;
+    } else if (opt == "controlmode") {
+      const std::string v = to_lower(p.value);
+      if (v.rfind("stat", 0) == 0) circuit_.settings.control_mode = model::ControlMode::kStatic;
+      else if (v == "off") circuit_.settings.control_mode = model::ControlMode::kOff;
+      else if (v.rfind("ev", 0) == 0 || v.rfind("time", 0) == 0) {
+        throw Error(where, "ControlMode=" + p.value + " is not supported (use static or off)");
+      } else {
+        throw Error(where, "unknown ControlMode '" + p.value + "'");
+      }
+    } else if (opt == "mode") {
+      if (to_lower(p.value).rfind("snap", 0) != 0) {
+        throw Error(where, "Set mode=" + p.value + " is not supported (gridrl solves snapshots)");
+      }
+    } else if (opt == "loadmult") {
+      circuit_.settings.load_mult = to_double(p, opt, where);
+    } else if (opt == "algorithm") {
+      const std::string v = to_lower(p.value);
+      if (v.rfind("n", 0) == 0 && v.rfind("new", 0) != 0) circuit_.settings.algorithm = "normal";
+      else if (v.rfind("new", 0) == 0) circuit_.settings.algorithm = "newton";
+      else throw Error(where, "unknown algorithm '" + p.value + "'");
+    } else if (opt == "datapath") {
+      if (!dir_stack_.empty()) dir_stack_.back() = resolve_path(p.value);
+    } else {
+      log::warn(where.str() + ": Set " + opt + "=" + p.value + " has no effect in gridrl; ignored");
+    }
+  }
+}
+
+void Interpreter::cmd_batchedit(const std::vector<Param>& params, const SourceLocation& where) {
+  if (params.size() < 2) throw Error(where, "BatchEdit needs Class..pattern");
+  const std::string spec = params[1].value;
+  // "Class.regex": "loadshape..*" is class loadshape with the pattern ".*".
+  const size_t dot = spec.find('.');
+  if (dot == std::string::npos) throw Error(where, "BatchEdit expects Class.regex, got " + spec);
+  const std::string cls_name = to_lower(spec.substr(0, dot));
+  std::regex pattern;
+  try {
+    pattern = std::regex(to_lower(spec.substr(dot + 1)), std::regex::icase);
+  } catch (const std::regex_error&) {
+    throw Error(where, "BatchEdit: bad pattern in '" + spec + "'");
+  }
+  ElementClass cls;
+  if (!lookup_class(cls_name, &cls)) throw Error(where, "BatchEdit: unknown class " + cls_name);
+  std::vector<std::string> names;
+  auto collect = [&](const auto& list) {
+    for (const auto& e : list.items())
+      if (std::regex_match(e.name, pattern)) names.push_back(e.name);
+  };
+  switch (cls) {
+    case ElementClass::kVsource: collect(circuit_.vsources); break;
+    case ElementClass::kLine: collect(circuit_.lines); break;
+    case ElementClass::kTransformer: collect(circuit_.transformers); break;
+    case ElementClass::kCapacitor: collect(circuit_.capacitors); break;
+    case ElementClass::kReactor: collect(circuit_.reactors); break;
+    case ElementClass::kLoad: collect(circuit_.loads); break;
+    case ElementClass::kPVSystem: collect(circuit_.pvsystems); break;
+    case ElementClass::kRegControl: collect(circuit_.regcontrols); break;
+    case ElementClass::kCapControl: collect(circuit_.capcontrols); break;
+    case ElementClass::kLineCode: collect(circuit_.linecodes); break;
+    case ElementClass::kXfmrCode: collect(circuit_.xfmrcodes); break;
+    case ElementClass::kLoadShape: collect(circuit_.loadshapes); break;
+    case ElementClass::kWireData: collect(circuit_.wiredata); break;
+    case ElementClass::kLineGeometry: collect(circuit_.linegeometries); break;
+    case ElementClass::kPassive: return;
+  }
+  for (const std::string& n : names) apply(cls, n, params, 2, where, false);
+}
+
+void Interpreter::cmd_buscoords(const std::string& path_text, const SourceLocation& where) {
+  const std::string path = resolve_path(path_text);
+  std::ifstream in(path);
+  if (!in) throw Error(where, "BusCoords: cannot open '" + path_text + "'");
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    const std::string text = trim(strip_comment(line));
+    if (text.empty()) continue;
+    const std::vector<std::string> parts = split(text, " \t,");
+    double x = 0, y = 0;
+    if (parts.size() < 3 || !parse_double_strict(parts[1], &x) ||
+        !parse_double_strict(parts[2], &y)) {
+      // A header line ("Bus,X,Y") is common; anything else is an error.
+      if (row == 1) continue;
+      throw Error(SourceLocation{path, row}, "expected 'bus x y', found '" + text + "'");
+    }
+    circuit_.bus_coords[to_lower(parts[0])] = model::BusCoordinate{x, y};
+  }
+}
+
+void Interpreter::cmd_enable(const std::vector<Param>& params, bool enable,
+                             const SourceLocation& where) {
+  if (params.size() < 2) throw Error(where, "Enable/Disable needs Class.name");
+  std::vector<Param> edit;
+  edit.push_back(Param{"enabled", enable ? "yes" : "no", 0});
+  cmd_edit(params[1].value, edit, 0, where, false);
+}
+
+void Interpreter::cmd_switch(const std::vector<Param>& params, bool open,
+                             const SourceLocation& where) {
+  (void)open;
+  if (params.size() < 2) throw Error(where, "Open/Close needs Class.name");
+  throw Error(where, "Open/Close of terminals is not supported; use 'Edit Line.x enabled=no'");
+}
+
+}  // namespace gridrl::dss

@@ -1,0 +1,73 @@
+// Runs OpenDSS scripts: reads files (Redirect/Compile), executes commands in order and builds
+// the engineering model (model::Circuit). Solving is delegated through hooks so that the
+// reader does not depend on the power flow.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "dss/lexer.h"
+#include "model/circuit.h"
+
+namespace gridrl::dss {
+
+class Interpreter {
+ public:
+  // Called when the script says Solve / CalcVoltageBases. The hooks may throw Error.
+  std::function<void(model::Circuit&, const SourceLocation&)> on_solve;
+  std::function<void(model::Circuit&, const SourceLocation&)> on_calc_voltage_bases;
+
+  // Runs a script file as `Compile` would. Throws Error naming file and line.
+  void run_file(const std::string& path);
+  // Runs commands from text; `origin` names it in messages, `directory` resolves files.
+  void run_text(const std::string& text, const std::string& origin, const std::string& directory);
+  // Runs one command line (for tests and the CLI's --command).
+  void run_command(const std::string& line, const SourceLocation& where);
+
+  model::Circuit& circuit() { return circuit_; }
+  const model::Circuit& circuit() const { return circuit_; }
+  bool has_circuit() const { return has_circuit_; }
+  int solve_count() const { return solve_count_; }
+  // Commands that were read but have no effect here (Show, Plot, ...), for the summary.
+  const std::vector<std::string>& ignored_commands() const { return ignored_; }
+
+ private:
+  struct Target {  // the element that `~` / More continues
+    model::ElementClass cls = model::ElementClass::kPassive;
+    std::string name;
+    bool valid = false;
+  };
+
+  void run_lines(const std::vector<std::string>& lines, const std::string& file);
+  void execute(const std::vector<Param>& params, const SourceLocation& where);
+  void include(const std::string& path_text, bool is_compile, const SourceLocation& where);
+  void cmd_new(const std::vector<Param>& params, size_t first, const SourceLocation& where);
+  void cmd_edit(const std::string& object, const std::vector<Param>& params, size_t first,
+                const SourceLocation& where, bool create);
+  void cmd_set(const std::vector<Param>& params, size_t first, const SourceLocation& where);
+  void cmd_batchedit(const std::vector<Param>& params, const SourceLocation& where);
+  void cmd_buscoords(const std::string& path_text, const SourceLocation& where);
+  void cmd_enable(const std::vector<Param>& params, bool enable, const SourceLocation& where);
+  void cmd_switch(const std::vector<Param>& params, bool open, const SourceLocation& where);
+  void new_circuit(const std::string& name, const std::vector<Param>& params, size_t first,
+                   const SourceLocation& where);
+  void apply(model::ElementClass cls, const std::string& name, const std::vector<Param>& params,
+             size_t first, const SourceLocation& where, bool create);
+  void require_circuit(const SourceLocation& where, const std::string& what) const;
+  std::string resolve_path(const std::string& path_text) const;
+
+  model::Circuit circuit_;
+  bool has_circuit_ = false;
+  Target target_;
+  std::vector<std::string> include_stack_;  // canonical paths being read (loop detection)
+  std::vector<std::string> dir_stack_;      // directory that relative paths resolve against
+  std::vector<std::string> ignored_;
+  int solve_count_ = 0;
+};
+
+// Class names OpenDSS knows, mapped to ours; false when the class is unknown.
+bool lookup_class(const std::string& name, model::ElementClass* cls);
+
+}  // namespace gridrl::dss

@@ -1,0 +1,93 @@
+// Property tables: for each OpenDSS class, its properties in OpenDSS's order (positional
+// values follow that order) and how each one sets a field of the typed element.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/strings.h"
+#include "dss/lexer.h"
+#include "model/circuit.h"
+
+namespace gridrl::dss {
+
+struct PropContext {
+  SourceLocation where;
+  model::Circuit* circuit = nullptr;
+  std::string element;    // "Line.l1", for messages
+  std::string directory;  // of the script being read, for file= references
+};
+
+template <class T>
+struct Property {
+  const char* name;
+  std::function<void(T&, const Param&, PropContext&)> set;
+};
+
+template <class T>
+using PropertyTable = std::vector<Property<T>>;
+
+// Looks a property up: exact name first (case-insensitive), then the first whose name
+// starts with `name` (OpenDSS accepts abbreviations). -1 when none.
+template <class T>
+int find_property(const PropertyTable<T>& table, const std::string& name) {
+  for (size_t i = 0; i < table.size(); ++i)
+    if (iequals(table[i].name, name)) return static_cast<int>(i);
+  for (size_t i = 0; i < table.size(); ++i)
+    if (istarts_with(table[i].name, name)) return static_cast<int>(i);
+  return -1;
+}
+
+// ---- field setters used by the tables ----
+template <class T, class M>
+Property<T> real_prop(const char* name, double M::*field) {
+  return {name, [name, field](T& o, const Param& p, PropContext& c) {
+            o.*field = to_double(p, name, c.where);
+          }};
+}
+template <class T, class M>
+Property<T> int_prop(const char* name, int M::*field) {
+  return {name, [name, field](T& o, const Param& p, PropContext& c) {
+            o.*field = to_int(p, name, c.where);
+          }};
+}
+template <class T, class M>
+Property<T> bool_prop(const char* name, bool M::*field) {
+  return {name, [name, field](T& o, const Param& p, PropContext& c) {
+            o.*field = to_bool(p, name, c.where);
+          }};
+}
+template <class T, class M>
+Property<T> text_prop(const char* name, std::string M::*field) {
+  return {name, [field](T& o, const Param& p, PropContext&) { o.*field = to_lower(p.value); }};
+}
+// Accepted and kept out of the power flow (ratings, reliability, harmonics, plotting).
+template <class T>
+Property<T> no_effect(const char* name) {
+  return {name, [](T&, const Param&, PropContext&) {}};
+}
+
+model::Connection parse_connection(const Param& p, const SourceLocation& where);
+
+const PropertyTable<model::Vsource>& vsource_properties();
+const PropertyTable<model::LineCode>& linecode_properties();
+const PropertyTable<model::Line>& line_properties();
+const PropertyTable<model::Transformer>& transformer_properties();
+const PropertyTable<model::XfmrCode>& xfmrcode_properties();
+const PropertyTable<model::Capacitor>& capacitor_properties();
+const PropertyTable<model::Reactor>& reactor_properties();
+const PropertyTable<model::Load>& load_properties();
+const PropertyTable<model::PVSystem>& pvsystem_properties();
+const PropertyTable<model::RegControl>& regcontrol_properties();
+const PropertyTable<model::CapControl>& capcontrol_properties();
+const PropertyTable<model::LoadShape>& loadshape_properties();
+const PropertyTable<model::WireData>& wiredata_properties();
+const PropertyTable<model::LineGeometry>& linegeometry_properties();
+
+}  // namespace gridrl::dss
+
+namespace gridrl::dss {
+// Runs after each command that edited a transformer (OpenDSS's end-of-edit recalculation).
+void end_transformer_edit(model::Transformer& t);
+}  // namespace gridrl::dss

@@ -1,0 +1,559 @@
+// Properties of Vsource, Capacitor, Reactor, Load, PVSystem, RegControl, CapControl and
+// LoadShape.
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "dss/properties.h"
+
+namespace gridrl::dss {
+
+model::Connection parse_connection(const Param& p, const SourceLocation& where) {
+  const std::string v = to_lower(trim(p.value));
+  if (v == "wye" || v == "y" || v == "ln" || v == "star") return model::Connection::kWye;
+  if (v == "delta" || v == "d" || v == "ll") return model::Connection::kDelta;
+  throw Error(where, "unknown connection '" + p.value + "' (use wye or delta)");
+}
+
+namespace {
+
+using model::Capacitor;
+using model::CapControl;
+using model::Load;
+using model::LoadShape;
+using model::PVSystem;
+using model::Reactor;
+using model::RegControl;
+using model::Vsource;
+
+template <class T>
+Property<T> bus1_prop() {
+  return {"bus1", [](T& o, const Param& p, PropContext& c) {
+            o.bus1 = model::parse_bus_connection(p.value, c.where);
+          }};
+}
+template <class T>
+Property<T> bus2_prop() {
+  return {"bus2", [](T& o, const Param& p, PropContext& c) {
+            o.bus2 = model::parse_bus_connection(p.value, c.where);
+            o.bus2_given = true;
+          }};
+}
+template <class T>
+Property<T> phases_prop() {
+  return {"phases", [](T& o, const Param& p, PropContext& c) {
+            const int n = to_int(p, "phases", c.where);
+            if (n < 1 || n > 100) throw Error(c.where, "phases must be 1..100");
+            o.phases = n;
+          }};
+}
+template <class T>
+Property<T> conn_prop() {
+  return {"conn",
+          [](T& o, const Param& p, PropContext& c) { o.conn = parse_connection(p, c.where); }};
+}
+template <class T>
+Property<T> enabled_prop() {
+  return bool_prop<T>("enabled", &model::ElementCommon::enabled);
+}
+
+template <class T>
+Property<T> vsource_z(const char* name, double Vsource::*field, Vsource::ZSpec spec) {
+  return {name, [name, field, spec](T& o, const Param& p, PropContext& c) {
+            o.*field = to_double(p, name, c.where);
+            o.zspec = spec;
+          }};
+}
+
+// Reads numbers from `file=name` (one or more per line, commas or spaces); relative to the
+// script's directory.
+std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
+  std::string path = trim(spec.substr(spec.find('=') + 1));
+  for (char& ch : path) {
+    if (ch == '\\') ch = '/';
+  }
+  if (!path.empty() && path[0] != '/') path = c.directory + "/" + path;
+  std::ifstream in(path);
+  if (!in) throw Error(c.where, "cannot open file '" + path + "' named by " + c.element);
+  std::vector<double> values;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    for (const std::string& w : split(line, " \t\r,")) {
+      double v = 0;
+      if (!parse_double_strict(w, &v)) {
+        throw Error(SourceLocation{path, row}, "bad number '" + w + "' in load shape data");
+      }
+      values.push_back(v);
+    }
+  }
+  return values;
+}
+
+std::vector<double> shape_values(const Param& p, const char* what, PropContext& c) {
+  const std::string v = trim(p.value);
+  if (istarts_with(v, "file") || istarts_with(v, "sngfile") || istarts_with(v, "dblfile")) {
+    if (!istarts_with(v, "file")) {
+      throw Error(c.where, std::string(what) + ": binary sngfile/dblfile data is not supported");
+    }
+    return read_number_file(v, c);
+  }
+  return to_doubles(p, what, c.where);
+}
+
+}  // namespace
+
+const PropertyTable<Vsource>& vsource_properties() {
+  using Z = Vsource::ZSpec;
+  static const PropertyTable<Vsource> table = {
+      bus1_prop<Vsource>(),
+      real_prop<Vsource>("basekv", &Vsource::base_kv),
+      real_prop<Vsource>("pu", &Vsource::pu),
+      real_prop<Vsource>("angle", &Vsource::angle_deg),
+      real_prop<Vsource>("frequency", &Vsource::frequency_hz),
+      phases_prop<Vsource>(),
+      vsource_z<Vsource>("mvasc3", &Vsource::mvasc3, Z::kMvasc),
+      vsource_z<Vsource>("mvasc1", &Vsource::mvasc1, Z::kMvasc),
+      real_prop<Vsource>("x1r1", &Vsource::x1r1),
+      real_prop<Vsource>("x0r0", &Vsource::x0r0),
+      vsource_z<Vsource>("isc3", &Vsource::isc3_a, Z::kIsc),
+      vsource_z<Vsource>("isc1", &Vsource::isc1_a, Z::kIsc),
+      vsource_z<Vsource>("r1", &Vsource::r1_ohm, Z::kOhms),
+      vsource_z<Vsource>("x1", &Vsource::x1_ohm, Z::kOhms),
+      vsource_z<Vsource>("r0", &Vsource::r0_ohm, Z::kOhms),
+      vsource_z<Vsource>("x0", &Vsource::x0_ohm, Z::kOhms),
+      no_effect<Vsource>("scantype"),
+      no_effect<Vsource>("sequence"),
+      bus2_prop<Vsource>(),
+      {"z1",
+       [](Vsource& o, const Param& p, PropContext& c) {
+         const std::vector<double> v = to_doubles(p, "z1", c.where);
+         if (v.size() != 2) throw Error(c.where, "z1 needs [R X]");
+         o.r1_ohm = v[0];
+         o.x1_ohm = v[1];
+         o.zspec = Z::kOhms;
+       }},
+      {"z0",
+       [](Vsource& o, const Param& p, PropContext& c) {
+         const std::vector<double> v = to_doubles(p, "z0", c.where);
+         if (v.size() != 2) throw Error(c.where, "z0 needs [R X]");
+         o.r0_ohm = v[0];
+         o.x0_ohm = v[1];
+         o.zspec = Z::kOhms;
+       }},
+      {"z2",
+       [](Vsource&, const Param&, PropContext& c) {
+         throw Error(c.where, "Vsource z2 (a negative-sequence impedance unlike z1) is not "
+                              "supported");
+       }},
+      {"puz1",
+       [](Vsource&, const Param&, PropContext& c) {
+         throw Error(c.where, "Vsource puZ1 is not supported; give R1/X1 in ohms");
+       }},
+      {"puz0",
+       [](Vsource&, const Param&, PropContext& c) {
+         throw Error(c.where, "Vsource puZ0 is not supported; give R0/X0 in ohms");
+       }},
+      no_effect<Vsource>("puz2"),
+      real_prop<Vsource>("basemva", &Vsource::base_mva),
+      no_effect<Vsource>("yearly"),
+      no_effect<Vsource>("daily"),
+      no_effect<Vsource>("duty"),
+      no_effect<Vsource>("model"),
+      no_effect<Vsource>("puzideal"),
+      no_effect<Vsource>("spectrum"),
+      no_effect<Vsource>("basefreq"),
+      enabled_prop<Vsource>(),
+  };
+  return table;
+}
+
+const PropertyTable<Capacitor>& capacitor_properties() {
+  static const PropertyTable<Capacitor> table = {
+      bus1_prop<Capacitor>(),
+      bus2_prop<Capacitor>(),
+      phases_prop<Capacitor>(),
+      {"kvar",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         o.kvar = to_doubles(p, "kvar", c.where);
+         if (o.kvar.empty()) throw Error(c.where, "kvar needs a value");
+         o.numsteps = static_cast<int>(o.kvar.size());
+         o.states.assign(o.kvar.size(), 1);
+         o.r_ohm.resize(o.kvar.size(), o.r_ohm.empty() ? 0.0 : o.r_ohm.back());
+         o.xl_ohm.resize(o.kvar.size(), o.xl_ohm.empty() ? 0.0 : o.xl_ohm.back());
+         o.cuf_given = false;
+       }},
+      real_prop<Capacitor>("kv", &Capacitor::kv),
+      conn_prop<Capacitor>(),
+      {"cmatrix",
+       [](Capacitor&, const Param&, PropContext& c) {
+         throw Error(c.where, "Capacitor cmatrix is not supported; use kvar/kv or cuf");
+       }},
+      {"cuf",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         o.cuf = to_doubles(p, "cuf", c.where);
+         o.numsteps = static_cast<int>(o.cuf.size());
+         o.states.assign(o.cuf.size(), 1);
+         o.r_ohm.resize(o.cuf.size(), 0.0);
+         o.xl_ohm.resize(o.cuf.size(), 0.0);
+         o.cuf_given = true;
+       }},
+      {"r",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         o.r_ohm = to_doubles(p, "r", c.where);
+       }},
+      {"xl",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         o.xl_ohm = to_doubles(p, "xl", c.where);
+       }},
+      no_effect<Capacitor>("harm"),
+      {"numsteps",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         const int n = to_int(p, "numsteps", c.where);
+         if (n < 1) throw Error(c.where, "numsteps must be >= 1");
+         const double total = o.kvar.empty() ? 0 : o.kvar[0] * static_cast<double>(o.kvar.size());
+         o.numsteps = n;
+         o.kvar.assign(static_cast<size_t>(n), total / n);
+         o.states.assign(static_cast<size_t>(n), 1);
+         o.r_ohm.resize(static_cast<size_t>(n), 0.0);
+         o.xl_ohm.resize(static_cast<size_t>(n), 0.0);
+       }},
+      {"states",
+       [](Capacitor& o, const Param& p, PropContext& c) {
+         const std::vector<double> v = to_doubles(p, "states", c.where);
+         for (size_t k = 0; k < v.size() && k < o.states.size(); ++k) o.states[k] = v[k] != 0;
+       }},
+      no_effect<Capacitor>("normamps"),
+      no_effect<Capacitor>("emergamps"),
+      no_effect<Capacitor>("faultrate"),
+      no_effect<Capacitor>("pctperm"),
+      no_effect<Capacitor>("repair"),
+      no_effect<Capacitor>("basefreq"),
+      enabled_prop<Capacitor>(),
+  };
+  return table;
+}
+
+const PropertyTable<Reactor>& reactor_properties() {
+  static const PropertyTable<Reactor> table = {
+      bus1_prop<Reactor>(),
+      bus2_prop<Reactor>(),
+      phases_prop<Reactor>(),
+      real_prop<Reactor>("kvar", &Reactor::kvar),
+      real_prop<Reactor>("kv", &Reactor::kv),
+      conn_prop<Reactor>(),
+      {"rmatrix",
+       [](Reactor&, const Param&, PropContext& c) {
+         throw Error(c.where, "Reactor rmatrix/xmatrix is not supported; use R and X");
+       }},
+      {"xmatrix",
+       [](Reactor&, const Param&, PropContext& c) {
+         throw Error(c.where, "Reactor rmatrix/xmatrix is not supported; use R and X");
+       }},
+      bool_prop<Reactor>("parallel", &Reactor::parallel),
+      {"r",
+       [](Reactor& o, const Param& p, PropContext& c) {
+         o.r_ohm = to_double(p, "r", c.where);
+         o.rx_given = true;
+       }},
+      {"x",
+       [](Reactor& o, const Param& p, PropContext& c) {
+         o.x_ohm = to_double(p, "x", c.where);
+         o.rx_given = true;
+       }},
+      {"rp",
+       [](Reactor&, const Param&, PropContext& c) {
+         throw Error(c.where, "Reactor Rp is not supported");
+       }},
+      no_effect<Reactor>("z1"),
+      no_effect<Reactor>("z2"),
+      no_effect<Reactor>("z0"),
+      no_effect<Reactor>("z"),
+      no_effect<Reactor>("rcurve"),
+      no_effect<Reactor>("lcurve"),
+      no_effect<Reactor>("lmh"),
+      no_effect<Reactor>("normamps"),
+      no_effect<Reactor>("emergamps"),
+      no_effect<Reactor>("faultrate"),
+      no_effect<Reactor>("pctperm"),
+      no_effect<Reactor>("repair"),
+      no_effect<Reactor>("basefreq"),
+      enabled_prop<Reactor>(),
+  };
+  return table;
+}
+
+const PropertyTable<Load>& load_properties() {
+  static const PropertyTable<Load> table = {
+      phases_prop<Load>(),
+      bus1_prop<Load>(),
+      real_prop<Load>("kv", &Load::kv),
+      {"kw",
+       [](Load& o, const Param& p, PropContext& c) {
+         o.kw = to_double(p, "kw", c.where);
+         o.spec = Load::Spec::kKwPf;  // OpenDSS: kW always returns to the kW-pf pair
+       }},
+      {"pf",
+       [](Load& o, const Param& p, PropContext& c) {
+         const double pf = to_double(p, "pf", c.where);
+         if (pf == 0 || std::fabs(pf) > 1) throw Error(c.where, "pf must be in [-1, 1], not 0");
+         o.pf = pf;  // does not change which pair defines the load
+       }},
+      {"model",
+       [](Load& o, const Param& p, PropContext& c) {
+         const int m = to_int(p, "model", c.where);
+         if (m != 1 && m != 2 && m != 4 && m != 5) {
+           throw Error(c.where, "Load model=" + p.value + " on " + c.element +
+                                    " is not supported (supported: 1 const PQ, 2 const Z, 4 "
+                                    "exponential, 5 const |I|)");
+         }
+         o.model = m;
+       }},
+      text_prop<Load>("yearly", &Load::yearly),
+      text_prop<Load>("daily", &Load::daily),
+      text_prop<Load>("duty", &Load::duty),
+      no_effect<Load>("growth"),
+      conn_prop<Load>(),
+      {"kvar",
+       [](Load& o, const Param& p, PropContext& c) {
+         o.kvar = to_double(p, "kvar", c.where);
+         o.spec = Load::Spec::kKwKvar;
+       }},
+      no_effect<Load>("rneut"),
+      no_effect<Load>("xneut"),
+      no_effect<Load>("status"),
+      no_effect<Load>("class"),
+      real_prop<Load>("vminpu", &Load::vminpu),
+      real_prop<Load>("vmaxpu", &Load::vmaxpu),
+      no_effect<Load>("vminnorm"),
+      no_effect<Load>("vminemerg"),
+      no_effect<Load>("xfkva"),
+      no_effect<Load>("allocationfactor"),
+      {"kva",
+       [](Load& o, const Param& p, PropContext& c) {
+         o.kva = to_double(p, "kva", c.where);
+         o.spec = Load::Spec::kKvaPf;
+       }},
+      real_prop<Load>("%mean", &Load::pct_mean),
+      real_prop<Load>("%stddev", &Load::pct_std),
+      real_prop<Load>("cvrwatts", &Load::cvr_watts),
+      real_prop<Load>("cvrvars", &Load::cvr_vars),
+      no_effect<Load>("kwh"),
+      no_effect<Load>("kwhdays"),
+      no_effect<Load>("cfactor"),
+      no_effect<Load>("cvrcurve"),
+      no_effect<Load>("numcust"),
+      {"zipv",
+       [](Load&, const Param&, PropContext& c) {
+         throw Error(c.where, "Load ZIPV (model 8) is not supported");
+       }},
+      no_effect<Load>("%seriesrl"),
+      no_effect<Load>("relweight"),
+      real_prop<Load>("vlowpu", &Load::vlowpu),
+      no_effect<Load>("puxharm"),
+      no_effect<Load>("xrharm"),
+      no_effect<Load>("spectrum"),
+      no_effect<Load>("basefreq"),
+      enabled_prop<Load>(),
+  };
+  return table;
+}
+
+const PropertyTable<PVSystem>& pvsystem_properties() {
+  static const PropertyTable<PVSystem> table = {
+      phases_prop<PVSystem>(),
+      bus1_prop<PVSystem>(),
+      real_prop<PVSystem>("kv", &PVSystem::kv),
+      real_prop<PVSystem>("irradiance", &PVSystem::irradiance),
+      real_prop<PVSystem>("pmpp", &PVSystem::pmpp),
+      no_effect<PVSystem>("%pmpp"),
+      no_effect<PVSystem>("temperature"),
+      {"pf",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.pf = to_double(p, "pf", c.where);
+         o.kvar_given = false;
+       }},
+      conn_prop<PVSystem>(),
+      {"kvar",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.kvar = to_double(p, "kvar", c.where);
+         o.kvar_given = true;
+       }},
+      real_prop<PVSystem>("kva", &PVSystem::kva),
+      real_prop<PVSystem>("%cutin", &PVSystem::pct_cutin),
+      real_prop<PVSystem>("%cutout", &PVSystem::pct_cutout),
+      {"effcurve",
+       [](PVSystem&, const Param&, PropContext& c) {
+         throw Error(c.where, "PVSystem EffCurve is not supported (gridrl treats a PVSystem as "
+                              "a P/Q injection)");
+       }},
+      {"p-tcurve",
+       [](PVSystem&, const Param&, PropContext& c) {
+         throw Error(c.where, "PVSystem P-TCurve is not supported (gridrl treats a PVSystem as "
+                              "a P/Q injection)");
+       }},
+      no_effect<PVSystem>("%r"),
+      no_effect<PVSystem>("%x"),
+      int_prop<PVSystem>("model", &PVSystem::model),
+      real_prop<PVSystem>("vminpu", &PVSystem::vminpu),
+      real_prop<PVSystem>("vmaxpu", &PVSystem::vmaxpu),
+      no_effect<PVSystem>("balanced"),
+      no_effect<PVSystem>("limitcurrent"),
+      no_effect<PVSystem>("yearly"),
+      no_effect<PVSystem>("daily"),
+      no_effect<PVSystem>("duty"),
+      no_effect<PVSystem>("tyearly"),
+      no_effect<PVSystem>("tdaily"),
+      no_effect<PVSystem>("tduty"),
+      no_effect<PVSystem>("class"),
+      no_effect<PVSystem>("spectrum"),
+      no_effect<PVSystem>("basefreq"),
+      enabled_prop<PVSystem>(),
+  };
+  return table;
+}
+
+const PropertyTable<RegControl>& regcontrol_properties() {
+  static const PropertyTable<RegControl> table = {
+      text_prop<RegControl>("transformer", &RegControl::transformer),
+      int_prop<RegControl>("winding", &RegControl::winding),
+      real_prop<RegControl>("vreg", &RegControl::vreg),
+      real_prop<RegControl>("band", &RegControl::band),
+      real_prop<RegControl>("ptratio", &RegControl::ptratio),
+      real_prop<RegControl>("ctprim", &RegControl::ctprim),
+      real_prop<RegControl>("r", &RegControl::r),
+      real_prop<RegControl>("x", &RegControl::x),
+      {"bus",
+       [](RegControl& o, const Param& p, PropContext&) {
+         o.bus = to_lower(trim(p.value));
+       }},
+      real_prop<RegControl>("delay", &RegControl::delay_s),
+      bool_prop<RegControl>("reversible", &RegControl::reversible),
+      no_effect<RegControl>("revvreg"),
+      no_effect<RegControl>("revband"),
+      no_effect<RegControl>("revr"),
+      no_effect<RegControl>("revx"),
+      real_prop<RegControl>("tapdelay", &RegControl::tap_delay_s),
+      no_effect<RegControl>("debugtrace"),
+      int_prop<RegControl>("maxtapchange", &RegControl::max_tap_change),
+      no_effect<RegControl>("inversetime"),
+      int_prop<RegControl>("tapwinding", &RegControl::tap_winding),
+      real_prop<RegControl>("vlimit", &RegControl::vlimit),
+      {"ptphase",
+       [](RegControl& o, const Param& p, PropContext& c) {
+         const std::string v = to_lower(trim(p.value));
+         if (v == "max") {
+           o.pt_phase = -1;
+         } else if (v == "min") {
+           o.pt_phase = -2;
+         } else {
+           o.pt_phase = to_int(p, "ptphase", c.where);
+         }
+       }},
+      no_effect<RegControl>("revthreshold"),
+      no_effect<RegControl>("revdelay"),
+      no_effect<RegControl>("revneutral"),
+      no_effect<RegControl>("eventlog"),
+      no_effect<RegControl>("remoteptratio"),
+      {"tapnum",
+       [](RegControl&, const Param&, PropContext& c) {
+         throw Error(c.where, "RegControl TapNum is not supported; set the transformer's Tap");
+       }},
+      no_effect<RegControl>("reset"),
+      no_effect<RegControl>("ldc_z"),
+      no_effect<RegControl>("rev_z"),
+      no_effect<RegControl>("cogen"),
+      no_effect<RegControl>("basefreq"),
+      enabled_prop<RegControl>(),
+  };
+  return table;
+}
+
+const PropertyTable<CapControl>& capcontrol_properties() {
+  static const PropertyTable<CapControl> table = {
+      text_prop<CapControl>("element", &CapControl::element),
+      int_prop<CapControl>("terminal", &CapControl::terminal),
+      text_prop<CapControl>("capacitor", &CapControl::capacitor),
+      {"type",
+       [](CapControl& o, const Param& p, PropContext& c) {
+         const std::string v = to_lower(trim(p.value));
+         using T = CapControl::Type;
+         if (istarts_with(v, "c")) o.type = T::kCurrent;
+         else if (istarts_with(v, "v")) o.type = T::kVoltage;
+         else if (istarts_with(v, "k")) o.type = T::kKvar;
+         else if (istarts_with(v, "p")) o.type = T::kPf;
+         else if (istarts_with(v, "t")) o.type = T::kTime;
+         else throw Error(c.where, "unknown CapControl type '" + p.value + "'");
+       }},
+      real_prop<CapControl>("ptratio", &CapControl::ptratio),
+      real_prop<CapControl>("ctratio", &CapControl::ctratio),
+      real_prop<CapControl>("onsetting", &CapControl::on_setting),
+      real_prop<CapControl>("offsetting", &CapControl::off_setting),
+      real_prop<CapControl>("delay", &CapControl::delay_s),
+      bool_prop<CapControl>("voltoverride", &CapControl::volt_override),
+      real_prop<CapControl>("vmax", &CapControl::vmax),
+      real_prop<CapControl>("vmin", &CapControl::vmin),
+      real_prop<CapControl>("delayoff", &CapControl::delay_off_s),
+      no_effect<CapControl>("deadtime"),
+      int_prop<CapControl>("ctphase", &CapControl::ct_phase),
+      int_prop<CapControl>("ptphase", &CapControl::pt_phase),
+      no_effect<CapControl>("vbus"),
+      no_effect<CapControl>("eventlog"),
+      no_effect<CapControl>("usermodel"),
+      no_effect<CapControl>("userdata"),
+      no_effect<CapControl>("pctminkvar"),
+      no_effect<CapControl>("reset"),
+      no_effect<CapControl>("basefreq"),
+      enabled_prop<CapControl>(),
+  };
+  return table;
+}
+
+const PropertyTable<LoadShape>& loadshape_properties() {
+  static const PropertyTable<LoadShape> table = {
+      int_prop<LoadShape>("npts", &LoadShape::npts),
+      real_prop<LoadShape>("interval", &LoadShape::interval_h),
+      {"mult",
+       [](LoadShape& o, const Param& p, PropContext& c) { o.mult = shape_values(p, "mult", c); }},
+      {"hour",
+       [](LoadShape& o, const Param& p, PropContext& c) { o.hours = shape_values(p, "hour", c); }},
+      no_effect<LoadShape>("mean"),
+      no_effect<LoadShape>("stddev"),
+      {"csvfile",
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         o.mult = read_number_file("file=" + p.value, c);
+       }},
+      {"sngfile",
+       [](LoadShape&, const Param&, PropContext& c) {
+         throw Error(c.where, "LoadShape sngfile (binary) is not supported");
+       }},
+      {"dblfile",
+       [](LoadShape&, const Param&, PropContext& c) {
+         throw Error(c.where, "LoadShape dblfile (binary) is not supported");
+       }},
+      no_effect<LoadShape>("action"),
+      {"qmult",
+       [](LoadShape& o, const Param& p, PropContext& c) { o.qmult = shape_values(p, "qmult", c); }},
+      bool_prop<LoadShape>("useactual", &LoadShape::use_actual),
+      no_effect<LoadShape>("pmax"),
+      no_effect<LoadShape>("qmax"),
+      {"sinterval",
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         o.interval_h = to_double(p, "sinterval", c.where) / 3600.0;
+       }},
+      {"minterval",
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         o.interval_h = to_double(p, "minterval", c.where) / 60.0;
+       }},
+      no_effect<LoadShape>("pbase"),
+      no_effect<LoadShape>("qbase"),
+      {"pmult",
+       [](LoadShape& o, const Param& p, PropContext& c) { o.mult = shape_values(p, "pmult", c); }},
+      no_effect<LoadShape>("pqcsvfile"),
+      no_effect<LoadShape>("memorymapping"),
+  };
+  return table;
+}
+
+}  // namespace gridrl::dss

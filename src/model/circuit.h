@@ -1,0 +1,106 @@
+// A circuit as the OpenDSS script built it: elements by class in creation order, and the
+// solution settings the script chose.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/elements.h"
+
+namespace gridrl::model {
+
+// Elements of one class, addressable by (lower-case) name, in creation order.
+template <class T>
+class ElementList {
+ public:
+  T* find(const std::string& name) {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &items_[it->second];
+  }
+  const T* find(const std::string& name) const {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &items_[it->second];
+  }
+  // Adds a fresh element with defaults; an existing one of that name is reset in place.
+  // Returns the element and its position.
+  std::pair<T*, size_t> add(const std::string& name) {
+    auto it = index_.find(name);
+    if (it != index_.end()) {
+      items_[it->second] = T{};
+      items_[it->second].name = name;
+      return {&items_[it->second], it->second};
+    }
+    index_[name] = items_.size();
+    items_.emplace_back();
+    items_.back().name = name;
+    return {&items_.back(), items_.size() - 1};
+  }
+  size_t position(const std::string& name) const { return index_.at(name); }
+  std::vector<T>& items() { return items_; }
+  const std::vector<T>& items() const { return items_; }
+  size_t size() const { return items_.size(); }
+
+ private:
+  std::vector<T> items_;
+  std::map<std::string, size_t> index_;
+};
+
+enum class ElementClass {
+  kVsource, kLine, kTransformer, kCapacitor, kReactor, kLoad, kPVSystem,
+  kRegControl, kCapControl, kLineCode, kXfmrCode, kLoadShape, kWireData, kLineGeometry,
+  kPassive
+};
+
+// One entry of the device order (what OpenDSS walks to number buses).
+struct DeviceRef {
+  ElementClass cls;
+  size_t index;
+};
+
+enum class ControlMode { kStatic, kOff, kEvent, kTime };
+
+struct SolutionSettings {
+  double tolerance = 1e-4;          // max |dV| per unit between iterations
+  int max_iterations = 15;
+  int max_control_iterations = 10;
+  ControlMode control_mode = ControlMode::kStatic;
+  double load_mult = 1.0;
+  std::string algorithm = "normal";  // "normal" (fixed point) or "newton"
+};
+
+struct BusCoordinate {
+  double x = 0, y = 0;
+};
+
+struct Circuit {
+  std::string name;
+  double base_frequency_hz = 60;
+  SolutionSettings settings;
+  std::vector<double> voltage_bases_kv;  // line-to-line, as listed by Set VoltageBases
+  bool voltage_bases_calculated = false;
+  std::map<std::string, double> bus_kv_base_ln;  // set by CalcVoltageBases / SetkVBase
+  std::map<std::string, BusCoordinate> bus_coords;
+
+  ElementList<Vsource> vsources;
+  ElementList<Line> lines;
+  ElementList<Transformer> transformers;
+  ElementList<Capacitor> capacitors;
+  ElementList<Reactor> reactors;
+  ElementList<Load> loads;
+  ElementList<PVSystem> pvsystems;
+  ElementList<RegControl> regcontrols;
+  ElementList<CapControl> capcontrols;
+  ElementList<LineCode> linecodes;
+  ElementList<XfmrCode> xfmrcodes;
+  ElementList<LoadShape> loadshapes;
+  ElementList<WireData> wiredata;
+  ElementList<LineGeometry> linegeometries;
+  ElementList<PassiveElement> passives;  // EnergyMeter, Monitor, Fuse, ...: no power-flow effect
+
+  std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order
+  int revision = 0;                     // bumped on every change that may alter the network
+};
+
+}  // namespace gridrl::model

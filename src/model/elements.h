@@ -1,0 +1,240 @@
+// The engineering model: OpenDSS elements as typed records with OpenDSS's defaults,
+// in the units OpenDSS uses for each property (kV, kW, kvar, ohms, per-unit-length values).
+// Names are lower-case. Nothing here knows about node numbering or matrices.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+
+namespace gridrl::model {
+
+// A terminal's connection: bus name and the nodes its conductors attach to, as written
+// ("650.1.2.3" -> bus "650", nodes {1,2,3}); empty nodes mean "the default 1..n".
+struct BusConnection {
+  std::string bus;
+  std::vector<int> nodes;
+};
+BusConnection parse_bus_connection(const std::string& text, const SourceLocation& where);
+
+enum class Connection { kWye, kDelta };
+
+// Length units of lines and line codes.
+enum class LengthUnit { kNone, kMile, kKft, kKm, kMeter, kFoot, kInch, kCm, kMm };
+LengthUnit parse_length_unit(const std::string& text, const SourceLocation& where);
+// Metres per unit; kNone counts as 1 ("the same unit as the impedance data").
+double meters_per_unit(LengthUnit unit);
+
+struct ElementCommon {
+  std::string name;
+  SourceLocation defined_at;
+  bool enabled = true;
+};
+
+// Impedance data shared by Line and LineCode: sequence values or full matrices
+// (per unit length of `units`), capacitances in nF per unit length.
+struct ImpedanceData {
+  int nphases = 3;
+  double r1 = 0.0580, x1 = 0.1206, r0 = 0.1784, x0 = 0.4047;  // ohm per unit length
+  double c1 = 3.4, c0 = 1.6;                                   // nF per unit length
+  bool matrices_given = false;  // true once rmatrix/xmatrix (or cmatrix) was set
+  std::vector<double> rmatrix, xmatrix, cmatrix;  // n*n row-major, when given
+  bool cmatrix_given = false;
+  bool c_given = false;  // c1/c0/b1/b0/cmatrix given (else OpenDSS's default C applies)
+  LengthUnit units = LengthUnit::kNone;
+  double base_frequency_hz = 60.0;
+  double rg_ohm = 0.01805, xg_ohm = 0.155081;  // earth-return terms (ohm per unit length)
+  double rho_ohm_m = 100.0;
+  bool kron = false;
+  int neutral = 0;  // conductor that is the neutral for Kron reduction (0 = last)
+};
+
+struct LineCode : ElementCommon, ImpedanceData {};
+
+struct WireData : ElementCommon {
+  double rdc = -1, rac = -1;  // ohm per r_units
+  LengthUnit r_units = LengthUnit::kNone;
+  double gmr = -1;            // in gmr_units
+  LengthUnit gmr_units = LengthUnit::kNone;
+  double radius = -1;         // in radius_units
+  LengthUnit radius_units = LengthUnit::kNone;
+  double diameter = -1;
+  double normamps = 400, emergamps = 600;
+};
+
+struct LineGeometry : ElementCommon {
+  int nconds = 3;
+  int nphases = 3;
+  std::vector<double> x, h;                // per conductor, in units
+  std::vector<std::string> wires;          // WireData name per conductor
+  LengthUnit units = LengthUnit::kFoot;
+  bool reduce = false;
+  int active_cond = 1;
+};
+
+struct Line : ElementCommon, ImpedanceData {
+  BusConnection bus1, bus2;
+  bool bus2_given = false;
+  std::string linecode;
+  std::string geometry;
+  double length = 1.0;        // in `length_units` (or `units` when given)
+  LengthUnit length_units = LengthUnit::kNone;
+  bool is_switch = false;
+  bool phases_given = false;
+  bool impedance_given_directly = false;  // r1/x1/.../matrix set on the line itself
+  double earth_model_unused = 0;
+};
+
+struct Winding {
+  BusConnection bus;
+  Connection conn = Connection::kWye;
+  double kv = 12.47;
+  double kva = 1000;
+  double tap = 1.0;     // per unit
+  double pct_r = 0.2;   // percent on this winding's kVA
+  double rneut = -1, xneut = 0;
+  double max_tap = 1.1, min_tap = 0.9;
+  int num_taps = 32;
+};
+
+struct Transformer : ElementCommon {
+  int phases = 3;
+  std::vector<Winding> windings = std::vector<Winding>(2);
+  int active_winding = 0;  // 0-based: the winding `wdg=` selected
+  double xhl = 7, xht = 35, xlt = 30;  // percent on winding 1 kVA
+  // Short-circuit reactances of all winding pairs in percent, ordered x12 x13 .. x1n x23 ..;
+  // what the model uses. XHL/XHT/XLT are copied in at the end of an edit that named one.
+  std::vector<double> xsc = {7};
+  bool x_named_in_edit = false;  // transient: an XHL/XHT/XLT alias was given in this edit
+  double pct_imag = 0, pct_noloadloss = 0;
+  double ppm_antifloat = 1;
+  std::string bank, xfmrcode;
+  bool sub = false;
+  bool lead = false;  // LeadLag=lead (Euro): reverses the delta direction
+};
+
+struct XfmrCode : Transformer {};
+
+struct Capacitor : ElementCommon {
+  BusConnection bus1, bus2;
+  bool bus2_given = false;
+  int phases = 3;
+  std::vector<double> kvar = {1200};  // per step, total over phases
+  double kv = 12.47;
+  Connection conn = Connection::kWye;
+  std::vector<double> r_ohm = {0}, xl_ohm = {0};  // per step series R and XL
+  std::vector<double> cuf;                        // microfarads per step, when given
+  std::vector<double> cmatrix;                    // microfarads, when given
+  std::vector<int> states = {1};                  // step in (1) or out (0)
+  int numsteps = 1;
+  bool cuf_given = false;
+};
+
+struct Reactor : ElementCommon {
+  BusConnection bus1, bus2;
+  bool bus2_given = false;
+  int phases = 3;
+  double kvar = 100, kv = 12.47;
+  Connection conn = Connection::kWye;
+  double r_ohm = 0, x_ohm = 0;
+  bool rx_given = false;
+  bool parallel = false;
+  std::vector<double> rmatrix, xmatrix;
+};
+
+struct Vsource : ElementCommon {
+  BusConnection bus1, bus2;
+  bool bus2_given = false;
+  int phases = 3;
+  double base_kv = 115, pu = 1.0, angle_deg = 0;
+  double frequency_hz = 60;
+  double mvasc3 = 2000, mvasc1 = 2100, x1r1 = 4, x0r0 = 3;
+  double isc3_a = 10000, isc1_a = 10500;
+  double r1_ohm = 1.65, x1_ohm = 6.6, r0_ohm = 1.9, x0_ohm = 5.7;
+  double base_mva = 100;
+  enum class ZSpec { kMvasc, kIsc, kOhms } zspec = ZSpec::kMvasc;
+};
+
+enum class LoadModel { kConstPQ = 1, kConstZ = 2, kMotor = 3, kCvr = 4, kConstI = 5, kZIP = 8 };
+
+struct Load : ElementCommon {
+  BusConnection bus1;
+  int phases = 3;
+  double kv = 12.47;
+  double kw = 10, kvar = 5.0;
+  double pf = 0.88;
+  double kva = 0;
+  // Which pair defines the load (the last of pf / kvar / kVA given wins, as in OpenDSS).
+  enum class Spec { kKwPf, kKwKvar, kKvaPf } spec = Spec::kKwPf;
+  Connection conn = Connection::kWye;
+  int model = 1;
+  double vminpu = 0.95, vmaxpu = 1.05, vlowpu = 0.5;
+  double cvr_watts = 1, cvr_vars = 2;
+  std::vector<double> zipv;
+  std::string yearly, daily, duty;
+  double pct_mean = 50, pct_std = 10;
+};
+
+// The load's kW and kvar after OpenDSS's kW/kvar/pf/kVA precedence rules.
+void load_kw_kvar(const Load& load, double* kw, double* kvar);
+
+struct PVSystem : ElementCommon {
+  BusConnection bus1;
+  int phases = 3;
+  double kv = 12.47;
+  double kva = 500, pmpp = 500;
+  double irradiance = 1;
+  double pf = 1.0;
+  double kvar = 0;
+  bool kvar_given = false;
+  Connection conn = Connection::kWye;
+  double pct_cutin = 20, pct_cutout = 20;
+  double vminpu = 0.9, vmaxpu = 1.1;
+  int model = 1;
+};
+
+struct RegControl : ElementCommon {
+  std::string transformer;
+  int winding = 1;
+  double vreg = 120, band = 3, ptratio = 60;
+  double ctprim = 300, r = 0, x = 0;
+  std::string bus;  // remote regulated bus, optional
+  double delay_s = 15, tap_delay_s = 2;
+  int max_tap_change = 16;
+  double vlimit = 0;
+  int pt_phase = 1;  // 1..n, or -1 = max, -2 = min
+  bool reversible = false;
+  int tap_winding = 0;  // 0: same as `winding`
+};
+
+struct CapControl : ElementCommon {
+  std::string element;  // "line.l1"
+  int terminal = 1;
+  std::string capacitor;
+  enum class Type { kCurrent, kVoltage, kKvar, kPf, kTime } type = Type::kCurrent;
+  double ptratio = 60, ctratio = 60;
+  double on_setting = 300, off_setting = 200;
+  double delay_s = 15, delay_off_s = 15;
+  bool volt_override = false;
+  double vmax = 126, vmin = 115;
+  int pt_phase = 1, ct_phase = 1;
+};
+
+struct LoadShape : ElementCommon {
+  int npts = 0;
+  double interval_h = 1.0;
+  std::vector<double> mult, qmult, hours;
+  bool use_actual = false;
+};
+
+// Classes parsed for completeness that do not change a snapshot power flow.
+struct PassiveElement : ElementCommon {
+  std::string class_name;
+};
+
+}  // namespace gridrl::model

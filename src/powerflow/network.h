@@ -1,0 +1,99 @@
+// The mathematical model of a circuit: buses and nodes numbered in OpenDSS's order, each
+// element's conductors mapped to system nodes, the primitive admittances, and the assembled
+// sparse nodal admittance matrix Y. The power flow never sees element names except through
+// the back-references kept here for reports.
+#pragma once
+
+#include <complex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "model/circuit.h"
+#include "powerflow/primitives.h"
+
+namespace gridrl::powerflow {
+
+constexpr int kGround = -1;
+
+struct NodeInfo {
+  int bus = 0;       // index into Network::buses
+  int number = 0;    // OpenDSS node number (1, 2, 3, 4, ...)
+};
+
+struct BusInfo {
+  std::string name;
+  std::vector<int> nodes;  // system node indices, in order of first reference
+  double kv_base_ln = 0;   // line-to-neutral base in kV (0 until voltage bases are set)
+};
+
+// A linear element stamped into Y.
+struct Primitive {
+  model::ElementClass cls;
+  size_t index;            // into the circuit's list of that class
+  int conductors_per_terminal = 0;
+  std::vector<int> nodes;  // system node per conductor (kGround for node 0)
+  CMatrix y;               // Yprim, siemens
+  std::vector<int> slots;  // position in the CSC value array per (row, col), -1 if ground
+};
+
+class Network {
+ public:
+  // Numbers buses and nodes and computes every element's Yprim. Throws Error for elements
+  // that cannot be modelled (with the element's definition site).
+  // With `series_only`, shunt parts are left out (line capacitance, magnetizing branches,
+  // shunt capacitors and reactors, loads): the zero-load network CalcVoltageBases solves.
+  explicit Network(const model::Circuit& circuit, bool series_only = false);
+
+  int num_nodes() const { return static_cast<int>(nodes_.size()); }
+  const std::vector<NodeInfo>& nodes() const { return nodes_; }
+  const std::vector<BusInfo>& buses() const { return buses_; }
+  std::vector<BusInfo>& buses() { return buses_; }
+  int find_bus(const std::string& name) const;  // -1 when absent
+  std::string node_name(int node) const;        // "bus.node"
+  const std::vector<Primitive>& primitives() const { return primitives_; }
+  std::vector<Primitive>& primitives() { return primitives_; }
+
+  // System nodes of an element's conductors (terminal-major), from its bus connections.
+  std::vector<int> element_nodes(model::ElementClass cls, size_t index) const;
+
+  // Compressed-column pattern of Y (all primitives, plus the diagonal).
+  const std::vector<int>& col_ptr() const { return col_ptr_; }
+  const std::vector<int>& row_idx() const { return row_idx_; }
+  // Assembles Y's values from the primitives (and optional extra diagonal), pattern order.
+  void assemble(std::vector<std::complex<double>>* values) const;
+  // Recomputes one primitive's Yprim (after a tap or capacitor step change).
+  void update_primitive(size_t primitive, CMatrix y);
+  // Index of the primitive of a given element, -1 if it has none (disabled).
+  int primitive_of(model::ElementClass cls, size_t index) const;
+
+  // Source injection currents I = Yprim * [Vs; 0] summed into a node vector (amps).
+  const std::vector<std::complex<double>>& source_currents() const { return source_currents_; }
+
+  // Admittance per branch that a load contributes to Y (its Yeq at the nominal voltage, as
+  // OpenDSS does); the solver's injections subtract exactly this again.
+  static cplx load_branch_admittance(const model::Load& load, double load_mult);
+  static double load_vbase_v(const model::Load& load);
+
+ private:
+  int register_node(const std::string& bus, int number);
+  std::vector<int> connect(const model::BusConnection& bus, int conductors, int default_phases);
+  void add_primitive(model::ElementClass cls, size_t index, int per_terminal,
+                     std::vector<int> nodes, CMatrix y);
+  void build_pattern();
+  void add_load_primitives();
+
+  bool series_only_ = false;
+  const model::Circuit& circuit_;
+  std::vector<NodeInfo> nodes_;
+  std::vector<BusInfo> buses_;
+  std::unordered_map<std::string, int> bus_index_;
+  std::vector<std::vector<std::pair<int, int>>> bus_node_lookup_;  // per bus: (number, node)
+  std::vector<Primitive> primitives_;
+  std::vector<std::vector<int>> element_nodes_[16];  // per class, per element
+  std::vector<int> col_ptr_, row_idx_;
+  std::vector<std::complex<double>> source_currents_;
+  std::vector<std::pair<model::ElementClass, size_t>> primitive_owner_;
+};
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,78 @@
+#include "powerflow/session.h"
+
+#include "common/error.h"
+#include "common/log.h"
+#include "powerflow/voltage_bases.h"
+
+namespace gridrl::powerflow {
+
+Session::Session() {
+  interpreter_.on_solve = [this](model::Circuit&, const SourceLocation& where) {
+    try {
+      const ControlSummary& s = solve();
+      if (!s.last.converged()) {
+        throw Error(where, "Solve: the power flow did not converge: " + s.last.report());
+      }
+      if (!s.controls_settled) {
+        log::warn(where.str() + ": controls did not settle within MaxControlIter=" +
+                  std::to_string(circuit().settings.max_control_iterations));
+      }
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      if (msg.rfind(where.str(), 0) == 0) throw;
+      throw Error(where, std::string("Solve: ") + msg);
+    }
+  };
+  interpreter_.on_calc_voltage_bases = [](model::Circuit& c, const SourceLocation& where) {
+    try {
+      calc_voltage_bases(&c);
+    } catch (const Error& e) {
+      throw Error(where, std::string("CalcVoltageBases: ") + e.what());
+    }
+  };
+}
+
+void Session::run_file(const std::string& path) { interpreter_.run_file(path); }
+
+void Session::run_text(const std::string& text, const std::string& origin,
+                       const std::string& directory) {
+  interpreter_.run_text(text, origin, directory);
+}
+
+SolveOptions Session::options() const {
+  SolveOptions o;
+  o.tolerance = interpreter_.circuit().settings.tolerance;
+  o.max_iterations = interpreter_.circuit().settings.max_iterations;
+  return o;
+}
+
+void Session::rebuild_if_needed() {
+  if (pf_ && built_revision_ == circuit().revision) return;
+  if (!interpreter_.has_circuit()) throw Error("no circuit: the script has no 'New Circuit'");
+  pf_ = std::make_unique<PowerFlow>(circuit());
+  built_revision_ = circuit().revision;
+}
+
+const ControlSummary& Session::solve() {
+  rebuild_if_needed();
+  last_ = solve_with_controls(pf_.get(), options());
+  solved_ = true;
+  return last_;
+}
+
+void Session::ensure_solved() {
+  if (!circuit().voltage_bases_calculated) {
+    log::info("the script never ran CalcVoltageBases; computing voltage bases from " +
+              std::string(circuit().voltage_bases_kv.empty() ? "OpenDSS's default list"
+                                                             : "Set VoltageBases"));
+    calc_voltage_bases(&circuit());
+  }
+  if (!solved_ || built_revision_ != circuit().revision) solve();
+}
+
+PowerFlow& Session::powerflow() {
+  rebuild_if_needed();
+  return *pf_;
+}
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,46 @@
+// A session runs an OpenDSS script with the power flow attached: `Solve` solves (static
+// controls included), `CalcVoltageBases` computes bases. This is what the CLI and the
+// environments use to load a feeder.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "dss/interpreter.h"
+#include "powerflow/controls.h"
+#include "powerflow/solver.h"
+
+namespace gridrl::powerflow {
+
+class Session {
+ public:
+  Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // Runs a script file (as Compile). Throws Error on bad input or a failed solve.
+  void run_file(const std::string& path);
+  void run_text(const std::string& text, const std::string& origin, const std::string& directory);
+  // Solves now (building the power flow if the circuit changed), controls included.
+  const ControlSummary& solve();
+  // Solves if the script never did; computes voltage bases first if it never did.
+  void ensure_solved();
+
+  dss::Interpreter& interpreter() { return interpreter_; }
+  model::Circuit& circuit() { return interpreter_.circuit(); }
+  PowerFlow& powerflow();
+  bool solved() const { return solved_; }
+  const ControlSummary& last() const { return last_; }
+  SolveOptions options() const;
+
+ private:
+  void rebuild_if_needed();
+
+  dss::Interpreter interpreter_;
+  std::unique_ptr<PowerFlow> pf_;
+  int built_revision_ = -1;
+  bool solved_ = false;
+  ControlSummary last_;
+};
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,283 @@
+#include "powerflow/solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace gridrl::powerflow {
+
+bool SolveOptions::IsValid(std::string* error) const {
+  if (!(tolerance > 0)) {
+    *error = "tolerance must be positive";
+    return false;
+  }
+  if (max_iterations < 1 || min_iterations < 1) {
+    *error = "iteration limits must be >= 1";
+    return false;
+  }
+  return true;
+}
+
+std::string SolveSummary::report() const {
+  std::ostringstream out;
+  switch (status) {
+    case SolveStatus::kConverged: out << "converged"; break;
+    case SolveStatus::kMaxIterations: out << "NOT converged (iteration limit)"; break;
+    case SolveStatus::kSingular: out << "FAILED (singular admittance matrix)"; break;
+    case SolveStatus::kDiverged: out << "FAILED (diverged)"; break;
+  }
+  out << " after " << iterations << " iterations, max |dV| " << max_change_pu << " pu";
+  return out.str();
+}
+
+PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circuit) {
+  const int n = network_.num_nodes();
+  vbase_.assign(static_cast<size_t>(n), 0.0);
+  for (const BusInfo& bus : network_.buses()) {
+    for (int node : bus.nodes) vbase_[static_cast<size_t>(node)] = bus.kv_base_ln * 1000.0;
+  }
+  load_to_injection_.assign(circuit.loads.size(), -1);
+  for (size_t k = 0; k < circuit.loads.size(); ++k) {
+    const model::Load& load = circuit.loads.items()[k];
+    if (!load.enabled) continue;
+    load_to_injection_[k] = static_cast<int>(injections_.size());
+    injections_.push_back(make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, k)));
+  }
+  pv_to_injection_.assign(circuit.pvsystems.size(), -1);
+  for (size_t k = 0; k < circuit.pvsystems.size(); ++k) {
+    const model::PVSystem& pv = circuit.pvsystems.items()[k];
+    if (!pv.enabled) continue;
+    const std::vector<int> nodes = network_.element_nodes(model::ElementClass::kPVSystem, k);
+    Injection inj;
+    inj.interpolate_low = false;
+    inj.model = pv.model == 2 ? 2 : 1;
+    inj.vminpu = pv.vminpu;
+    inj.vmaxpu = pv.vmaxpu;
+    const bool delta = pv.conn == model::Connection::kDelta;
+    inj.branches = pv.phases;
+    const int nc = static_cast<int>(nodes.size());
+    for (int i = 0; i < pv.phases; ++i) {
+      inj.from[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
+      inj.to[static_cast<size_t>(i)] =
+          delta ? nodes[static_cast<size_t>((i + 1) % nc)] : nodes[static_cast<size_t>(pv.phases)];
+    }
+    const double vb_ln = (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0)
+                                                            : pv.kv * 1000.0;
+    inj.vbase_v = delta && (pv.phases == 2 || pv.phases == 3) ? vb_ln * std::sqrt(3.0) : vb_ln;
+    // Snapshot output: irradiance x Pmpp, limited by kVA with var priority (OpenDSS default).
+    double p_kw = pv.irradiance * pv.pmpp;
+    if (p_kw < pv.pct_cutin / 100.0 * pv.kva) p_kw = 0;
+    double q_kvar = pv.kvar_given ? pv.kvar
+                                  : (pv.pf == 1.0 ? 0.0
+                                                  : std::copysign(p_kw * std::sqrt(1.0 / (pv.pf * pv.pf) - 1.0), pv.pf));
+    q_kvar = std::clamp(q_kvar, -pv.kva, pv.kva);
+    if (std::hypot(p_kw, q_kvar) > pv.kva) p_kw = std::sqrt(pv.kva * pv.kva - q_kvar * q_kvar);
+    inj.set_power(-p_kw, -q_kvar);
+    pv_to_injection_[k] = static_cast<int>(injections_.size());
+    injections_.push_back(inj);
+  }
+  v_.assign(static_cast<size_t>(n), cplx(0, 0));
+  rhs_.assign(static_cast<size_t>(n), cplx(0, 0));
+  vmag_prev_.assign(static_cast<size_t>(n), 0.0);
+  lu_.analyze(n, network_.col_ptr(), network_.row_idx());
+  refactor_if_needed();
+  // Initial voltages: one direct solve with the sources only (OpenDSS SolveYDirect).
+  v_ = network_.source_currents();
+  lu_.solve(v_.data());
+  for (int i = 0; i < n; ++i) vmag_prev_[static_cast<size_t>(i)] = std::abs(v_[static_cast<size_t>(i)]);
+}
+
+Injection PowerFlow::make_load_injection(const model::Load& load,
+                                         const std::vector<int>& nodes) const {
+  Injection inj;
+  inj.model = load.model;
+  inj.branches = load.phases;
+  inj.vbase_v = Network::load_vbase_v(load);
+  inj.vminpu = load.vminpu;
+  inj.vmaxpu = load.vmaxpu;
+  inj.vlowpu = load.vlowpu;
+  inj.cvr_watts = load.cvr_watts;
+  inj.cvr_vars = load.cvr_vars;
+  const int nc = static_cast<int>(nodes.size());
+  for (int i = 0; i < load.phases; ++i) {
+    inj.from[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
+    inj.to[static_cast<size_t>(i)] = load.conn == model::Connection::kWye
+                                         ? nodes[static_cast<size_t>(load.phases)]
+                                         : nodes[static_cast<size_t>((i + 1) % nc)];
+  }
+  inj.y_in_matrix = Network::load_branch_admittance(load, circuit_.settings.load_mult);
+  double kw = 0, kvar = 0;
+  model::load_kw_kvar(load, &kw, &kvar);
+  inj.set_power(kw * circuit_.settings.load_mult, kvar * circuit_.settings.load_mult);
+  return inj;
+}
+
+int PowerFlow::add_injection_like_load(size_t load_index) {
+  const model::Load& load = circuit_.loads.items().at(load_index);
+  Injection inj = make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, load_index));
+  inj.model = 1;
+  inj.y_in_matrix = cplx(0, 0);
+  inj.set_power(0, 0);
+  injections_.push_back(inj);
+  return static_cast<int>(injections_.size()) - 1;
+}
+
+int PowerFlow::load_injection(size_t load_index) const { return load_to_injection_.at(load_index); }
+int PowerFlow::pv_injection(size_t pv_index) const { return pv_to_injection_.at(pv_index); }
+
+void PowerFlow::set_injection_power(int k, double p_kw, double q_kvar) {
+  injections_[static_cast<size_t>(k)].set_power(p_kw, q_kvar);
+}
+
+double PowerFlow::injection_p_kw(int k) const {
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  return inj.p_w * inj.branches / 1000.0;
+}
+
+double PowerFlow::injection_q_kvar(int k) const {
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  return inj.q_var * inj.branches / 1000.0;
+}
+
+double PowerFlow::vmag_pu(int node) const {
+  const double vb = vbase_[static_cast<size_t>(node)];
+  return vb > 0 ? std::abs(v_[static_cast<size_t>(node)]) / vb : 0.0;
+}
+
+void PowerFlow::refactor_if_needed() {
+  if (!needs_factor_) return;
+  network_.assemble(&y_values_);
+  if (!lu_.factor(y_values_)) {
+    throw Error("the admittance matrix is singular: some node is isolated or floating (check "
+                "for buses connected to nothing but open or delta windings)");
+  }
+  needs_factor_ = false;
+}
+
+void PowerFlow::refresh_primitive(model::ElementClass cls, size_t index) {
+  const int p = network_.primitive_of(cls, index);
+  if (p < 0) return;
+  switch (cls) {
+    case model::ElementClass::kTransformer:
+      network_.update_primitive(static_cast<size_t>(p),
+                                transformer_yprim(circuit_.transformers.items()[index], true));
+      break;
+    case model::ElementClass::kCapacitor:
+      network_.update_primitive(static_cast<size_t>(p),
+                                capacitor_yprim(circuit_.capacitors.items()[index],
+                                                circuit_.base_frequency_hz));
+      break;
+    default:
+      throw Error("internal: refresh_primitive supports transformers and capacitors");
+  }
+  needs_factor_ = true;
+}
+
+void PowerFlow::add_compensation(std::vector<cplx>* current) const {
+  cplx* rhs = current->data();
+  const cplx* v = v_.data();
+  for (const Injection& inj : injections_) {
+    for (int b = 0; b < inj.branches; ++b) {
+      const int from = inj.from[static_cast<size_t>(b)];
+      const int to = inj.to[static_cast<size_t>(b)];
+      const cplx vb = (from >= 0 ? v[from] : cplx(0, 0)) - (to >= 0 ? v[to] : cplx(0, 0));
+      const cplx comp = inj.y_in_matrix * vb - inj.current(vb);
+      if (from >= 0) rhs[from] += comp;
+      if (to >= 0) rhs[to] -= comp;
+    }
+  }
+}
+
+SolveSummary PowerFlow::solve(const SolveOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw Error("power-flow options: " + why);
+  refactor_if_needed();
+  SolveSummary summary;
+  const size_t n = v_.size();
+  const std::vector<cplx>& source = network_.source_currents();
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    std::copy(source.begin(), source.end(), rhs_.begin());
+    add_compensation(&rhs_);
+    lu_.solve(rhs_.data());
+    double max_change = 0;
+    bool finite = true;
+    for (size_t i = 0; i < n; ++i) {
+      const double mag = std::abs(rhs_[i]);
+      if (!std::isfinite(mag)) finite = false;
+      const double vb = vbase_[i];
+      const double change = vb > 0 ? std::fabs(mag - vmag_prev_[i]) / vb
+                                   : (mag != 0 ? std::fabs(1.0 - vmag_prev_[i] / mag) : 0.0);
+      max_change = std::max(max_change, change);
+      vmag_prev_[i] = mag;
+    }
+    summary.iterations = it;
+    summary.max_change_pu = max_change;
+    if (!finite || max_change > 1e6) {
+      summary.status = SolveStatus::kDiverged;
+      return summary;  // voltages keep the last finite iterate
+    }
+    v_.swap(rhs_);
+    if (max_change <= options.tolerance && it >= options.min_iterations) {
+      summary.status = SolveStatus::kConverged;
+      return summary;
+    }
+  }
+  summary.status = SolveStatus::kMaxIterations;
+  return summary;
+}
+
+std::vector<cplx> PowerFlow::terminal_currents(model::ElementClass cls, size_t index) const {
+  const int p = network_.primitive_of(cls, index);
+  if (p < 0) return {};
+  const Primitive& prim = network_.primitives()[static_cast<size_t>(p)];
+  const size_t m = prim.nodes.size();
+  CVector vt(static_cast<long>(m));
+  for (size_t k = 0; k < m; ++k) {
+    vt(static_cast<long>(k)) = prim.nodes[k] >= 0 ? v_[static_cast<size_t>(prim.nodes[k])] : cplx(0, 0);
+  }
+  const CVector i = prim.y * vt;
+  std::vector<cplx> out(m);
+  for (size_t k = 0; k < m; ++k) out[k] = i(static_cast<long>(k));
+  if (cls == model::ElementClass::kVsource) {
+    // Subtract the Norton source: current into the source terminals from the network.
+    CVector vs;
+    vsource_yprim(circuit_.vsources.items()[index], &vs);
+    CVector full = CVector::Zero(static_cast<long>(m));
+    full.head(vs.size()) = vs;
+    const CVector inj = prim.y * full;
+    for (size_t k = 0; k < m; ++k) out[k] -= inj(static_cast<long>(k));
+  }
+  return out;
+}
+
+cplx PowerFlow::source_power_kva() const {
+  cplx total(0, 0);
+  for (size_t k = 0; k < circuit_.vsources.size(); ++k) {
+    const int p = network_.primitive_of(model::ElementClass::kVsource, k);
+    if (p < 0) continue;
+    const Primitive& prim = network_.primitives()[static_cast<size_t>(p)];
+    const std::vector<cplx> i = terminal_currents(model::ElementClass::kVsource, k);
+    for (size_t c = 0; c < prim.nodes.size(); ++c) {
+      const cplx vc = prim.nodes[c] >= 0 ? v_[static_cast<size_t>(prim.nodes[c])] : cplx(0, 0);
+      total -= vc * std::conj(i[c]);  // power out of the source into the network
+    }
+  }
+  return total / 1000.0;
+}
+
+cplx PowerFlow::injection_power_kva(int k) const {
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  cplx total(0, 0);
+  for (int b = 0; b < inj.branches; ++b) {
+    const int from = inj.from[static_cast<size_t>(b)];
+    const int to = inj.to[static_cast<size_t>(b)];
+    const cplx vb = (from >= 0 ? v_[static_cast<size_t>(from)] : cplx(0, 0)) -
+                    (to >= 0 ? v_[static_cast<size_t>(to)] : cplx(0, 0));
+    total += vb * std::conj(inj.current(vb));
+  }
+  return total / 1000.0;
+}
+
+}  // namespace gridrl::powerflow

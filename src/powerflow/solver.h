@@ -1,0 +1,97 @@
+// The snapshot power flow: OpenDSS's fixed-point current-injection iteration on a nodal
+// admittance matrix factored once with KLU.
+//
+//   PowerFlow pf(circuit);                 // numbers nodes, builds and factors Y
+//   pf.set_injection_power(k, p_kw, q_kvar);
+//   SolveSummary s = pf.solve(options);    // warm-started from the last voltages
+//   if (!s.converged()) ...
+//
+// Contract: Y is refactored only when a primitive changes (refresh_primitive: taps, capacitor
+// steps); changing load or PV powers never touches Y. solve() allocates nothing.
+#pragma once
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "model/circuit.h"
+#include "powerflow/injections.h"
+#include "powerflow/network.h"
+#include "powerflow/sparse_lu.h"
+
+namespace gridrl::powerflow {
+
+struct SolveOptions {
+  double tolerance = 1e-4;  // converged when max_i | |V_i| - |V_i,prev| | / Vbase_i <= this
+  int max_iterations = 15;  // OpenDSS's MaxIterations
+  int min_iterations = 2;   // OpenDSS always does at least two
+  bool IsValid(std::string* error) const;
+};
+
+enum class SolveStatus { kConverged, kMaxIterations, kSingular, kDiverged };
+
+struct SolveSummary {
+  SolveStatus status = SolveStatus::kMaxIterations;
+  int iterations = 0;
+  double max_change_pu = 0;  // last iteration's convergence measure
+  bool converged() const { return status == SolveStatus::kConverged; }
+  std::string report() const;  // one line
+};
+
+class PowerFlow {
+ public:
+  // Builds the network from `circuit` (kept by reference: controls change its taps), adds an
+  // injection for every enabled Load and PVSystem, factors Y and initializes the voltages
+  // with one direct solve (sources only, loads as their nominal admittance).
+  explicit PowerFlow(model::Circuit& circuit);
+
+  [[nodiscard]] SolveSummary solve(const SolveOptions& options);
+
+  const Network& network() const { return network_; }
+  model::Circuit& circuit() { return circuit_; }
+  const std::vector<cplx>& voltages() const { return v_; }  // volts, per system node
+  std::vector<cplx>& mutable_voltages() { return v_; }
+  double node_vbase_v(int node) const { return vbase_[static_cast<size_t>(node)]; }
+  // Per-unit magnitude of a node on its bus's line-to-neutral base (0 when no base).
+  double vmag_pu(int node) const;
+
+  // Injections: every enabled Load (in circuit order), then PVSystems, then added ones.
+  int num_injections() const { return static_cast<int>(injections_.size()); }
+  const Injection& injection(int k) const { return injections_[static_cast<size_t>(k)]; }
+  int load_injection(size_t load_index) const;  // -1 for a disabled load
+  int pv_injection(size_t pv_index) const;
+  void set_injection_power(int k, double p_kw, double q_kvar);
+  double injection_p_kw(int k) const;
+  double injection_q_kvar(int k) const;
+  // Adds a constant-PQ injection on the same nodes as a load (a PV inverter behind the load's
+  // meter). Returns its index. Consumption positive: pass negative p for generation.
+  int add_injection_like_load(size_t load_index);
+
+  // Recomputes an element's Yprim from the circuit (after a tap or capacitor change) and
+  // refactors Y before the next solve.
+  void refresh_primitive(model::ElementClass cls, size_t index);
+  // Complex currents flowing INTO an element's conductors (Yprim * V, PD elements only).
+  std::vector<cplx> terminal_currents(model::ElementClass cls, size_t index) const;
+  // Power delivered by the sources (kW, kvar) and total load/injection consumption.
+  cplx source_power_kva() const;
+  cplx injection_power_kva(int k) const;
+
+ private:
+  Injection make_load_injection(const model::Load& load, const std::vector<int>& nodes) const;
+  void refactor_if_needed();
+  void add_compensation(std::vector<cplx>* current) const;
+
+  model::Circuit& circuit_;
+  Network network_;
+  SparseLU lu_;
+  std::vector<cplx> y_values_;
+  bool needs_factor_ = true;
+  std::vector<Injection> injections_;
+  std::vector<int> load_to_injection_, pv_to_injection_;
+  std::vector<double> vbase_;      // per node, volts (0: use relative test)
+  std::vector<cplx> v_;            // node voltages
+  std::vector<cplx> rhs_;          // work vector
+  std::vector<double> vmag_prev_;  // |V| of the previous iteration
+};
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,35 @@
+// Complex sparse LU behind a small interface; the KLU backend is the only file that includes
+// klu.h. Contract: analyze() once for a sparsity pattern, then factor() whenever the values
+// change (same pattern), then solve() as often as needed.
+#pragma once
+
+#include <complex>
+#include <memory>
+#include <vector>
+
+namespace gridrl::powerflow {
+
+class SparseLU {
+ public:
+  SparseLU();
+  ~SparseLU();
+  SparseLU(const SparseLU&) = delete;
+  SparseLU& operator=(const SparseLU&) = delete;
+
+  // Compressed-column pattern of an n x n matrix. Throws Error if KLU rejects it.
+  void analyze(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_idx);
+  // Numeric factorization of `values` (nnz complex numbers in pattern order). Returns false
+  // when the matrix is singular; the previous factorization is then discarded.
+  bool factor(const std::vector<std::complex<double>>& values);
+  // Solves A x = b in place (b has n entries).
+  void solve(std::complex<double>* b) const;
+  bool factored() const;
+  // Reciprocal condition estimate of the last factorization (cheap, KLU rcond).
+  double rcond() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB_RECURSE GRIDRL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
+target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
+target_compile_definitions(gridrl_tests PRIVATE
+  GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(gridrl_tests PRIVATE gridrl_dss gridrl_feeders GTest::gtest GTest::gtest_main)
+if(TARGET gridrl_powerflow)
+  target_link_libraries(gridrl_tests PRIVATE gridrl_powerflow)
+endif()
+gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60)
