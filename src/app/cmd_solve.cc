@@ -53,12 +53,15 @@ void print_summary(powerflow::Session& s) {
     std::printf("lowest       %.6f pu at %s\n", pf.vmag_pu(lo), net.node_name(lo).c_str());
     std::printf("highest      %.6f pu at %s\n", pf.vmag_pu(hi), net.node_name(hi).c_str());
   }
-  for (const model::RegControl& rc : circuit.regcontrols.items()) {
+  for (size_t k = 0; k < circuit.regcontrols.size(); ++k) {
+    const model::RegControl& rc = circuit.regcontrols.items()[k];
     const model::Transformer* t = circuit.transformers.find(rc.transformer);
-    if (t == nullptr) continue;
+    if (t == nullptr || !rc.enabled) continue;
     const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
-    std::printf("regulator    %s: tap %+d (%.5f pu)\n", rc.name.c_str(),
-                powerflow::tap_position(*t, w), t->windings[static_cast<size_t>(w)].tap);
+    std::printf("regulator    %s: tap %+d (%.5f pu), sees %.2f V for vreg %.1f +- %.1f\n",
+                rc.name.c_str(), powerflow::tap_position(*t, w),
+                t->windings[static_cast<size_t>(w)].tap,
+                powerflow::regulator_sensed_voltage(pf, k), rc.vreg, rc.band / 2);
   }
   for (const std::string& a : c.actions) std::printf("action       %s\n", a.c_str());
 }

@@ -325,11 +325,15 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
       if (params.size() < 2) throw Error(where, head.value + " needs a file name");
       include(arg, verb == Verb::kCompile, where);
       break;
-    case Verb::kClear:
+    case Verb::kClear: {
+      // Keep the revision counter growing: a solver built on the old circuit must notice.
+      const int revision = circuit_.revision + 1;
       circuit_ = model::Circuit{};
+      circuit_.revision = revision;
       has_circuit_ = false;
       target_ = Target{};
       break;
+    }
     case Verb::kSet:
       cmd_set(params, 1, where);
       break;
@@ -412,8 +416,10 @@ void Interpreter::cmd_new(const std::vector<Param>& params, size_t first,
 void Interpreter::new_circuit(const std::string& name, const std::vector<Param>& params,
                               size_t first, const SourceLocation& where) {
   const double base_frequency = circuit_.base_frequency_hz;
+  const int revision = circuit_.revision + 1;
   circuit_ = model::Circuit{};
   circuit_.base_frequency_hz = base_frequency;
+  circuit_.revision = revision;
   circuit_.name = name;
   has_circuit_ = true;
   // The circuit's properties are those of its Vsource "source" on bus "sourcebus".

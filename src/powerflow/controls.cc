@@ -232,6 +232,14 @@ std::string apply_capacitor(PowerFlow* pf, const PendingAction& a) {
 
 }  // namespace
 
+double regulator_sensed_voltage(const PowerFlow& pf, size_t k) {
+  const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  size_t t_index = 0;
+  const model::Transformer& t = controlled_transformer(c, rc, &t_index);
+  return std::abs(regulator_voltage(pf, rc, t, t_index));
+}
+
 int tap_position(const model::Transformer& t, int winding) {
   const model::Winding& w = t.windings[static_cast<size_t>(winding)];
   const double inc = tap_increment(w);

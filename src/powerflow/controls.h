@@ -22,6 +22,9 @@ struct ControlSummary {
 // ControlMode=OFF). Taps and capacitor states are written back into the circuit.
 [[nodiscard]] ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options);
 
+// The voltage RegControl `k` sees (120 V scale, after line-drop compensation).
+double regulator_sensed_voltage(const PowerFlow& pf, size_t k);
+
 // Tap position of a regulated winding in steps from the centre of its range.
 int tap_position(const model::Transformer& t, int winding);
 
