@@ -1,11 +1,257 @@
 // gridrl bench: timing of the hot paths, as docs/benchmarks.md records them.
+//
+//   gridrl bench powerflow --model SCRIPT.dss   the RL step: set every load's P/Q, re-solve
+//   gridrl bench env ...                        (to come: environment steps per second)
+//   gridrl bench train ...                      (to come: one PPO update)
+//
+// Each bench subcommand registers itself in register_bench() below. They print a table by
+// default; with --json the last stdout line is one JSON object (for scripts and CI).
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
 #include "app/commands.h"
+#include "app/feeder_source.h"
+#include "common/error.h"
+#include "powerflow/session.h"
+#include "powerflow/solver.h"
+
+// Counting allocator: the hot loop must not allocate (SPEC §6), and the bench proves it by
+// counting every operator new while it runs. This is the only replacement of the global
+// operator new in the binary; it costs one relaxed atomic increment per allocation.
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+
+// GCC's -Wmismatched-new-delete flags free() inside a replacement operator delete; pairing
+// malloc/free here is exactly what a replacement must do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace gridrl::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_us(Clock::time_point start, Clock::time_point end) {
+  return std::chrono::duration<double, std::micro>(end - start).count();
+}
+
+double median(std::vector<double> xs) {
+  if (xs.empty()) return 0;
+  const size_t mid = xs.size() / 2;
+  std::nth_element(xs.begin(), xs.begin() + static_cast<long>(mid), xs.end());
+  return xs[mid];
+}
+
+// U(lo, hi) from the raw 64-bit draws: the top 53 bits make a double in [0, 1). Our own
+// conversion (not std::uniform_real_distribution) so the sequence is the same everywhere.
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  const double u = static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+  return lo + (hi - lo) * u;
+}
+
+struct LoadBase {
+  int injection = 0;
+  double p_kw = 0, q_kvar = 0;
+};
+
+struct StepStats {
+  double step_us = 0;  // median
+  double iterations_mean = 0;
+  int failures = 0;
+  std::uint64_t allocations = 0;  // inside the timed steps, all steps together
+};
+
+struct PowerflowBench {
+  int nodes = 0, loads = 0, steps = 0;
+  double solve_us = 0;
+  int solve_iterations = 0;
+  StepStats loose, tight;
+};
+
+std::vector<LoadBase> enabled_loads(powerflow::PowerFlow& pf, size_t num_loads) {
+  std::vector<LoadBase> out;
+  for (size_t i = 0; i < num_loads; ++i) {
+    const int k = pf.load_injection(i);
+    if (k < 0) continue;
+    out.push_back({k, pf.injection_p_kw(k), pf.injection_q_kvar(k)});
+  }
+  return out;
+}
+
+void restore_base(powerflow::PowerFlow& pf, const std::vector<LoadBase>& loads) {
+  for (const LoadBase& l : loads) pf.set_injection_power(l.injection, l.p_kw, l.q_kvar);
+}
+
+// Median warm re-solve of the unchanged case: what a solve costs when nothing moved.
+double time_resolve_us(powerflow::PowerFlow& pf, const powerflow::SolveOptions& options,
+                       int repeats, int* iterations) {
+  std::vector<double> us(static_cast<size_t>(repeats));
+  for (int r = 0; r < repeats; ++r) {
+    const Clock::time_point t0 = Clock::now();
+    const powerflow::SolveSummary s = pf.solve(options);
+    us[static_cast<size_t>(r)] = elapsed_us(t0, Clock::now());
+    *iterations = s.iterations;
+  }
+  return median(std::move(us));
+}
+
+// The RL step: every load at base x U(0.8, 1.2) (kW and kvar drawn independently), then a
+// warm-started solve. The draws happen before the clock starts: the bench times the engine.
+StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& loads,
+                     powerflow::SolveOptions options, double tolerance, int steps,
+                     std::uint64_t seed) {
+  options.tolerance = tolerance;
+  std::mt19937_64 rng(seed);
+  std::vector<double> factors(2 * loads.size());
+  std::vector<double> us(static_cast<size_t>(steps));
+  StepStats stats;
+  long iterations = 0;
+  for (int s = 0; s < steps; ++s) {
+    for (double& f : factors) f = uniform(rng, 0.8, 1.2);
+    const std::uint64_t allocs0 = g_allocations.load(std::memory_order_relaxed);
+    const Clock::time_point t0 = Clock::now();
+    for (size_t i = 0; i < loads.size(); ++i) {
+      pf.set_injection_power(loads[i].injection, loads[i].p_kw * factors[2 * i],
+                             loads[i].q_kvar * factors[2 * i + 1]);
+    }
+    const powerflow::SolveSummary summary = pf.solve(options);
+    us[static_cast<size_t>(s)] = elapsed_us(t0, Clock::now());
+    stats.allocations += g_allocations.load(std::memory_order_relaxed) - allocs0;
+    iterations += summary.iterations;
+    if (!summary.converged()) ++stats.failures;
+  }
+  stats.step_us = median(std::move(us));
+  stats.iterations_mean = steps > 0 ? static_cast<double>(iterations) / steps : 0;
+  return stats;
+}
+
+PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed, int steps) {
+  powerflow::Session session;
+  load_feeder(&session, script, seed);
+  session.ensure_solved();  // the script's first solve: RegControl/CapControl act here
+  if (!session.last().last.converged()) {
+    throw Error("bench: the base case did not converge: " + session.last().last.report());
+  }
+  // From here on controls are frozen: we call PowerFlow::solve, never the control loop.
+  powerflow::PowerFlow& pf = session.powerflow();
+  const powerflow::SolveOptions options = session.options();
+  const std::vector<LoadBase> loads = enabled_loads(pf, session.circuit().loads.size());
+
+  PowerflowBench b;
+  b.nodes = pf.network().num_nodes();
+  b.loads = static_cast<int>(loads.size());
+  b.steps = steps;
+  b.solve_us = time_resolve_us(pf, options, std::max(steps, 100), &b.solve_iterations);
+  b.loose = time_steps(pf, loads, options, 1e-4, steps, seed);
+  restore_base(pf, loads);
+  (void)pf.solve(options);
+  b.tight = time_steps(pf, loads, options, 1e-8, steps, seed);
+  restore_base(pf, loads);
+  return b;
+}
+
+void print_table(const PowerflowBench& b, const std::string& model) {
+  std::printf("model              %s\n", model.c_str());
+  std::printf("nodes, loads       %d, %d\n", b.nodes, b.loads);
+  std::printf("solve_us           %10.2f   warm re-solve, unchanged case (%d iterations)\n",
+              b.solve_us, b.solve_iterations);
+  std::printf("step_us            %10.2f   set all loads' P/Q, solve to 1e-4 (median of %d)\n",
+              b.loose.step_us, b.steps);
+  std::printf("iterations_mean    %10.2f\n", b.loose.iterations_mean);
+  std::printf("failures           %10d\n", b.loose.failures);
+  std::printf(
+      "step_us_tight      %10.2f   same steps solved to 1e-8 (%.2f iterations, %d "
+      "failures)\n",
+      b.tight.step_us, b.tight.iterations_mean, b.tight.failures);
+  std::printf("allocations/step   %10.2f\n",
+              b.steps > 0
+                  ? static_cast<double>(b.loose.allocations + b.tight.allocations) / (2.0 * b.steps)
+                  : 0.0);
+}
+
+nlohmann::json to_json(const PowerflowBench& b, const std::string& model, std::uint64_t seed) {
+  nlohmann::json j;
+  j["bench"] = "powerflow";
+  j["model"] = model;
+  j["seed"] = seed;
+  j["steps"] = b.steps;
+  j["nodes"] = b.nodes;
+  j["loads"] = b.loads;
+  j["solve_us"] = b.solve_us;
+  j["solve_iterations"] = b.solve_iterations;
+  j["step_us"] = b.loose.step_us;
+  j["iterations_mean"] = b.loose.iterations_mean;
+  j["failures"] = b.loose.failures;
+  j["step_us_tight"] = b.tight.step_us;
+  j["iterations_mean_tight"] = b.tight.iterations_mean;
+  j["failures_tight"] = b.tight.failures;
+  j["allocations"] = b.loose.allocations + b.tight.allocations;
+  return j;
+}
+
+void register_bench_powerflow(CLI::App& bench, int* exit_code) {
+  auto* cmd = bench.add_subcommand(
+      "powerflow",
+      "Time the power flow as an RL step uses it. Runs the script (its first solve lets\n"
+      "RegControl/CapControl act), then freezes controls and reports: solve_us (median warm\n"
+      "re-solve of the unchanged case), step_us (median of: every load's kW and kvar set to\n"
+      "base x U(0.8, 1.2), then solve to 1e-4), iterations_mean, step_us_tight (same at 1e-8).");
+  auto model = std::make_shared<std::string>();
+  auto builtin = std::make_shared<bool>(false);
+  auto steps = std::make_shared<int>(1000);
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("--model", *model, "OpenDSS script (.dss) of the feeder");
+  cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder");
+  cmd->add_option("--steps", *steps, "Random load steps to time (>= 1)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", *seed, "Seed of the load draws (and of the built-in feeder)")
+      ->capture_default_str();
+  cmd->add_flag("--json", *json, "Print the figures as one JSON object on the last line");
+  cmd->callback([=] {
+    if (model->empty() == !*builtin) {
+      throw Error("bench powerflow needs exactly one of --model SCRIPT or --builtin");
+    }
+    const std::string name = *builtin ? "builtin" : *model;
+    const PowerflowBench b = run_powerflow_bench(*builtin ? "" : *model, *seed, *steps);
+    if (*json) {
+      std::printf("%s\n", to_json(b, name, *seed).dump().c_str());
+    } else {
+      print_table(b, name);
+    }
+    // Non-converged RL steps are a defect; at 1e-8 the iteration limit may legitimately bind.
+    *exit_code = b.loose.failures > 0 ? 1 : 0;
+  });
+}
+
+}  // namespace
 
 void register_bench(CLI::App& app, int* exit_code) {
-  (void)app;
-  (void)exit_code;
+  auto* bench = app.add_subcommand("bench", "Time gridrl's hot paths (see docs/benchmarks.md)");
+  bench->require_subcommand(1);
+  register_bench_powerflow(*bench, exit_code);
+  // register_bench_env(*bench, exit_code);    <- environment steps per second (to come)
+  // register_bench_train(*bench, exit_code);  <- one PPO update (to come)
 }
 
 }  // namespace gridrl::app

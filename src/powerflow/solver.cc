@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "common/error.h"
@@ -23,10 +24,18 @@ bool SolveOptions::IsValid(std::string* error) const {
 std::string SolveSummary::report() const {
   std::ostringstream out;
   switch (status) {
-    case SolveStatus::kConverged: out << "converged"; break;
-    case SolveStatus::kMaxIterations: out << "NOT converged (iteration limit)"; break;
-    case SolveStatus::kSingular: out << "FAILED (singular admittance matrix)"; break;
-    case SolveStatus::kDiverged: out << "FAILED (diverged)"; break;
+    case SolveStatus::kConverged:
+      out << "converged";
+      break;
+    case SolveStatus::kMaxIterations:
+      out << "NOT converged (iteration limit)";
+      break;
+    case SolveStatus::kSingular:
+      out << "FAILED (singular admittance matrix)";
+      break;
+    case SolveStatus::kDiverged:
+      out << "FAILED (diverged)";
+      break;
   }
   out << " after " << iterations << " iterations, max |dV| " << max_change_pu << " pu";
   return out.str();
@@ -43,7 +52,8 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
     const model::Load& load = circuit.loads.items()[k];
     if (!load.enabled) continue;
     load_to_injection_[k] = static_cast<int>(injections_.size());
-    injections_.push_back(make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, k)));
+    injections_.push_back(
+        make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, k)));
   }
   pv_to_injection_.assign(circuit.pvsystems.size(), -1);
   for (size_t k = 0; k < circuit.pvsystems.size(); ++k) {
@@ -63,21 +73,26 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
       inj.to[static_cast<size_t>(i)] =
           delta ? nodes[static_cast<size_t>((i + 1) % nc)] : nodes[static_cast<size_t>(pv.phases)];
     }
-    const double vb_ln = (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0)
-                                                            : pv.kv * 1000.0;
+    const double vb_ln =
+        (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0) : pv.kv * 1000.0;
     inj.vbase_v = delta && (pv.phases == 2 || pv.phases == 3) ? vb_ln * std::sqrt(3.0) : vb_ln;
     // Snapshot output: irradiance x Pmpp, limited by kVA with var priority (OpenDSS default).
     double p_kw = pv.irradiance * pv.pmpp;
     if (p_kw < pv.pct_cutin / 100.0 * pv.kva) p_kw = 0;
-    double q_kvar = pv.kvar_given ? pv.kvar
-                                  : (pv.pf == 1.0 ? 0.0
-                                                  : std::copysign(p_kw * std::sqrt(1.0 / (pv.pf * pv.pf) - 1.0), pv.pf));
+    double q_kvar =
+        pv.kvar_given
+            ? pv.kvar
+            : (pv.pf == 1.0 ? 0.0
+                            : std::copysign(p_kw * std::sqrt(1.0 / (pv.pf * pv.pf) - 1.0), pv.pf));
     q_kvar = std::clamp(q_kvar, -pv.kva, pv.kva);
     if (std::hypot(p_kw, q_kvar) > pv.kva) p_kw = std::sqrt(pv.kva * pv.kva - q_kvar * q_kvar);
     inj.set_power(-p_kw, -q_kvar);
     pv_to_injection_[k] = static_cast<int>(injections_.size());
     injections_.push_back(inj);
   }
+  inv_vbase_.resize(vbase_.size());
+  for (size_t i = 0; i < vbase_.size(); ++i) inv_vbase_[i] = vbase_[i] > 0 ? 1.0 / vbase_[i] : 0.0;
+  rebuild_branch_kernels();
   v_.assign(static_cast<size_t>(n), cplx(0, 0));
   rhs_.assign(static_cast<size_t>(n), cplx(0, 0));
   vmag_prev_.assign(static_cast<size_t>(n), 0.0);
@@ -86,7 +101,8 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
   // Initial voltages: one direct solve with the sources only (OpenDSS SolveYDirect).
   v_ = network_.source_currents();
   lu_.solve(v_.data());
-  for (int i = 0; i < n; ++i) vmag_prev_[static_cast<size_t>(i)] = std::abs(v_[static_cast<size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    vmag_prev_[static_cast<size_t>(i)] = std::abs(v_[static_cast<size_t>(i)]);
 }
 
 Injection PowerFlow::make_load_injection(const model::Load& load,
@@ -116,11 +132,13 @@ Injection PowerFlow::make_load_injection(const model::Load& load,
 
 int PowerFlow::add_injection_like_load(size_t load_index) {
   const model::Load& load = circuit_.loads.items().at(load_index);
-  Injection inj = make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, load_index));
+  Injection inj =
+      make_load_injection(load, network_.element_nodes(model::ElementClass::kLoad, load_index));
   inj.model = 1;
   inj.y_in_matrix = cplx(0, 0);
   inj.set_power(0, 0);
   injections_.push_back(inj);
+  rebuild_branch_kernels();
   return static_cast<int>(injections_.size()) - 1;
 }
 
@@ -129,6 +147,43 @@ int PowerFlow::pv_injection(size_t pv_index) const { return pv_to_injection_.at(
 
 void PowerFlow::set_injection_power(int k, double p_kw, double q_kvar) {
   injections_[static_cast<size_t>(k)].set_power(p_kw, q_kvar);
+  update_branch_kernels(k);
+}
+
+void PowerFlow::rebuild_branch_kernels() {
+  kernels_.clear();
+  first_kernel_.clear();
+  for (size_t k = 0; k < injections_.size(); ++k) {
+    const Injection& inj = injections_[k];
+    first_kernel_.push_back(static_cast<int>(kernels_.size()));
+    for (int b = 0; b < inj.branches; ++b) {
+      BranchKernel kb;
+      kb.from = inj.from[static_cast<size_t>(b)];
+      kb.to = inj.to[static_cast<size_t>(b)];
+      kb.injection = static_cast<int>(k);
+      kernels_.push_back(kb);
+    }
+    update_branch_kernels(static_cast<int>(k));
+  }
+}
+
+void PowerFlow::update_branch_kernels(int k) {
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  // The band where Injection::current() returns conj(S / V): loads need |V| above both
+  // vlowpu and vminpu, PV systems only above vminpu; both at most vmaxpu.
+  const double v95 = inj.vminpu * inj.vbase_v;
+  const double lo = inj.interpolate_low ? std::max(v95, inj.vlowpu * inj.vbase_v) : v95;
+  const double hi = inj.vmaxpu * inj.vbase_v;
+  const bool has_pq_band = inj.model == 1;
+  for (int b = 0; b < inj.branches; ++b) {
+    BranchKernel& kb = kernels_[static_cast<size_t>(first_kernel_[static_cast<size_t>(k)] + b)];
+    kb.y_re = inj.y_in_matrix.real();
+    kb.y_im = inj.y_in_matrix.imag();
+    kb.p_w = inj.p_w;
+    kb.q_var = inj.q_var;
+    kb.lo2 = has_pq_band ? lo * lo : std::numeric_limits<double>::infinity();
+    kb.hi2 = hi * hi;
+  }
 }
 
 double PowerFlow::injection_p_kw(int k) const {
@@ -150,8 +205,9 @@ void PowerFlow::refactor_if_needed() {
   if (!needs_factor_) return;
   network_.assemble(&y_values_);
   if (!lu_.factor(y_values_)) {
-    throw Error("the admittance matrix is singular: some node is isolated or floating (check "
-                "for buses connected to nothing but open or delta windings)");
+    throw Error(
+        "the admittance matrix is singular: some node is isolated or floating (check "
+        "for buses connected to nothing but open or delta windings)");
   }
   needs_factor_ = false;
 }
@@ -165,9 +221,9 @@ void PowerFlow::refresh_primitive(model::ElementClass cls, size_t index) {
                                 transformer_yprim(circuit_.transformers.items()[index], true));
       break;
     case model::ElementClass::kCapacitor:
-      network_.update_primitive(static_cast<size_t>(p),
-                                capacitor_yprim(circuit_.capacitors.items()[index],
-                                                circuit_.base_frequency_hz));
+      network_.update_primitive(
+          static_cast<size_t>(p),
+          capacitor_yprim(circuit_.capacitors.items()[index], circuit_.base_frequency_hz));
       break;
     default:
       throw Error("internal: refresh_primitive supports transformers and capacitors");
@@ -175,19 +231,56 @@ void PowerFlow::refresh_primitive(model::ElementClass cls, size_t index) {
   needs_factor_ = true;
 }
 
+// Adds every branch's compensation current  y_in_Y * V - I(V)  to `current`.
+// Fast path (constant PQ in its band): I = conj(S / V) = conj(S) V / |V|^2, so
+// comp = (y_in - conj(S) / |V|^2) V: one real division, no hypot and no complex division
+// (__divdc3). The band test compares |V|^2 with the squared limits, which decides exactly as
+// Injection::current's |V| comparisons except within an ulp of a band edge.
+// With the hypot-free convergence test this took the Iowa 240 step from ~47 to ~30 us (perf
+// showed hypot 15%, __divdc3 3%, Injection::current 4% before); see docs/benchmarks.md.
 void PowerFlow::add_compensation(std::vector<cplx>* current) const {
   cplx* rhs = current->data();
   const cplx* v = v_.data();
-  for (const Injection& inj : injections_) {
-    for (int b = 0; b < inj.branches; ++b) {
-      const int from = inj.from[static_cast<size_t>(b)];
-      const int to = inj.to[static_cast<size_t>(b)];
-      const cplx vb = (from >= 0 ? v[from] : cplx(0, 0)) - (to >= 0 ? v[to] : cplx(0, 0));
-      const cplx comp = inj.y_in_matrix * vb - inj.current(vb);
-      if (from >= 0) rhs[from] += comp;
-      if (to >= 0) rhs[to] -= comp;
+  for (const BranchKernel& kb : kernels_) {
+    const cplx vb = (kb.from >= 0 ? v[kb.from] : cplx(0, 0)) - (kb.to >= 0 ? v[kb.to] : cplx(0, 0));
+    const double vr = vb.real(), vi = vb.imag();
+    const double x2 = vr * vr + vi * vi;
+    cplx comp;
+    if (x2 > kb.lo2 && x2 <= kb.hi2) {
+      const double inv = 1.0 / x2;
+      const double gr = kb.y_re - kb.p_w * inv, gi = kb.y_im + kb.q_var * inv;
+      comp = cplx(gr * vr - gi * vi, gr * vi + gi * vr);
+    } else {
+      const Injection& inj = injections_[static_cast<size_t>(kb.injection)];
+      comp = inj.y_in_matrix * vb - inj.current(vb);
     }
+    if (kb.from >= 0) rhs[kb.from] += comp;
+    if (kb.to >= 0) rhs[kb.to] -= comp;
   }
+}
+
+// OpenDSS's convergence measure, max_i | |V_i| - |V_i,prev| | / Vbase_i (relative change
+// where a node has no base), and records |V_new| for the next iteration. |V| as
+// sqrt(re^2 + im^2) rather than std::abs (a hypot call, 15% of a step before); and a
+// multiplication by 1/Vbase instead of a division.
+double PowerFlow::convergence_measure(const std::vector<cplx>& v_new, bool* finite) {
+  const size_t n = v_new.size();
+  const double* vn = reinterpret_cast<const double*>(v_new.data());
+  double* prev = vmag_prev_.data();
+  const double* inv_vb = inv_vbase_.data();
+  double max_change = 0;
+  bool ok = true;
+  for (size_t i = 0; i < n; ++i) {
+    const double re = vn[2 * i], im = vn[2 * i + 1];
+    const double mag = std::sqrt(re * re + im * im);
+    ok &= mag <= std::numeric_limits<double>::max();  // false for inf and NaN
+    const double change = inv_vb[i] > 0 ? std::fabs(mag - prev[i]) * inv_vb[i]
+                                        : (mag != 0 ? std::fabs(1.0 - prev[i] / mag) : 0.0);
+    max_change = std::max(max_change, change);
+    prev[i] = mag;
+  }
+  *finite = ok;
+  return max_change;
 }
 
 SolveSummary PowerFlow::solve(const SolveOptions& options) {
@@ -195,23 +288,13 @@ SolveSummary PowerFlow::solve(const SolveOptions& options) {
   if (!options.IsValid(&why)) throw Error("power-flow options: " + why);
   refactor_if_needed();
   SolveSummary summary;
-  const size_t n = v_.size();
   const std::vector<cplx>& source = network_.source_currents();
   for (int it = 1; it <= options.max_iterations; ++it) {
     std::copy(source.begin(), source.end(), rhs_.begin());
     add_compensation(&rhs_);
     lu_.solve(rhs_.data());
-    double max_change = 0;
     bool finite = true;
-    for (size_t i = 0; i < n; ++i) {
-      const double mag = std::abs(rhs_[i]);
-      if (!std::isfinite(mag)) finite = false;
-      const double vb = vbase_[i];
-      const double change = vb > 0 ? std::fabs(mag - vmag_prev_[i]) / vb
-                                   : (mag != 0 ? std::fabs(1.0 - vmag_prev_[i] / mag) : 0.0);
-      max_change = std::max(max_change, change);
-      vmag_prev_[i] = mag;
-    }
+    const double max_change = convergence_measure(rhs_, &finite);
     summary.iterations = it;
     summary.max_change_pu = max_change;
     if (!finite || max_change > 1e6) {
@@ -235,7 +318,8 @@ std::vector<cplx> PowerFlow::terminal_currents(model::ElementClass cls, size_t i
   const size_t m = prim.nodes.size();
   CVector vt(static_cast<long>(m));
   for (size_t k = 0; k < m; ++k) {
-    vt(static_cast<long>(k)) = prim.nodes[k] >= 0 ? v_[static_cast<size_t>(prim.nodes[k])] : cplx(0, 0);
+    vt(static_cast<long>(k)) =
+        prim.nodes[k] >= 0 ? v_[static_cast<size_t>(prim.nodes[k])] : cplx(0, 0);
   }
   const CVector i = prim.y * vt;
   std::vector<cplx> out(m);

@@ -80,6 +80,23 @@ class PowerFlow {
   Injection make_load_injection(const model::Load& load, const std::vector<int>& nodes) const;
   void refactor_if_needed();
   void add_compensation(std::vector<cplx>* current) const;
+  double convergence_measure(const std::vector<cplx>& v_new, bool* finite);
+  void rebuild_branch_kernels();
+  void update_branch_kernels(int k);
+
+  // The hot-loop view of the injections, one entry per phase branch, kept in step with
+  // injections_ by set_injection_power. A constant-PQ branch inside its normal voltage band
+  // (the usual case in an RL step) is computed inline from these few numbers: no std::abs,
+  // no complex division, no model dispatch; anything else falls back to Injection::current.
+  struct BranchKernel {
+    int from = kGround, to = kGround;
+    int injection = 0;
+    double y_re = 0, y_im = 0;  // Injection::y_in_matrix
+    double p_w = 0, q_var = 0;  // constant-PQ power of this branch
+    // Normal band as squared branch voltages: constant PQ when lo2 < |V|^2 <= hi2.
+    // lo2 = +inf for models that have no constant-PQ band (2, 4, 5): always the slow path.
+    double lo2 = 0, hi2 = 0;
+  };
 
   model::Circuit& circuit_;
   Network network_;
@@ -87,8 +104,11 @@ class PowerFlow {
   std::vector<cplx> y_values_;
   bool needs_factor_ = true;
   std::vector<Injection> injections_;
+  std::vector<BranchKernel> kernels_;
+  std::vector<int> first_kernel_;  // per injection: index of its first branch in kernels_
   std::vector<int> load_to_injection_, pv_to_injection_;
   std::vector<double> vbase_;      // per node, volts (0: use relative test)
+  std::vector<double> inv_vbase_;  // 1 / vbase_ (0 where vbase_ is 0)
   std::vector<cplx> v_;            // node voltages
   std::vector<cplx> rhs_;          // work vector
   std::vector<double> vmag_prev_;  // |V| of the previous iteration

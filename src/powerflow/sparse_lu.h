@@ -23,6 +23,9 @@ class SparseLU {
   bool factor(const std::vector<std::complex<double>>& values);
   // Solves A x = b in place (b has n entries).
   void solve(std::complex<double>* b) const;
+  // Uses klu_z_solve instead of gridrl's own triangular solves on the extracted factors (for
+  // tests that compare the two, and for timing comparisons).
+  void set_use_klu_solve(bool use_klu);
   bool factored() const;
   // Reciprocal condition estimate of the last factorization (cheap, KLU rcond).
   double rcond() const;
