@@ -38,6 +38,7 @@ find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 QUIET)
+find_package(nlohmann_json 3 REQUIRED)
 
 function(gridrl_module name)
   add_library(${name} STATIC ${ARGN})
@@ -53,8 +54,6 @@ gridrl_module(gridrl_dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/propert
               src/dss/properties_transformer.cc src/dss/properties_other.cc)
 target_link_libraries(gridrl_dss PUBLIC gridrl_model gridrl_common)
 gridrl_module(gridrl_feeders src/feeders/builtin_feeder.cc)
-gridrl_module(gridrl_data src/data/load_data.cc src/data/csv_table.cc src/data/q_synthesis.cc)
-target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders)
 
 file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
 if(GRIDRL_POWERFLOW_SOURCES)
@@ -69,7 +68,8 @@ file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
   add_executable(gridrl ${GRIDRL_APP_SOURCES})
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
-  target_link_libraries(gridrl PRIVATE gridrl_powerflow gridrl_feeders gridrl_dss Threads::Threads)
+  target_link_libraries(gridrl PRIVATE gridrl_powerflow gridrl_feeders gridrl_dss Threads::Threads
+                        nlohmann_json::nlohmann_json)
   set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 endif()
 
