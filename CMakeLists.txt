@@ -54,6 +54,8 @@ gridrl_module(gridrl_dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/propert
               src/dss/properties_transformer.cc src/dss/properties_other.cc)
 target_link_libraries(gridrl_dss PUBLIC gridrl_model gridrl_common)
 gridrl_module(gridrl_feeders src/feeders/builtin_feeder.cc)
+gridrl_module(gridrl_data src/data/load_data.cc src/data/csv_table.cc src/data/q_synthesis.cc)
+target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders)
 
 file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
 if(GRIDRL_POWERFLOW_SOURCES)
