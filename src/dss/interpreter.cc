@@ -25,32 +25,52 @@ struct ClassName {
 };
 
 const ClassName kClasses[] = {
-    {"vsource", ElementClass::kVsource},       {"line", ElementClass::kLine},
+    {"vsource", ElementClass::kVsource},         {"line", ElementClass::kLine},
     {"transformer", ElementClass::kTransformer}, {"capacitor", ElementClass::kCapacitor},
-    {"reactor", ElementClass::kReactor},       {"load", ElementClass::kLoad},
-    {"pvsystem", ElementClass::kPVSystem},     {"regcontrol", ElementClass::kRegControl},
-    {"capcontrol", ElementClass::kCapControl}, {"linecode", ElementClass::kLineCode},
-    {"xfmrcode", ElementClass::kXfmrCode},     {"loadshape", ElementClass::kLoadShape},
-    {"wiredata", ElementClass::kWireData},     {"linegeometry", ElementClass::kLineGeometry},
+    {"reactor", ElementClass::kReactor},         {"load", ElementClass::kLoad},
+    {"pvsystem", ElementClass::kPVSystem},       {"regcontrol", ElementClass::kRegControl},
+    {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
+    {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
+    {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "energymeter", "monitor", "fuse", "relay", "recloser", "swtcontrol", "sensor",
-    "growthshape", "tcc_curve", "spectrum", "xycurve", "tshape", "priceshape",
+    "energymeter", "monitor",   "fuse",     "relay",   "recloser", "swtcontrol", "sensor",
+    "growthshape", "tcc_curve", "spectrum", "xycurve", "tshape",   "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
 const char* const kUnsupportedClasses[] = {
-    "generator", "storage", "storagecontroller", "isource", "invcontrol", "expcontrol",
-    "linespacing", "cndata", "tsdata", "indmach012", "upfc", "upfccontrol", "gicline",
-    "gictransformer", "vccs", "windgen", "gendispatcher", "esppvcontrol", "vsconverter",
-    "fault", "autotrans", "genericpccontrol", "dynamicexp",
+    "generator",        "storage",        "storagecontroller",
+    "isource",          "invcontrol",     "expcontrol",
+    "linespacing",      "cndata",         "tsdata",
+    "indmach012",       "upfc",           "upfccontrol",
+    "gicline",          "gictransformer", "vccs",
+    "windgen",          "gendispatcher",  "esppvcontrol",
+    "vsconverter",      "fault",          "autotrans",
+    "genericpccontrol", "dynamicexp",
 };
 
 enum class Verb {
-  kNew, kEdit, kMore, kRedirect, kCompile, kClear, kSet, kCalcVoltageBases, kBusCoords,
-  kSolve, kBatchEdit, kDisable, kEnable, kOpen, kClose, kIgnored, kSetkVBase, kUnknown
+  kNew,
+  kEdit,
+  kMore,
+  kRedirect,
+  kCompile,
+  kClear,
+  kSet,
+  kCalcVoltageBases,
+  kBusCoords,
+  kSolve,
+  kBatchEdit,
+  kDisable,
+  kEnable,
+  kOpen,
+  kClose,
+  kIgnored,
+  kSetkVBase,
+  kUnknown
 };
 
 struct VerbName {
@@ -60,28 +80,50 @@ struct VerbName {
 
 // OpenDSS accepts abbreviated commands; the table order decides ties ("m" is More).
 const VerbName kVerbs[] = {
-    {"new", Verb::kNew},           {"edit", Verb::kEdit},
-    {"more", Verb::kMore},         {"m", Verb::kMore},
-    {"~", Verb::kMore},            {"redirect", Verb::kRedirect},
-    {"compile", Verb::kCompile},   {"clear", Verb::kClear},
-    {"set", Verb::kSet},           {"calcvoltagebases", Verb::kCalcVoltageBases},
-    {"buscoords", Verb::kBusCoords}, {"solve", Verb::kSolve},
-    {"batchedit", Verb::kBatchEdit}, {"disable", Verb::kDisable},
-    {"enable", Verb::kEnable},     {"open", Verb::kOpen},
-    {"close", Verb::kClose},       {"setkvbase", Verb::kSetkVBase},
-    {"show", Verb::kIgnored},      {"plot", Verb::kIgnored},
-    {"export", Verb::kIgnored},    {"visualize", Verb::kIgnored},
-    {"interpolate", Verb::kIgnored}, {"help", Verb::kIgnored},
-    {"cleanup", Verb::kIgnored},   {"closedi", Verb::kIgnored},
-    {"sample", Verb::kIgnored},    {"reset", Verb::kIgnored},
-    {"totals", Verb::kIgnored},    {"summary", Verb::kIgnored},
-    {"latlongcoords", Verb::kIgnored}, {"makebuslist", Verb::kIgnored},
-    {"guids", Verb::kIgnored},     {"fileedit", Verb::kIgnored},
-    {"obfuscate", Verb::kIgnored}, {"zsc", Verb::kIgnored},
-    {"currents", Verb::kIgnored},  {"voltages", Verb::kIgnored},
-    {"powers", Verb::kIgnored},    {"losses", Verb::kIgnored},
-    {"var", Verb::kIgnored},       {"addbusmarker", Verb::kIgnored},
-    {"clearbusmarkers", Verb::kIgnored}, {"relcalc", Verb::kIgnored},
+    {"new", Verb::kNew},
+    {"edit", Verb::kEdit},
+    {"more", Verb::kMore},
+    {"m", Verb::kMore},
+    {"~", Verb::kMore},
+    {"redirect", Verb::kRedirect},
+    {"compile", Verb::kCompile},
+    {"clear", Verb::kClear},
+    {"set", Verb::kSet},
+    {"calcvoltagebases", Verb::kCalcVoltageBases},
+    {"buscoords", Verb::kBusCoords},
+    {"solve", Verb::kSolve},
+    {"batchedit", Verb::kBatchEdit},
+    {"disable", Verb::kDisable},
+    {"enable", Verb::kEnable},
+    {"open", Verb::kOpen},
+    {"close", Verb::kClose},
+    {"setkvbase", Verb::kSetkVBase},
+    {"show", Verb::kIgnored},
+    {"plot", Verb::kIgnored},
+    {"export", Verb::kIgnored},
+    {"visualize", Verb::kIgnored},
+    {"interpolate", Verb::kIgnored},
+    {"help", Verb::kIgnored},
+    {"cleanup", Verb::kIgnored},
+    {"closedi", Verb::kIgnored},
+    {"sample", Verb::kIgnored},
+    {"reset", Verb::kIgnored},
+    {"totals", Verb::kIgnored},
+    {"summary", Verb::kIgnored},
+    {"latlongcoords", Verb::kIgnored},
+    {"makebuslist", Verb::kIgnored},
+    {"guids", Verb::kIgnored},
+    {"fileedit", Verb::kIgnored},
+    {"obfuscate", Verb::kIgnored},
+    {"zsc", Verb::kIgnored},
+    {"currents", Verb::kIgnored},
+    {"voltages", Verb::kIgnored},
+    {"powers", Verb::kIgnored},
+    {"losses", Verb::kIgnored},
+    {"var", Verb::kIgnored},
+    {"addbusmarker", Verb::kIgnored},
+    {"clearbusmarkers", Verb::kIgnored},
+    {"relcalc", Verb::kIgnored},
 };
 
 Verb lookup_verb(const std::string& word) {
@@ -114,8 +156,12 @@ std::string read_whole_file(const std::string& path, const SourceLocation& where
   std::ostringstream text;
   text << in.rdbuf();
   std::string s = text.str();
-  if (s.find('\0') != std::string::npos) {
-    throw Error(SourceLocation{path, 0}, "this is a binary file, not an OpenDSS script");
+  const size_t nul = s.find('\0');
+  if (nul != std::string::npos) {
+    const int line =
+        1 + static_cast<int>(std::count(s.begin(), s.begin() + static_cast<long>(nul), '\n'));
+    throw Error(SourceLocation{path, line},
+                "binary byte 0x00: this is a binary file, not an OpenDSS script");
   }
   return s;
 }
@@ -140,8 +186,8 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
     if (p.name.empty()) {
       ++last;
       if (last >= static_cast<int>(table.size())) {
-        throw Error(ctx.where, "too many positional values for " + ctx.element + " (at '" +
-                                   p.value + "')");
+        throw Error(ctx.where,
+                    "too many positional values for " + ctx.element + " (at '" + p.value + "')");
       }
     } else if (iequals(p.name, "like")) {
       const T* other = list.find(to_lower(p.value));
@@ -205,7 +251,7 @@ void Interpreter::run_command(const std::string& line, const SourceLocation& whe
   if (dir_stack_.empty()) dir_stack_.push_back(fs::current_path().string());
   const std::string text = trim(strip_comment(line));
   if (text.empty()) return;
-  execute(tokenize(text, where), where);
+  run_one(text, where);
 }
 
 void Interpreter::run_lines(const std::vector<std::string>& lines, const std::string& file) {
@@ -229,7 +275,25 @@ void Interpreter::run_lines(const std::vector<std::string>& lines, const std::st
     }
     line = trim(strip_comment(line));
     if (line.empty()) continue;
+    run_one(line, where);
+  }
+}
+
+void Interpreter::run_one(const std::string& line, const SourceLocation& where) {
+  try {
+    // "~kw=5" continues like "~ kw=5": the tilde is a command of its own.
+    if (line.size() > 1 && line[0] == '~' && line[1] != ' ') {
+      execute(tokenize("~ " + line.substr(1), where), where);
+      return;
+    }
     execute(tokenize(line, where), where);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // Last line of defence: whatever the reader failed on, the user learns where. The fuzzer
+    // treats this message as a finding (it means a check is missing).
+    throw InternalError(where,
+                        std::string("internal error while reading '") + line + "': " + e.what());
   }
 }
 
@@ -240,32 +304,60 @@ std::string Interpreter::resolve_path(const std::string& path_text) const {
   }
   fs::path path(p);
   if (path.is_relative() && !dir_stack_.empty()) path = fs::path(dir_stack_.back()) / path;
-  if (fs::exists(path)) return path.lexically_normal().string();
-  // Scripts written on Windows name files case-insensitively.
+  // error_code overloads throughout: a name the OS rejects (too long, bad characters) must
+  // become "not found" here, not a filesystem_error escaping the reader.
   std::error_code ec;
+  if (fs::exists(path, ec)) return path.lexically_normal().string();
+  // Scripts written on Windows name files case-insensitively.
   const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (iequals(entry.path().filename().string(), path.filename().string())) {
-      return entry.path().lexically_normal().string();
+  fs::directory_iterator it(dir, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    if (iequals(it->path().filename().string(), path.filename().string())) {
+      return it->path().lexically_normal().string();
     }
   }
   return path.lexically_normal().string();
 }
 
+void Interpreter::check_readable(const std::string& path, const std::string& what,
+                                 const std::string& path_text, const SourceLocation& where) const {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) {
+    throw Error(where, what + ": file '" + path_text + "' not found (looked for " + path + ")");
+  }
+  if (fs::is_directory(st)) {
+    throw Error(where, what + ": '" + path_text + "' is a directory, not a file");
+  }
+  // A FIFO, /dev/zero or /dev/stdin would block or never end.
+  if (!fs::is_regular_file(st)) {
+    throw Error(where, what + ": '" + path_text + "' is not a regular file");
+  }
+}
+
+std::string Interpreter::include_chain(const std::string& canonical) const {
+  std::string chain;
+  for (const std::string& f : include_stack_) chain += fs::path(f).filename().string() + " -> ";
+  return chain + fs::path(canonical).filename().string();
+}
+
 void Interpreter::include(const std::string& path_text, bool is_compile,
                           const SourceLocation& where) {
+  const std::string verb = is_compile ? "Compile" : "Redirect";
   const std::string path = resolve_path(path_text);
-  if (!fs::exists(path)) {
-    throw Error(where, std::string(is_compile ? "Compile" : "Redirect") + ": file '" +
-                           path_text + "' not found (looked for " + path + ")");
-  }
-  if (fs::is_directory(path)) throw Error(where, "'" + path + "' is a directory, not a script");
-  const std::string canonical = fs::weakly_canonical(path).string();
+  check_readable(path, verb, path_text, where);
+  std::error_code ec;
+  std::string canonical = fs::weakly_canonical(path, ec).string();
+  if (ec) canonical = path;
   if (std::find(include_stack_.begin(), include_stack_.end(), canonical) != include_stack_.end()) {
-    throw Error(where, "'" + path_text + "' includes itself (Redirect/Compile loop)");
+    throw Error(where, verb + " '" + path_text +
+                           "' would read a file that is already being read "
+                           "(loop: " +
+                           include_chain(canonical) + ")");
   }
   if (static_cast<int>(include_stack_.size()) >= kMaxIncludeDepth) {
-    throw Error(where, "Redirect/Compile nested deeper than " + std::to_string(kMaxIncludeDepth));
+    throw Error(where, verb + " '" + path_text + "': Redirect/Compile nested deeper than " +
+                           std::to_string(kMaxIncludeDepth));
   }
   const std::string text = read_whole_file(path, where);
   const std::string dir = fs::path(canonical).parent_path().string();
@@ -282,6 +374,15 @@ void Interpreter::include(const std::string& path_text, bool is_compile,
   dir_stack_.pop_back();
   // Compile moves the current directory to the compiled file's folder (OpenDSS behaviour).
   if (is_compile && !dir_stack_.empty()) dir_stack_.back() = dir;
+}
+
+void Interpreter::check_connected(const SourceLocation& where) const {
+  const std::optional<model::IsolatedBus> isolated = model::find_isolated_bus(circuit_);
+  if (!isolated) return;
+  throw Error(where, "Solve: bus '" + isolated->bus + "' of " + isolated->element + " (" +
+                         isolated->defined_at.str() +
+                         ") is not connected to any source (isolated bus; check its lines, "
+                         "transformers and enabled=)");
 }
 
 void Interpreter::require_circuit(const SourceLocation& where, const std::string& what) const {
@@ -356,6 +457,7 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
                                  " is not supported (gridrl solves snapshots)");
         }
       }
+      check_connected(where);
       ++solve_count_;
       if (on_solve) on_solve(circuit_, where);
       break;
@@ -484,7 +586,8 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
       obj->defined_at = where;
       if (in_device_order) circuit_.device_order.push_back({cls, added.second});
     } else if (create) {
-      log::warn(where.str() + ": " + ctx.element + " is defined again; the new definition "
+      log::warn(where.str() + ": " + ctx.element +
+                " is defined again; the new definition "
                 "replaces it");
       auto added = list.add(name);
       obj = added.first;
@@ -495,35 +598,54 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
   };
 
   switch (cls) {
-    case ElementClass::kVsource: edit(circuit_.vsources, vsource_properties(), true); break;
-    case ElementClass::kLine: edit(circuit_.lines, line_properties(), true); break;
+    case ElementClass::kVsource:
+      edit(circuit_.vsources, vsource_properties(), true);
+      break;
+    case ElementClass::kLine:
+      edit(circuit_.lines, line_properties(), true);
+      break;
     case ElementClass::kTransformer: {
       model::Transformer& t = edit(circuit_.transformers, transformer_properties(), true);
       end_transformer_edit(t);
       break;
     }
-    case ElementClass::kCapacitor: edit(circuit_.capacitors, capacitor_properties(), true); break;
-    case ElementClass::kReactor: edit(circuit_.reactors, reactor_properties(), true); break;
-    case ElementClass::kLoad: edit(circuit_.loads, load_properties(), true); break;
-    case ElementClass::kPVSystem: edit(circuit_.pvsystems, pvsystem_properties(), true); break;
+    case ElementClass::kCapacitor:
+      edit(circuit_.capacitors, capacitor_properties(), true);
+      break;
+    case ElementClass::kReactor:
+      edit(circuit_.reactors, reactor_properties(), true);
+      break;
+    case ElementClass::kLoad:
+      edit(circuit_.loads, load_properties(), true);
+      break;
+    case ElementClass::kPVSystem:
+      edit(circuit_.pvsystems, pvsystem_properties(), true);
+      break;
     case ElementClass::kRegControl:
       edit(circuit_.regcontrols, regcontrol_properties(), false);
       break;
     case ElementClass::kCapControl:
       edit(circuit_.capcontrols, capcontrol_properties(), false);
       break;
-    case ElementClass::kLineCode: edit(circuit_.linecodes, linecode_properties(), false); break;
+    case ElementClass::kLineCode:
+      edit(circuit_.linecodes, linecode_properties(), false);
+      break;
     case ElementClass::kXfmrCode: {
       model::XfmrCode& t = edit(circuit_.xfmrcodes, xfmrcode_properties(), false);
       end_transformer_edit(t);
       break;
     }
-    case ElementClass::kLoadShape: edit(circuit_.loadshapes, loadshape_properties(), false); break;
-    case ElementClass::kWireData: edit(circuit_.wiredata, wiredata_properties(), false); break;
+    case ElementClass::kLoadShape:
+      edit(circuit_.loadshapes, loadshape_properties(), false);
+      break;
+    case ElementClass::kWireData:
+      edit(circuit_.wiredata, wiredata_properties(), false);
+      break;
     case ElementClass::kLineGeometry:
       edit(circuit_.linegeometries, linegeometry_properties(), false);
       break;
-    case ElementClass::kPassive: break;
+    case ElementClass::kPassive:
+      break;
   }
 }
 
@@ -556,8 +678,10 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       circuit_.settings.max_control_iterations = n;
     } else if (opt == "controlmode") {
       const std::string v = to_lower(p.value);
-      if (v.rfind("stat", 0) == 0) circuit_.settings.control_mode = model::ControlMode::kStatic;
-      else if (v == "off") circuit_.settings.control_mode = model::ControlMode::kOff;
+      if (v.rfind("stat", 0) == 0)
+        circuit_.settings.control_mode = model::ControlMode::kStatic;
+      else if (v == "off")
+        circuit_.settings.control_mode = model::ControlMode::kOff;
       else if (v.rfind("ev", 0) == 0 || v.rfind("time", 0) == 0) {
         throw Error(where, "ControlMode=" + p.value + " is not supported (use static or off)");
       } else {
@@ -571,9 +695,12 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       circuit_.settings.load_mult = to_double(p, opt, where);
     } else if (opt == "algorithm") {
       const std::string v = to_lower(p.value);
-      if (v.rfind("n", 0) == 0 && v.rfind("new", 0) != 0) circuit_.settings.algorithm = "normal";
-      else if (v.rfind("new", 0) == 0) circuit_.settings.algorithm = "newton";
-      else throw Error(where, "unknown algorithm '" + p.value + "'");
+      if (v.rfind("n", 0) == 0 && v.rfind("new", 0) != 0)
+        circuit_.settings.algorithm = "normal";
+      else if (v.rfind("new", 0) == 0)
+        circuit_.settings.algorithm = "newton";
+      else
+        throw Error(where, "unknown algorithm '" + p.value + "'");
     } else if (opt == "datapath") {
       if (!dir_stack_.empty()) dir_stack_.back() = resolve_path(p.value);
     } else {
@@ -603,27 +730,57 @@ void Interpreter::cmd_batchedit(const std::vector<Param>& params, const SourceLo
       if (std::regex_match(e.name, pattern)) names.push_back(e.name);
   };
   switch (cls) {
-    case ElementClass::kVsource: collect(circuit_.vsources); break;
-    case ElementClass::kLine: collect(circuit_.lines); break;
-    case ElementClass::kTransformer: collect(circuit_.transformers); break;
-    case ElementClass::kCapacitor: collect(circuit_.capacitors); break;
-    case ElementClass::kReactor: collect(circuit_.reactors); break;
-    case ElementClass::kLoad: collect(circuit_.loads); break;
-    case ElementClass::kPVSystem: collect(circuit_.pvsystems); break;
-    case ElementClass::kRegControl: collect(circuit_.regcontrols); break;
-    case ElementClass::kCapControl: collect(circuit_.capcontrols); break;
-    case ElementClass::kLineCode: collect(circuit_.linecodes); break;
-    case ElementClass::kXfmrCode: collect(circuit_.xfmrcodes); break;
-    case ElementClass::kLoadShape: collect(circuit_.loadshapes); break;
-    case ElementClass::kWireData: collect(circuit_.wiredata); break;
-    case ElementClass::kLineGeometry: collect(circuit_.linegeometries); break;
-    case ElementClass::kPassive: return;
+    case ElementClass::kVsource:
+      collect(circuit_.vsources);
+      break;
+    case ElementClass::kLine:
+      collect(circuit_.lines);
+      break;
+    case ElementClass::kTransformer:
+      collect(circuit_.transformers);
+      break;
+    case ElementClass::kCapacitor:
+      collect(circuit_.capacitors);
+      break;
+    case ElementClass::kReactor:
+      collect(circuit_.reactors);
+      break;
+    case ElementClass::kLoad:
+      collect(circuit_.loads);
+      break;
+    case ElementClass::kPVSystem:
+      collect(circuit_.pvsystems);
+      break;
+    case ElementClass::kRegControl:
+      collect(circuit_.regcontrols);
+      break;
+    case ElementClass::kCapControl:
+      collect(circuit_.capcontrols);
+      break;
+    case ElementClass::kLineCode:
+      collect(circuit_.linecodes);
+      break;
+    case ElementClass::kXfmrCode:
+      collect(circuit_.xfmrcodes);
+      break;
+    case ElementClass::kLoadShape:
+      collect(circuit_.loadshapes);
+      break;
+    case ElementClass::kWireData:
+      collect(circuit_.wiredata);
+      break;
+    case ElementClass::kLineGeometry:
+      collect(circuit_.linegeometries);
+      break;
+    case ElementClass::kPassive:
+      return;
   }
   for (const std::string& n : names) apply(cls, n, params, 2, where, false);
 }
 
 void Interpreter::cmd_buscoords(const std::string& path_text, const SourceLocation& where) {
   const std::string path = resolve_path(path_text);
+  check_readable(path, "BusCoords", path_text, where);
   std::ifstream in(path);
   if (!in) throw Error(where, "BusCoords: cannot open '" + path_text + "'");
   std::string line;

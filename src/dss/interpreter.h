@@ -13,6 +13,14 @@
 
 namespace gridrl::dss {
 
+// What the reader's last-resort net throws when a foreign exception (filesystem, regex,
+// allocation ...) escaped a command: still a clean "file:line: ..." message for the user, but
+// a distinct type so that the fuzzer can count it as a finding (a check is missing).
+class InternalError : public Error {
+ public:
+  using Error::Error;
+};
+
 class Interpreter {
  public:
   // Called when the script says Solve / CalcVoltageBases. The hooks may throw Error.
@@ -41,6 +49,7 @@ class Interpreter {
   };
 
   void run_lines(const std::vector<std::string>& lines, const std::string& file);
+  void run_one(const std::string& line, const SourceLocation& where);
   void execute(const std::vector<Param>& params, const SourceLocation& where);
   void include(const std::string& path_text, bool is_compile, const SourceLocation& where);
   void cmd_new(const std::vector<Param>& params, size_t first, const SourceLocation& where);
@@ -55,8 +64,15 @@ class Interpreter {
                    const SourceLocation& where);
   void apply(model::ElementClass cls, const std::string& name, const std::vector<Param>& params,
              size_t first, const SourceLocation& where, bool create);
+  // Throws when a load or PV system sits on a bus no enabled element connects to a source.
+  void check_connected(const SourceLocation& where) const;
   void require_circuit(const SourceLocation& where, const std::string& what) const;
   std::string resolve_path(const std::string& path_text) const;
+  // Throws unless `path` is an existing regular file (named `path_text` in the script).
+  void check_readable(const std::string& path, const std::string& what,
+                      const std::string& path_text, const SourceLocation& where) const;
+  // "a.dss -> b.dss -> a.dss" for a Redirect loop message.
+  std::string include_chain(const std::string& canonical) const;
 
   model::Circuit circuit_;
   bool has_circuit_ = false;

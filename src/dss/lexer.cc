@@ -10,12 +10,18 @@ namespace {
 
 char closing_for(char open) {
   switch (open) {
-    case '(': return ')';
-    case '[': return ']';
-    case '{': return '}';
-    case '"': return '"';
-    case '\'': return '\'';
-    default: return 0;
+    case '(':
+      return ')';
+    case '[':
+      return ']';
+    case '{':
+      return '}';
+    case '"':
+      return '"';
+    case '\'':
+      return '\'';
+    default:
+      return 0;
   }
 }
 
@@ -71,6 +77,14 @@ Param read_value(std::string_view text, size_t* pos, const SourceLocation& where
   return p;
 }
 
+// True when text[pos..] starts with a bare word followed by '=' (possibly after spaces).
+bool next_is_assignment(std::string_view text, size_t pos) {
+  if (pos >= text.size() || closing_for(text[pos]) != 0 || text[pos] == '=') return false;
+  read_word(text, &pos, true);
+  skip_spaces(text, &pos);
+  return pos < text.size() && text[pos] == '=';
+}
+
 std::string describe(const std::string& what, const Param& p) {
   return what + " value '" + p.value + "'";
 }
@@ -92,7 +106,8 @@ std::string strip_comment(std::string_view line) {
       ++depth;
     } else if ((c == ')' || c == ']' || c == '}') && depth > 0) {
       --depth;
-    } else if (depth == 0 && (c == '!' || (c == '/' && i + 1 < line.size() && line[i + 1] == '/'))) {
+    } else if (depth == 0 &&
+               (c == '!' || (c == '/' && i + 1 < line.size() && line[i + 1] == '/'))) {
       return std::string(line.substr(0, i));
     }
   }
@@ -112,8 +127,17 @@ std::vector<Param> tokenize(std::string_view text, const SourceLocation& where) 
       skip_spaces(text, &look);
       if (look < text.size() && text[look] == '=') {
         pos = look + 1;
+        const size_t after_equals = pos;
         skip_spaces(text, &pos);
-        if (word.empty()) throw Error(where, "'=' without a property name in: " + std::string(text));
+        if (word.empty())
+          throw Error(where, "'=' without a property name in: " + std::string(text));
+        // "bus1= bus2=b": the next word is another name=value, so this value is empty.
+        if (pos > after_equals && next_is_assignment(text, pos)) {
+          Param empty;
+          empty.name = word;
+          params.push_back(std::move(empty));
+          continue;
+        }
         Param p = read_value(text, &pos, where);
         p.name = word;
         params.push_back(std::move(p));
@@ -131,8 +155,9 @@ std::vector<Param> tokenize(std::string_view text, const SourceLocation& where) 
 double eval_rpn(std::string_view text, const SourceLocation& where) {
   std::vector<double> stack;
   auto need = [&](size_t n, const std::string& op) {
-    if (stack.size() < n) throw Error(where, "RPN '" + std::string(text) + "': '" + op + "' needs " +
-                                                 std::to_string(n) + " operand(s)");
+    if (stack.size() < n)
+      throw Error(where, "RPN '" + std::string(text) + "': '" + op + "' needs " +
+                             std::to_string(n) + " operand(s)");
   };
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
   for (const std::string& raw : split(text, " \t\r\n,")) {
@@ -147,12 +172,18 @@ double eval_rpn(std::string_view text, const SourceLocation& where) {
       const double b = stack.back();
       stack.pop_back();
       double& a = stack.back();
-      if (tok == "+") a += b;
-      else if (tok == "-") a -= b;
-      else if (tok == "*") a *= b;
-      else if (tok == "/") a /= b;
-      else if (tok == "^") a = std::pow(a, b);
-      else a = std::atan2(a, b) / kDegToRad;
+      if (tok == "+")
+        a += b;
+      else if (tok == "-")
+        a -= b;
+      else if (tok == "*")
+        a *= b;
+      else if (tok == "/")
+        a /= b;
+      else if (tok == "^")
+        a = std::pow(a, b);
+      else
+        a = std::atan2(a, b) / kDegToRad;
     } else if (tok == "pi") {
       stack.push_back(3.14159265358979323846);
     } else if (tok == "swap") {
@@ -161,22 +192,38 @@ double eval_rpn(std::string_view text, const SourceLocation& where) {
     } else {
       need(1, tok);
       double& x = stack.back();
-      if (tok == "sqrt") x = std::sqrt(x);
-      else if (tok == "sqr") x = x * x;
-      else if (tok == "inv") x = 1.0 / x;
-      else if (tok == "chs") x = -x;
-      else if (tok == "ln") x = std::log(x);
-      else if (tok == "exp") x = std::exp(x);
-      else if (tok == "log10" || tok == "log") x = std::log10(x);
-      else if (tok == "sin") x = std::sin(x * kDegToRad);
-      else if (tok == "cos") x = std::cos(x * kDegToRad);
-      else if (tok == "tan") x = std::tan(x * kDegToRad);
-      else if (tok == "asin") x = std::asin(x) / kDegToRad;
-      else if (tok == "acos") x = std::acos(x) / kDegToRad;
-      else if (tok == "atan") x = std::atan(x) / kDegToRad;
-      else if (tok == "deg") x = x / kDegToRad;
-      else if (tok == "rad") x = x * kDegToRad;
-      else throw Error(where, "RPN '" + std::string(text) + "': unknown token '" + raw + "'");
+      if (tok == "sqrt")
+        x = std::sqrt(x);
+      else if (tok == "sqr")
+        x = x * x;
+      else if (tok == "inv")
+        x = 1.0 / x;
+      else if (tok == "chs")
+        x = -x;
+      else if (tok == "ln")
+        x = std::log(x);
+      else if (tok == "exp")
+        x = std::exp(x);
+      else if (tok == "log10" || tok == "log")
+        x = std::log10(x);
+      else if (tok == "sin")
+        x = std::sin(x * kDegToRad);
+      else if (tok == "cos")
+        x = std::cos(x * kDegToRad);
+      else if (tok == "tan")
+        x = std::tan(x * kDegToRad);
+      else if (tok == "asin")
+        x = std::asin(x) / kDegToRad;
+      else if (tok == "acos")
+        x = std::acos(x) / kDegToRad;
+      else if (tok == "atan")
+        x = std::atan(x) / kDegToRad;
+      else if (tok == "deg")
+        x = x / kDegToRad;
+      else if (tok == "rad")
+        x = x * kDegToRad;
+      else
+        throw Error(where, "RPN '" + std::string(text) + "': unknown token '" + raw + "'");
     }
   }
   if (stack.size() != 1 || !std::isfinite(stack.back())) {
@@ -227,9 +274,7 @@ std::vector<double> to_doubles(const Param& p, const std::string& what,
 
 std::vector<std::string> to_words(const Param& p) { return split(p.value, " \t\r\n,"); }
 
-int matrix_order(const Param& p) {
-  return static_cast<int>(split(p.value, "|").size());
-}
+int matrix_order(const Param& p) { return static_cast<int>(split(p.value, "|").size()); }
 
 std::vector<double> to_matrix(const Param& p, int n, const std::string& what,
                               const SourceLocation& where) {

@@ -70,6 +70,12 @@ Property<T> no_effect(const char* name) {
 
 model::Connection parse_connection(const Param& p, const SourceLocation& where);
 
+// A bus property's value; messages name the property and the element ("bus1 of line.l1").
+inline model::BusConnection bus_value(const std::string& text, const char* prop,
+                                      const PropContext& c) {
+  return model::parse_bus_connection(text, c.where, std::string(prop) + " of " + c.element);
+}
+
 const PropertyTable<model::Vsource>& vsource_properties();
 const PropertyTable<model::LineCode>& linecode_properties();
 const PropertyTable<model::Line>& line_properties();

@@ -85,10 +85,8 @@ const PropertyTable<LineCode>& linecode_properties() {
       sequence<LineCode>("x0", &ImpedanceData::x0),
       sequence<LineCode>("c1", &ImpedanceData::c1),
       sequence<LineCode>("c0", &ImpedanceData::c0),
-      {"units",
-       [](LineCode& o, const Param& p, PropContext& c) {
-         o.units = model::parse_length_unit(p.value, c.where);
-       }},
+      {"units", [](LineCode& o, const Param& p,
+                   PropContext& c) { o.units = model::parse_length_unit(p.value, c.where); }},
       matrix<LineCode>("rmatrix", &ImpedanceData::rmatrix),
       matrix<LineCode>("xmatrix", &ImpedanceData::xmatrix),
       matrix<LineCode>("cmatrix", &ImpedanceData::cmatrix),
@@ -115,12 +113,10 @@ const PropertyTable<LineCode>& linecode_properties() {
 const PropertyTable<Line>& line_properties() {
   static const PropertyTable<Line> table = {
       {"bus1",
-       [](Line& o, const Param& p, PropContext& c) {
-         o.bus1 = model::parse_bus_connection(p.value, c.where);
-       }},
+       [](Line& o, const Param& p, PropContext& c) { o.bus1 = bus_value(p.value, "bus1", c); }},
       {"bus2",
        [](Line& o, const Param& p, PropContext& c) {
-         o.bus2 = model::parse_bus_connection(p.value, c.where);
+         o.bus2 = bus_value(p.value, "bus2", c);
          o.bus2_given = true;
        }},
       {"linecode",
@@ -171,8 +167,8 @@ const PropertyTable<Line>& line_properties() {
          const std::string g = to_lower(p.value);
          const model::LineGeometry* geo = c.circuit->linegeometries.find(g);
          if (geo == nullptr) {
-           throw Error(c.where, "LineGeometry '" + p.value + "' used by " + c.element +
-                                    " is not defined");
+           throw Error(c.where,
+                       "LineGeometry '" + p.value + "' used by " + c.element + " is not defined");
          }
          o.geometry = g;
          o.nphases = geo->nphases;
@@ -185,8 +181,9 @@ const PropertyTable<Line>& line_properties() {
        }},
       {"spacing",
        [](Line&, const Param&, PropContext& c) {
-         throw Error(c.where, "Line property 'spacing' (LineSpacing + wires) is not supported; "
-                              "use a LineCode or a LineGeometry");
+         throw Error(c.where,
+                     "Line property 'spacing' (LineSpacing + wires) is not supported; "
+                     "use a LineCode or a LineGeometry");
        }},
       {"wires",
        [](Line&, const Param&, PropContext& c) {
@@ -222,10 +219,8 @@ const PropertyTable<model::WireData>& wiredata_properties() {
   static const PropertyTable<WireData> table = {
       real_prop<WireData>("rdc", &WireData::rdc),
       real_prop<WireData>("rac", &WireData::rac),
-      {"runits",
-       [](WireData& o, const Param& p, PropContext& c) {
-         o.r_units = model::parse_length_unit(p.value, c.where);
-       }},
+      {"runits", [](WireData& o, const Param& p,
+                    PropContext& c) { o.r_units = model::parse_length_unit(p.value, c.where); }},
       real_prop<WireData>("gmrac", &WireData::gmr),
       {"gmrunits",
        [](WireData& o, const Param& p, PropContext& c) {
@@ -256,8 +251,18 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties() {
     return k;
   };
   static const PropertyTable<LineGeometry> table = {
-      int_prop<LineGeometry>("nconds", &LineGeometry::nconds),
-      int_prop<LineGeometry>("nphases", &LineGeometry::nphases),
+      {"nconds",
+       [](LineGeometry& o, const Param& p, PropContext& c) {
+         const int n = to_int(p, "nconds", c.where);
+         if (n < 1 || n > 100) throw Error(c.where, "nconds must be 1..100");
+         o.nconds = n;
+       }},
+      {"nphases",
+       [](LineGeometry& o, const Param& p, PropContext& c) {
+         const int n = to_int(p, "nphases", c.where);
+         if (n < 1 || n > 100) throw Error(c.where, "nphases must be 1..100");
+         o.nphases = n;
+       }},
       {"cond",
        [](LineGeometry& o, const Param& p, PropContext& c) {
          const int k = to_int(p, "cond", c.where);
@@ -272,18 +277,12 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties() {
          }
          o.wires[per_cond(o)] = w;
        }},
-      {"x",
-       [per_cond](LineGeometry& o, const Param& p, PropContext& c) {
-         o.x[per_cond(o)] = to_double(p, "x", c.where);
-       }},
-      {"h",
-       [per_cond](LineGeometry& o, const Param& p, PropContext& c) {
-         o.h[per_cond(o)] = to_double(p, "h", c.where);
-       }},
-      {"units",
-       [](LineGeometry& o, const Param& p, PropContext& c) {
-         o.units = model::parse_length_unit(p.value, c.where);
-       }},
+      {"x", [per_cond](LineGeometry& o, const Param& p,
+                       PropContext& c) { o.x[per_cond(o)] = to_double(p, "x", c.where); }},
+      {"h", [per_cond](LineGeometry& o, const Param& p,
+                       PropContext& c) { o.h[per_cond(o)] = to_double(p, "h", c.where); }},
+      {"units", [](LineGeometry& o, const Param& p,
+                   PropContext& c) { o.units = model::parse_length_unit(p.value, c.where); }},
       no_effect<LineGeometry>("normamps"),
       no_effect<LineGeometry>("emergamps"),
       bool_prop<LineGeometry>("reduce", &LineGeometry::reduce),

@@ -1,6 +1,7 @@
 // Properties of Vsource, Capacitor, Reactor, Load, PVSystem, RegControl, CapControl and
 // LoadShape.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -28,14 +29,13 @@ using model::Vsource;
 
 template <class T>
 Property<T> bus1_prop() {
-  return {"bus1", [](T& o, const Param& p, PropContext& c) {
-            o.bus1 = model::parse_bus_connection(p.value, c.where);
-          }};
+  return {"bus1",
+          [](T& o, const Param& p, PropContext& c) { o.bus1 = bus_value(p.value, "bus1", c); }};
 }
 template <class T>
 Property<T> bus2_prop() {
   return {"bus2", [](T& o, const Param& p, PropContext& c) {
-            o.bus2 = model::parse_bus_connection(p.value, c.where);
+            o.bus2 = bus_value(p.value, "bus2", c);
             o.bus2_given = true;
           }};
 }
@@ -73,6 +73,12 @@ std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
     if (ch == '\\') ch = '/';
   }
   if (!path.empty() && path[0] != '/') path = c.directory + "/" + path;
+  std::error_code ec;
+  // Only regular files: /dev/zero or a FIFO would never end.
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error(c.where, "file '" + path + "' named by " + c.element +
+                             " does not exist or is not a regular file");
+  }
   std::ifstream in(path);
   if (!in) throw Error(c.where, "cannot open file '" + path + "' named by " + c.element);
   std::vector<double> values;
@@ -144,8 +150,9 @@ const PropertyTable<Vsource>& vsource_properties() {
        }},
       {"z2",
        [](Vsource&, const Param&, PropContext& c) {
-         throw Error(c.where, "Vsource z2 (a negative-sequence impedance unlike z1) is not "
-                              "supported");
+         throw Error(c.where,
+                     "Vsource z2 (a negative-sequence impedance unlike z1) is not "
+                     "supported");
        }},
       {"puz1",
        [](Vsource&, const Param&, PropContext& c) {
@@ -200,18 +207,14 @@ const PropertyTable<Capacitor>& capacitor_properties() {
          o.cuf_given = true;
        }},
       {"r",
-       [](Capacitor& o, const Param& p, PropContext& c) {
-         o.r_ohm = to_doubles(p, "r", c.where);
-       }},
-      {"xl",
-       [](Capacitor& o, const Param& p, PropContext& c) {
-         o.xl_ohm = to_doubles(p, "xl", c.where);
-       }},
+       [](Capacitor& o, const Param& p, PropContext& c) { o.r_ohm = to_doubles(p, "r", c.where); }},
+      {"xl", [](Capacitor& o, const Param& p,
+                PropContext& c) { o.xl_ohm = to_doubles(p, "xl", c.where); }},
       no_effect<Capacitor>("harm"),
       {"numsteps",
        [](Capacitor& o, const Param& p, PropContext& c) {
          const int n = to_int(p, "numsteps", c.where);
-         if (n < 1) throw Error(c.where, "numsteps must be >= 1");
+         if (n < 1 || n > 1000) throw Error(c.where, "numsteps must be 1..1000");
          const double total = o.kvar.empty() ? 0 : o.kvar[0] * static_cast<double>(o.kvar.size());
          o.numsteps = n;
          o.kvar.assign(static_cast<size_t>(n), total / n);
@@ -262,10 +265,8 @@ const PropertyTable<Reactor>& reactor_properties() {
          o.x_ohm = to_double(p, "x", c.where);
          o.rx_given = true;
        }},
-      {"rp",
-       [](Reactor&, const Param&, PropContext& c) {
-         throw Error(c.where, "Reactor Rp is not supported");
-       }},
+      {"rp", [](Reactor&, const Param&,
+                PropContext& c) { throw Error(c.where, "Reactor Rp is not supported"); }},
       no_effect<Reactor>("z1"),
       no_effect<Reactor>("z2"),
       no_effect<Reactor>("z0"),
@@ -385,13 +386,15 @@ const PropertyTable<PVSystem>& pvsystem_properties() {
       real_prop<PVSystem>("%cutout", &PVSystem::pct_cutout),
       {"effcurve",
        [](PVSystem&, const Param&, PropContext& c) {
-         throw Error(c.where, "PVSystem EffCurve is not supported (gridrl treats a PVSystem as "
-                              "a P/Q injection)");
+         throw Error(c.where,
+                     "PVSystem EffCurve is not supported (gridrl treats a PVSystem as "
+                     "a P/Q injection)");
        }},
       {"p-tcurve",
        [](PVSystem&, const Param&, PropContext& c) {
-         throw Error(c.where, "PVSystem P-TCurve is not supported (gridrl treats a PVSystem as "
-                              "a P/Q injection)");
+         throw Error(c.where,
+                     "PVSystem P-TCurve is not supported (gridrl treats a PVSystem as "
+                     "a P/Q injection)");
        }},
       no_effect<PVSystem>("%r"),
       no_effect<PVSystem>("%x"),
@@ -424,10 +427,7 @@ const PropertyTable<RegControl>& regcontrol_properties() {
       real_prop<RegControl>("ctprim", &RegControl::ctprim),
       real_prop<RegControl>("r", &RegControl::r),
       real_prop<RegControl>("x", &RegControl::x),
-      {"bus",
-       [](RegControl& o, const Param& p, PropContext&) {
-         o.bus = to_lower(trim(p.value));
-       }},
+      {"bus", [](RegControl& o, const Param& p, PropContext&) { o.bus = to_lower(trim(p.value)); }},
       real_prop<RegControl>("delay", &RegControl::delay_s),
       bool_prop<RegControl>("reversible", &RegControl::reversible),
       no_effect<RegControl>("revvreg"),
@@ -479,12 +479,18 @@ const PropertyTable<CapControl>& capcontrol_properties() {
        [](CapControl& o, const Param& p, PropContext& c) {
          const std::string v = to_lower(trim(p.value));
          using T = CapControl::Type;
-         if (istarts_with(v, "c")) o.type = T::kCurrent;
-         else if (istarts_with(v, "v")) o.type = T::kVoltage;
-         else if (istarts_with(v, "k")) o.type = T::kKvar;
-         else if (istarts_with(v, "p")) o.type = T::kPf;
-         else if (istarts_with(v, "t")) o.type = T::kTime;
-         else throw Error(c.where, "unknown CapControl type '" + p.value + "'");
+         if (istarts_with(v, "c"))
+           o.type = T::kCurrent;
+         else if (istarts_with(v, "v"))
+           o.type = T::kVoltage;
+         else if (istarts_with(v, "k"))
+           o.type = T::kKvar;
+         else if (istarts_with(v, "p"))
+           o.type = T::kPf;
+         else if (istarts_with(v, "t"))
+           o.type = T::kTime;
+         else
+           throw Error(c.where, "unknown CapControl type '" + p.value + "'");
        }},
       real_prop<CapControl>("ptratio", &CapControl::ptratio),
       real_prop<CapControl>("ctratio", &CapControl::ctratio),
@@ -520,10 +526,8 @@ const PropertyTable<LoadShape>& loadshape_properties() {
        [](LoadShape& o, const Param& p, PropContext& c) { o.hours = shape_values(p, "hour", c); }},
       no_effect<LoadShape>("mean"),
       no_effect<LoadShape>("stddev"),
-      {"csvfile",
-       [](LoadShape& o, const Param& p, PropContext& c) {
-         o.mult = read_number_file("file=" + p.value, c);
-       }},
+      {"csvfile", [](LoadShape& o, const Param& p,
+                     PropContext& c) { o.mult = read_number_file("file=" + p.value, c); }},
       {"sngfile",
        [](LoadShape&, const Param&, PropContext& c) {
          throw Error(c.where, "LoadShape sngfile (binary) is not supported");

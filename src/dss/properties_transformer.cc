@@ -107,43 +107,27 @@ PropertyTable<Transformer> make_table(bool is_code) {
          }
          t.active_winding = k - 1;
        }},
-      {"bus",
-       [](Transformer& t, const Param& p, PropContext& c) {
-         active(t).bus = model::parse_bus_connection(p.value, c.where);
-       }},
-      {"conn",
-       [](Transformer& t, const Param& p, PropContext& c) {
-         active(t).conn = parse_connection(p, c.where);
-       }},
+      {"bus", [](Transformer& t, const Param& p,
+                 PropContext& c) { active(t).bus = bus_value(p.value, "bus", c); }},
+      {"conn", [](Transformer& t, const Param& p,
+                  PropContext& c) { active(t).conn = parse_connection(p, c.where); }},
       winding_real("kv", &Winding::kv),
-      {"kva",
-       [](Transformer& t, const Param& p, PropContext& c) {
-         set_kva(t, to_double(p, "kva", c.where));
-       }},
+      {"kva", [](Transformer& t, const Param& p,
+                 PropContext& c) { set_kva(t, to_double(p, "kva", c.where)); }},
       winding_real("tap", &Winding::tap),
       winding_real("%r", &Winding::pct_r),
       winding_real("rneut", &Winding::rneut),
       winding_real("xneut", &Winding::xneut),
-      per_winding_array("buses",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.bus = model::parse_bus_connection(one.value, c.where);
-                        }),
-      per_winding_array("conns",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.conn = parse_connection(one, c.where);
-                        }),
-      per_winding_array("kvs",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.kv = to_double(one, "kvs", c.where);
-                        }),
-      per_winding_array("kvas",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.kva = to_double(one, "kvas", c.where);
-                        }),
-      per_winding_array("taps",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.tap = to_double(one, "taps", c.where);
-                        }),
+      per_winding_array("buses", [](Transformer&, Winding& w, size_t, const Param& one,
+                                    PropContext& c) { w.bus = bus_value(one.value, "buses", c); }),
+      per_winding_array("conns", [](Transformer&, Winding& w, size_t, const Param& one,
+                                    PropContext& c) { w.conn = parse_connection(one, c.where); }),
+      per_winding_array("kvs", [](Transformer&, Winding& w, size_t, const Param& one,
+                                  PropContext& c) { w.kv = to_double(one, "kvs", c.where); }),
+      per_winding_array("kvas", [](Transformer&, Winding& w, size_t, const Param& one,
+                                   PropContext& c) { w.kva = to_double(one, "kvas", c.where); }),
+      per_winding_array("taps", [](Transformer&, Winding& w, size_t, const Param& one,
+                                   PropContext& c) { w.tap = to_double(one, "taps", c.where); }),
       reactance("xhl", &Transformer::xhl),
       reactance("xht", &Transformer::xht),
       reactance("xlt", &Transformer::xlt),
@@ -169,17 +153,13 @@ PropertyTable<Transformer> make_table(bool is_code) {
       bool_prop<Transformer>("sub", &Transformer::sub),
       winding_real("maxtap", &Winding::max_tap),
       winding_real("mintap", &Winding::min_tap),
-      {"numtaps",
-       [](Transformer& t, const Param& p, PropContext& c) {
-         active(t).num_taps = to_int(p, "numtaps", c.where);
-       }},
+      {"numtaps", [](Transformer& t, const Param& p,
+                     PropContext& c) { active(t).num_taps = to_int(p, "numtaps", c.where); }},
       no_effect<Transformer>("subname"),
       real_prop<Transformer>("%imag", &Transformer::pct_imag),
       real_prop<Transformer>("ppm_antifloat", &Transformer::ppm_antifloat),
-      per_winding_array("%rs",
-                        [](Transformer&, Winding& w, size_t, const Param& one, PropContext& c) {
-                          w.pct_r = to_double(one, "%rs", c.where);
-                        }),
+      per_winding_array("%rs", [](Transformer&, Winding& w, size_t, const Param& one,
+                                  PropContext& c) { w.pct_r = to_double(one, "%rs", c.where); }),
       text_prop<Transformer>("bank", &Transformer::bank),
   };
   if (!is_code) {

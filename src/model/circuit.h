@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,8 +49,20 @@ class ElementList {
 };
 
 enum class ElementClass {
-  kVsource, kLine, kTransformer, kCapacitor, kReactor, kLoad, kPVSystem,
-  kRegControl, kCapControl, kLineCode, kXfmrCode, kLoadShape, kWireData, kLineGeometry,
+  kVsource,
+  kLine,
+  kTransformer,
+  kCapacitor,
+  kReactor,
+  kLoad,
+  kPVSystem,
+  kRegControl,
+  kCapControl,
+  kLineCode,
+  kXfmrCode,
+  kLoadShape,
+  kWireData,
+  kLineGeometry,
   kPassive
 };
 
@@ -62,7 +75,7 @@ struct DeviceRef {
 enum class ControlMode { kStatic, kOff, kEvent, kTime };
 
 struct SolutionSettings {
-  double tolerance = 1e-4;          // max |dV| per unit between iterations
+  double tolerance = 1e-4;  // max |dV| per unit between iterations
   int max_iterations = 15;
   int max_control_iterations = 10;
   ControlMode control_mode = ControlMode::kStatic;
@@ -102,5 +115,14 @@ struct Circuit {
   std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order
   int revision = 0;                     // bumped on every change that may alter the network
 };
+
+// A bus that carries a load or PV system but that no enabled element connects to a source:
+// OpenDSS would leave it at 0 V silently; gridrl reports it.
+struct IsolatedBus {
+  std::string bus;
+  std::string element;  // "load.ld"
+  SourceLocation defined_at;
+};
+std::optional<IsolatedBus> find_isolated_bus(const Circuit& circuit);
 
 }  // namespace gridrl::model

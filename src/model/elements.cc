@@ -1,22 +1,27 @@
 #include "model/elements.h"
 
 #include <cmath>
+#include <set>
 
 #include "common/strings.h"
+#include "model/circuit.h"
 
 namespace gridrl::model {
 
-BusConnection parse_bus_connection(const std::string& text, const SourceLocation& where) {
+BusConnection parse_bus_connection(const std::string& text, const SourceLocation& where,
+                                   const std::string& what) {
   BusConnection out;
   const std::string t = to_lower(trim(text));
   const size_t dot = t.find('.');
   out.bus = t.substr(0, dot);
-  if (out.bus.empty()) throw Error(where, "empty bus name in '" + text + "'");
+  if (out.bus.empty()) throw Error(where, "empty bus name in " + what + " ('" + text + "')");
   if (dot == std::string::npos) return out;
   for (const std::string& part : split(t.substr(dot + 1), ".")) {
     double v = 0;
-    if (!parse_double_strict(part, &v) || v < 0 || v != static_cast<int>(v) || v > 1000) {
-      throw Error(where, "bad node '" + part + "' in bus '" + text + "'");
+    // Range first: casting a huge double to int is undefined behaviour (found by fuzzing).
+    if (!parse_double_strict(part, &v) || v < 0 || v > 1000 || v != std::floor(v)) {
+      throw Error(where,
+                  "bad node '" + part + "' in " + what + " '" + text + "' (nodes are 0..1000)");
     }
     out.nodes.push_back(static_cast<int>(v));
   }
@@ -34,7 +39,8 @@ LengthUnit parse_length_unit(const std::string& text, const SourceLocation& wher
   if (u == "in" || u == "inch" || u == "inches") return LengthUnit::kInch;
   if (u == "cm") return LengthUnit::kCm;
   if (u == "mm") return LengthUnit::kMm;
-  throw Error(where, "unknown length unit '" + text + "' (use none, mi, kft, km, m, ft, in, cm, mm)");
+  throw Error(where,
+              "unknown length unit '" + text + "' (use none, mi, kft, km, m, ft, in, cm, mm)");
 }
 
 void load_kw_kvar(const Load& load, double* kw, double* kvar) {
@@ -60,17 +66,100 @@ void load_kw_kvar(const Load& load, double* kw, double* kvar) {
 
 double meters_per_unit(LengthUnit unit) {
   switch (unit) {
-    case LengthUnit::kNone: return 1.0;
-    case LengthUnit::kMile: return 1609.344;
-    case LengthUnit::kKft: return 304.8;
-    case LengthUnit::kKm: return 1000.0;
-    case LengthUnit::kMeter: return 1.0;
-    case LengthUnit::kFoot: return 0.3048;
-    case LengthUnit::kInch: return 0.0254;
-    case LengthUnit::kCm: return 0.01;
-    case LengthUnit::kMm: return 0.001;
+    case LengthUnit::kNone:
+      return 1.0;
+    case LengthUnit::kMile:
+      return 1609.344;
+    case LengthUnit::kKft:
+      return 304.8;
+    case LengthUnit::kKm:
+      return 1000.0;
+    case LengthUnit::kMeter:
+      return 1.0;
+    case LengthUnit::kFoot:
+      return 0.3048;
+    case LengthUnit::kInch:
+      return 0.0254;
+    case LengthUnit::kCm:
+      return 0.01;
+    case LengthUnit::kMm:
+      return 0.001;
   }
   return 1.0;
+}
+
+namespace {
+
+// Bus-level union-find: enough to tell islands apart (node-level detail does not matter here).
+class BusGroups {
+ public:
+  int id(const std::string& bus) {
+    auto it = ids_.find(bus);
+    if (it != ids_.end()) return it->second;
+    parent_.push_back(static_cast<int>(parent_.size()));
+    return ids_[bus] = parent_.back();
+  }
+  int root(int k) {
+    while (parent_[static_cast<size_t>(k)] != k) {
+      k = parent_[static_cast<size_t>(k)] =
+          parent_[static_cast<size_t>(parent_[static_cast<size_t>(k)])];
+    }
+    return k;
+  }
+  void join(const std::string& a, const std::string& b) {
+    const int ra = root(id(a)), rb = root(id(b));
+    if (ra != rb) parent_[static_cast<size_t>(ra)] = rb;
+  }
+
+ private:
+  std::map<std::string, int> ids_;
+  std::vector<int> parent_;
+};
+
+template <class T>
+void join_two_terminal(const ElementList<T>& list, BusGroups* groups) {
+  for (const T& e : list.items()) {
+    if (e.enabled && e.bus2_given && !e.bus1.bus.empty() && !e.bus2.bus.empty()) {
+      groups->join(e.bus1.bus, e.bus2.bus);
+    }
+  }
+}
+
+template <class T>
+std::optional<IsolatedBus> first_unreached(const ElementList<T>& list, const char* cls,
+                                           const std::set<int>& energized, BusGroups* groups) {
+  for (const T& e : list.items()) {
+    if (!e.enabled || e.bus1.bus.empty()) continue;
+    if (energized.count(groups->root(groups->id(e.bus1.bus))) == 0) {
+      return IsolatedBus{e.bus1.bus, std::string(cls) + "." + e.name, e.defined_at};
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<IsolatedBus> find_isolated_bus(const Circuit& circuit) {
+  BusGroups groups;
+  join_two_terminal(circuit.lines, &groups);
+  join_two_terminal(circuit.capacitors, &groups);
+  join_two_terminal(circuit.reactors, &groups);
+  join_two_terminal(circuit.vsources, &groups);
+  for (const Transformer& t : circuit.transformers.items()) {
+    if (!t.enabled) continue;
+    for (const Winding& w : t.windings) {
+      if (!w.bus.bus.empty() && !t.windings[0].bus.bus.empty()) {
+        groups.join(t.windings[0].bus.bus, w.bus.bus);
+      }
+    }
+  }
+  std::set<int> energized;
+  for (const Vsource& v : circuit.vsources.items()) {
+    if (v.enabled && !v.bus1.bus.empty()) energized.insert(groups.root(groups.id(v.bus1.bus)));
+  }
+  if (energized.empty()) return std::nullopt;  // "no source" is reported elsewhere
+  if (auto b = first_unreached(circuit.loads, "load", energized, &groups)) return b;
+  return first_unreached(circuit.pvsystems, "pvsystem", energized, &groups);
 }
 
 }  // namespace gridrl::model

@@ -20,7 +20,9 @@ struct BusConnection {
   std::string bus;
   std::vector<int> nodes;
 };
-BusConnection parse_bus_connection(const std::string& text, const SourceLocation& where);
+// `what` ("bus1 of line.l1") names the property in messages.
+BusConnection parse_bus_connection(const std::string& text, const SourceLocation& where,
+                                   const std::string& what = "bus");
 
 enum class Connection { kWye, kDelta };
 
@@ -41,8 +43,8 @@ struct ElementCommon {
 struct ImpedanceData {
   int nphases = 3;
   double r1 = 0.0580, x1 = 0.1206, r0 = 0.1784, x0 = 0.4047;  // ohm per unit length
-  double c1 = 3.4, c0 = 1.6;                                   // nF per unit length
-  bool matrices_given = false;  // true once rmatrix/xmatrix (or cmatrix) was set
+  double c1 = 3.4, c0 = 1.6;                                  // nF per unit length
+  bool matrices_given = false;                    // true once rmatrix/xmatrix (or cmatrix) was set
   std::vector<double> rmatrix, xmatrix, cmatrix;  // n*n row-major, when given
   bool cmatrix_given = false;
   bool c_given = false;  // c1/c0/b1/b0/cmatrix given (else OpenDSS's default C applies)
@@ -59,9 +61,9 @@ struct LineCode : ElementCommon, ImpedanceData {};
 struct WireData : ElementCommon {
   double rdc = -1, rac = -1;  // ohm per r_units
   LengthUnit r_units = LengthUnit::kNone;
-  double gmr = -1;            // in gmr_units
+  double gmr = -1;  // in gmr_units
   LengthUnit gmr_units = LengthUnit::kNone;
-  double radius = -1;         // in radius_units
+  double radius = -1;  // in radius_units
   LengthUnit radius_units = LengthUnit::kNone;
   double diameter = -1;
   double normamps = 400, emergamps = 600;
@@ -70,8 +72,8 @@ struct WireData : ElementCommon {
 struct LineGeometry : ElementCommon {
   int nconds = 3;
   int nphases = 3;
-  std::vector<double> x, h;                // per conductor, in units
-  std::vector<std::string> wires;          // WireData name per conductor
+  std::vector<double> x, h;        // per conductor, in units
+  std::vector<std::string> wires;  // WireData name per conductor
   LengthUnit units = LengthUnit::kFoot;
   bool reduce = false;
   int active_cond = 1;
@@ -82,7 +84,7 @@ struct Line : ElementCommon, ImpedanceData {
   bool bus2_given = false;
   std::string linecode;
   std::string geometry;
-  double length = 1.0;        // in `length_units` (or `units` when given)
+  double length = 1.0;  // in `length_units` (or `units` when given)
   LengthUnit length_units = LengthUnit::kNone;
   bool is_switch = false;
   bool phases_given = false;
@@ -95,8 +97,8 @@ struct Winding {
   Connection conn = Connection::kWye;
   double kv = 12.47;
   double kva = 1000;
-  double tap = 1.0;     // per unit
-  double pct_r = 0.2;   // percent on this winding's kVA
+  double tap = 1.0;    // per unit
+  double pct_r = 0.2;  // percent on this winding's kVA
   double rneut = -1, xneut = 0;
   double max_tap = 1.1, min_tap = 0.9;
   int num_taps = 32;
@@ -105,7 +107,7 @@ struct Winding {
 struct Transformer : ElementCommon {
   int phases = 3;
   std::vector<Winding> windings = std::vector<Winding>(2);
-  int active_winding = 0;  // 0-based: the winding `wdg=` selected
+  int active_winding = 0;              // 0-based: the winding `wdg=` selected
   double xhl = 7, xht = 35, xlt = 30;  // percent on winding 1 kVA
   // Short-circuit reactances of all winding pairs in percent, ordered x12 x13 .. x1n x23 ..;
   // what the model uses. XHL/XHT/XLT are copied in at the end of an edit that named one.
