@@ -47,7 +47,9 @@ function(gridrl_module name)
 endfunction()
 
 # Layering: common <- dss <- model <- powerflow <- app. Each module lists what it may use.
-gridrl_module(gridrl_common src/common/strings.cc src/common/log.cc)
+gridrl_module(gridrl_common src/common/strings.cc src/common/log.cc src/common/atomic_file.cc
+              src/common/thread_pool.cc)
+target_link_libraries(gridrl_common PUBLIC Threads::Threads)
 gridrl_module(gridrl_model src/model/elements.cc)
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
 gridrl_module(gridrl_dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
@@ -66,12 +68,19 @@ if(GRIDRL_POWERFLOW_SOURCES)
                         ${SUITESPARSECONFIG_LIBRARY})
 endif()
 
+# The control problem (env) and the baseline controllers (control).
+gridrl_module(gridrl_env src/env/config.cc src/env/solar.cc src/env/agents.cc src/env/pv_env.cc
+              src/env/vector_env.cc)
+target_link_libraries(gridrl_env PUBLIC gridrl_powerflow gridrl_data gridrl_feeders)
+gridrl_module(gridrl_control src/control/curves.cc src/control/baselines.cc src/control/evaluate.cc)
+target_link_libraries(gridrl_control PUBLIC gridrl_env)
+
 file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
   add_executable(gridrl ${GRIDRL_APP_SOURCES})
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
-  target_link_libraries(gridrl PRIVATE gridrl_powerflow gridrl_feeders gridrl_dss Threads::Threads
-                        nlohmann_json::nlohmann_json)
+  target_link_libraries(gridrl PRIVATE gridrl_control gridrl_env gridrl_powerflow gridrl_feeders
+                        gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
   set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 endif()
 

@@ -9,5 +9,6 @@ namespace gridrl::app {
 // process exit code in *exit_code.
 void register_solve(CLI::App& app, int* exit_code);
 void register_bench(CLI::App& app, int* exit_code);
+void register_evaluate(CLI::App& app, int* exit_code);
 
 }  // namespace gridrl::app

@@ -1,0 +1,116 @@
+// gridrl evaluate: run a controller on the control problem and report how it does.
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "app/problem_options.h"
+#include "common/error.h"
+#include "common/log.h"
+#include "control/evaluate.h"
+
+namespace gridrl::app {
+namespace {
+
+struct EvaluateOptions {
+  ProblemOptions problem;
+  std::string controller = "none";
+  int episodes = 10;
+  std::uint64_t seed = 1;
+  std::string priority = "reactive";
+  bool json = false;
+  std::string out;
+};
+
+nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions& o,
+                       const env::EnvConfig& c) {
+  nlohmann::json j;
+  j["controller"] = r.controller;
+  j["agents"] = r.agents;
+  j["episodes"] = o.episodes;
+  j["seed"] = o.seed;
+  j["scenario"] = env::scenario_name(c.scenario);
+  j["mu"] = c.mu;
+  j["delta"] = c.delta;
+  j["pv_scale"] = c.pv_scale;
+  j["mean_episode_reward"] = r.mean_episode_reward;
+  j["violation_fraction"] = r.violation_fraction;
+  j["final_violation_fraction"] = r.final_violation_fraction;
+  j["v_min_pu"] = r.v_min_pu;
+  j["v_max_pu"] = r.v_max_pu;
+  j["mean_p_over_penv"] = r.mean_p_over_penv;
+  j["mean_q_over_s"] = r.mean_q_over_s;
+  j["curtailment_fraction"] = r.curtailment_fraction;
+  j["powerflow_failures"] = r.powerflow_failures;
+  j["env_steps"] = r.env_steps;
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, int episodes) {
+  std::printf("controller               %s (%d agents, %d episodes of %d steps)\n",
+              r.controller.c_str(), r.agents, episodes, c.episode_steps);
+  std::printf("settings                 scenario %s, k %.3g, delta %.3g, mu %.3g\n",
+              env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu);
+  std::printf("mean episode reward      %.4f\n", r.mean_episode_reward);
+  std::printf("violations               %.2f%% of bus-steps outside 1 +- %.3g (%.2f%% at the "
+              "last step)\n",
+              100 * r.violation_fraction, c.delta, 100 * r.final_violation_fraction);
+  std::printf("voltage range            %.4f .. %.4f pu\n", r.v_min_pu, r.v_max_pu);
+  std::printf("P / p_env                %.4f (curtailment %.2f%% of available energy)\n",
+              r.mean_p_over_penv, 100 * r.curtailment_fraction);
+  std::printf("Q / S                    %.4f (mean, + = injecting)\n", r.mean_q_over_s);
+  std::printf("power-flow failures      %lld\n", r.powerflow_failures);
+  std::printf("time                     %.2f s (%.0f env steps/s)\n", r.wall_s,
+              r.wall_s > 0 ? r.env_steps / r.wall_s : 0.0);
+}
+
+}  // namespace
+
+void register_evaluate(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<EvaluateOptions>();
+  auto* cmd = app.add_subcommand(
+      "evaluate",
+      "Run a controller for N episodes of the PV control problem (SPEC §3: 100 steps of 10 ms on\n"
+      "a random hour of load data, p_env drawn per bus) and report reward, voltage violations,\n"
+      "curtailment and reactive power. Controllers: none (MPPT, unity pf), voltvar,\n"
+      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves).");
+  add_problem_options(cmd, &o->problem);
+  cmd->add_option("--controller", o->controller, "Controller to evaluate")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "Episodes")->capture_default_str()->check(
+      CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "Episode e uses seed + e")->capture_default_str();
+  cmd->add_option("--priority", o->priority,
+                  "Who yields at the inverter limit for the curves: reactive (curtail P) or active")
+      ->check(CLI::IsMember({"reactive", "active"}))
+      ->capture_default_str();
+  cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
+  cmd->add_option("--out", o->out,
+                  "Directory for episodes.csv, buses.csv and final_states.csv (created)");
+  cmd->callback([o, exit_code] {
+    const env::EnvConfig config = problem_config(o->problem);
+    auto data = load_problem_data(o->problem);
+    control::BaselineOptions bo;
+    bo.priority = control::parse_priority(o->priority);
+    auto controller = control::make_baseline(o->controller, bo);
+    env::PvEnv env(feeder_spec(o->problem), data, config);
+    log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
+              " agents");
+    control::EvaluationOptions eo;
+    eo.episodes = o->episodes;
+    eo.seed = o->seed;
+    const control::EvaluationResult r = control::evaluate(&env, controller.get(), eo);
+    if (!o->out.empty()) {
+      std::filesystem::create_directories(o->out);
+      control::write_episode_csv(r, o->out + "/episodes.csv");
+      control::write_bus_csv(r, o->out + "/buses.csv");
+      control::write_final_state_csv(r, env, o->out + "/final_states.csv");
+    }
+    print_table(r, config, o->episodes);
+    if (o->json) std::printf("%s\n", to_json(r, *o, config).dump().c_str());
+    *exit_code = 0;
+  });
+}
+
+}  // namespace gridrl::app

@@ -1,0 +1,56 @@
+// The controllers utilities run today, acting through the same environment step as the
+// learned policy so that all are compared on identical scenarios:
+//   none              MPPT, unity power factor
+//   voltvar           proportional IEEE 1547 Volt-VAR: Q = S q(V)
+//   voltvar-integral  incremental Volt-VAR: Q moves each step toward driving V into the
+//                     curve's dead band [v2, v3] (integral action, zero steady-state error
+//                     while Q lasts)
+//   voltwatt          IEEE 1547 Volt-Watt cap on P, Q = 0
+//   voltvar-voltwatt  both
+// Priority decides who yields when P^2 + Q^2 would exceed S^2: reactive priority (1547's
+// usual setting) curtails P to make room for Q; active priority limits Q.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/curves.h"
+#include "env/pv_env.h"
+
+namespace gridrl::control {
+
+enum class Priority { kReactive, kActive };
+
+struct BaselineOptions {
+  VoltVarCurve volt_var;
+  VoltWattCurve volt_watt;
+  Priority priority = Priority::kReactive;
+  double integral_gain = 5.0;       // voltvar-integral: Q change per step = gain S (V error)
+  double integral_max_step = 0.2;   // ... at most this fraction of S per step
+};
+
+// A local controller: each inverter's setpoints depend only on its own measurements.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string name() const = 0;
+  // Called after env.reset().
+  virtual void reset(const env::PvEnv& env) { (void)env; }
+  // Setpoints for the next step (kW, kvar injected), one per agent.
+  virtual void act(const env::PvEnv& env, double* p_kw, double* q_kvar) = 0;
+  // Learned policies act through the environment's integral controller instead: they
+  // return true here and fill 2 actions per agent in act_incremental().
+  virtual bool incremental() const { return false; }
+  virtual void act_incremental(const env::PvEnv& env, double* actions) {
+    (void)env;
+    (void)actions;
+  }
+};
+
+// Throws Error for an unknown name (listing the known ones).
+std::unique_ptr<Controller> make_baseline(const std::string& name, const BaselineOptions& options);
+std::vector<std::string> baseline_names();
+Priority parse_priority(const std::string& text);
+
+}  // namespace gridrl::control

@@ -1,0 +1,52 @@
+// Which buses get a PV inverter, how big it is, and how its bus voltage is measured.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "data/load_data.h"
+#include "powerflow/solver.h"
+
+namespace gridrl::env {
+
+// How the controller's V_i is formed from the bus's node voltages (SPEC §3).
+enum class VoltageMeasure {
+  kPositiveSequence,  // three-phase load: |V1| of the three phase-to-neutral voltages, pu
+  kMeanPhase,         // fewer phases (incl. a split-phase 120/240 V secondary): mean |V_ph|, pu
+  kLineToLine,        // single-phase delta across two phases of a 3-phase system: |V_ab| on
+                      // the line-to-line base (sqrt(3) x line-to-neutral base)
+};
+
+struct Agent {
+  std::string load_name;
+  size_t load_index = 0;      // into the circuit's loads
+  int load_injection = -1;    // the load's injection in the power flow
+  int pv_injection = -1;      // the inverter's injection (same nodes as the load)
+  double peak_load_kw = 0;    // annual peak of the load's data
+  double s_kva = 0;           // inverter rating S = k Pmax / 0.9
+  double mu = 0.1;
+  VoltageMeasure measure = VoltageMeasure::kMeanPhase;
+  int phases = 1;
+  std::array<int, 3> nodes{-1, -1, -1};  // phase nodes (kGround = -1)
+  int reference = -1;                    // neutral node, -1 = ground
+  double vbase_v = 1;                    // per-unit base of the measure, volts
+};
+
+// Parses an agent spec against the feeder's loads that have data with a non-zero peak:
+//   "all"        every such load (in the circuit's order)
+//   "N"          N of them, evenly spread over that list: positions floor(i M / N), i < N
+//   "a,b,c"      these loads (names case-insensitive)
+// Returns circuit load indices. Throws Error for unknown names or an impossible count.
+std::vector<size_t> select_agent_loads(const std::string& spec, const model::Circuit& circuit,
+                                       const data::LoadData& data);
+
+// Fills the voltage measure, nodes and base of an agent from a solved power flow (the phase
+// angle between a two-node delta load's nodes tells a split-phase secondary from two phases of
+// a three-phase system).
+void setup_measure(const powerflow::PowerFlow& pf, Agent* agent);
+
+// V_i in pu as defined by the agent's measure.
+double measure_voltage_pu(const powerflow::PowerFlow& pf, const Agent& agent);
+
+}  // namespace gridrl::env

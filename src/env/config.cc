@@ -1,0 +1,42 @@
+#include "env/config.h"
+
+#include "common/error.h"
+#include "common/strings.h"
+
+namespace gridrl::env {
+
+bool EnvConfig::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    *error = why;
+    return false;
+  };
+  if (!(delta > 0 && delta < 0.5)) return fail("delta must be in (0, 0.5) pu");
+  if (!(pv_scale > 0)) return fail("pv-scale (k) must be positive");
+  if (!(mu >= 0)) return fail("mu must be >= 0");
+  for (const auto& [name, m] : mu_per_load) {
+    if (!(m >= 0)) return fail("mu for " + name + " must be >= 0");
+  }
+  if (episode_steps < 1) return fail("episode length must be >= 1 step");
+  if (!(dp_max_frac > 0) || !(dq_max_frac > 0)) return fail("step limits must be positive");
+  if (!(cloud_min >= 0 && cloud_min <= 1)) return fail("cloud_min must be in [0, 1]");
+  if (!(tolerance_pu > 0) || max_iterations < 1) return fail("bad power-flow tolerance/limit");
+  return true;
+}
+
+double EnvConfig::mu_for(const std::string& load_name) const {
+  auto it = mu_per_load.find(to_lower(load_name));
+  return it == mu_per_load.end() ? mu : it->second;
+}
+
+ScenarioMode parse_scenario(const std::string& text) {
+  const std::string t = to_lower(text);
+  if (t == "paper") return ScenarioMode::kPaper;
+  if (t == "solar") return ScenarioMode::kSolar;
+  throw Error("unknown scenario mode '" + text + "' (use paper or solar)");
+}
+
+const char* scenario_name(ScenarioMode mode) {
+  return mode == ScenarioMode::kPaper ? "paper" : "solar";
+}
+
+}  // namespace gridrl::env

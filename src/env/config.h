@@ -1,0 +1,40 @@
+// Settings of the PV-inverter control problem (SPEC §3, the paper's §II–IV). Every field has
+// the paper's / SPEC's default; the CLI exposes them as --mu, --delta, --pv-scale, ...
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace gridrl::env {
+
+enum class ScenarioMode {
+  kPaper,  // p_env ~ U[0, k x] with x the bus's load that hour (the paper)
+  kSolar,  // p_env = 0.9 S x clear-sky irradiance(hour, day) x cloud factor (beyond the paper)
+};
+
+struct EnvConfig {
+  std::string agents = "all";  // "all", a count ("16": see agents.h), or "load_a,load_b,..."
+  double mu = 0.1;             // weight of the solar-power reward R_P
+  std::map<std::string, double> mu_per_load;  // overrides of mu by load name (lower case)
+  double delta = 0.03;         // voltages inside 1 +- delta earn no penalty, pu
+  double pv_scale = 2.0;       // k: p_env ~ U[0, k x]; inverters sized S = k Pmax / 0.9
+  ScenarioMode scenario = ScenarioMode::kPaper;
+  int episode_steps = 100;     // 10 ms steps: one second per episode
+  double dp_max_frac = 0.09;   // largest P setpoint change per step, fraction of S
+  double dq_max_frac = 0.2;    // largest Q setpoint change per step, fraction of S
+  double failure_penalty = -20.0;  // reward of a step whose power flow fails (episode ends)
+  bool settle_regulators = true;   // at reset: regulators settle on the hour's load, no PV
+  double latitude_deg = 42.0;      // solar mode: the Iowa feeder's latitude
+  double cloud_min = 0.2;          // solar mode: cloud factor ~ U[cloud_min, 1]
+  double tolerance_pu = 1e-4;      // power-flow tolerance per step
+  int max_iterations = 30;         // power-flow iteration limit per step
+
+  bool IsValid(std::string* error) const;
+  double mu_for(const std::string& load_name) const;
+};
+
+ScenarioMode parse_scenario(const std::string& text);
+const char* scenario_name(ScenarioMode mode);
+
+}  // namespace gridrl::env

@@ -1,0 +1,244 @@
+#include "env/pv_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "common/error.h"
+#include "env/solar.h"
+#include "feeders/builtin_feeder.h"
+#include "powerflow/controls.h"
+
+namespace gridrl::env {
+namespace {
+
+std::unique_ptr<powerflow::Session> load_session(const FeederSpec& feeder) {
+  auto session = std::make_unique<powerflow::Session>();
+  if (feeder.script_path.empty()) {
+    feeders::BuiltinFeederOptions options;
+    options.seed = feeder.builtin_seed;
+    options.profile_days = 1;
+    session->run_text(feeders::make_builtin_feeder(options).dss_script,
+                      "<builtin feeder seed " + std::to_string(feeder.builtin_seed) + ">",
+                      std::filesystem::current_path().string());
+  } else {
+    session->run_file(feeder.script_path);
+  }
+  session->ensure_solved();
+  return session;
+}
+
+}  // namespace
+
+PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
+             const EnvConfig& config)
+    : config_(config), data_(std::move(data)) {
+  std::string why;
+  if (!config_.IsValid(&why)) throw Error("environment settings: " + why);
+  if (!data_ || data_->hours <= 0) throw Error("environment: no load data");
+  session_ = load_session(feeder);
+  solve_options_.tolerance = config_.tolerance_pu;
+  solve_options_.max_iterations = config_.max_iterations;
+  build_agents();
+}
+
+void PvEnv::build_agents() {
+  model::Circuit& circuit = session_->circuit();
+  powerflow::PowerFlow& pf = session_->powerflow();
+  series_.assign(circuit.loads.size(), nullptr);
+  load_injection_.assign(circuit.loads.size(), -1);
+  std::vector<std::string> missing;
+  for (size_t k = 0; k < circuit.loads.size(); ++k) {
+    const model::Load& l = circuit.loads.items()[k];
+    if (!l.enabled) continue;
+    series_[k] = data_->find(l.name);
+    load_injection_[k] = pf.load_injection(k);
+    if (series_[k] == nullptr) missing.push_back(l.name);
+  }
+  if (!missing.empty()) {
+    throw Error("load data " + data_->source + " has no series for " +
+                std::to_string(missing.size()) + " of the feeder's loads, e.g. Load." + missing[0]);
+  }
+  for (size_t k : select_agent_loads(config_.agents, circuit, *data_)) {
+    Agent a;
+    a.load_name = circuit.loads.items()[k].name;
+    a.load_index = k;
+    a.load_injection = load_injection_[k];
+    a.peak_load_kw = series_[k]->peak_p_kw();
+    a.s_kva = config_.pv_scale * a.peak_load_kw / 0.9;
+    a.mu = config_.mu_for(a.load_name);
+    a.pv_injection = pf.add_injection_like_load(k);
+    setup_measure(pf, &a);
+    agents_.push_back(a);
+  }
+  const size_t n = agents_.size();
+  p_kw_.assign(n, 0);
+  q_kvar_.assign(n, 0);
+  p_env_kw_.assign(n, 0);
+  v_pu_.assign(n, 1.0);
+  p_target_.assign(n, 0);
+  q_target_.assign(n, 0);
+  prev_load_p_.assign(n, 0);
+  prev_load_q_.assign(n, 0);
+  observation_.assign(2 * n, 0.0);
+}
+
+double PvEnv::load_p_kw(int i) const {
+  const Agent& a = agents_[static_cast<size_t>(i)];
+  return series_[a.load_index]->p_kw[static_cast<size_t>(hour_)];
+}
+
+void PvEnv::set_hour_loads(int hour) {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  for (size_t k = 0; k < series_.size(); ++k) {
+    if (series_[k] == nullptr || load_injection_[k] < 0) continue;
+    pf.set_injection_power(load_injection_[k], series_[k]->p_kw[static_cast<size_t>(hour)],
+                           series_[k]->q_kvar[static_cast<size_t>(hour)]);
+  }
+}
+
+void PvEnv::sample_p_env() {
+  const double irradiance =
+      config_.scenario == ScenarioMode::kSolar
+          ? clear_sky_irradiance(hour_ % 8760, config_.latitude_deg) *
+                rng_.uniform(config_.cloud_min, 1.0)
+          : 0.0;
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    if (config_.scenario == ScenarioMode::kPaper) {
+      const double x = std::max(0.0, load_p_kw(static_cast<int>(i)));
+      p_env_kw_[i] = rng_.uniform(0.0, config_.pv_scale * x);
+    } else {
+      p_env_kw_[i] = 0.9 * agents_[i].s_kva * irradiance;
+    }
+  }
+}
+
+bool PvEnv::solve_state() {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  const powerflow::SolveSummary s = pf.solve(solve_options_);
+  if (!s.converged()) return false;
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const double v = measure_voltage_pu(pf, agents_[i]);
+    if (!std::isfinite(v)) return false;
+    v_pu_[i] = v;
+  }
+  return true;
+}
+
+void PvEnv::update_observation() {
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    observation_[2 * i] = p_kw_[i] / (0.9 * agents_[i].s_kva) - 1.0;
+    observation_[2 * i + 1] = (1.0 - v_pu_[i]) / 0.05;
+  }
+}
+
+void PvEnv::reset(std::uint64_t seed) {
+  rng_.seed(seed);
+  reset();
+}
+
+void PvEnv::reset() {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  constexpr int kHourTries = 20;
+  for (int attempt = 0; attempt < kHourTries; ++attempt) {
+    hour_ = static_cast<int>(rng_.below(static_cast<std::uint64_t>(data_->hours)));
+    set_hour_loads(hour_);
+    for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);
+    if (config_.settle_regulators) {
+      // Regulators settle on this hour's load without PV, then stay frozen for the episode.
+      const powerflow::ControlSummary c = powerflow::solve_with_controls(&pf, solve_options_);
+      if (!c.last.converged()) {
+        ++failures_;
+        continue;
+      }
+    }
+    sample_p_env();
+    for (size_t i = 0; i < agents_.size(); ++i) {
+      p_kw_[i] = p_env_kw_[i];  // inverters start at MPPT, unity power factor
+      q_kvar_[i] = 0;
+      pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
+      prev_load_p_[i] = load_p_kw(static_cast<int>(i));
+      prev_load_q_[i] = series_[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+    }
+    if (!solve_state()) {
+      ++failures_;
+      continue;
+    }
+    t_ = 0;
+    last_failed_ = false;
+    update_observation();
+    return;
+  }
+  throw Error("reset: the power flow failed for " + std::to_string(kHourTries) +
+              " randomly drawn hours in a row; the feeder or its data cannot be solved");
+}
+
+void PvEnv::apply_setpoints(const double* p_kw, const double* q_kvar) {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const double s = agents_[i].s_kva;
+    // Project onto the inverter limits: P into [0, p_env] first, then Q into the circle.
+    const double p = std::clamp(std::isfinite(p_kw[i]) ? p_kw[i] : 0.0, 0.0, p_env_kw_[i]);
+    const double q_max = std::sqrt(std::max(0.0, s * s - p * p));
+    const double q = std::clamp(std::isfinite(q_kvar[i]) ? q_kvar[i] : 0.0, -q_max, q_max);
+    p_kw_[i] = p;
+    q_kvar_[i] = q;
+    pf.set_injection_power(agents_[i].pv_injection, -p, -q);
+  }
+}
+
+StepResult PvEnv::finish_step() {
+  StepResult r;
+  ++t_;
+  if (!solve_state()) {
+    ++failures_;
+    last_failed_ = true;
+    r.powerflow_failed = true;
+    r.reward = config_.failure_penalty;
+    r.done = true;
+    return r;  // the observation keeps the last valid state
+  }
+  update_observation();
+  r.reward = reward_now();
+  r.done = t_ >= config_.episode_steps;
+  return r;
+}
+
+StepResult PvEnv::step(const double* actions) {
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const double a_p = std::clamp(std::isfinite(actions[2 * i]) ? actions[2 * i] : 0.0, -1.0, 1.0);
+    const double a_q =
+        std::clamp(std::isfinite(actions[2 * i + 1]) ? actions[2 * i + 1] : 0.0, -1.0, 1.0);
+    // Integral controller (paper eq. 9): increments plus the observed change in load.
+    const double load_p = load_p_kw(static_cast<int>(i));
+    const double load_q = series_[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+    const double s = agents_[i].s_kva;
+    p_target_[i] = p_kw_[i] + config_.dp_max_frac * s * a_p + (load_p - prev_load_p_[i]);
+    q_target_[i] = q_kvar_[i] + config_.dq_max_frac * s * a_q + (load_q - prev_load_q_[i]);
+    prev_load_p_[i] = load_p;
+    prev_load_q_[i] = load_q;
+  }
+  apply_setpoints(p_target_.data(), q_target_.data());
+  return finish_step();
+}
+
+StepResult PvEnv::step_setpoints(const double* p_kw, const double* q_kvar) {
+  apply_setpoints(p_kw, q_kvar);
+  return finish_step();
+}
+
+bool PvEnv::violates(int i) const {
+  return std::fabs(1.0 - v_pu_[static_cast<size_t>(i)]) > config_.delta;
+}
+
+double PvEnv::reward_now() const {
+  double sum = 0;
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const double r_v = std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
+    const double r_p = p_kw_[i] / (0.9 * agents_[i].s_kva);
+    sum += r_v + agents_[i].mu * r_p;
+  }
+  return sum / static_cast<double>(agents_.size());
+}
+
+}  // namespace gridrl::env

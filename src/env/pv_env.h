@@ -1,0 +1,105 @@
+// The control problem of the paper (SPEC §3) on a real feeder: one PV inverter per agent bus,
+// local state, incremental (integral-controller) actions, one-step setpoint delay, the
+// system-wide reward, 100-step episodes on a randomly drawn hour of load data.
+//
+//   PvEnv env(feeder, data, config);
+//   env.reset(seed);                   // draws an hour and p_env, settles regulators
+//   StepResult r = env.step(actions);  // actions: [aP_0, aQ_0, aP_1, aQ_1, ...] in [-1, 1]
+//   env.observation();                 // [sP_0, sV_0, sP_1, sV_1, ...]
+//
+// step() allocates nothing. A failed power flow ends the episode with
+// config.failure_penalty as the reward; no NaN ever leaves the environment.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/load_data.h"
+#include "env/agents.h"
+#include "env/config.h"
+#include "env/rng.h"
+#include "powerflow/session.h"
+
+namespace gridrl::env {
+
+// Where the feeder comes from: an OpenDSS script, or the built-in feeder (empty path).
+struct FeederSpec {
+  std::string script_path;    // empty: built-in feeder
+  std::uint64_t builtin_seed = 1;
+};
+
+struct StepResult {
+  double reward = 0;
+  bool done = false;
+  bool powerflow_failed = false;
+  int iterations = 0;  // power-flow iterations of this step
+};
+
+class PvEnv {
+ public:
+  PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
+        const EnvConfig& config);
+
+  int num_agents() const { return static_cast<int>(agents_.size()); }
+  int observation_size() const { return 2 * num_agents(); }
+  const std::vector<Agent>& agents() const { return agents_; }
+  const EnvConfig& config() const { return config_; }
+
+  // Starts an episode. With a seed the environment's generator is reseeded first; without
+  // one it continues its own stream (what a vector env does between episodes).
+  void reset(std::uint64_t seed);
+  void reset();
+  // Incremental actions, 2 per agent, clipped to [-1, 1].
+  StepResult step(const double* actions);
+  // Direct setpoints (kW, kvar injected, per agent), for baseline controllers: the same
+  // projection onto the inverter limits, delay and reward as step().
+  StepResult step_setpoints(const double* p_kw, const double* q_kvar);
+
+  const std::vector<double>& observation() const { return observation_; }
+  // Per-agent quantities of the present state.
+  double v_pu(int i) const { return v_pu_[static_cast<size_t>(i)]; }
+  double p_kw(int i) const { return p_kw_[static_cast<size_t>(i)]; }
+  double q_kvar(int i) const { return q_kvar_[static_cast<size_t>(i)]; }
+  double p_env_kw(int i) const { return p_env_kw_[static_cast<size_t>(i)]; }
+  double s_kva(int i) const { return agents_[static_cast<size_t>(i)].s_kva; }
+  double load_p_kw(int i) const;
+  int hour() const { return hour_; }
+  int steps_taken() const { return t_; }
+  long long powerflow_failures() const { return failures_; }
+  bool last_step_failed() const { return last_failed_; }
+  // Reward terms of the present state (the last step's reward is their combination).
+  double reward_now() const;
+  bool violates(int i) const;  // |1 - V_i| > delta
+
+  powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
+  const data::LoadData& data() const { return *data_; }
+
+ private:
+  void build_agents();
+  void set_hour_loads(int hour);
+  bool solve_state();  // power flow of the present injections, then measure; false on failure
+  void sample_p_env();
+  void apply_setpoints(const double* p_kw, const double* q_kvar);
+  void update_observation();
+  StepResult finish_step();
+
+  EnvConfig config_;
+  std::shared_ptr<const data::LoadData> data_;
+  std::unique_ptr<powerflow::Session> session_;
+  std::vector<Agent> agents_;
+  std::vector<const data::LoadSeries*> series_;  // per circuit load (nullptr: no data)
+  std::vector<int> load_injection_;              // per circuit load
+  Rng rng_;
+  powerflow::SolveOptions solve_options_;
+  int hour_ = 0;
+  int t_ = 0;
+  bool last_failed_ = false;
+  long long failures_ = 0;
+  std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_;
+  std::vector<double> p_target_, q_target_;
+  std::vector<double> prev_load_p_, prev_load_q_;
+};
+
+}  // namespace gridrl::env

@@ -1,0 +1,36 @@
+#include "env/solar.h"
+
+#include <cmath>
+
+namespace gridrl::env {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// Direct-beam-like clear-sky intensity at solar elevation `elev` (radians), unnormalised.
+double intensity(double elev) {
+  if (elev <= 0) return 0.0;
+  const double air_mass = 1.0 / (std::sin(elev) + 0.50572 * std::pow(elev / kDeg + 6.07995, -1.6364));
+  return std::sin(elev) * std::pow(0.7, std::pow(air_mass, 0.678));
+}
+
+double elevation(double day_of_year, double solar_hour, double latitude_deg) {
+  const double declination = 23.44 * kDeg * std::sin(2 * kPi * (284.0 + day_of_year) / 365.0);
+  const double hour_angle = (solar_hour - 12.0) * 15.0 * kDeg;
+  const double lat = latitude_deg * kDeg;
+  return std::asin(std::sin(lat) * std::sin(declination) +
+                   std::cos(lat) * std::cos(declination) * std::cos(hour_angle));
+}
+
+}  // namespace
+
+double clear_sky_irradiance(int hour_of_year, double latitude_deg) {
+  const double day = std::floor(hour_of_year / 24.0) + 1.0;
+  const double solar_hour = (hour_of_year % 24) + 0.5;  // middle of the hour
+  const double peak = intensity(elevation(172.0, 12.0, latitude_deg));
+  if (peak <= 0) return 0.0;
+  return intensity(elevation(day, solar_hour, latitude_deg)) / peak;
+}
+
+}  // namespace gridrl::env

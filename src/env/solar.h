@@ -1,0 +1,12 @@
+// A clear-sky irradiance shape for the `solar` scenario mode: the sun's elevation from the
+// day of year and hour at a latitude, and a simple air-mass attenuation (Meinel), normalised
+// so that solar noon at the June solstice gives 1.
+#pragma once
+
+namespace gridrl::env {
+
+// hour_of_year: 0-based hour of a non-leap year (hour h covers [h, h+1), local solar time).
+// Returns irradiance in [0, 1].
+double clear_sky_irradiance(int hour_of_year, double latitude_deg);
+
+}  // namespace gridrl::env

@@ -1,0 +1,213 @@
+// The control problem on the built-in feeder (no external data needed): state, action,
+// projection and reward against hand calculations, integral tracking, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "control/baselines.h"
+#include "data/load_data.h"
+#include "env/pv_env.h"
+#include "env/vector_env.h"
+#include "feeders/builtin_feeder.h"
+
+namespace gridrl::env {
+namespace {
+
+std::shared_ptr<const data::LoadData> builtin_data() {
+  static std::shared_ptr<const data::LoadData> data = [] {
+    feeders::BuiltinFeederOptions o;
+    o.profile_days = 28;
+    return std::make_shared<data::LoadData>(
+        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
+  }();
+  return data;
+}
+
+EnvConfig small_config(const std::string& agents = "8") {
+  EnvConfig c;
+  c.agents = agents;
+  c.episode_steps = 20;
+  return c;
+}
+
+TEST(PvEnv, ObservationAndRewardMatchTheirDefinitions) {
+  PvEnv env(FeederSpec{}, builtin_data(), small_config());
+  env.reset(7);
+  ASSERT_EQ(env.num_agents(), 8);
+  double expected_reward = 0;
+  for (int i = 0; i < env.num_agents(); ++i) {
+    const double s = env.s_kva(i);
+    // Inverters start at MPPT, unity power factor.
+    EXPECT_DOUBLE_EQ(env.p_kw(i), env.p_env_kw(i));
+    EXPECT_DOUBLE_EQ(env.q_kvar(i), 0.0);
+    // Sizing: S = k Pmax / 0.9 and p_env <= k x <= 0.9 S.
+    EXPECT_NEAR(s, 2.0 * env.agents()[static_cast<size_t>(i)].peak_load_kw / 0.9, 1e-9);
+    EXPECT_LE(env.p_env_kw(i), 0.9 * s + 1e-9);
+    EXPECT_LE(env.p_env_kw(i), 2.0 * env.load_p_kw(i) + 1e-9);
+    EXPECT_NEAR(env.observation()[2 * i], env.p_kw(i) / (0.9 * s) - 1.0, 1e-12);
+    EXPECT_NEAR(env.observation()[2 * i + 1], (1.0 - env.v_pu(i)) / 0.05, 1e-12);
+    const double r_v = std::min(0.03 - std::fabs(1.0 - env.v_pu(i)), 0.0) / 0.05;
+    expected_reward += r_v + 0.1 * env.p_kw(i) / (0.9 * s);
+  }
+  EXPECT_NEAR(env.reward_now(), expected_reward / env.num_agents(), 1e-12);
+}
+
+TEST(PvEnv, SetpointsAreProjectedOntoTheInverterLimits) {
+  PvEnv env(FeederSpec{}, builtin_data(), small_config("3"));
+  env.reset(3);
+  const int n = env.num_agents();
+  std::vector<double> p(n), q(n);
+  p[0] = env.p_env_kw(0) + 100;  // above p_env -> p_env
+  q[0] = 10 * env.s_kva(0);      // outside the circle -> sqrt(S^2 - P^2)
+  p[1] = -5;                     // negative -> 0
+  q[1] = -10 * env.s_kva(1);     // -> -S
+  p[2] = std::nan("");           // not a number -> 0, never NaN downstream
+  q[2] = 0.1;
+  const StepResult r = env.step_setpoints(p.data(), q.data());
+  ASSERT_FALSE(r.powerflow_failed);
+  const double s0 = env.s_kva(0);
+  EXPECT_DOUBLE_EQ(env.p_kw(0), env.p_env_kw(0));
+  EXPECT_NEAR(env.q_kvar(0), std::sqrt(s0 * s0 - env.p_kw(0) * env.p_kw(0)), 1e-9);
+  EXPECT_DOUBLE_EQ(env.p_kw(1), 0.0);
+  EXPECT_NEAR(env.q_kvar(1), -env.s_kva(1), 1e-9);
+  EXPECT_DOUBLE_EQ(env.p_kw(2), 0.0);
+  EXPECT_NEAR(env.q_kvar(2), 0.1, 1e-12);
+  EXPECT_TRUE(std::isfinite(r.reward));
+}
+
+TEST(PvEnv, IncrementalActionsFollowTheIntegralController) {
+  PvEnv env(FeederSpec{}, builtin_data(), small_config("4"));
+  env.reset(11);
+  const int n = env.num_agents();
+  std::vector<double> before_p(n), before_q(n);
+  for (int i = 0; i < n; ++i) {
+    before_p[i] = env.p_kw(i);
+    before_q[i] = env.q_kvar(i);
+  }
+  // aP = -1 lowers P by 0.09 S (floored at 0); aQ = +0.5 raises Q by 0.1 S.
+  std::vector<double> a(2 * n);
+  for (int i = 0; i < n; ++i) {
+    a[2 * i] = -1.0;
+    a[2 * i + 1] = 0.5;
+  }
+  env.step(a.data());
+  for (int i = 0; i < n; ++i) {
+    const double s = env.s_kva(i);
+    EXPECT_NEAR(env.p_kw(i), std::max(0.0, before_p[i] - 0.09 * s), 1e-9);
+    const double q_max = std::sqrt(s * s - env.p_kw(i) * env.p_kw(i));
+    EXPECT_NEAR(env.q_kvar(i), std::min(q_max, before_q[i] + 0.1 * s), 1e-9);
+  }
+  // Zero actions hold the setpoints (loads are fixed within an episode).
+  std::vector<double> zero(2 * n, 0.0);
+  std::vector<double> held_p(n);
+  for (int i = 0; i < n; ++i) held_p[i] = env.p_kw(i);
+  env.step(zero.data());
+  for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ(env.p_kw(i), held_p[i]);
+}
+
+TEST(PvEnv, IntegralControllerTracksStateToZeroWithinResourceLimits) {
+  // A policy proportional to the state: at its fixed point every agent has sP = 0 (full
+  // power) and either sV = 0 or its reactive power at a limit (resources exhausted).
+  EnvConfig c = small_config("6");
+  c.episode_steps = 300;
+  PvEnv env(FeederSpec{}, builtin_data(), c);
+  env.reset(5);
+  const int n = env.num_agents();
+  std::vector<double> a(2 * n);
+  std::vector<double> p(n), q(n, 0.0);
+  for (int i = 0; i < n; ++i) p[i] = 0.5 * env.p_env_kw(i);  // start curtailed to half
+  env.step_setpoints(p.data(), q.data());
+  for (int t = 0; t < 250; ++t) {
+    for (int i = 0; i < n; ++i) {
+      a[2 * i] = 1.0;                                     // more P while below p_env
+      a[2 * i + 1] = 0.5 * env.observation()[2 * i + 1];  // V high -> absorb, low -> inject
+    }
+    env.step(a.data());
+  }
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(env.p_kw(i), env.p_env_kw(i), 1e-9) << "agent " << i;
+    const double s = env.s_kva(i);
+    const double q_limit = std::sqrt(s * s - env.p_kw(i) * env.p_kw(i));
+    const double s_v = env.observation()[2 * i + 1];
+    const bool tracked = std::fabs(s_v) < 1e-3;
+    const bool saturated = std::fabs(std::fabs(env.q_kvar(i)) - q_limit) < 1e-6 * s &&
+                           (s_v < 0) == (env.q_kvar(i) < 0);
+    EXPECT_TRUE(tracked || saturated)
+        << "agent " << i << ": sV " << s_v << ", Q " << env.q_kvar(i) << " of +-" << q_limit;
+  }
+}
+
+TEST(PvEnv, SameSeedSameTrajectory) {
+  auto run = [](std::uint64_t seed) {
+    PvEnv env(FeederSpec{}, builtin_data(), small_config());
+    env.reset(seed);
+    std::vector<double> trace = env.observation();
+    Rng rng(99);
+    std::vector<double> a(2 * env.num_agents());
+    for (int t = 0; t < 10; ++t) {
+      for (double& x : a) x = rng.uniform(-1, 1);
+      const StepResult r = env.step(a.data());
+      trace.push_back(r.reward);
+      trace.insert(trace.end(), env.observation().begin(), env.observation().end());
+    }
+    return trace;
+  };
+  EXPECT_EQ(run(42), run(42));
+  EXPECT_NE(run(42), run(43));
+}
+
+TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
+  auto run = [](int threads) {
+    VectorEnv venv(FeederSpec{}, builtin_data(), small_config("5"), 3, threads);
+    const int obs = venv.observation_size();
+    std::vector<double> o(3 * obs), r(3);
+    bool d[3], f[3];
+    venv.reset(10, o.data());
+    std::vector<double> trace = o;
+    Rng rng(1);
+    std::vector<double> a(3 * 2 * venv.num_agents());
+    for (int t = 0; t < 45; ++t) {  // past one 20-step episode: auto-reset included
+      for (double& x : a) x = rng.uniform(-1, 1);
+      venv.step(a.data(), o.data(), r.data(), d, f);
+      trace.insert(trace.end(), r.begin(), r.end());
+      trace.insert(trace.end(), o.begin(), o.end());
+    }
+    return trace;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
+TEST(VectorEnv, EnvironmentKIsSeededSeedPlusK) {
+  VectorEnv venv(FeederSpec{}, builtin_data(), small_config("5"), 2, 1);
+  std::vector<double> o(2 * venv.observation_size());
+  venv.reset(20, o.data());
+  PvEnv single(FeederSpec{}, builtin_data(), small_config("5"));
+  single.reset(21);
+  const std::vector<double> second(o.begin() + venv.observation_size(), o.end());
+  EXPECT_EQ(second, single.observation());
+}
+
+TEST(Baselines, VoltVarAbsorbsAtHighVoltage) {
+  EnvConfig c = small_config("all");
+  c.pv_scale = 4;
+  PvEnv env(FeederSpec{}, builtin_data(), c);
+  env.reset(2);
+  control::BaselineOptions o;
+  auto vv = control::make_baseline("voltvar", o);
+  const int n = env.num_agents();
+  std::vector<double> p(n), q(n);
+  vv->act(env, p.data(), q.data());
+  for (int i = 0; i < n; ++i) {
+    const double expected =
+        control::volt_var_q_pu(o.volt_var, env.v_pu(i)) * env.s_kva(i);
+    EXPECT_NEAR(q[i], expected, 1e-9);
+    // Reactive priority: P yields to make room for Q.
+    EXPECT_LE(p[i] * p[i] + q[i] * q[i], env.s_kva(i) * env.s_kva(i) * (1 + 1e-12));
+  }
+  EXPECT_THROW(control::make_baseline("nonsense", o), Error);
+}
+
+}  // namespace
+}  // namespace gridrl::env
