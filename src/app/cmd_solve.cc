@@ -50,6 +50,11 @@ void print_summary(powerflow::Session& s) {
     if (hi < 0 || pf.vmag_pu(node) > pf.vmag_pu(hi)) hi = node;
   }
   if (lo >= 0) {
+    if (pf.vmag_pu(lo) < 0.5) {
+      std::fprintf(stderr, "warning: the lowest voltage is %.4f pu: the circuit is implausibly "
+                   "loaded (loads below vlowpu draw constant impedance, as in OpenDSS)\n",
+                   pf.vmag_pu(lo));
+    }
     std::printf("lowest       %.6f pu at %s\n", pf.vmag_pu(lo), net.node_name(lo).c_str());
     std::printf("highest      %.6f pu at %s\n", pf.vmag_pu(hi), net.node_name(hi).c_str());
   }

@@ -1,5 +1,7 @@
 #include "powerflow/session.h"
 
+#include <optional>
+
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/voltage_bases.h"
@@ -32,10 +34,14 @@ Session::Session() {
   };
 }
 
-void Session::run_file(const std::string& path) { interpreter_.run_file(path); }
+void Session::run_file(const std::string& path) {
+  origin_ = path;
+  interpreter_.run_file(path);
+}
 
 void Session::run_text(const std::string& text, const std::string& origin,
                        const std::string& directory) {
+  origin_ = origin;
   interpreter_.run_text(text, origin, directory);
 }
 
@@ -61,6 +67,15 @@ const ControlSummary& Session::solve() {
 }
 
 void Session::ensure_solved() {
+  if (!interpreter_.has_circuit()) {
+    throw Error(SourceLocation{origin_, 0},
+                "the script defines no circuit (no 'New Circuit.<name>')");
+  }
+  if (const std::optional<model::IsolatedBus> isolated = model::find_isolated_bus(circuit())) {
+    throw Error(isolated->defined_at, "bus '" + isolated->bus + "' of " + isolated->element +
+                                          " is not connected to any source (isolated bus; "
+                                          "check its lines, transformers and enabled=)");
+  }
   if (!circuit().voltage_bases_calculated) {
     log::info("the script never ran CalcVoltageBases; computing voltage bases from " +
               std::string(circuit().voltage_bases_kv.empty() ? "OpenDSS's default list"

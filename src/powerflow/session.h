@@ -37,6 +37,7 @@ class Session {
   void rebuild_if_needed();
 
   dss::Interpreter interpreter_;
+  std::string origin_;  // the script (or text origin) last run, for messages
   std::unique_ptr<PowerFlow> pf_;
   int built_revision_ = -1;
   bool solved_ = false;
