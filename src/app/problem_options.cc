@@ -30,6 +30,8 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
       ->capture_default_str();
   cmd->add_option("--episode-steps", o->config.episode_steps, "Steps (10 ms) per episode")
       ->capture_default_str();
+  cmd->add_flag("--q-only", o->config.q_only,
+                "Hold P at MPPT (p_env) and control Q only (learned policies' a_P is ignored)");
 }
 
 env::EnvConfig problem_config(const ProblemOptions& o) {

@@ -27,6 +27,7 @@ struct EnvConfig {
   bool settle_regulators = true;   // at reset: regulators settle on the hour's load, no PV
   double latitude_deg = 42.0;      // solar mode: the Iowa feeder's latitude
   double cloud_min = 0.2;          // solar mode: cloud factor ~ U[cloud_min, 1]
+  bool q_only = false;             // P held at MPPT (p_env); only Q is controlled (a_P ignored)
   double tolerance_pu = 1e-4;      // power-flow tolerance per step
   int max_iterations = 30;         // power-flow iteration limit per step
 

@@ -213,7 +213,9 @@ StepResult PvEnv::step(const double* actions) {
     const double load_p = load_p_kw(static_cast<int>(i));
     const double load_q = series_[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
     const double s = agents_[i].s_kva;
-    p_target_[i] = p_kw_[i] + config_.dp_max_frac * s * a_p + (load_p - prev_load_p_[i]);
+    p_target_[i] = config_.q_only
+                       ? p_env_kw_[i]
+                       : p_kw_[i] + config_.dp_max_frac * s * a_p + (load_p - prev_load_p_[i]);
     q_target_[i] = q_kvar_[i] + config_.dq_max_frac * s * a_q + (load_q - prev_load_q_[i]);
     prev_load_p_[i] = load_p;
     prev_load_q_[i] = load_q;
