@@ -7,9 +7,12 @@
 // block storage, and applies the row scaling and both permutations in separate passes. The
 // extracted form below keeps L and U in compressed rows (each row one dot product kept in
 // registers), stores 1/U_kk, and folds the row scaling into the input permutation. Iowa 240
-// step: ~56 -> ~47 us from this alone (docs/benchmarks.md).
+// step: ~56 -> ~47 us from this alone (docs/benchmarks.md). Visiting the rows in level order
+// (see level_order) then took the Iowa step 27.8 -> 22.2 us and 8500-Node 1551 -> 1052 us with
+// bitwise-identical results.
 #include <klu.h>
 
+#include <algorithm>
 #include <string>
 
 #include "common/error.h"
@@ -63,6 +66,64 @@ Triangle to_rows(int n, const std::vector<int>& cp, const std::vector<int>& ri,
   return t;
 }
 
+// The order in which a triangular solve visits its rows: by level (a row's level is one more
+// than the highest level among the rows it reads), so that consecutive rows are independent
+// and the CPU overlaps them. In natural order a radial feeder's rows form long dependency
+// chains (row k reads row k-1), and the solve ran at the latency of one complex
+// multiply-subtract chain per row. Any topological order gives bitwise the same result: each
+// row still sums its own entries in the same order.
+std::vector<int> level_order(const Triangle& t, bool forward, int* levels) {
+  const int n = static_cast<int>(t.row_ptr.size()) - 1;
+  std::vector<int> level(static_cast<size_t>(n), 0);
+  int top = 0;
+  for (int s = 0; s < n; ++s) {
+    const size_t k = static_cast<size_t>(forward ? s : n - 1 - s);
+    int lv = 0;
+    for (int p = t.row_ptr[k]; p < t.row_ptr[k + 1]; ++p)
+      lv = std::max(lv, level[static_cast<size_t>(t.col[static_cast<size_t>(p)])] + 1);
+    level[k] = lv;
+    top = std::max(top, lv);
+  }
+  *levels = top + 1;
+  std::vector<int> start(static_cast<size_t>(top) + 2, 0), order(static_cast<size_t>(n));
+  for (int lv : level) ++start[static_cast<size_t>(lv) + 1];
+  for (size_t l = 1; l < start.size(); ++l) start[l] += start[l - 1];
+  for (int s = 0; s < n; ++s) {
+    const int k = forward ? s : n - 1 - s;
+    order[static_cast<size_t>(start[static_cast<size_t>(level[static_cast<size_t>(k)])]++)] = k;
+  }
+  return order;
+}
+
+// Rows of a triangle re-stored in visiting order. Row r writes unknown row[r] (permuted
+// numbering) and moves it from or to the caller's vector at ext[r] (the original numbering):
+// the row permutation and scaling are folded into the forward solve's first read, the column
+// permutation into the backward solve's last write, so no separate passes over the vector.
+struct ScheduledRows {
+  std::vector<int> row_ptr, col, row, ext;
+  std::vector<double> val;   // 2 per entry
+  std::vector<double> coef;  // forward: row scale; backward: 1 / U_kk (2 per row)
+};
+
+ScheduledRows schedule(const Triangle& t, const std::vector<int>& order) {
+  ScheduledRows s;
+  s.row_ptr.reserve(order.size() + 1);
+  s.row_ptr.push_back(0);
+  s.col.reserve(t.col.size());
+  s.val.reserve(t.val.size());
+  for (int k : order) {
+    for (int p = t.row_ptr[static_cast<size_t>(k)]; p < t.row_ptr[static_cast<size_t>(k) + 1];
+         ++p) {
+      s.col.push_back(t.col[static_cast<size_t>(p)]);
+      s.val.push_back(t.val[2 * static_cast<size_t>(p)]);
+      s.val.push_back(t.val[2 * static_cast<size_t>(p) + 1]);
+    }
+    s.row_ptr.push_back(static_cast<int>(s.col.size()));
+    s.row.push_back(k);
+  }
+  return s;
+}
+
 }  // namespace
 
 struct SparseLU::Impl {
@@ -75,11 +136,7 @@ struct SparseLU::Impl {
 
   // Extracted factors: P (R \ A) Q = L U.
   bool extracted = false;
-  Triangle lower, upper;
-  std::vector<double> inv_diag;      // 1 / U_kk, interleaved
-  std::vector<int> row_perm;         // P: permuted row k is original row row_perm[k]
-  std::vector<double> row_scale;     // 1 / Rs of original row row_perm[k]
-  std::vector<int> col_perm;         // Q: unknown k is original unknown col_perm[k]
+  ScheduledRows lower, upper;        // L (unit diagonal) and U, rows in level order
   mutable std::vector<double> work;  // permuted right-hand side, interleaved
 
   ~Impl() {
@@ -107,76 +164,80 @@ void SparseLU::Impl::extract() {
     return;
   }
   std::vector<double> diag(2 * nn);
-  lower = to_rows(n, lp, li, lx, lz, nullptr);
-  upper = to_rows(n, up, ui, ux, uz, &diag);
-  inv_diag.resize(2 * nn);
-  for (size_t k = 0; k < nn; ++k) {
-    const std::complex<double> d = 1.0 / std::complex<double>(diag[2 * k], diag[2 * k + 1]);
-    inv_diag[2 * k] = d.real();
-    inv_diag[2 * k + 1] = d.imag();
+  const Triangle l_rows = to_rows(n, lp, li, lx, lz, nullptr);
+  const Triangle u_rows = to_rows(n, up, ui, ux, uz, &diag);
+  int l_levels = 0, u_levels = 0;
+  lower = schedule(l_rows, level_order(l_rows, true, &l_levels));
+  upper = schedule(u_rows, level_order(u_rows, false, &u_levels));
+  // Forward row k reads original row p[k], scaled: KLU divides the k-th pivot row by rs[k] as
+  // extracted here (common.scale > 0; verified against klu_z_solve in solver_test.cc).
+  for (int k : lower.row) {
+    lower.ext.push_back(p[static_cast<size_t>(k)]);
+    lower.coef.push_back(common.scale > 0 ? 1.0 / rs[static_cast<size_t>(k)] : 1.0);
   }
-  row_perm = p;
-  col_perm = q;
-  row_scale.resize(nn);
-  // Row scaling (common.scale > 0): KLU divides the k-th pivot row by rs[k] as extracted here
-  // (verified against klu_z_solve in tests/powerflow/solver_test.cc).
-  for (size_t k = 0; k < nn; ++k) {
-    row_scale[k] = common.scale > 0 ? 1.0 / rs[k] : 1.0;
+  // Backward row k is unknown q[k]; 1/U_kk precomputed (no complex division per solve).
+  for (int k : upper.row) {
+    upper.ext.push_back(q[static_cast<size_t>(k)]);
+    const std::complex<double> d = 1.0 / std::complex<double>(diag[2 * static_cast<size_t>(k)],
+                                                              diag[2 * static_cast<size_t>(k) + 1]);
+    upper.coef.push_back(d.real());
+    upper.coef.push_back(d.imag());
   }
   work.assign(2 * nn, 0.0);
   extracted = true;
   log::info("sparse LU: n " + std::to_string(n) + ", nnz(A) " + std::to_string(col_ptr.back()) +
             ", ordering " + std::to_string(common.ordering) + ", nnz(L) " +
-            std::to_string(lower.col.size() + nn) + ", nnz(U) " +
-            std::to_string(upper.col.size() + nn));
+            std::to_string(lower.col.size() + nn) + " (" + std::to_string(l_levels) +
+            " levels), nnz(U) " + std::to_string(upper.col.size() + nn) + " (" +
+            std::to_string(u_levels) + " levels)");
 }
 
 // x = Q U^-1 L^-1 P R^-1 b with plain real arithmetic (no std::complex operator*, which
-// carries NaN-recovery branches, and no complex division at all).
+// carries NaN-recovery branches, and no complex division at all). Two passes, rows in level
+// order; the permutations and the row scaling happen on the first read and the last write.
 void SparseLU::Impl::solve_extracted(std::complex<double>* b) const {
   const size_t nn = static_cast<size_t>(n);
   double* y = work.data();
-  const double* bd = reinterpret_cast<const double*>(b);
-  for (size_t k = 0; k < nn; ++k) {
-    const size_t i = static_cast<size_t>(row_perm[k]);
-    y[2 * k] = bd[2 * i] * row_scale[k];
-    y[2 * k + 1] = bd[2 * i + 1] * row_scale[k];
+  double* bd = reinterpret_cast<double*>(b);
+  {
+    const int* rp = lower.row_ptr.data();
+    const int* c = lower.col.data();
+    const double* v = lower.val.data();
+    for (size_t r = 0; r < nn; ++r) {  // forward: L has a unit diagonal
+      const size_t i = static_cast<size_t>(lower.ext[r]);
+      const double s = lower.coef[r];
+      double re = bd[2 * i] * s, im = bd[2 * i + 1] * s;
+      for (int p = rp[r]; p < rp[r + 1]; ++p) {
+        const size_t j = static_cast<size_t>(c[p]);
+        const double ar = v[2 * p], ai = v[2 * p + 1];
+        re -= ar * y[2 * j] - ai * y[2 * j + 1];
+        im -= ar * y[2 * j + 1] + ai * y[2 * j];
+      }
+      const size_t k = static_cast<size_t>(lower.row[r]);
+      y[2 * k] = re;
+      y[2 * k + 1] = im;
+    }
   }
-  const int* lrp = lower.row_ptr.data();
-  const int* lc = lower.col.data();
-  const double* lv = lower.val.data();
-  for (size_t k = 0; k < nn; ++k) {  // forward: L has a unit diagonal
+  const int* rp = upper.row_ptr.data();
+  const int* c = upper.col.data();
+  const double* v = upper.val.data();
+  const double* dinv = upper.coef.data();
+  for (size_t r = 0; r < nn; ++r) {  // backward
+    const size_t k = static_cast<size_t>(upper.row[r]);
     double re = y[2 * k], im = y[2 * k + 1];
-    for (int p = lrp[k]; p < lrp[k + 1]; ++p) {
-      const size_t j = static_cast<size_t>(lc[p]);
-      const double ar = lv[2 * p], ai = lv[2 * p + 1];
+    for (int p = rp[r]; p < rp[r + 1]; ++p) {
+      const size_t j = static_cast<size_t>(c[p]);
+      const double ar = v[2 * p], ai = v[2 * p + 1];
       re -= ar * y[2 * j] - ai * y[2 * j + 1];
       im -= ar * y[2 * j + 1] + ai * y[2 * j];
     }
-    y[2 * k] = re;
-    y[2 * k + 1] = im;
-  }
-  const int* urp = upper.row_ptr.data();
-  const int* uc = upper.col.data();
-  const double* uv = upper.val.data();
-  const double* dinv = inv_diag.data();
-  for (size_t k = nn; k-- > 0;) {  // backward
-    double re = y[2 * k], im = y[2 * k + 1];
-    for (int p = urp[k]; p < urp[k + 1]; ++p) {
-      const size_t j = static_cast<size_t>(uc[p]);
-      const double ar = uv[2 * p], ai = uv[2 * p + 1];
-      re -= ar * y[2 * j] - ai * y[2 * j + 1];
-      im -= ar * y[2 * j + 1] + ai * y[2 * j];
-    }
-    const double dr = dinv[2 * k], di = dinv[2 * k + 1];
-    y[2 * k] = re * dr - im * di;
-    y[2 * k + 1] = re * di + im * dr;
-  }
-  double* xd = reinterpret_cast<double*>(b);
-  for (size_t k = 0; k < nn; ++k) {
-    const size_t i = static_cast<size_t>(col_perm[k]);
-    xd[2 * i] = y[2 * k];
-    xd[2 * i + 1] = y[2 * k + 1];
+    const double dr = dinv[2 * r], di = dinv[2 * r + 1];
+    const double xr = re * dr - im * di, xi = re * di + im * dr;
+    y[2 * k] = xr;
+    y[2 * k + 1] = xi;
+    const size_t i = static_cast<size_t>(upper.ext[r]);
+    bd[2 * i] = xr;
+    bd[2 * i + 1] = xi;
   }
 }
 
