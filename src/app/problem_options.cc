@@ -15,7 +15,7 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
       ->capture_default_str();
   cmd->add_option("--agents", o->config.agents,
                   "Inverter buses: all | N (N loads evenly spread over the feeder's loads with "
-                  "data) | load_a,load_b,...")
+                  "data) | load_a,load_b,... | feeder:A (the load index's feeder column)")
       ->capture_default_str();
   cmd->add_option("--mu", o->config.mu, "Weight of the solar-power reward")->capture_default_str();
   cmd->add_option("--delta", o->config.delta,

@@ -27,10 +27,11 @@ struct IndexEntry {
   std::string column;  // column in the P and Q files
   std::string q_file;  // empty when the load has no Q data
   bool has_data = true;
+  std::string group;   // optional `feeder` column ("A"), for agent selection by feeder
 };
 
 struct IndexColumns {
-  int load = -1, p_file = -1, column = -1, q_file = -1, has_data = -1;
+  int load = -1, p_file = -1, column = -1, q_file = -1, has_data = -1, feeder = -1;
 };
 
 std::string in_quotes(const std::string& text) { return "'" + text + "'"; }
@@ -52,6 +53,7 @@ IndexColumns find_index_columns(const CsvTable& index) {
   columns.column = required_column(index, "column");
   columns.q_file = index.find_column("Q_file");
   columns.has_data = index.find_column("has_data");
+  columns.feeder = index.find_column("feeder");
   return columns;
 }
 
@@ -84,6 +86,7 @@ IndexEntry read_entry(const CsvTable& index, const IndexColumns& columns, int ro
     if (istarts_with(entry.q_file, "missing")) entry.q_file.clear();
   }
   if (columns.has_data >= 0) entry.has_data = parse_has_data(index, row, columns.has_data);
+  if (columns.feeder >= 0) entry.group = to_lower(std::string(index.cell(row, columns.feeder)));
   return entry;
 }
 
@@ -327,6 +330,7 @@ LoadSeries read_series(const IndexEntry& entry, const LoadDataOptions& options,
                        const std::string& index_path, FileCache* cache) {
   LoadSeries series;
   series.load_name = to_lower(entry.name);
+  series.group = entry.group;
   const DataFile& p_file = cache->p_file(entry);
   const std::size_t hours = static_cast<std::size_t>(cache->hours());
   if (!entry.has_data) {

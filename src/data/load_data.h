@@ -9,6 +9,7 @@
 //   Q_file    optional: CSV of reactive power, kvar; an empty cell, a value starting with
 //             "MISSING" (the ISU index's marker) or no Q_file column means "no Q data"
 //   has_data  optional: yes/no (also true/false, 1/0); "no" keeps the load with zero P and Q
+//   feeder    optional: a group name (the ISU index: A, B, C), for --agents feeder:A
 // P and Q files have a header, an `hour` column and one column per bus. P files must have hours
 // 1..N in order, N the same in every P file, every cell a finite number >= 0. A Q file may give
 // any subset of hours (strictly increasing, within 1..N), and may leave cells empty or lack a
@@ -33,6 +34,7 @@ struct LoadSeries {
   std::vector<double> q_kvar;   // same length
   bool q_synthesized = false;   // true where Q came from the ISU rule (any hour)
   int q_synthesized_hours = 0;  // how many hours of q_kvar were synthesized
+  std::string group;            // lower-case `feeder` column of the index ("a"), may be empty
   double peak_p_kw() const;     // annual peak (used to size inverters); 0 for an empty series
 };
 

@@ -29,6 +29,18 @@ std::vector<size_t> select_agent_loads(const std::string& spec, const model::Cir
   if (eligible.empty()) throw Error("no load has data with a non-zero peak: no agent possible");
   const std::string t = to_lower(trim(spec));
   if (t.empty() || t == "all") return eligible;
+  if (t.rfind("feeder:", 0) == 0) {
+    const std::string group = trim(t.substr(7));
+    std::vector<size_t> picked;
+    for (size_t k : eligible) {
+      if (data.find(circuit.loads.items()[k].name)->group == group) picked.push_back(k);
+    }
+    if (picked.empty()) {
+      throw Error("--agents " + spec + ": no load with data in feeder '" + group +
+                  "' (the load index's `feeder` column)");
+    }
+    return picked;
+  }
   double count = 0;
   if (parse_double_strict(t, &count)) {
     const size_t m = eligible.size();

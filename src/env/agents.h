@@ -37,6 +37,7 @@ struct Agent {
 //   "all"        every such load (in the circuit's order)
 //   "N"          N of them, evenly spread over that list: positions floor(i M / N), i < N
 //   "a,b,c"      these loads (names case-insensitive)
+//   "feeder:A"   the loads whose load-index `feeder` column is A
 // Returns circuit load indices. Throws Error for unknown names or an impossible count.
 std::vector<size_t> select_agent_loads(const std::string& spec, const model::Circuit& circuit,
                                        const data::LoadData& data);

@@ -465,3 +465,20 @@ TEST(LoadDataIowa, UsesThePartialFeederCQ) {
 
 }  // namespace
 }  // namespace gridrl::data
+
+namespace gridrl::data {
+namespace {
+
+TEST(LoadIndexGroups, FeederColumnBecomesTheGroup) {
+  const std::string index = GRIDRL_SOURCE_DIR "/../shared/data/iowa240/loads/csv/load_index.csv";
+  if (!std::ifstream(index)) {
+    GTEST_SKIP() << "../shared/data/iowa240 not found: the feeder-column check needs the ISU index";
+  }
+  const LoadData data = read_load_index(index);
+  ASSERT_NE(data.find("Load_1003"), nullptr);
+  EXPECT_EQ(data.find("Load_1003")->group, "a");
+  EXPECT_EQ(data.find("load_2002")->group, "b");
+}
+
+}  // namespace
+}  // namespace gridrl::data
