@@ -317,6 +317,28 @@ CMatrix vsource_yprim(const model::Vsource& v, CVector* source_voltages) {
   return y;
 }
 
+namespace {
+
+// Capacitor/reactor stamp: wye, a branch y from each phase to its bus2 conductor (2 x n);
+// delta (OpenDSS's form, 1 x n): 2y on the diagonal and -y between every pair of phases.
+CMatrix branch_yprim(int n, cplx y, bool wye) {
+  if (wye) {
+    CMatrix m = CMatrix::Zero(2 * n, 2 * n);
+    for (int i = 0; i < n; ++i) {
+      m(i, i) += y;
+      m(i + n, i + n) += y;
+      m(i, i + n) -= y;
+      m(i + n, i) -= y;
+    }
+    return m;
+  }
+  CMatrix m = CMatrix::Constant(n, n, -y);
+  for (int i = 0; i < n; ++i) m(i, i) = 2.0 * y;
+  return m;
+}
+
+}  // namespace
+
 CMatrix capacitor_yprim(const model::Capacitor& c, double frequency_hz) {
   const int n = c.phases;
   const bool wye = c.conn == model::Connection::kWye;
@@ -335,19 +357,7 @@ CMatrix capacitor_yprim(const model::Capacitor& c, double frequency_hz) {
     if (r + std::fabs(xl) > 0 && cap_f > 0) y = 1.0 / (cplx(r, xl) + 1.0 / y);
     y_branch += y;
   }
-  if (wye) {
-    CMatrix m = CMatrix::Zero(2 * n, 2 * n);
-    for (int i = 0; i < n; ++i) {
-      m(i, i) += y_branch;
-      m(i + n, i + n) += y_branch;
-      m(i, i + n) -= y_branch;
-      m(i + n, i) -= y_branch;
-    }
-    return m;
-  }
-  CMatrix m = CMatrix::Constant(n, n, -y_branch);
-  for (int i = 0; i < n; ++i) m(i, i) = 2.0 * y_branch;
-  return m;
+  return branch_yprim(n, y_branch, wye);
 }
 
 CMatrix reactor_yprim(const model::Reactor& r, double frequency_hz) {
@@ -362,20 +372,7 @@ CMatrix reactor_yprim(const model::Reactor& r, double frequency_hz) {
     z = cplx(r.r_ohm, x);
   }
   (void)frequency_hz;
-  const cplx y = 1.0 / z;
-  if (wye) {
-    CMatrix m = CMatrix::Zero(2 * n, 2 * n);
-    for (int i = 0; i < n; ++i) {
-      m(i, i) += y;
-      m(i + n, i + n) += y;
-      m(i, i + n) -= y;
-      m(i + n, i) -= y;
-    }
-    return m;
-  }
-  CMatrix m = CMatrix::Constant(n, n, -y);
-  for (int i = 0; i < n; ++i) m(i, i) = 2.0 * y;
-  return m;
+  return branch_yprim(n, 1.0 / z, wye);
 }
 
 }  // namespace gridrl::powerflow
