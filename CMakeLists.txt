@@ -74,6 +74,12 @@ gridrl_module(gridrl_env src/env/config.cc src/env/solar.cc src/env/agents.cc sr
 target_link_libraries(gridrl_env PUBLIC gridrl_powerflow gridrl_data gridrl_feeders)
 gridrl_module(gridrl_control src/control/curves.cc src/control/baselines.cc src/control/evaluate.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env)
+# Figures with gnuplot (gridrl report).
+gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/report/discover.cc
+              src/report/training_figure.cc src/report/evaluation_figures.cc
+              src/report/feeder_map.cc)
+target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data
+                      nlohmann_json::nlohmann_json)
 
 file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
@@ -81,6 +87,7 @@ if(GRIDRL_APP_SOURCES)
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
   target_link_libraries(gridrl PRIVATE gridrl_control gridrl_env gridrl_powerflow gridrl_feeders
                         gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
+  target_link_libraries(gridrl PRIVATE gridrl_report)
   set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 endif()
 

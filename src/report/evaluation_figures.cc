@@ -1,0 +1,221 @@
+// voltage_profile (distribution of final bus voltages per controller, with the 1 +- delta
+// band) and p_over_penv_histogram (P/p_env per bus for the controllers that curtail).
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "report/csv_readers.h"
+#include "report/report.h"
+#include "report/style.h"
+
+namespace gridrl::report {
+namespace {
+
+constexpr double kDefaultDelta = 0.03;  // SPEC §3 default, when summary.json does not say
+constexpr double kCurtailsBelow = 0.999;
+constexpr double kHistLow = 0.80, kHistBin = 0.01;
+constexpr int kHistBins = 20;
+
+struct Controller {
+  std::string name;
+  double delta = kDefaultDelta;
+  std::vector<FinalStateRow> finals;
+};
+
+std::vector<Controller> load(const std::vector<EvaluationRun>& runs) {
+  std::vector<Controller> out;
+  for (const EvaluationRun& r : runs) {
+    Controller c;
+    c.name = r.controller;
+    c.delta = read_json_number(r.dir + "/summary.json", "delta", kDefaultDelta);
+    c.finals = read_final_states_csv(r.dir + "/final_states.csv");
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+// Linear interpolation between order statistics (gnuplot's and numpy's default).
+double quantile(const std::vector<double>& sorted, double q) {
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+struct VoltageStats {
+  double min, q1, median, q3, max, mean, outside;  // outside: share beyond 1 +- delta
+};
+
+VoltageStats voltage_stats(const Controller& c) {
+  std::vector<double> v;
+  double sum = 0;
+  int outside = 0;
+  for (const FinalStateRow& f : c.finals) {
+    v.push_back(f.v_pu);
+    sum += f.v_pu;
+    if (std::abs(f.v_pu - 1.0) > c.delta) ++outside;
+  }
+  std::sort(v.begin(), v.end());
+  const double n = static_cast<double>(v.size());
+  return {v.front(), quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75),
+          v.back(),  sum / n,           outside / n};
+}
+
+// "750 bus-states each", or the count per controller when they differ.
+std::string states_text(const std::vector<Controller>& cs) {
+  bool same = true;
+  for (const Controller& c : cs) same = same && c.finals.size() == cs[0].finals.size();
+  if (same) return std::to_string(cs[0].finals.size()) + " bus-states each";
+  std::string text = "bus-states:";
+  for (const Controller& c : cs) text += " " + c.name + " " + std::to_string(c.finals.size());
+  return text;
+}
+
+// One tic per controller: its name and the share of final voltages outside its band. Tic
+// labels are format strings to gnuplot, so the percent sign is written %%.
+std::string tic_labels(const std::vector<Controller>& cs, const std::vector<VoltageStats>& st) {
+  std::ostringstream tics;
+  for (size_t i = 0; i < cs.size(); ++i) {
+    tics << (i ? ", " : "")
+         << gp_string(cs[i].name + "\n" + fmt("%.1f", 100 * st[i].outside) + "%% outside") << " "
+         << i + 1;
+  }
+  return tics.str();
+}
+
+std::string band_lines(const std::vector<Controller>& cs) {
+  std::set<double> deltas;
+  for (const Controller& c : cs) deltas.insert(c.delta);
+  std::ostringstream s;
+  size_t k = 0;
+  for (double d : deltas) {
+    const std::string color = k == 0 ? "#cc0000" : series_color(k + 3);
+    ++k;
+    s << ", \\\n  " << fmt("%.6g", 1 + d) << " with lines dt 2 lw 1.5 lc rgb '" << color
+      << "' title " << gp_string("1 ± δ, δ = " + fmt("%.3g", d)) << ", \\\n  " << fmt("%.6g", 1 - d)
+      << " with lines dt 2 lw 1.5 lc rgb '" << color << "' notitle";
+  }
+  return s.str();
+}
+
+std::string voltage_script(const std::vector<Controller>& cs, const std::vector<VoltageStats>& st) {
+  double lo = 1e9, hi = -1e9;
+  for (size_t i = 0; i < cs.size(); ++i) {
+    lo = std::min({lo, st[i].min, 1.0 - cs[i].delta});
+    hi = std::max({hi, st[i].max, 1.0 + cs[i].delta});
+  }
+  const double pad = 0.08 * (hi - lo);
+  std::ostringstream s;
+  s << "set title "
+    << gp_string("Bus voltages at the final step of each episode (" + states_text(cs) +
+                 ")\nbox = quartiles, bar = median, whiskers = min–max, dot = mean; "
+                 "below each controller: share outside 1 ± δ")
+    << "\nset ylabel 'bus voltage (pu)'\nset ytics format '%.2f'\n"
+    << "set xtics (" << tic_labels(cs, st) << ")\nset xrange [0.4:" << cs.size() + 0.6 << "]\n"
+    << "set yrange [" << fmt("%.4f", lo - pad) << ":" << fmt("%.4f", hi + pad) << "]\n"
+    << "set grid ytics\nset key below horizontal box\nset bmargin 6\nset boxwidth 0.45\n"
+    << "plot 'voltage_profile.dat' using 1:3:2:6:5 with candlesticks whiskerbars 0.5 "
+       "fs solid 0.35 lc rgb '#0072b2' lw 1.5 title 'quartiles, min–max', \\\n"
+    << "  '' using 1:4:4:4:4 with candlesticks lc rgb 'black' lw 2.5 title 'median', \\\n"
+    << "  '' using 1:7 with points pt 7 ps 0.8 lc rgb '#d55e00' title 'mean'" << band_lines(cs)
+    << "\n";
+  return s.str();
+}
+
+bool curtails(const Controller& c) {
+  return std::any_of(c.finals.begin(), c.finals.end(),
+                     [](const FinalStateRow& f) { return f.p_over_penv < kCurtailsBelow; });
+}
+
+// Shares (percent) per bin of [0.80, 1.00]; the last bin includes 1.00 (and rounding above it).
+std::vector<double> histogram(const Controller& c, double* below_share) {
+  std::vector<double> bins(kHistBins, 0.0);
+  int below = 0;
+  for (const FinalStateRow& f : c.finals) {
+    if (f.p_over_penv < kHistLow) {
+      ++below;
+      continue;
+    }
+    const int b = static_cast<int>(std::floor((f.p_over_penv - kHistLow) / kHistBin + 1e-9));
+    bins[static_cast<size_t>(std::min(b, kHistBins - 1))] += 1;
+  }
+  const double n = static_cast<double>(c.finals.size());
+  for (double& x : bins) x *= 100.0 / n;
+  *below_share = 100.0 * below / n;
+  return bins;
+}
+
+std::string histogram_script(const std::vector<const Controller*>& cs,
+                             const std::vector<double>& below) {
+  const double width = kHistBin * 0.85 / static_cast<double>(cs.size());
+  std::ostringstream s;
+  s << "set title "
+    << gp_string(
+           "Active power relative to available PV power, per bus, at the "
+           "final step\nbins of 0.01; share of all final bus-states")
+    << "\nset xlabel 'P / p_env (1 = no curtailment)'\n"
+    << "set ylabel 'share of final bus-states (%)'\n"
+    << "set xrange [0.795:1.005]\nset xtics 0.80, 0.02, 1.00 format '%.2f'\nset yrange [0:*]\n"
+    << "set grid ytics\nset key top left box opaque\nset style fill solid 0.7 border -1\n"
+    << "set boxwidth " << fmt("%.6f", width) << " absolute\nplot ";
+  for (size_t i = 0; i < cs.size(); ++i) {
+    const double offset = (static_cast<double>(i) - (cs.size() - 1) / 2.0) * width;
+    std::string title = cs[i]->name;
+    if (below[i] > 0) title += " (" + fmt("%.1f", below[i]) + "% below 0.80, not shown)";
+    s << (i ? ", \\\n  " : "") << "'p_over_penv_histogram.dat' using ($1+" << fmt("%.6f", offset)
+      << "):" << i + 2 << " with boxes lc rgb '" << series_color(i) << "' title "
+      << gp_string(title);
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+Figure plot_voltage_profile(const std::vector<EvaluationRun>& runs, const std::string& figures_dir,
+                            const Gnuplot& gp) {
+  const std::vector<Controller> cs = load(runs);
+  std::vector<VoltageStats> st;
+  std::ostringstream d;
+  d << "# voltage_profile.dat: final bus voltages (pu) per controller\n"
+       "# index min q1 median q3 max mean outside_share delta bus_states controller\n";
+  for (size_t i = 0; i < cs.size(); ++i) {
+    st.push_back(voltage_stats(cs[i]));
+    const VoltageStats& v = st.back();
+    d << i + 1 << fmt(" %.6f", v.min) << fmt(" %.6f", v.q1) << fmt(" %.6f", v.median)
+      << fmt(" %.6f", v.q3) << fmt(" %.6f", v.max) << fmt(" %.6f", v.mean)
+      << fmt(" %.6f", v.outside) << fmt(" %.4g", cs[i].delta) << " " << cs[i].finals.size() << " "
+      << cs[i].name << "\n";
+  }
+  write_file_atomic(figures_dir + "/voltage_profile.dat", d.str());
+  return gp.render(figures_dir, "voltage_profile", voltage_script(cs, st));
+}
+
+bool plot_p_over_penv_histogram(const std::vector<EvaluationRun>& runs,
+                                const std::string& figures_dir, const Gnuplot& gp, Figure* out) {
+  const std::vector<Controller> all = load(runs);
+  std::vector<const Controller*> cs;
+  for (const Controller& c : all) {
+    if (curtails(c)) cs.push_back(&c);
+  }
+  if (cs.empty()) return false;
+  std::vector<std::vector<double>> bins;
+  std::vector<double> below(cs.size());
+  for (size_t i = 0; i < cs.size(); ++i) bins.push_back(histogram(*cs[i], &below[i]));
+  std::ostringstream d;
+  d << "# p_over_penv_histogram.dat: share (%) of final bus-states per P/p_env bin\n# bin_centre";
+  for (const Controller* c : cs) d << " " << c->name;
+  d << "\n";
+  for (int b = 0; b < kHistBins; ++b) {
+    d << fmt("%.3f", kHistLow + (b + 0.5) * kHistBin);
+    for (const auto& h : bins) d << fmt(" %.4f", h[static_cast<size_t>(b)]);
+    d << "\n";
+  }
+  write_file_atomic(figures_dir + "/p_over_penv_histogram.dat", d.str());
+  *out = gp.render(figures_dir, "p_over_penv_histogram", histogram_script(cs, below));
+  return true;
+}
+
+}  // namespace gridrl::report

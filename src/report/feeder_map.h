@@ -1,0 +1,45 @@
+// feeder_map: the feeder drawn from its bus coordinates, lines and transformers as segments,
+// buses coloured by their solved voltage.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "model/circuit.h"
+#include "powerflow/session.h"
+#include "report/gnuplot.h"
+
+namespace gridrl::report {
+
+struct MapBus {
+  std::string name;
+  double x = 0, y = 0;
+  double v_pu = 0;  // max over the bus's nodes that have a voltage base; NaN if none has
+};
+
+struct MapSegment {
+  double x1, y1, x2, y2;
+};
+
+struct FeederMap {
+  std::string circuit;
+  std::vector<MapBus> buses;         // the buses that have coordinates
+  std::vector<MapSegment> segments;  // enabled Lines and Transformers with both ends placed
+  int buses_without_coords = 0;
+};
+
+// From a solved session. Throws Error when no bus has coordinates.
+FeederMap feeder_map(powerflow::Session& session);
+
+// Adds the coordinates of a "bus,x,y" CSV (the built-in feeder's bus_coords_csv) to `circuit`.
+void add_bus_coords_csv(model::Circuit* circuit, const std::string& csv, const std::string& origin);
+
+struct MapStyle {
+  std::string axis_unit = "BusCoords units";  // "ft" for the built-in feeder
+  double delta = 0.03;                        // buses outside 1 +- delta are ringed
+};
+
+Figure plot_feeder_map(const FeederMap& map, const MapStyle& style, const std::string& figures_dir,
+                       const Gnuplot& gp);
+
+}  // namespace gridrl::report

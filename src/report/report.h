@@ -1,0 +1,46 @@
+// `gridrl report DIR`: finds what the other commands wrote under DIR and draws the figures
+// into DIR/figures (see docs/report.md for the directory conventions).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "report/gnuplot.h"
+
+namespace gridrl::report {
+
+// A training run: DIR/metrics.csv (label = DIR's name), DIR/<label>/metrics.csv or
+// DIR/<label>/<seed>/metrics.csv.
+struct TrainingRun {
+  std::string label, seed, metrics_csv;
+};
+std::vector<TrainingRun> find_training_runs(const std::string& dir);
+
+// An evaluation: DIR/final_states.csv (controller = DIR's name) or
+// DIR/<controller>/final_states.csv, with summary.json next to it when present.
+struct EvaluationRun {
+  std::string controller, dir;
+};
+// In the paper's order (none, voltvar, voltvar-integral, ...), then by name.
+std::vector<EvaluationRun> find_evaluations(const std::string& dir);
+
+// Each draws one figure into `figures_dir` and returns it.
+Figure plot_training_curves(const std::vector<TrainingRun>& runs, const std::string& figures_dir,
+                            const Gnuplot& gp);
+Figure plot_voltage_profile(const std::vector<EvaluationRun>& runs, const std::string& figures_dir,
+                            const Gnuplot& gp);
+// Only controllers that curtail (some final P/p_env below 0.999) are drawn; returns false and
+// draws nothing when none does.
+bool plot_p_over_penv_histogram(const std::vector<EvaluationRun>& runs,
+                                const std::string& figures_dir, const Gnuplot& gp, Figure* out);
+
+struct ReportSummary {
+  std::vector<Figure> figures;
+  std::vector<std::string> notes;  // what was skipped and why
+};
+
+// Draws every figure DIR's contents allow into OUT/figures (created). Throws Error when DIR
+// holds nothing to report.
+ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp);
+
+}  // namespace gridrl::report
