@@ -1,10 +1,9 @@
 // gridrl bench env: environment steps per second, one thread and the vector env on all cores.
 #include <chrono>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "app/problem_options.h"
@@ -75,7 +74,8 @@ EnvBench run(const ProblemOptions& o, int steps, int threads) {
 void register_bench_env(CLI::App& bench, int* exit_code) {
   auto o = std::make_shared<ProblemOptions>();
   auto steps = std::make_shared<int>(20000);
-  auto threads = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  auto threads =
+      std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto json = std::make_shared<bool>(false);
   auto* cmd = bench.add_subcommand(
       "env",
@@ -83,10 +83,12 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
       "included): one environment on one thread (steps_per_s), then the vector env with two\n"
       "environments per thread on --threads threads (vector_steps_per_s).");
   add_problem_options(cmd, o.get());
-  cmd->add_option("--steps", *steps, "Steps to time")->capture_default_str()->check(
-      CLI::PositiveNumber);
-  cmd->add_option("--threads", *threads, "Threads for the vector env")->capture_default_str()->check(
-      CLI::PositiveNumber);
+  cmd->add_option("--steps", *steps, "Steps to time")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", *threads, "Threads for the vector env")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", *json, "Last stdout line: one JSON object with the figures");
   cmd->callback([=] {
     const EnvBench b = run(*o, *steps, *threads);

@@ -1,7 +1,6 @@
 // gridrl evaluate: run a controller on the control problem and report how it does.
 #include <cstdio>
 #include <filesystem>
-
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
@@ -9,6 +8,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "control/evaluate.h"
+#include "rl/policy_controller.h"
 
 namespace gridrl::app {
 namespace {
@@ -54,9 +54,10 @@ void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, in
   std::printf("settings                 scenario %s, k %.3g, delta %.3g, mu %.3g\n",
               env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu);
   std::printf("mean episode reward      %.4f\n", r.mean_episode_reward);
-  std::printf("violations               %.2f%% of bus-steps outside 1 +- %.3g (%.2f%% at the "
-              "last step)\n",
-              100 * r.violation_fraction, c.delta, 100 * r.final_violation_fraction);
+  std::printf(
+      "violations               %.2f%% of bus-steps outside 1 +- %.3g (%.2f%% at the "
+      "last step)\n",
+      100 * r.violation_fraction, c.delta, 100 * r.final_violation_fraction);
   std::printf("voltage range            %.4f .. %.4f pu\n", r.v_min_pu, r.v_max_pu);
   std::printf("P / p_env                %.4f (curtailment %.2f%% of available energy)\n",
               r.mean_p_over_penv, 100 * r.curtailment_fraction);
@@ -78,8 +79,9 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves).");
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--controller", o->controller, "Controller to evaluate")->capture_default_str();
-  cmd->add_option("--episodes", o->episodes, "Episodes")->capture_default_str()->check(
-      CLI::PositiveNumber);
+  cmd->add_option("--episodes", o->episodes, "Episodes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "Episode e uses seed + e")->capture_default_str();
   cmd->add_option("--priority", o->priority,
                   "Who yields at the inverter limit for the curves: reactive (curtail P) or active")
@@ -93,7 +95,11 @@ void register_evaluate(CLI::App& app, int* exit_code) {
     auto data = load_problem_data(o->problem);
     control::BaselineOptions bo;
     bo.priority = control::parse_priority(o->priority);
-    auto controller = control::make_baseline(o->controller, bo);
+    // policy:DIR is a trained policy (rl/policy_controller.h); anything else a baseline.
+    std::unique_ptr<control::Controller> controller =
+        o->controller.rfind("policy:", 0) == 0
+            ? std::make_unique<rl::PolicyController>(o->controller.substr(7))
+            : control::make_baseline(o->controller, bo);
     env::PvEnv env(feeder_spec(o->problem), data, config);
     log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents");

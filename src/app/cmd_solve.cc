@@ -51,7 +51,8 @@ void print_summary(powerflow::Session& s) {
   }
   if (lo >= 0) {
     if (pf.vmag_pu(lo) < 0.5) {
-      std::fprintf(stderr, "warning: the lowest voltage is %.4f pu: the circuit is implausibly "
+      std::fprintf(stderr,
+                   "warning: the lowest voltage is %.4f pu: the circuit is implausibly "
                    "loaded (loads below vlowpu draw constant impedance, as in OpenDSS)\n",
                    pf.vmag_pu(lo));
     }
@@ -65,8 +66,8 @@ void print_summary(powerflow::Session& s) {
     const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
     std::printf("regulator    %s: tap %+d (%.5f pu), sees %.2f V for vreg %.1f +- %.1f\n",
                 rc.name.c_str(), powerflow::tap_position(*t, w),
-                t->windings[static_cast<size_t>(w)].tap,
-                powerflow::regulator_sensed_voltage(pf, k), rc.vreg, rc.band / 2);
+                t->windings[static_cast<size_t>(w)].tap, powerflow::regulator_sensed_voltage(pf, k),
+                rc.vreg, rc.band / 2);
   }
   for (const std::string& a : c.actions) std::printf("action       %s\n", a.c_str());
 }
@@ -86,7 +87,8 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto tolerance = std::make_shared<double>(0);
   auto commands = std::make_shared<std::vector<std::string>>();
   cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
-  cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder instead of a script");
+  cmd->add_flag("--builtin", *builtin,
+                "Use gridrl's built-in synthetic feeder instead of a script");
   cmd->add_option("--seed", *seed, "Seed of the built-in feeder")->capture_default_str();
   cmd->add_flag("--csv", *csv,
                 "Print node voltages as CSV: bus.node,Vmag_volts,Vpu,angle_deg (Vpu on the bus's "

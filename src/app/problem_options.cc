@@ -18,8 +18,7 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
                   "data) | load_a,load_b,... | feeder:A (the load index's feeder column)")
       ->capture_default_str();
   cmd->add_option("--mu", o->config.mu, "Weight of the solar-power reward")->capture_default_str();
-  cmd->add_option("--delta", o->config.delta,
-                  "Voltages inside 1 +- delta (pu) earn no penalty")
+  cmd->add_option("--delta", o->config.delta, "Voltages inside 1 +- delta (pu) earn no penalty")
       ->capture_default_str();
   cmd->add_option("--pv-scale", o->config.pv_scale,
                   "k: p_env ~ U[0, k x load]; inverters sized S = k Pmax / 0.9")

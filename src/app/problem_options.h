@@ -2,11 +2,10 @@
 // train): which feeder and load data, which agents, and the problem's settings.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "data/load_data.h"
 #include "env/config.h"
@@ -15,8 +14,8 @@
 namespace gridrl::app {
 
 struct ProblemOptions {
-  std::string model;        // OpenDSS script; empty: the built-in feeder
-  std::string loads;        // load-index CSV; required with --model
+  std::string model;  // OpenDSS script; empty: the built-in feeder
+  std::string loads;  // load-index CSV; required with --model
   std::uint64_t feeder_seed = 1;
   std::string scenario = "paper";
   env::EnvConfig config;

@@ -67,8 +67,8 @@ class IntegralVoltVar : public Controller {
       const double v = env.v_pu(i);
       // Error toward the dead band: positive when V is low (inject), negative when high.
       const double error = v < c.v2 ? c.v2 - v : (v > c.v3 ? c.v3 - v : 0.0);
-      const double step = std::clamp(o_.integral_gain * error, -o_.integral_max_step,
-                                     o_.integral_max_step);
+      const double step =
+          std::clamp(o_.integral_gain * error, -o_.integral_max_step, o_.integral_max_step);
       double q = std::clamp(env.q_kvar(i) / s + step, q_floor, q_ceiling) * s;
       double p = env.p_env_kw(i);
       limit(o_.priority, s, &p, &q);

@@ -26,8 +26,8 @@ struct BaselineOptions {
   VoltVarCurve volt_var;
   VoltWattCurve volt_watt;
   Priority priority = Priority::kReactive;
-  double integral_gain = 5.0;       // voltvar-integral: Q change per step = gain S (V error)
-  double integral_max_step = 0.2;   // ... at most this fraction of S per step
+  double integral_gain = 5.0;      // voltvar-integral: Q change per step = gain S (V error)
+  double integral_max_step = 0.2;  // ... at most this fraction of S per step
 };
 
 // A local controller: each inverter's setpoints depend only on its own measurements.

@@ -48,7 +48,8 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
   std::vector<double> final_v_sum(static_cast<size_t>(n), 0.0);
   Accumulator all;
   long long final_steps = 0, final_violations = 0;
-  std::vector<double> a(static_cast<size_t>(2 * n)), p(static_cast<size_t>(n)), q(static_cast<size_t>(n));
+  std::vector<double> a(static_cast<size_t>(2 * n)), p(static_cast<size_t>(n)),
+      q(static_cast<size_t>(n));
   const long long failures_before = env->powerflow_failures();
   double reward_sum = 0;
   for (int e = 0; e < o.episodes; ++e) {
@@ -85,9 +86,9 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
     for (int i = 0; i < n; ++i) {
       final_viol += env->violates(i) ? 1 : 0;
       final_v_sum[static_cast<size_t>(i)] += env->v_pu(i);
-      result.finals.push_back(FinalState{e, i, env->v_pu(i),
-                                         env->p_env_kw(i) > 1e-9 ? env->p_kw(i) / env->p_env_kw(i) : 1.0,
-                                         env->q_kvar(i) / env->s_kva(i)});
+      result.finals.push_back(FinalState{
+          e, i, env->v_pu(i), env->p_env_kw(i) > 1e-9 ? env->p_kw(i) / env->p_env_kw(i) : 1.0,
+          env->q_kvar(i) / env->s_kva(i)});
     }
     final_steps += n;
     final_violations += final_viol;
@@ -147,8 +148,8 @@ void write_bus_csv(const EvaluationResult& r, const std::string& path) {
   char line[320];
   for (const BusRecord& b : r.buses) {
     std::snprintf(line, sizeof line, "%s,%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
-                  b.load_name.c_str(), b.s_kva, b.v_mean, b.v_min, b.v_max, b.v_final_mean, b.p_over_penv, b.q_over_s,
-                  b.violation_fraction);
+                  b.load_name.c_str(), b.s_kva, b.v_mean, b.v_min, b.v_max, b.v_final_mean,
+                  b.p_over_penv, b.q_over_s, b.violation_fraction);
     out << line;
   }
   write_file_atomic(path, out.str());

@@ -23,8 +23,8 @@ struct EpisodeRecord {
   double violation_fraction = 0;  // over agent-steps
   double final_violation_fraction = 0;
   double v_min_pu = 0, v_max_pu = 0;
-  double p_over_penv = 0;         // mean over agent-steps with p_env > 0
-  double q_over_s = 0;            // mean signed Q/S over agent-steps
+  double p_over_penv = 0;  // mean over agent-steps with p_env > 0
+  double q_over_s = 0;     // mean signed Q/S over agent-steps
   bool failed = false;
 };
 

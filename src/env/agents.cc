@@ -60,7 +60,8 @@ std::vector<size_t> select_agent_loads(const std::string& spec, const model::Cir
     if (l == nullptr) throw Error("--agents: no Load named '" + name + "' in the feeder");
     const size_t k = circuit.loads.position(name);
     if (std::find(eligible.begin(), eligible.end(), k) == eligible.end()) {
-      throw Error("--agents: Load '" + name + "' has no load data or zero load all year, so it "
+      throw Error("--agents: Load '" + name +
+                  "' has no load data or zero load all year, so it "
                   "gets no inverter");
     }
     if (std::find(picked.begin(), picked.end(), k) != picked.end()) {
@@ -72,11 +73,13 @@ std::vector<size_t> select_agent_loads(const std::string& spec, const model::Cir
 }
 
 void setup_measure(const powerflow::PowerFlow& pf, Agent* agent) {
-  const model::Load& load = const_cast<powerflow::PowerFlow&>(pf).circuit().loads.items()[agent->load_index];
+  const model::Load& load =
+      const_cast<powerflow::PowerFlow&>(pf).circuit().loads.items()[agent->load_index];
   const std::vector<int> nodes =
       pf.network().element_nodes(model::ElementClass::kLoad, agent->load_index);
   agent->phases = std::min(load.phases, 3);
-  for (int i = 0; i < agent->phases; ++i) agent->nodes[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
+  for (int i = 0; i < agent->phases; ++i)
+    agent->nodes[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
   const bool delta = load.conn == model::Connection::kDelta;
   agent->reference = (!delta && static_cast<int>(nodes.size()) > load.phases)
                          ? nodes[static_cast<size_t>(load.phases)]
@@ -84,7 +87,8 @@ void setup_measure(const powerflow::PowerFlow& pf, Agent* agent) {
   const int first = agent->nodes[0];
   const double vbase_ln = first >= 0 ? pf.node_vbase_v(first) : 0.0;
   if (!(vbase_ln > 0)) {
-    throw Error("Load." + load.name + ": its bus has no voltage base (the script needs Set "
+    throw Error("Load." + load.name +
+                ": its bus has no voltage base (the script needs Set "
                 "VoltageBases and CalcVoltageBases)");
   }
   agent->vbase_v = vbase_ln;
@@ -119,7 +123,8 @@ double measure_voltage_pu(const powerflow::PowerFlow& pf, const Agent& a) {
       return std::abs(node_v(pf, a.nodes[0]) - node_v(pf, a.nodes[1])) / a.vbase_v;
     case VoltageMeasure::kMeanPhase: {
       double sum = 0;
-      for (int i = 0; i < a.phases; ++i) sum += std::abs(node_v(pf, a.nodes[static_cast<size_t>(i)]) - ref);
+      for (int i = 0; i < a.phases; ++i)
+        sum += std::abs(node_v(pf, a.nodes[static_cast<size_t>(i)]) - ref);
       return sum / a.phases / a.vbase_v;
     }
   }

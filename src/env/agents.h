@@ -20,11 +20,11 @@ enum class VoltageMeasure {
 
 struct Agent {
   std::string load_name;
-  size_t load_index = 0;      // into the circuit's loads
-  int load_injection = -1;    // the load's injection in the power flow
-  int pv_injection = -1;      // the inverter's injection (same nodes as the load)
-  double peak_load_kw = 0;    // annual peak of the load's data
-  double s_kva = 0;           // inverter rating S = k Pmax / 0.9
+  size_t load_index = 0;    // into the circuit's loads
+  int load_injection = -1;  // the load's injection in the power flow
+  int pv_injection = -1;    // the inverter's injection (same nodes as the load)
+  double peak_load_kw = 0;  // annual peak of the load's data
+  double s_kva = 0;         // inverter rating S = k Pmax / 0.9
   double mu = 0.1;
   VoltageMeasure measure = VoltageMeasure::kMeanPhase;
   int phases = 1;

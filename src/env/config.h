@@ -17,12 +17,12 @@ struct EnvConfig {
   std::string agents = "all";  // "all", a count ("16": see agents.h), or "load_a,load_b,..."
   double mu = 0.1;             // weight of the solar-power reward R_P
   std::map<std::string, double> mu_per_load;  // overrides of mu by load name (lower case)
-  double delta = 0.03;         // voltages inside 1 +- delta earn no penalty, pu
-  double pv_scale = 2.0;       // k: p_env ~ U[0, k x]; inverters sized S = k Pmax / 0.9
+  double delta = 0.03;                        // voltages inside 1 +- delta earn no penalty, pu
+  double pv_scale = 2.0;  // k: p_env ~ U[0, k x]; inverters sized S = k Pmax / 0.9
   ScenarioMode scenario = ScenarioMode::kPaper;
-  int episode_steps = 100;     // 10 ms steps: one second per episode
-  double dp_max_frac = 0.09;   // largest P setpoint change per step, fraction of S
-  double dq_max_frac = 0.2;    // largest Q setpoint change per step, fraction of S
+  int episode_steps = 100;         // 10 ms steps: one second per episode
+  double dp_max_frac = 0.09;       // largest P setpoint change per step, fraction of S
+  double dq_max_frac = 0.2;        // largest Q setpoint change per step, fraction of S
   double failure_penalty = -20.0;  // reward of a step whose power flow fails (episode ends)
   bool settle_regulators = true;   // at reset: regulators settle on the hour's load, no PV
   double latitude_deg = 42.0;      // solar mode: the Iowa feeder's latitude

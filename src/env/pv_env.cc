@@ -98,11 +98,10 @@ void PvEnv::set_hour_loads(int hour) {
 }
 
 void PvEnv::sample_p_env() {
-  const double irradiance =
-      config_.scenario == ScenarioMode::kSolar
-          ? clear_sky_irradiance(hour_ % 8760, config_.latitude_deg) *
-                rng_.uniform(config_.cloud_min, 1.0)
-          : 0.0;
+  const double irradiance = config_.scenario == ScenarioMode::kSolar
+                                ? clear_sky_irradiance(hour_ % 8760, config_.latitude_deg) *
+                                      rng_.uniform(config_.cloud_min, 1.0)
+                                : 0.0;
   for (size_t i = 0; i < agents_.size(); ++i) {
     if (config_.scenario == ScenarioMode::kPaper) {
       const double x = std::max(0.0, load_p_kw(static_cast<int>(i)));

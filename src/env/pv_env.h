@@ -26,7 +26,7 @@ namespace gridrl::env {
 
 // Where the feeder comes from: an OpenDSS script, or the built-in feeder (empty path).
 struct FeederSpec {
-  std::string script_path;    // empty: built-in feeder
+  std::string script_path;  // empty: built-in feeder
   std::uint64_t builtin_seed = 1;
 };
 

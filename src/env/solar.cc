@@ -11,7 +11,8 @@ constexpr double kDeg = kPi / 180.0;
 // Direct-beam-like clear-sky intensity at solar elevation `elev` (radians), unnormalised.
 double intensity(double elev) {
   if (elev <= 0) return 0.0;
-  const double air_mass = 1.0 / (std::sin(elev) + 0.50572 * std::pow(elev / kDeg + 6.07995, -1.6364));
+  const double air_mass =
+      1.0 / (std::sin(elev) + 0.50572 * std::pow(elev / kDeg + 6.07995, -1.6364));
   return std::sin(elev) * std::pow(0.7, std::pow(air_mass, 0.678));
 }
 

@@ -30,8 +30,8 @@ const model::Transformer& controlled_transformer(const model::Circuit& c,
                                                  const model::RegControl& rc, size_t* index) {
   const model::Transformer* t = c.transformers.find(rc.transformer);
   if (t == nullptr) {
-    throw Error(rc.defined_at, "RegControl." + rc.name + ": transformer '" + rc.transformer +
-                                   "' does not exist");
+    throw Error(rc.defined_at,
+                "RegControl." + rc.name + ": transformer '" + rc.transformer + "' does not exist");
   }
   *index = c.transformers.position(rc.transformer);
   return *t;
@@ -53,7 +53,8 @@ cplx regulator_voltage(const PowerFlow& pf, const model::RegControl& rc,
   if (!rc.bus.empty()) {
     const model::BusConnection bc = model::parse_bus_connection(rc.bus, rc.defined_at);
     const int b = net.find_bus(bc.bus);
-    if (b < 0) throw Error(rc.defined_at, "RegControl." + rc.name + ": bus '" + rc.bus + "' not found");
+    if (b < 0)
+      throw Error(rc.defined_at, "RegControl." + rc.name + ": bus '" + rc.bus + "' not found");
     const int number = bc.nodes.empty() ? 1 : bc.nodes[0];
     for (int node : net.buses()[static_cast<size_t>(b)].nodes) {
       if (net.nodes()[static_cast<size_t>(node)].number == number) return node_v(node) / rc.ptratio;
@@ -66,10 +67,12 @@ cplx regulator_voltage(const PowerFlow& pf, const model::RegControl& rc,
   if (nph == 1) {
     vw = node_v(nodes[static_cast<size_t>(base)]) - node_v(nodes[static_cast<size_t>(base + 1)]);
   } else if (t.windings[static_cast<size_t>(w)].conn == model::Connection::kWye) {
-    vw = node_v(nodes[static_cast<size_t>(base + phase)]) - node_v(nodes[static_cast<size_t>(base + nph)]);
+    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
+         node_v(nodes[static_cast<size_t>(base + nph)]);
   } else {
     const int next = (phase + 1) % nph;
-    vw = node_v(nodes[static_cast<size_t>(base + phase)]) - node_v(nodes[static_cast<size_t>(base + next)]);
+    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
+         node_v(nodes[static_cast<size_t>(base + next)]);
   }
   cplx vcontrol = vw / rc.ptratio;
   if (rc.r != 0 || rc.x != 0) {
@@ -142,7 +145,8 @@ bool sample_capcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
   if (!cc.enabled) return false;
   const model::Capacitor* cap = c.capacitors.find(cc.capacitor);
   if (cap == nullptr) {
-    throw Error(cc.defined_at, "CapControl." + cc.name + ": capacitor '" + cc.capacitor + "' not found");
+    throw Error(cc.defined_at,
+                "CapControl." + cc.name + ": capacitor '" + cc.capacitor + "' not found");
   }
   const size_t cap_index = c.capacitors.position(cc.capacitor);
   std::string cls, name;
@@ -161,7 +165,8 @@ bool sample_capcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
     ecls = ElementClass::kCapacitor;
     eidx = c.capacitors.position(name);
   } else {
-    throw Error(cc.defined_at, "CapControl." + cc.name + ": element '" + cc.element + "' not found");
+    throw Error(cc.defined_at,
+                "CapControl." + cc.name + ": element '" + cc.element + "' not found");
   }
   const int p = pf.network().primitive_of(ecls, eidx);
   if (p < 0) return false;
@@ -188,7 +193,8 @@ bool sample_capcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
       break;
     case T::kKvar: {
       cplx s(0, 0);
-      for (int k2 = 0; k2 < per; ++k2) s += node_v(base + k2) * std::conj(i[static_cast<size_t>(base + k2)]);
+      for (int k2 = 0; k2 < per; ++k2)
+        s += node_v(base + k2) * std::conj(i[static_cast<size_t>(base + k2)]);
       x = s.imag() / 1000.0;
       break;
     }
@@ -221,10 +227,16 @@ std::string apply_capacitor(PowerFlow* pf, const PendingAction& a) {
   model::Capacitor& cap = c.capacitors.items()[cap_index];
   if (a.amount > 0) {
     for (int& s : cap.states)
-      if (s == 0) { s = 1; break; }
+      if (s == 0) {
+        s = 1;
+        break;
+      }
   } else {
     for (auto it = cap.states.rbegin(); it != cap.states.rend(); ++it)
-      if (*it == 1) { *it = 0; break; }
+      if (*it == 1) {
+        *it = 0;
+        break;
+      }
   }
   pf->refresh_primitive(ElementClass::kCapacitor, cap_index);
   return "CapControl." + cc.name + (a.amount > 0 ? ": step in" : ": step out");

@@ -11,10 +11,10 @@
 namespace gridrl::powerflow {
 
 struct ControlSummary {
-  int control_iterations = 0;   // solves done, the first one included
-  int total_iterations = 0;     // power-flow iterations over all of them
-  bool controls_settled = true; // false when MaxControlIter ran out with actions pending
-  SolveSummary last;            // the final power-flow solve
+  int control_iterations = 0;        // solves done, the first one included
+  int total_iterations = 0;          // power-flow iterations over all of them
+  bool controls_settled = true;      // false when MaxControlIter ran out with actions pending
+  SolveSummary last;                 // the final power-flow solve
   std::vector<std::string> actions;  // "RegControl.reg1: tap +3 -> 1.01875", in order
 };
 

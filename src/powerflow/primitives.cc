@@ -90,7 +90,8 @@ CMatrix line_series_z(const model::Line& line, const model::Circuit& circuit) {
   const double lm = length_multiplier(line);
   if (std::fabs(fm - 1.0) > 1e-12) {
     // Earth-return correction when the circuit runs at another frequency than the line data.
-    const double kxg = line.xg_ohm / std::log(658.5 * std::sqrt(line.rho_ohm_m / line.base_frequency_hz));
+    const double kxg =
+        line.xg_ohm / std::log(658.5 * std::sqrt(line.rho_ohm_m / line.base_frequency_hz));
     const double xgmod = line.xg_ohm != 0 ? 0.5 * kxg * std::log(fm) : 0.0;
     for (int i = 0; i < z.rows(); ++i)
       for (int j = 0; j < z.cols(); ++j)
@@ -101,8 +102,9 @@ CMatrix line_series_z(const model::Line& line, const model::Circuit& circuit) {
 
 CMatrix line_yprim(const model::Line& line, const model::Circuit& circuit) {
   if (!line.geometry.empty()) {
-    throw Error(line.defined_at, "Line." + line.name + ": LineGeometry lines are not supported "
-                                 "by the power flow yet; use a LineCode");
+    throw Error(line.defined_at, "Line." + line.name +
+                                     ": LineGeometry lines are not supported "
+                                     "by the power flow yet; use a LineCode");
   }
   const int n = line.nphases;
   CMatrix z;
@@ -172,7 +174,8 @@ CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
   if (!(va_per_phase > 0)) throw Error(t.defined_at, label + ": winding 1 kVA must be positive");
   const double zbase = 1.0 / va_per_phase;  // ohms on a one-volt base
   std::vector<double> r_pu(static_cast<size_t>(nw));
-  for (int k = 0; k < nw; ++k) r_pu[static_cast<size_t>(k)] = t.windings[static_cast<size_t>(k)].pct_r / 100.0;
+  for (int k = 0; k < nw; ++k)
+    r_pu[static_cast<size_t>(k)] = t.windings[static_cast<size_t>(k)].pct_r / 100.0;
   auto x_pu = [&](int a, int b) { return t.xsc[xsc_index(a, b, nw)] / 100.0; };
 
   // Short-circuit impedances referred to winding 1, (nw-1) x (nw-1).
@@ -349,8 +352,8 @@ CMatrix capacitor_yprim(const model::Capacitor& c, double frequency_hz) {
   for (size_t s = 0; s < steps; ++s) {
     if (s < c.states.size() && c.states[s] == 0) continue;
     // OpenDSS sizes every step from the first step's kvar.
-    const double cap_f = c.cuf_given ? c.cuf[s] * 1e-6
-                                     : (c.kvar[0] / n) / (omega * phase_kv * phase_kv * 1000.0);
+    const double cap_f =
+        c.cuf_given ? c.cuf[s] * 1e-6 : (c.kvar[0] / n) / (omega * phase_kv * phase_kv * 1000.0);
     cplx y = kJ * omega * cap_f;
     const double r = s < c.r_ohm.size() ? c.r_ohm[s] : 0.0;
     const double xl = s < c.xl_ohm.size() ? c.xl_ohm[s] : 0.0;

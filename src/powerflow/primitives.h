@@ -3,10 +3,9 @@
 // formula). Conductor order: terminal-major, i.e. index = terminal * conductors + conductor.
 #pragma once
 
+#include <Eigen/Dense>
 #include <complex>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "model/circuit.h"
 

@@ -13,14 +13,17 @@ const double kDefaultVoltageBasesKv[7] = {0.208, 0.480, 12.47, 24.9, 34.5, 115, 
 
 void calc_voltage_bases(model::Circuit* circuit) {
   std::vector<double> bases = circuit->voltage_bases_kv;
-  if (bases.empty()) bases.assign(std::begin(kDefaultVoltageBasesKv), std::end(kDefaultVoltageBasesKv));
+  if (bases.empty())
+    bases.assign(std::begin(kDefaultVoltageBasesKv), std::end(kDefaultVoltageBasesKv));
   Network net(*circuit, /*series_only=*/true);
   std::vector<std::complex<double>> values;
   net.assemble(&values);
   // Floating parts of the series network (e.g. delta secondaries) get a tiny shunt.
   for (int c = 0; c < net.num_nodes(); ++c) {
-    for (int k = net.col_ptr()[static_cast<size_t>(c)]; k < net.col_ptr()[static_cast<size_t>(c + 1)]; ++k) {
-      if (net.row_idx()[static_cast<size_t>(k)] == c) values[static_cast<size_t>(k)] += std::complex<double>(1e-9, 1e-9);
+    for (int k = net.col_ptr()[static_cast<size_t>(c)];
+         k < net.col_ptr()[static_cast<size_t>(c + 1)]; ++k) {
+      if (net.row_idx()[static_cast<size_t>(k)] == c)
+        values[static_cast<size_t>(k)] += std::complex<double>(1e-9, 1e-9);
     }
   }
   SparseLU lu;
@@ -31,7 +34,8 @@ void calc_voltage_bases(model::Circuit* circuit) {
   circuit->bus_kv_base_ln.clear();
   for (const BusInfo& bus : net.buses()) {
     if (bus.nodes.empty()) continue;
-    const double kv_ll = std::abs(v[static_cast<size_t>(bus.nodes.front())]) * std::sqrt(3.0) / 1000.0;
+    const double kv_ll =
+        std::abs(v[static_cast<size_t>(bus.nodes.front())]) * std::sqrt(3.0) / 1000.0;
     double best = bases.front();
     double best_err = std::fabs(1.0 - kv_ll / best);
     for (double b : bases) {

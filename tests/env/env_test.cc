@@ -200,8 +200,7 @@ TEST(Baselines, VoltVarAbsorbsAtHighVoltage) {
   std::vector<double> p(n), q(n);
   vv->act(env, p.data(), q.data());
   for (int i = 0; i < n; ++i) {
-    const double expected =
-        control::volt_var_q_pu(o.volt_var, env.v_pu(i)) * env.s_kva(i);
+    const double expected = control::volt_var_q_pu(o.volt_var, env.v_pu(i)) * env.s_kva(i);
     EXPECT_NEAR(q[i], expected, 1e-9);
     // Reactive priority: P yields to make room for Q.
     EXPECT_LE(p[i] * p[i] + q[i] * q[i], env.s_kva(i) * env.s_kva(i) * (1 + 1e-12));
