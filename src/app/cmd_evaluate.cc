@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "app/problem_options.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "control/evaluate.h"
@@ -88,8 +89,9 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"reactive", "active"}))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
-  cmd->add_option("--out", o->out,
-                  "Directory for episodes.csv, buses.csv and final_states.csv (created)");
+  cmd->add_option(
+      "--out", o->out,
+      "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created)");
   cmd->callback([o, exit_code] {
     const env::EnvConfig config = problem_config(o->problem);
     auto data = load_problem_data(o->problem);
@@ -112,6 +114,7 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       control::write_episode_csv(r, o->out + "/episodes.csv");
       control::write_bus_csv(r, o->out + "/buses.csv");
       control::write_final_state_csv(r, env, o->out + "/final_states.csv");
+      write_file_atomic(o->out + "/summary.json", to_json(r, *o, config).dump(2) + "\n");
     }
     print_table(r, config, o->episodes);
     if (o->json) std::printf("%s\n", to_json(r, *o, config).dump().c_str());
