@@ -1,0 +1,15 @@
+# Shared settings of the studies. Override any of these in the environment.
+#   DATA      the ISU 240-node data folder (default: ../shared/data/iowa240 beside the repo)
+#   GRIDRL    the CLI (default: build/gridrl)
+#   OUT       where results go (default: out/<study>)
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+DATA=${DATA:-$ROOT/../shared/data/iowa240}
+GRIDRL=${GRIDRL:-$ROOT/build/gridrl}
+MODEL=$DATA/opendss/Master.dss
+LOADS=$DATA/loads/csv/load_index.csv
+if [ ! -x "$GRIDRL" ]; then echo "build gridrl first (scripts/setup): $GRIDRL" >&2; exit 2; fi
+if [ ! -f "$MODEL" ] || [ ! -f "$LOADS" ]; then
+  echo "the Iowa data is not at $DATA (set DATA=...)" >&2; exit 2
+fi
+FEEDER=(--model "$MODEL" --loads "$LOADS")

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Paper §VI-A: 16 agents, centralized vs decentralized PPO, several seeds; training curves with
+# the spread and the reward-0 threshold, and parameter counts (paper: 8352 vs 672).
+#   experiments/study_16_agents.sh            (ITERATIONS=10 SEEDS="1 2 3" by default)
+source "$(dirname "$0")/common.sh"
+OUT=${OUT:-$ROOT/out/study_16_agents}
+ITERATIONS=${ITERATIONS:-10}
+SEEDS=${SEEDS:-1 2 3}
+for policy in decentralized centralized; do
+  for seed in $SEEDS; do
+    echo "== $policy seed $seed"
+    "$GRIDRL" train "${FEEDER[@]}" --agents 16 --policy "$policy" --iterations "$ITERATIONS" \
+      --seed "$seed" --out "$OUT/$policy/seed$seed"
+  done
+done
+"$GRIDRL" report "$OUT"
+echo "figures in $OUT/figures"

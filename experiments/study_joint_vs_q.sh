@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Does joint P/Q pay? The decentralized policy restricted to Q (P held at MPPT) against the
+# joint one, over k in {2,4,6}, delta in {0.03,0.05} and both scenario modes; integral
+# Volt-VAR and MPPT as references. Writes $OUT/sensitivity.csv (one row per case and
+# controller: reward, violations, curtailment, reactive power).
+source "$(dirname "$0")/common.sh"
+OUT=${OUT:-$ROOT/out/study_joint_vs_q}
+ITERATIONS=${ITERATIONS:-15}
+EPISODES=${EPISODES:-50}
+AGENTS=${AGENTS:-all}
+KS=${KS:-2 4 6}
+DELTAS=${DELTAS:-0.03 0.05}
+MODES=${MODES:-paper solar}
+mkdir -p "$OUT"
+CSV=$OUT/sensitivity.csv
+echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s" > "$CSV.tmp"
+row() {  # scenario delta k controller json
+  python3 -c 'import json,sys; j=json.loads(sys.argv[5]); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
+}
+for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
+  case_dir=$OUT/$mode-d$delta-k$k
+  settings=(--agents "$AGENTS" --scenario "$mode" --delta "$delta" --pv-scale "$k")
+  echo "== $mode delta=$delta k=$k"
+  "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" --policy decentralized \
+    --iterations "$ITERATIONS" --seed 1 --out "$case_dir/joint" --quiet
+  "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" --q-only --policy decentralized \
+    --iterations "$ITERATIONS" --seed 1 --out "$case_dir/q_only" --quiet
+  for c in none voltvar-integral "policy:$case_dir/joint" "policy:$case_dir/q_only"; do
+    name=${c##*/}
+    extra=()
+    [ "$name" = q_only ] && extra=(--q-only)
+    j=$("$GRIDRL" -q evaluate "${FEEDER[@]}" "${settings[@]}" "${extra[@]}" --controller "$c" \
+        --episodes "$EPISODES" --seed 100000 --json | tail -n 1)
+    row "$mode" "$delta" "$k" "$name" "$j" >> "$CSV.tmp"
+  done
+done; done; done
+mv "$CSV.tmp" "$CSV"
+echo "wrote $CSV"
