@@ -81,12 +81,22 @@ gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/
 target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data
                       nlohmann_json::nlohmann_json)
 
+# The learning (PPO in LibTorch). Only this module and the app link Torch; everything above
+# builds without it. Torch's headers are SYSTEM includes so our -Werror does not see their
+# warnings.
+find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+gridrl_module(gridrl_rl src/rl/networks.cc src/rl/ppo.cc src/rl/trainer.cc
+              src/rl/policy_controller.cc src/rl/settings.cc)
+target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env ${TORCH_LIBRARIES}
+                      nlohmann_json::nlohmann_json)
+
 file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
   add_executable(gridrl ${GRIDRL_APP_SOURCES})
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
-  target_link_libraries(gridrl PRIVATE gridrl_control gridrl_env gridrl_powerflow gridrl_feeders
-                        gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
+  target_link_libraries(gridrl PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_powerflow
+                        gridrl_feeders gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
   target_link_libraries(gridrl PRIVATE gridrl_report)
   set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 endif()

@@ -7,7 +7,8 @@ target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
 target_compile_definitions(gridrl_tests PRIVATE
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_env gridrl_dss gridrl_feeders
+target_link_libraries(gridrl_tests PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_dss
+                      gridrl_feeders
                       gridrl_data GTest::gtest GTest::gtest_main)
 target_link_libraries(gridrl_tests PRIVATE gridrl_report)
 if(TARGET gridrl_powerflow)

@@ -251,7 +251,7 @@ void register_bench(CLI::App& app, int* exit_code) {
   bench->require_subcommand(1);
   register_bench_powerflow(*bench, exit_code);
   register_bench_env(*bench, exit_code);  // src/app/cmd_bench_env.cc
-  // register_bench_train(*bench, exit_code);  <- one PPO update (to come)
+  register_bench_train(*bench, exit_code);  // src/app/cmd_bench_train.cc
 }
 
 }  // namespace gridrl::app

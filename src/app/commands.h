@@ -10,8 +10,10 @@ namespace gridrl::app {
 void register_solve(CLI::App& app, int* exit_code);
 void register_bench(CLI::App& app, int* exit_code);
 void register_evaluate(CLI::App& app, int* exit_code);
+void register_train(CLI::App& app, int* exit_code);
 void register_report(CLI::App& app, int* exit_code);
 // Subcommands of `gridrl bench` (each in its own file).
 void register_bench_env(CLI::App& bench, int* exit_code);
+void register_bench_train(CLI::App& bench, int* exit_code);
 
 }  // namespace gridrl::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   gridrl::app::register_solve(app, &exit_code);
   gridrl::app::register_evaluate(app, &exit_code);
+  gridrl::app::register_train(app, &exit_code);
   gridrl::app::register_report(app, &exit_code);
   gridrl::app::register_bench(app, &exit_code);
   app.parse_complete_callback([&] {

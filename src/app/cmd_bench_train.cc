@@ -1,0 +1,130 @@
+// gridrl bench train: one PPO update (update_s) and one whole iteration (iteration_s).
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "app/problem_options.h"
+#include "rl/trainer.h"
+
+namespace gridrl::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> xs) {
+  std::sort(xs.begin(), xs.end());
+  return xs[xs.size() / 2];
+}
+
+struct TrainBench {
+  int agents = 0;
+  long long actor_parameters = 0, critic_parameters = 0;
+  double update_s = 0, rollout_s = 0, iteration_s = 0;
+};
+
+TrainBench run(const ProblemOptions& problem, const rl::TrainSettings& s, int repeats,
+               int threads) {
+  auto data = load_problem_data(problem);
+  rl::Trainer trainer(s, data, feeder_spec(problem), threads);
+  TrainBench b;
+  b.agents = trainer.num_agents();
+  b.actor_parameters = trainer.actor().num_parameters();
+  b.critic_parameters = trainer.critic().num_parameters();
+  std::vector<double> update, rollout, iteration;
+  for (int r = 0; r < repeats; ++r) {
+    const std::uint64_t seed = 1000 + static_cast<std::uint64_t>(r);
+    Clock::time_point t0 = Clock::now();
+    trainer.collect_rollout(seed);
+    rollout.push_back(since(t0));
+    t0 = Clock::now();
+    (void)trainer.update(seed);  // the buffer is full: this is one PPO update
+    update.push_back(since(t0));
+    t0 = Clock::now();
+    (void)trainer.run_iteration();
+    iteration.push_back(since(t0));
+  }
+  b.update_s = median(update);
+  b.rollout_s = median(rollout);
+  b.iteration_s = median(iteration);
+  return b;
+}
+
+}  // namespace
+
+void register_bench_train(CLI::App& bench, int* exit_code) {
+  auto problem = std::make_shared<ProblemOptions>();
+  auto settings = std::make_shared<rl::TrainSettings>();
+  auto policy = std::make_shared<std::string>("decentralized");
+  auto repeats = std::make_shared<int>(3);
+  auto threads = std::make_shared<int>(1);
+  auto json = std::make_shared<bool>(false);
+  auto* cmd = bench.add_subcommand(
+      "train",
+      "Time PPO on one intra-op thread: update_s (one update: GAE, epochs x minibatches of\n"
+      "Adam on a filled steps-per-update buffer), rollout_s (collecting that buffer) and\n"
+      "iteration_s (rollout + update). Medians of --repeats.");
+  add_problem_options(cmd, problem.get());
+  cmd->add_option("--policy", *policy, "decentralized | centralized")
+      ->check(CLI::IsMember({"decentralized", "centralized"}))
+      ->capture_default_str();
+  cmd->add_option("--steps-per-update", settings->ppo.steps_per_update, "Buffer size")
+      ->capture_default_str();
+  cmd->add_option("--minibatch-size", settings->ppo.minibatch_size, "Minibatch")
+      ->capture_default_str();
+  cmd->add_option("--epochs", settings->ppo.epochs, "Epochs")->capture_default_str();
+  cmd->add_option("--num-envs", settings->ppo.num_envs, "Environments")->capture_default_str();
+  cmd->add_option("--repeats", *repeats, "Repeats (median)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", *threads, "Threads stepping the environments")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", *json, "Last stdout line: one JSON object with the figures");
+  cmd->callback([=] {
+    at::set_num_threads(1);
+    settings->problem.model = problem->model;
+    settings->problem.loads = problem->loads;
+    settings->problem.feeder_seed = problem->feeder_seed;
+    settings->problem.config = problem_config(*problem);
+    settings->policy = rl::parse_policy_kind(*policy);
+    const TrainBench b = run(*problem, *settings, *repeats, *threads);
+    if (*json) {
+      nlohmann::json j;
+      j["bench"] = "train";
+      j["policy"] = *policy;
+      j["agents"] = b.agents;
+      j["actor_parameters"] = b.actor_parameters;
+      j["critic_parameters"] = b.critic_parameters;
+      j["steps_per_update"] = settings->ppo.steps_per_update;
+      j["minibatch_size"] = settings->ppo.minibatch_size;
+      j["epochs"] = settings->ppo.epochs;
+      j["update_s"] = b.update_s;
+      j["rollout_s"] = b.rollout_s;
+      j["iteration_s"] = b.iteration_s;
+      std::printf("%s\n", j.dump().c_str());
+    } else {
+      std::printf("policy        %s, %d agents (%lld actor / %lld critic parameters)\n",
+                  policy->c_str(), b.agents, b.actor_parameters, b.critic_parameters);
+      std::printf("update_s      %8.4f   %d samples, minibatch %d, %d epochs, one thread\n",
+                  b.update_s, settings->ppo.steps_per_update, settings->ppo.minibatch_size,
+                  settings->ppo.epochs);
+      std::printf("rollout_s     %8.4f   %d env steps on %d envs, %d env thread(s)\n",
+                  b.rollout_s, settings->ppo.steps_per_update, settings->ppo.num_envs,
+                  *threads);
+      std::printf("iteration_s   %8.4f   rollout + update\n", b.iteration_s);
+    }
+    *exit_code = 0;
+  });
+}
+
+}  // namespace gridrl::app

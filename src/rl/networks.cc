@@ -1,0 +1,300 @@
+#include "rl/networks.h"
+
+#include <cmath>
+
+#include "common/error.h"
+
+namespace gridrl::rl {
+namespace {
+
+int64_t product(const std::vector<int64_t>& shape) {
+  int64_t p = 1;
+  for (int64_t d : shape) p *= d;
+  return p;
+}
+
+// CleanRL's layer_init: orthogonal weights (gain sqrt(2) in hidden layers, small in the
+// last so the initial policy is near-zero mean and the initial value near zero), zero bias.
+// Drawn into a fresh tensor (the global torch generator, seeded by the trainer), then copied
+// into the parameter view without autograd seeing it.
+void orthogonal(const torch::Tensor& w, double gain) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor q = torch::empty(w.sizes(), torch::kFloat32);
+  torch::nn::init::orthogonal_(q, gain);
+  w.copy_(q);
+}
+
+const double kHiddenGain = std::sqrt(2.0);
+constexpr double kPolicyOutGain = 0.01;
+constexpr double kValueOutGain = 1.0;
+
+// x W^T + b in one op (W stored [out, in] as in torch.nn.Linear).
+torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
+  return torch::addmm(b, x, w.t());
+}
+
+// All agents' 2-4-4-2 tanh networks as one autograd node with a hand-written backward.
+// Per layer, a plain loop over (sample, agent) does the tiny affine maps and one vectorized
+// torch::tanh_ does the activations: no per-agent kernel launches (a batched matmul of n
+// 4x4 matrices costs n BLAS calls) and no autograd bookkeeping per op. The reference
+// forward (DecentralizedActor::mean_reference, baddbmm) checks it in the tests.
+class DecentralizedMlp : public torch::autograd::Function<DecentralizedMlp> {
+ public:
+  static constexpr int H = DecentralizedActor::kHidden;
+
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& obs,
+                               const torch::Tensor& w1, const torch::Tensor& b1,
+                               const torch::Tensor& w2, const torch::Tensor& b2,
+                               const torch::Tensor& w3, const torch::Tensor& b3) {
+    const torch::Tensor x = obs.contiguous();
+    const int64_t batch = x.size(0), n = w1.size(0);
+    torch::Tensor h1 = torch::empty({batch, n, H});
+    torch::Tensor h2 = torch::empty({batch, n, H});
+    torch::Tensor out = torch::empty({batch, 2 * n});
+    const float *xp = x.data_ptr<float>(), *w1p = w1.data_ptr<float>(),
+                *b1p = b1.data_ptr<float>(), *w2p = w2.data_ptr<float>(),
+                *b2p = b2.data_ptr<float>(), *w3p = w3.data_ptr<float>(),
+                *b3p = b3.data_ptr<float>();
+    float *h1p = h1.data_ptr<float>(), *h2p = h2.data_ptr<float>(), *op = out.data_ptr<float>();
+    for (int64_t r = 0; r < batch * n; ++r) {  // r = (sample, agent)
+      const int64_t i = r % n;
+      const float* xi = xp + 2 * r;
+      for (int o = 0; o < H; ++o) {
+        const float* w = w1p + (i * H + o) * 2;
+        h1p[r * H + o] = b1p[i * H + o] + w[0] * xi[0] + w[1] * xi[1];
+      }
+    }
+    h1.tanh_();
+    for (int64_t r = 0; r < batch * n; ++r) {
+      const int64_t i = r % n;
+      for (int o = 0; o < H; ++o) {
+        const float* w = w2p + (i * H + o) * H;
+        float acc = b2p[i * H + o];
+        for (int k = 0; k < H; ++k) acc += w[k] * h1p[r * H + k];
+        h2p[r * H + o] = acc;
+      }
+    }
+    h2.tanh_();
+    for (int64_t r = 0; r < batch * n; ++r) {
+      const int64_t i = r % n;
+      for (int o = 0; o < 2; ++o) {
+        const float* w = w3p + (i * 2 + o) * H;
+        float acc = b3p[i * 2 + o];
+        for (int k = 0; k < H; ++k) acc += w[k] * h2p[r * H + k];
+        op[2 * r + o] = acc;
+      }
+    }
+    ctx->save_for_backward({x, w1, w2, w3, h1, h2});
+    return out;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &x = saved[0], &w1 = saved[1], &w2 = saved[2], &w3 = saved[3],
+                        &h1 = saved[4], &h2 = saved[5];
+    const torch::Tensor g = grad_out[0].contiguous();
+    const int64_t batch = x.size(0), n = w1.size(0);
+    torch::Tensor dx = torch::zeros_like(x), dw1 = torch::zeros_like(w1),
+                  db1 = torch::zeros({n, H}), dw2 = torch::zeros_like(w2),
+                  db2 = torch::zeros({n, H}), dw3 = torch::zeros_like(w3),
+                  db3 = torch::zeros({n, 2});
+    const float *xp = x.data_ptr<float>(), *w1p = w1.data_ptr<float>(),
+                *w2p = w2.data_ptr<float>(), *w3p = w3.data_ptr<float>(),
+                *h1p = h1.data_ptr<float>(), *h2p = h2.data_ptr<float>(),
+                *gp = g.data_ptr<float>();
+    float *dxp = dx.data_ptr<float>(), *dw1p = dw1.data_ptr<float>(),
+          *db1p = db1.data_ptr<float>(), *dw2p = dw2.data_ptr<float>(),
+          *db2p = db2.data_ptr<float>(), *dw3p = dw3.data_ptr<float>(),
+          *db3p = db3.data_ptr<float>();
+    for (int64_t r = 0; r < batch * n; ++r) {
+      const int64_t i = r % n;
+      const float* go = gp + 2 * r;
+      const float* a2 = h2p + r * H;
+      const float* a1 = h1p + r * H;
+      float g2[H] = {}, g1[H] = {};
+      for (int o = 0; o < 2; ++o) {
+        db3p[i * 2 + o] += go[o];
+        for (int k = 0; k < H; ++k) {
+          dw3p[(i * 2 + o) * H + k] += go[o] * a2[k];
+          g2[k] += w3p[(i * 2 + o) * H + k] * go[o];
+        }
+      }
+      for (int k = 0; k < H; ++k) g2[k] *= 1 - a2[k] * a2[k];
+      for (int o = 0; o < H; ++o) {
+        db2p[i * H + o] += g2[o];
+        for (int k = 0; k < H; ++k) {
+          dw2p[(i * H + o) * H + k] += g2[o] * a1[k];
+          g1[k] += w2p[(i * H + o) * H + k] * g2[o];
+        }
+      }
+      for (int k = 0; k < H; ++k) g1[k] *= 1 - a1[k] * a1[k];
+      const float* xi = xp + 2 * r;
+      for (int o = 0; o < H; ++o) {
+        db1p[i * H + o] += g1[o];
+        for (int k = 0; k < 2; ++k) {
+          dw1p[(i * H + o) * 2 + k] += g1[o] * xi[k];
+          dxp[2 * r + k] += w1p[(i * H + o) * 2 + k] * g1[o];
+        }
+      }
+    }
+    return {dx, dw1, db1, dw2, db2, dw3, db3};
+  }
+};
+
+}  // namespace
+
+PolicyKind parse_policy_kind(const std::string& text) {
+  if (text == "decentralized") return PolicyKind::kDecentralized;
+  if (text == "centralized") return PolicyKind::kCentralized;
+  throw Error("unknown policy '" + text + "' (known: decentralized, centralized)");
+}
+
+const char* policy_kind_name(PolicyKind kind) {
+  return kind == PolicyKind::kDecentralized ? "decentralized" : "centralized";
+}
+
+ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) {
+  int64_t total = 0;
+  for (const auto& s : shapes) total += product(s);
+  flat_ = torch::zeros({total}, torch::kFloat32);
+  flat_grad_ = torch::zeros({total}, torch::kFloat32);
+  int64_t offset = 0;
+  for (const auto& s : shapes) {
+    const int64_t count = product(s);
+    // detach() shares storage: an in-place update of flat_ is an update of the parameter.
+    torch::Tensor p = flat_.narrow(0, offset, count).view(s).detach().requires_grad_(true);
+    // A defined grad is accumulated into in place by backward(), so this view receives it.
+    p.mutable_grad() = flat_grad_.narrow(0, offset, count).view(s);
+    params_.push_back(p);
+    offset += count;
+  }
+}
+
+void ParameterBlock::load(const torch::Tensor& values) {
+  torch::NoGradGuard no_grad;
+  flat_.copy_(values);
+}
+
+DecentralizedActor::DecentralizedActor(int n, double init_log_std)
+    : Actor(n, std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
+                   {n, kHidden, 2}, {n, kHidden}, {n, kHidden, kHidden}, {n, kHidden},
+                   {n, 2, kHidden}, {n, 2}, {2 * n}})) {
+  // Each agent's small network is initialized as CleanRL initializes a whole network.
+  torch::NoGradGuard no_grad;
+  for (int i = 0; i < n; ++i) {
+    orthogonal(block_->param(0)[i], kHiddenGain);
+    orthogonal(block_->param(2)[i], kHiddenGain);
+    orthogonal(block_->param(4)[i], kPolicyOutGain);
+  }
+  block_->param(6).fill_(init_log_std);
+}
+
+std::string DecentralizedActor::architecture() const {
+  return std::to_string(n_) + " x (2-4-4-2 tanh), Gaussian, learned log-std";
+}
+
+torch::Tensor DecentralizedActor::mean(const torch::Tensor& obs) const {
+  const auto& p = *block_;
+  return DecentralizedMlp::apply(obs, p.param(0), p.param(1), p.param(2), p.param(3),
+                                 p.param(4), p.param(5));
+}
+
+torch::Tensor DecentralizedActor::mean_reference(const torch::Tensor& obs) const {
+  const int64_t batch = obs.size(0);
+  const auto& p = *block_;
+  // [B, 2n] -> [n, B, 2]: agent i's batch is a matrix, all agents in one baddbmm per layer.
+  torch::Tensor x = obs.view({batch, n_, 2}).transpose(0, 1);
+  x = torch::tanh(torch::baddbmm(p.param(1).unsqueeze(1), x, p.param(0).transpose(1, 2)));
+  x = torch::tanh(torch::baddbmm(p.param(3).unsqueeze(1), x, p.param(2).transpose(1, 2)));
+  x = torch::baddbmm(p.param(5).unsqueeze(1), x, p.param(4).transpose(1, 2));
+  return x.transpose(0, 1).reshape({batch, 2 * n_});
+}
+
+CentralizedActor::CentralizedActor(int n, double init_log_std)
+    : Actor(n, std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
+                   {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden},
+                   {2 * n, kHidden}, {2 * n}, {2 * n}})) {
+  orthogonal(block_->param(0), kHiddenGain);
+  orthogonal(block_->param(2), kHiddenGain);
+  orthogonal(block_->param(4), kPolicyOutGain);
+  torch::NoGradGuard no_grad;
+  block_->param(6).fill_(init_log_std);
+}
+
+std::string CentralizedActor::architecture() const {
+  const std::string in = std::to_string(2 * n_);
+  return in + "-64-64-" + in + " tanh, Gaussian, learned log-std";
+}
+
+torch::Tensor CentralizedActor::mean(const torch::Tensor& obs) const {
+  const auto& p = *block_;
+  torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
+  x = torch::tanh(linear(x, p.param(2), p.param(3)));
+  return linear(x, p.param(4), p.param(5));
+}
+
+Critic::Critic(int n)
+    : block_(std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
+          {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden}, {1, kHidden}, {1}})) {
+  orthogonal(block_->param(0), kHiddenGain);
+  orthogonal(block_->param(2), kHiddenGain);
+  orthogonal(block_->param(4), kValueOutGain);
+}
+
+torch::Tensor Critic::value(const torch::Tensor& obs) const {
+  const auto& p = *block_;
+  torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
+  x = torch::tanh(linear(x, p.param(2), p.param(3)));
+  return linear(x, p.param(4), p.param(5)).squeeze(1);
+}
+
+std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std) {
+  if (n < 1) throw Error("a policy needs at least one agent");
+  if (kind == PolicyKind::kDecentralized) {
+    return std::make_unique<DecentralizedActor>(n, init_log_std);
+  }
+  return std::make_unique<CentralizedActor>(n, init_log_std);
+}
+
+FlatAdam::FlatAdam(ParameterBlock* block, double lr, double eps, double beta1, double beta2)
+    : block_(block), lr_(lr), eps_(eps), beta1_(beta1), beta2_(beta2) {
+  exp_avg_ = torch::zeros_like(block->flat());
+  exp_avg_sq_ = torch::zeros_like(block->flat());
+  denom_ = torch::zeros_like(block->flat());
+}
+
+void FlatAdam::step() {
+  torch::NoGradGuard no_grad;
+  ++step_;
+  const torch::Tensor& g = block_->flat_grad();
+  const double bias_correction1 = 1 - std::pow(beta1_, static_cast<double>(step_));
+  const double bias_correction2 = 1 - std::pow(beta2_, static_cast<double>(step_));
+  exp_avg_.mul_(beta1_).add_(g, 1 - beta1_);
+  exp_avg_sq_.mul_(beta2_).addcmul_(g, g, 1 - beta2_);
+  torch::sqrt_out(denom_, exp_avg_sq_);
+  denom_.div_(std::sqrt(bias_correction2)).add_(eps_);
+  block_->flat().addcdiv_(exp_avg_, denom_, -lr_ / bias_correction1);
+}
+
+void FlatAdam::set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_avg_sq,
+                         int64_t step) {
+  exp_avg_.copy_(exp_avg);
+  exp_avg_sq_.copy_(exp_avg_sq);
+  step_ = step;
+}
+
+double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm) {
+  double sum_sq = 0;
+  for (ParameterBlock* b : blocks) {
+    sum_sq += b->flat_grad().dot(b->flat_grad()).item<double>();
+  }
+  const double norm = std::sqrt(sum_sq);
+  const double coef = max_norm / (norm + 1e-6);
+  if (coef < 1) {
+    for (ParameterBlock* b : blocks) b->flat_grad().mul_(coef);
+  }
+  return norm;
+}
+
+}  // namespace gridrl::rl

@@ -1,0 +1,134 @@
+// The policy and value networks of the paper's §V, held in flat parameter blocks.
+//
+//   DecentralizedActor  n agents, each 2 -> 4 -> 4 -> 2 tanh on its own (s_P, s_V): the
+//                       weights of all agents live in batched tensors ([n,4,2], [n,4,4],
+//                       [n,2,4]) so a forward pass is one batched matmul per layer
+//   CentralizedActor    2n -> 64 -> 64 -> 2n tanh (the paper's comparison)
+//   Critic              2n -> 64 -> 64 -> 1 tanh, one for all agents (global reward)
+//
+// The actors output the mean of a Gaussian with a learned, state-independent log-std [2n].
+// Every network keeps its parameters as views into one contiguous tensor, and their
+// gradients as views into another: zeroing, clipping and Adam are then a handful of tensor
+// ops per network instead of a handful per parameter tensor, which is what makes a
+// minibatch of 16 cheap (SPEC §6).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace gridrl::rl {
+
+enum class PolicyKind { kDecentralized, kCentralized };
+PolicyKind parse_policy_kind(const std::string& text);  // throws Error
+const char* policy_kind_name(PolicyKind kind);
+
+// Parameters as views into one flat float tensor; grads as views into another.
+class ParameterBlock {
+ public:
+  explicit ParameterBlock(const std::vector<std::vector<int64_t>>& shapes);
+  ParameterBlock(const ParameterBlock&) = delete;
+  ParameterBlock& operator=(const ParameterBlock&) = delete;
+
+  const torch::Tensor& param(size_t i) const { return params_[i]; }
+  size_t size() const { return params_.size(); }
+  torch::Tensor& flat() { return flat_; }
+  const torch::Tensor& flat() const { return flat_; }
+  torch::Tensor& flat_grad() { return flat_grad_; }
+  int64_t numel() const { return flat_.numel(); }
+  void zero_grad() { flat_grad_.zero_(); }
+  // Copies values in (shape checked by the caller).
+  void load(const torch::Tensor& values);
+
+ private:
+  torch::Tensor flat_, flat_grad_;
+  std::vector<torch::Tensor> params_;
+};
+
+// A Gaussian policy over the 2n incremental actions.
+class Actor {
+ public:
+  virtual ~Actor() = default;
+  virtual PolicyKind kind() const = 0;
+  virtual std::string architecture() const = 0;
+  // obs [B, 2n] -> mean [B, 2n].
+  virtual torch::Tensor mean(const torch::Tensor& obs) const = 0;
+  // Learned log-std [2n] (the last parameter of the block).
+  const torch::Tensor& log_std() const { return block_->param(block_->size() - 1); }
+  // Weights and biases, excluding the log-std (the paper's counts: 672 / 8352 at n = 16).
+  int64_t num_parameters() const { return block_->numel() - log_std().numel(); }
+  int num_agents() const { return n_; }
+  ParameterBlock& block() { return *block_; }
+  const ParameterBlock& block() const { return *block_; }
+
+ protected:
+  Actor(int n, std::unique_ptr<ParameterBlock> block) : n_(n), block_(std::move(block)) {}
+  int n_;
+  std::unique_ptr<ParameterBlock> block_;
+};
+
+class DecentralizedActor : public Actor {
+ public:
+  static constexpr int kHidden = 4;
+  DecentralizedActor(int n, double init_log_std);
+  PolicyKind kind() const override { return PolicyKind::kDecentralized; }
+  std::string architecture() const override;
+  // One autograd node, hand-written backward (see networks.cc).
+  torch::Tensor mean(const torch::Tensor& obs) const override;
+  // The same with three baddbmm (autograd's own backward): the tests' reference.
+  torch::Tensor mean_reference(const torch::Tensor& obs) const;
+};
+
+class CentralizedActor : public Actor {
+ public:
+  static constexpr int kHidden = 64;
+  CentralizedActor(int n, double init_log_std);
+  PolicyKind kind() const override { return PolicyKind::kCentralized; }
+  std::string architecture() const override;
+  torch::Tensor mean(const torch::Tensor& obs) const override;
+};
+
+class Critic {
+ public:
+  static constexpr int kHidden = 64;
+  explicit Critic(int n);
+  // obs [B, 2n] -> V [B].
+  torch::Tensor value(const torch::Tensor& obs) const;
+  int64_t num_parameters() const { return block_->numel(); }
+  ParameterBlock& block() { return *block_; }
+  const ParameterBlock& block() const { return *block_; }
+
+ private:
+  std::unique_ptr<ParameterBlock> block_;
+};
+
+std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std);
+
+// Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:
+// six tensor ops per step however many parameter tensors the block holds.
+class FlatAdam {
+ public:
+  FlatAdam(ParameterBlock* block, double lr, double eps, double beta1 = 0.9,
+           double beta2 = 0.999);
+  void step();
+  int64_t steps() const { return step_; }
+  // State for checkpoints.
+  const torch::Tensor& exp_avg() const { return exp_avg_; }
+  const torch::Tensor& exp_avg_sq() const { return exp_avg_sq_; }
+  void set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_avg_sq, int64_t step);
+
+ private:
+  ParameterBlock* block_;
+  double lr_, eps_, beta1_, beta2_;
+  int64_t step_ = 0;
+  torch::Tensor exp_avg_, exp_avg_sq_, denom_;
+};
+
+// Scales the gradients of all blocks together so their joint L2 norm is at most max_norm
+// (torch.nn.utils.clip_grad_norm_ over all parameters). Returns the norm before clipping.
+double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm);
+
+}  // namespace gridrl::rl

@@ -1,0 +1,78 @@
+#include "rl/policy_controller.h"
+
+#include <filesystem>
+
+#include "common/error.h"
+
+namespace gridrl::rl {
+
+void load_actor(const std::string& path, Actor* actor) {
+  if (!std::filesystem::exists(path)) throw Error(path + ": no such checkpoint");
+  torch::Tensor t;
+  try {
+    torch::serialize::InputArchive a;
+    a.load_from(path);
+    a.read("actor", t);
+  } catch (const c10::Error& e) {
+    std::string what(e.what());
+    throw Error(path + ": not a readable gridrl checkpoint (" + what.substr(0, what.find('\n')) +
+                ")");
+  }
+  if (t.numel() != actor->block().numel() || t.scalar_type() != torch::kFloat32) {
+    throw Error(path + ": the checkpoint's actor has " + std::to_string(t.numel()) +
+                " values; policy.json describes one with " +
+                std::to_string(actor->block().numel()));
+  }
+  actor->block().load(t);
+}
+
+PolicyController::PolicyController(const std::string& dir) : dir_(dir) {
+  const std::string json_path = dir + "/policy.json";
+  const nlohmann::json j = read_json_file(json_path);
+  settings_ = settings_from_json(j, json_path);
+  load_names_ = load_names_from_json(j, json_path);
+  if (load_names_.empty()) throw Error(json_path + ": the policy has no agents");
+  actor_ = make_actor(settings_.policy, static_cast<int>(load_names_.size()),
+                      settings_.ppo.init_log_std);
+  load_actor(dir + "/checkpoint.pt", actor_.get());
+  obs_f_.resize(2 * load_names_.size());
+}
+
+void PolicyController::reset(const env::PvEnv& env) {
+  const std::vector<env::Agent>& agents = env.agents();
+  if (agents.size() != load_names_.size()) {
+    throw Error("policy " + dir_ + " was trained for " + std::to_string(load_names_.size()) +
+                " agents, the environment has " + std::to_string(agents.size()) +
+                " (pass the same --model, --loads and --agents as in training)");
+  }
+  for (size_t i = 0; i < agents.size(); ++i) {
+    if (agents[i].load_name != load_names_[i]) {
+      throw Error("policy " + dir_ + ": agent " + std::to_string(i) + " is load '" +
+                  load_names_[i] + "' in the policy but '" + agents[i].load_name +
+                  "' in the environment (pass the same --model, --loads and --agents)");
+    }
+  }
+}
+
+void PolicyController::act(const env::PvEnv& env, double* p_kw, double* q_kvar) {
+  (void)env;
+  (void)p_kw;
+  (void)q_kvar;
+  throw Error("a learned policy acts incrementally (act_incremental)");
+}
+
+void PolicyController::mean_action(const double* observation, double* actions) const {
+  torch::NoGradGuard no_grad;
+  const int64_t d = static_cast<int64_t>(obs_f_.size());
+  const torch::Tensor obs =
+      torch::from_blob(const_cast<double*>(observation), {1, d}, torch::kFloat64)
+          .to(torch::kFloat32);
+  torch::Tensor out = torch::from_blob(actions, {1, d}, torch::kFloat64);
+  out.copy_(actor_->mean(obs));
+}
+
+void PolicyController::act_incremental(const env::PvEnv& env, double* actions) {
+  mean_action(env.observation().data(), actions);
+}
+
+}  // namespace gridrl::rl

@@ -1,0 +1,120 @@
+#include "rl/ppo.h"
+
+#include <cmath>
+
+namespace gridrl::rl {
+
+bool PpoOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (steps_per_update < 1) return fail("steps_per_update must be >= 1");
+  if (num_envs < 1) return fail("num_envs must be >= 1");
+  if (steps_per_update % num_envs != 0) {
+    return fail("steps_per_update (" + std::to_string(steps_per_update) +
+                ") must be divisible by num_envs (" + std::to_string(num_envs) + ")");
+  }
+  if (minibatch_size < 1 || minibatch_size > steps_per_update) {
+    return fail("minibatch_size must be in [1, steps_per_update]");
+  }
+  if (epochs < 1) return fail("epochs must be >= 1");
+  if (!(clip_coef > 0)) return fail("clip_coef must be > 0");
+  if (!(gamma >= 0 && gamma <= 1)) return fail("gamma must be in [0, 1]");
+  if (!(gae_lambda >= 0 && gae_lambda <= 1)) return fail("gae_lambda must be in [0, 1]");
+  if (!(actor_lr > 0) || !(critic_lr > 0)) return fail("learning rates must be > 0");
+  if (!(adam_eps > 0)) return fail("adam_eps must be > 0");
+  if (!(vf_coef >= 0) || !(ent_coef >= 0)) return fail("vf_coef and ent_coef must be >= 0");
+  if (!(max_grad_norm > 0)) return fail("max_grad_norm must be > 0");
+  if (!std::isfinite(init_log_std)) return fail("init_log_std must be finite");
+  return true;
+}
+
+Gae compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
+                const torch::Tensor& dones, const torch::Tensor& next_value, double gamma,
+                double lambda) {
+  torch::NoGradGuard no_grad;
+  const int64_t steps = rewards.size(0);
+  const torch::Tensor nonterminal = 1 - dones;
+  // V(s_{t+1}) for every t at once; the recursion below is the only sequential part.
+  const torch::Tensor next_values = torch::cat({values.narrow(0, 1, steps - 1),
+                                                next_value.unsqueeze(0)});
+  const torch::Tensor deltas = rewards + gamma * next_values * nonterminal - values;
+  const torch::Tensor decay = (gamma * lambda) * nonterminal;
+  torch::Tensor advantages = torch::empty_like(rewards);
+  torch::Tensor lastgaelam = torch::zeros_like(next_value);
+  for (int64_t t = steps - 1; t >= 0; --t) {
+    lastgaelam = deltas[t] + decay[t] * lastgaelam;
+    advantages[t].copy_(lastgaelam);
+  }
+  return {advantages, advantages + values};
+}
+
+Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& values,
+                          const torch::Tensor& dones, const torch::Tensor& next_value,
+                          double gamma, double lambda) {
+  const torch::Tensor r = rewards.to(torch::kFloat64).contiguous();
+  const torch::Tensor v = values.to(torch::kFloat64).contiguous();
+  const torch::Tensor d = dones.to(torch::kFloat64).contiguous();
+  const torch::Tensor nv = next_value.to(torch::kFloat64).contiguous();
+  const int64_t steps = r.size(0), envs = r.size(1);
+  torch::Tensor adv = torch::zeros({steps, envs}, torch::kFloat64);
+  auto ra = r.accessor<double, 2>(), va = v.accessor<double, 2>(), da = d.accessor<double, 2>();
+  auto nva = nv.accessor<double, 1>();
+  auto aa = adv.accessor<double, 2>();
+  for (int64_t k = 0; k < envs; ++k) {
+    double gae = 0;
+    for (int64_t t = steps - 1; t >= 0; --t) {
+      const double next = t + 1 < steps ? va[t + 1][k] : nva[k];
+      const double keep = 1 - da[t][k];
+      const double delta = ra[t][k] + gamma * next * keep - va[t][k];
+      gae = delta + gamma * lambda * keep * gae;
+      aa[t][k] = gae;
+    }
+  }
+  return {adv, adv + v};
+}
+
+torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tensor& mean,
+                                const torch::Tensor& log_std) {
+  static const double kHalfLog2Pi = 0.5 * std::log(2 * M_PI);
+  const torch::Tensor z = (actions - mean) * torch::exp(-log_std);
+  const double dims = static_cast<double>(log_std.numel());
+  return -0.5 * z.square().sum(1) - (log_std.sum() + dims * kHalfLog2Pi);
+}
+
+torch::Tensor gaussian_entropy(const torch::Tensor& log_std) {
+  static const double kHalfLog2PiE = 0.5 * (1 + std::log(2 * M_PI));
+  return log_std.sum() + static_cast<double>(log_std.numel()) * kHalfLog2PiE;
+}
+
+torch::Tensor clipped_surrogate_loss(const torch::Tensor& ratio, const torch::Tensor& advantages,
+                                     double clip_coef) {
+  const torch::Tensor pg_loss1 = -advantages * ratio;
+  const torch::Tensor pg_loss2 = -advantages * torch::clamp(ratio, 1 - clip_coef, 1 + clip_coef);
+  return torch::max(pg_loss1, pg_loss2).mean();
+}
+
+torch::Tensor value_loss(const torch::Tensor& new_value, const torch::Tensor& returns,
+                         const torch::Tensor& old_value, double clip_coef) {
+  const torch::Tensor v_loss_unclipped = (new_value - returns).square();
+  if (clip_coef <= 0) return 0.5 * v_loss_unclipped.mean();
+  const torch::Tensor v_clipped =
+      old_value + torch::clamp(new_value - old_value, -clip_coef, clip_coef);
+  const torch::Tensor v_loss_clipped = (v_clipped - returns).square();
+  return 0.5 * torch::max(v_loss_unclipped, v_loss_clipped).mean();
+}
+
+torch::Tensor approx_kl(const torch::Tensor& logratio, const torch::Tensor& ratio) {
+  return ((ratio - 1) - logratio).mean();
+}
+
+torch::Tensor clip_fraction(const torch::Tensor& ratio, double clip_coef) {
+  return ((ratio - 1).abs() > clip_coef).to(torch::kFloat32).mean();
+}
+
+torch::Tensor normalize_advantages(const torch::Tensor& advantages) {
+  return (advantages - advantages.mean()) / (advantages.std() + 1e-8);
+}
+
+}  // namespace gridrl::rl

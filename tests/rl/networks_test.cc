@@ -1,0 +1,139 @@
+// The networks: the paper's parameter counts, the decentralized actor's structure (agent j's
+// action depends on agent j's parameters and state only), the batched forward against a
+// per-agent loop, and the flat Adam against torch::optim::Adam.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include "rl/networks.h"
+
+namespace gridrl::rl {
+namespace {
+
+TEST(Networks, ParameterCountsAreThePapers) {
+  // n = 16: 16 x (2*4+4 + 4*4+4 + 4*2+2) = 16 x 42 = 672;
+  // 32*64+64 + 64*64+64 + 64*32+32 = 8352. Log-std (32) excluded as in the paper.
+  EXPECT_EQ(DecentralizedActor(16, 0).num_parameters(), 672);
+  EXPECT_EQ(CentralizedActor(16, 0).num_parameters(), 8352);
+  EXPECT_EQ(Critic(16).num_parameters(), 32 * 64 + 64 + 64 * 64 + 64 + 64 + 1);
+}
+
+TEST(Networks, DecentralizedForwardEqualsOneSmallNetworkPerAgent) {
+  torch::manual_seed(3);
+  const int n = 5;
+  DecentralizedActor actor(n, 0);
+  {
+    torch::NoGradGuard g;  // non-zero biases so they are exercised too
+    for (int p : {1, 3, 5}) actor.block().param(static_cast<size_t>(p)).normal_();
+  }
+  const torch::Tensor obs = torch::randn({7, 2 * n});
+  const torch::Tensor mean = actor.mean(obs);
+  const auto& b = actor.block();
+  for (int i = 0; i < n; ++i) {
+    torch::Tensor x = obs.narrow(1, 2 * i, 2);
+    x = torch::tanh(torch::matmul(x, b.param(0)[i].t()) + b.param(1)[i]);
+    x = torch::tanh(torch::matmul(x, b.param(2)[i].t()) + b.param(3)[i]);
+    x = torch::matmul(x, b.param(4)[i].t()) + b.param(5)[i];
+    EXPECT_TRUE(torch::allclose(mean.narrow(1, 2 * i, 2), x, 1e-6, 1e-6)) << "agent " << i;
+  }
+}
+
+TEST(Networks, HandWrittenBackwardEqualsAutograd) {
+  torch::manual_seed(8);
+  const int n = 6;
+  DecentralizedActor actor(n, 0);
+  {
+    torch::NoGradGuard g;
+    for (size_t p = 0; p < 6; ++p) actor.block().param(p).normal_();
+  }
+  const torch::Tensor obs = torch::randn({5, 2 * n});
+  const torch::Tensor weights = torch::randn({5, 2 * n});
+  EXPECT_TRUE(torch::allclose(actor.mean(obs), actor.mean_reference(obs), 1e-5, 1e-5));
+  actor.block().zero_grad();
+  (actor.mean(obs) * weights).sum().backward();
+  const torch::Tensor fast = actor.block().flat_grad().clone();
+  actor.block().zero_grad();
+  (actor.mean_reference(obs) * weights).sum().backward();
+  EXPECT_TRUE(torch::allclose(fast, actor.block().flat_grad(), 1e-4, 1e-5));
+}
+
+TEST(Networks, DecentralizedCrossAgentGradientsAreExactlyZero) {
+  torch::manual_seed(4);
+  const int n = 4;
+  DecentralizedActor actor(n, 0);
+  const torch::Tensor obs = torch::randn({3, 2 * n}).requires_grad_(true);
+  const torch::Tensor mean = actor.mean(obs);
+  for (int j = 0; j < n; ++j) {
+    for (int out = 0; out < 2; ++out) {
+      const torch::Tensor y = mean.select(1, 2 * j + out).sum();
+      std::vector<torch::Tensor> inputs{obs};
+      for (size_t p = 0; p < 6; ++p) inputs.push_back(actor.block().param(p));
+      const auto grads = torch::autograd::grad({y}, inputs, {}, /*retain_graph=*/true,
+                                               /*create_graph=*/false, /*allow_unused=*/true);
+      // d mean_j / d obs_i and d mean_j / d theta_i vanish exactly for i != j.
+      for (int i = 0; i < n; ++i) {
+        const bool own = i == j;
+        const torch::Tensor d_obs = grads[0].narrow(1, 2 * i, 2);
+        EXPECT_EQ(d_obs.abs().max().item<float>() == 0.0f, !own) << "obs " << i << " j " << j;
+        for (size_t p = 1; p <= 6; ++p) {
+          const float m = grads[p][i].abs().max().item<float>();
+          if (!own) {
+            EXPECT_EQ(m, 0.0f) << "param " << p << " agent " << i << " mean " << j;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Networks, InitializationFollowsCleanRl) {
+  torch::manual_seed(5);
+  DecentralizedActor actor(3, -0.5);
+  const auto& b = actor.block();
+  // Orthogonal per agent: W W^T = gain^2 I on the short side.
+  const torch::Tensor w1 = b.param(0)[1];  // [4, 2]: columns orthonormal x sqrt(2)
+  EXPECT_TRUE(torch::allclose(torch::matmul(w1.t(), w1), 2 * torch::eye(2), 1e-5, 1e-5));
+  const torch::Tensor w3 = b.param(4)[2];  // [2, 4]: rows orthonormal x 0.01
+  EXPECT_TRUE(torch::allclose(torch::matmul(w3, w3.t()), 1e-4 * torch::eye(2), 1e-7, 1e-7));
+  EXPECT_EQ(b.param(1).abs().sum().item<float>(), 0.0f);
+  EXPECT_TRUE(torch::allclose(actor.log_std(), torch::full({6}, -0.5)));
+}
+
+TEST(Networks, FlatGradientsAndAdamMatchTorchAdam) {
+  torch::manual_seed(6);
+  Critic critic(3);
+  // A reference copy of the parameters, trained with torch's own Adam.
+  std::vector<torch::Tensor> ref;
+  for (size_t p = 0; p < critic.block().size(); ++p) {
+    ref.push_back(critic.block().param(p).detach().clone().requires_grad_(true));
+  }
+  torch::optim::Adam adam(ref, torch::optim::AdamOptions(1e-2).eps(1e-5));
+  FlatAdam flat(&critic.block(), 1e-2, 1e-5);
+  for (int step = 0; step < 5; ++step) {
+    const torch::Tensor obs = torch::randn({8, 6});
+    critic.block().zero_grad();
+    critic.value(obs).square().mean().backward();
+    flat.step();
+    adam.zero_grad();
+    torch::Tensor x = torch::tanh(torch::addmm(ref[1], obs, ref[0].t()));
+    x = torch::tanh(torch::addmm(ref[3], x, ref[2].t()));
+    torch::addmm(ref[5], x, ref[4].t()).squeeze(1).square().mean().backward();
+    adam.step();
+  }
+  for (size_t p = 0; p < ref.size(); ++p) {
+    EXPECT_TRUE(torch::allclose(critic.block().param(p), ref[p], 1e-6, 1e-6)) << "param " << p;
+  }
+}
+
+TEST(Networks, GradientClippingScalesAllBlocksJointly) {
+  using Shapes = std::vector<std::vector<int64_t>>;
+  ParameterBlock a(Shapes{{2}}), b(Shapes{{1}});
+  a.flat_grad().copy_(torch::tensor({3.0f, 0.0f}));
+  b.flat_grad().copy_(torch::tensor({4.0f}));
+  EXPECT_NEAR(clip_grad_norm({&a, &b}, 1.0), 5.0, 1e-9);
+  EXPECT_NEAR(a.flat_grad()[0].item<float>(), 0.6f, 1e-5);
+  EXPECT_NEAR(b.flat_grad()[0].item<float>(), 0.8f, 1e-5);
+}
+
+}  // namespace
+}  // namespace gridrl::rl

@@ -1,0 +1,210 @@
+// Training on the built-in feeder: a two-iteration smoke test, checkpoint round trip,
+// resume == uninterrupted run, clear errors for corrupt checkpoints, and the trained policy
+// as an evaluate controller.
+#include <ATen/Parallel.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "control/evaluate.h"
+#include "data/load_data.h"
+#include "feeders/builtin_feeder.h"
+#include "rl/policy_controller.h"
+#include "rl/trainer.h"
+
+namespace gridrl::rl {
+namespace {
+
+std::shared_ptr<const data::LoadData> builtin_data() {
+  static std::shared_ptr<const data::LoadData> data = [] {
+    feeders::BuiltinFeederOptions o;
+    o.profile_days = 28;
+    return std::make_shared<data::LoadData>(
+        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
+  }();
+  return data;
+}
+
+// Small and fast: 6 agents, 20-step episodes, 256 steps per update on 2 envs, 2 epochs.
+TrainSettings small_settings(PolicyKind kind = PolicyKind::kDecentralized) {
+  TrainSettings s;
+  s.problem.config.agents = "6";
+  s.problem.config.episode_steps = 20;
+  s.policy = kind;
+  s.ppo.steps_per_update = 256;
+  s.ppo.num_envs = 2;
+  s.ppo.minibatch_size = 32;
+  s.ppo.epochs = 2;
+  s.seed = 11;
+  return s;
+}
+
+std::string temp_dir(const std::string& name) {
+  const std::string dir = std::string(GRIDRL_BINARY_DIR) + "/test-rl-" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// metrics.csv without its timing columns (steps_per_s, wall_s: the last two), which are the
+// only ones that differ between identical runs.
+std::vector<std::string> deterministic_rows(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    size_t cut = line.rfind(',');
+    cut = line.rfind(',', cut - 1);
+    rows.push_back(line.substr(0, cut));
+  }
+  return rows;
+}
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { at::set_num_threads(1); }
+};
+
+TEST_F(TrainerTest, TwoIterationSmokeRun) {
+  const std::string dir = temp_dir("smoke");
+  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  t.train(2, dir, /*quiet=*/true);
+  ASSERT_EQ(t.history().size(), 2u);
+  for (const IterationMetrics& m : t.history()) {
+    EXPECT_TRUE(std::isfinite(m.mean_episode_reward));
+    EXPECT_TRUE(std::isfinite(m.policy_loss));
+    EXPECT_TRUE(std::isfinite(m.value_loss));
+    EXPECT_GT(m.episodes_completed, 0);
+    EXPECT_GE(m.violation_fraction, 0);
+    EXPECT_LE(m.violation_fraction, 1);
+    EXPECT_GT(m.mean_p_over_penv, 0);
+  }
+  EXPECT_EQ(t.history().back().env_steps, 512);
+  const std::vector<std::string> rows = deterministic_rows(read(dir + "/metrics.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].rfind("iteration,env_steps,mean_episode_reward", 0), 0u);
+  const nlohmann::json j = read_json_file(dir + "/policy.json");
+  EXPECT_EQ(j.at("policy"), "decentralized");
+  EXPECT_EQ(j.at("actor_parameters"), 6 * 42);
+  EXPECT_EQ(j.at("load_names").size(), 6u);
+  EXPECT_EQ(j.at("problem").at("episode_steps"), 20);
+}
+
+TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
+  const std::string full = temp_dir("full"), part = temp_dir("part");
+  {
+    Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 1);
+    t.train(3, full, true);
+  }
+  {
+    Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+    t.train(1, part, true);
+  }
+  {
+    // A fresh process would do this: new trainer (different init is overwritten), resume.
+    TrainSettings other = small_settings();
+    Trainer t(other, builtin_data(), env::FeederSpec{}, 2);
+    t.load_checkpoint(part + "/checkpoint.pt");
+    EXPECT_EQ(t.iteration(), 1);
+    t.train(3, part, true);
+  }
+  EXPECT_EQ(deterministic_rows(read(full + "/metrics.csv")),
+            deterministic_rows(read(part + "/metrics.csv")));
+  // The networks too, bit for bit.
+  Trainer a(small_settings(), builtin_data(), env::FeederSpec{}, 1);
+  Trainer b(small_settings(), builtin_data(), env::FeederSpec{}, 1);
+  a.load_checkpoint(full + "/checkpoint.pt");
+  b.load_checkpoint(part + "/checkpoint.pt");
+  EXPECT_TRUE(torch::equal(a.actor().block().flat(), b.actor().block().flat()));
+  EXPECT_TRUE(torch::equal(a.critic().block().flat(), b.critic().block().flat()));
+}
+
+TEST_F(TrainerTest, CheckpointRoundTrip) {
+  const std::string dir = temp_dir("roundtrip");
+  Trainer t(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  t.run_iteration();
+  t.save_checkpoint(dir + "/checkpoint.pt");
+  Trainer u(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  EXPECT_FALSE(torch::equal(t.critic().block().flat(), u.critic().block().flat()) &&
+               u.iteration() == 1);
+  u.load_checkpoint(dir + "/checkpoint.pt");
+  EXPECT_EQ(u.iteration(), 1);
+  EXPECT_EQ(u.env_steps(), 256);
+  EXPECT_TRUE(torch::equal(t.actor().block().flat(), u.actor().block().flat()));
+  EXPECT_TRUE(torch::equal(t.critic().block().flat(), u.critic().block().flat()));
+  EXPECT_EQ(t.metrics_csv(), u.metrics_csv());
+  // Both continue identically (optimizer state restored).
+  const IterationMetrics mt = t.run_iteration(), mu = u.run_iteration();
+  EXPECT_EQ(mt.policy_loss, mu.policy_loss);
+  EXPECT_EQ(mt.mean_episode_reward, mu.mean_episode_reward);
+}
+
+TEST_F(TrainerTest, CorruptOrMismatchedCheckpointIsAClearError) {
+  const std::string dir = temp_dir("corrupt");
+  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  t.save_checkpoint(dir + "/good.pt");
+  const std::string good = read(dir + "/good.pt");
+  {
+    std::ofstream(dir + "/truncated.pt", std::ios::binary) << good.substr(0, good.size() / 2);
+    std::ofstream(dir + "/garbage.pt", std::ios::binary) << "this is not a checkpoint\n";
+  }
+  for (const std::string name : {"truncated.pt", "garbage.pt", "missing.pt"}) {
+    try {
+      t.load_checkpoint(dir + "/" + name);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+  // Another policy kind on the same agents.
+  Trainer c(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  try {
+    c.load_checkpoint(dir + "/good.pt");
+    ADD_FAILURE() << "a decentralized checkpoint loaded into a centralized trainer";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("good.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("decentralized"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TrainerTest, TrainedPolicyEvaluatesDeterministicallyAndChecksAgents) {
+  const std::string dir = temp_dir("policy");
+  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  t.train(1, dir, true);
+  PolicyController policy(dir);
+  EXPECT_EQ(policy.load_names().size(), 6u);
+  env::EnvConfig config = t.settings().problem.config;
+  env::PvEnv env(env::FeederSpec{}, builtin_data(), config);
+  control::EvaluationOptions eo;
+  eo.episodes = 2;
+  const control::EvaluationResult r1 = control::evaluate(&env, &policy, eo);
+  const control::EvaluationResult r2 = control::evaluate(&env, &policy, eo);
+  // Mean actions: deterministic (up to the env's warm start from its previous episode).
+  EXPECT_NEAR(r1.mean_episode_reward, r2.mean_episode_reward, 1e-4);
+  // Mean action = the actor's mean on the observation.
+  env.reset(3);
+  std::vector<double> a(12);
+  policy.act_incremental(env, a.data());
+  std::vector<float> obs(env.observation().begin(), env.observation().end());
+  torch::NoGradGuard g;
+  const torch::Tensor m = t.actor().mean(torch::from_blob(obs.data(), {1, 12}).clone());
+  for (int i = 0; i < 12; ++i) EXPECT_FLOAT_EQ(static_cast<float>(a[i]), m[0][i].item<float>());
+
+  config.agents = "5";
+  env::PvEnv other(env::FeederSpec{}, builtin_data(), config);
+  EXPECT_THROW(control::evaluate(&other, &policy, eo), Error);
+}
+
+}  // namespace
+}  // namespace gridrl::rl
