@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "common/error.h"
 
@@ -17,6 +20,107 @@ bool SolveOptions::IsValid(std::string* error) const {
   if (max_iterations < 1 || min_iterations < 1) {
     *error = "iteration limits must be >= 1";
     return false;
+  }
+  if (acceleration_depth < 0 || acceleration_depth > AndersonMixer::kMaxDepth) {
+    *error = "acceleration_depth must be in [0, " + std::to_string(AndersonMixer::kMaxDepth) + "]";
+    return false;
+  }
+  return true;
+}
+
+void AndersonMixer::reset(size_t dim, int depth) {
+  if (dim != dim_ || depth > depth_) {
+    dim_ = dim;
+    df_.assign(dim * static_cast<size_t>(depth), 0.0);
+    dg_.assign(dim * static_cast<size_t>(depth), 0.0);
+    f_prev_.assign(dim, 0.0);
+    g_prev_.assign(dim, 0.0);
+  }
+  depth_ = depth;
+  count_ = head_ = 0;
+  have_prev_ = false;
+}
+
+// Records dF = f - f_prev, dG = g - g_prev in the oldest slot and updates the Gram matrix
+// row/column of that slot.
+void AndersonMixer::push(const double* x, const double* g) {
+  double* fp = f_prev_.data();
+  double* gp = g_prev_.data();
+  if (have_prev_) {
+    double* df = df_.data() + static_cast<size_t>(head_) * dim_;
+    double* dg = dg_.data() + static_cast<size_t>(head_) * dim_;
+    for (size_t i = 0; i < dim_; ++i) {
+      const double f = g[i] - x[i];
+      df[i] = f - fp[i];
+      dg[i] = g[i] - gp[i];
+      fp[i] = f;
+      gp[i] = g[i];
+    }
+    count_ = std::min(count_ + 1, depth_);
+    // One pass per slot gives both its Gram entry with the new column and dF_s . f.
+    for (int s = 0; s < count_; ++s) {
+      const double* other = df_.data() + static_cast<size_t>(s) * dim_;
+      double dot = 0, rhs = 0;
+      for (size_t i = 0; i < dim_; ++i) {
+        dot += df[i] * other[i];
+        rhs += other[i] * fp[i];
+      }
+      gram_[head_][s] = gram_[s][head_] = dot;
+      rhs_dot_[s] = rhs;
+    }
+    head_ = (head_ + 1) % depth_;
+  } else {
+    for (size_t i = 0; i < dim_; ++i) {
+      fp[i] = g[i] - x[i];
+      gp[i] = g[i];
+    }
+    have_prev_ = true;
+  }
+}
+
+// gamma = (dF^T dF)^-1 dF^T f by Gaussian elimination with partial pivoting on a copy of the
+// Gram matrix, with a tiny ridge against exactly dependent columns. False if it breaks down.
+bool AndersonMixer::solve_gamma() {
+  const int m = count_;
+  double a[kMaxDepth][kMaxDepth + 1];
+  double trace = 0;
+  for (int r = 0; r < m; ++r) trace += gram_[r][r];
+  for (int r = 0; r < m; ++r) {
+    for (int c = 0; c < m; ++c) a[r][c] = gram_[r][c];
+    a[r][r] += 1e-12 * trace;
+    a[r][m] = rhs_dot_[r];
+  }
+  for (int c = 0; c < m; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < m; ++r) {
+      if (std::fabs(a[r][c]) > std::fabs(a[piv][c])) piv = r;
+    }
+    if (!(std::fabs(a[piv][c]) > 0)) return false;
+    if (piv != c) std::swap(a[piv], a[c]);
+    for (int r = c + 1; r < m; ++r) {
+      const double q = a[r][c] / a[c][c];
+      for (int k = c; k <= m; ++k) a[r][k] -= q * a[c][k];
+    }
+  }
+  for (int r = m - 1; r >= 0; --r) {
+    double v = a[r][m];
+    for (int k = r + 1; k < m; ++k) v -= a[r][k] * gamma_[k];
+    gamma_[r] = v / a[r][r];
+    if (!std::isfinite(gamma_[r])) return false;
+  }
+  return true;
+}
+
+bool AndersonMixer::mix(double* x, const double* g) {
+  if (depth_ == 0) return false;
+  push(x, g);
+  if (count_ == 0 || !solve_gamma()) return false;
+  const double* dg0 = dg_.data();
+  for (size_t i = 0; i < dim_; ++i) x[i] = g[i] - gamma_[0] * dg0[i];
+  for (int s = 1; s < count_; ++s) {
+    const double* dg = dg_.data() + static_cast<size_t>(s) * dim_;
+    const double gs = gamma_[s];
+    for (size_t i = 0; i < dim_; ++i) x[i] -= gs * dg[i];
   }
   return true;
 }
@@ -91,7 +195,10 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
     injections_.push_back(inj);
   }
   inv_vbase_.resize(vbase_.size());
-  for (size_t i = 0; i < vbase_.size(); ++i) inv_vbase_[i] = vbase_[i] > 0 ? 1.0 / vbase_[i] : 0.0;
+  for (size_t i = 0; i < vbase_.size(); ++i) {
+    inv_vbase_[i] = vbase_[i] > 0 ? 1.0 / vbase_[i] : 0.0;
+    if (!(vbase_[i] > 0)) no_base_nodes_.push_back(static_cast<int>(i));
+  }
   rebuild_branch_kernels();
   v_.assign(static_cast<size_t>(n), cplx(0, 0));
   rhs_.assign(static_cast<size_t>(n), cplx(0, 0));
@@ -165,6 +272,19 @@ void PowerFlow::rebuild_branch_kernels() {
     }
     update_branch_kernels(static_cast<int>(k));
   }
+  std::vector<char> seen(vbase_.size(), 0);
+  injection_nodes_.clear();
+  for (const BranchKernel& kb : kernels_) {
+    for (int node : {kb.from, kb.to}) {
+      if (node >= 0 && !seen[static_cast<size_t>(node)]) {
+        seen[static_cast<size_t>(node)] = 1;
+        injection_nodes_.push_back(node);
+      }
+    }
+  }
+  std::sort(injection_nodes_.begin(), injection_nodes_.end());
+  mix_x_.assign(2 * injection_nodes_.size(), 0.0);
+  mix_g_.assign(2 * injection_nodes_.size(), 0.0);
 }
 
 void PowerFlow::update_branch_kernels(int k) {
@@ -262,25 +382,76 @@ void PowerFlow::add_compensation(std::vector<cplx>* current) const {
 // OpenDSS's convergence measure, max_i | |V_i| - |V_i,prev| | / Vbase_i (relative change
 // where a node has no base), and records |V_new| for the next iteration. |V| as
 // sqrt(re^2 + im^2) rather than std::abs (a hypot call, 15% of a step before); and a
-// multiplication by 1/Vbase instead of a division.
+// multiplication by 1/Vbase instead of a division. The few nodes without a base are done first
+// (their 1/Vbase is 0, so the main loop adds nothing for them), which leaves the main loop
+// branch-free: with SSE2 it does two nodes per instruction (GCC does not vectorize std::sqrt
+// under -fmath-errno). Bitwise the same measure; 8500-Node: 11% of a step before.
 double PowerFlow::convergence_measure(const std::vector<cplx>& v_new, bool* finite) {
   const size_t n = v_new.size();
   const double* vn = reinterpret_cast<const double*>(v_new.data());
   double* prev = vmag_prev_.data();
   const double* inv_vb = inv_vbase_.data();
   double max_change = 0;
+  for (int node : no_base_nodes_) {
+    const size_t i = static_cast<size_t>(node);
+    const double mag = std::sqrt(vn[2 * i] * vn[2 * i] + vn[2 * i + 1] * vn[2 * i + 1]);
+    max_change = std::max(max_change, mag != 0 ? std::fabs(1.0 - prev[i] / mag) : 0.0);
+  }
   bool ok = true;
-  for (size_t i = 0; i < n; ++i) {
+  size_t i = 0;
+#ifdef __SSE2__
+  const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+  const __m128d huge = _mm_set1_pd(std::numeric_limits<double>::max());
+  __m128d vmax = _mm_setzero_pd(), vok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+  for (; i + 2 <= n; i += 2) {
+    const __m128d a = _mm_loadu_pd(vn + 2 * i), b = _mm_loadu_pd(vn + 2 * i + 2);
+    const __m128d re = _mm_unpacklo_pd(a, b), im = _mm_unpackhi_pd(a, b);
+    const __m128d mag = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(re, re), _mm_mul_pd(im, im)));
+    vok = _mm_and_pd(vok, _mm_cmple_pd(mag, huge));  // false for inf and NaN
+    const __m128d diff = _mm_and_pd(_mm_sub_pd(mag, _mm_loadu_pd(prev + i)), abs_mask);
+    vmax = _mm_max_pd(vmax, _mm_mul_pd(diff, _mm_loadu_pd(inv_vb + i)));
+    _mm_storeu_pd(prev + i, mag);
+  }
+  double lanes[2];
+  _mm_storeu_pd(lanes, vmax);
+  max_change = std::max(max_change, std::max(lanes[0], lanes[1]));
+  ok = _mm_movemask_pd(vok) == 3;
+#endif
+  for (; i < n; ++i) {
     const double re = vn[2 * i], im = vn[2 * i + 1];
     const double mag = std::sqrt(re * re + im * im);
-    ok &= mag <= std::numeric_limits<double>::max();  // false for inf and NaN
-    const double change = inv_vb[i] > 0 ? std::fabs(mag - prev[i]) * inv_vb[i]
-                                        : (mag != 0 ? std::fabs(1.0 - prev[i] / mag) : 0.0);
-    max_change = std::max(max_change, change);
+    ok &= mag <= std::numeric_limits<double>::max();
+    max_change = std::max(max_change, std::fabs(mag - prev[i]) * inv_vb[i]);
     prev[i] = mag;
   }
   *finite = ok;
   return max_change;
+}
+
+// Anderson step on the injection nodes S. The map G(V) = Y^-1 (I_src + comp(V)) reads V only
+// at S, so the mix is done there; every other node takes G's output as in the plain iteration.
+// The next convergence test then compares |G(x)| with |x|: at S the residual of the mixed
+// iterate, elsewhere the change between successive solves, exactly OpenDSS's test when no mix
+// happens. Called with v_ = x and rhs_ = G(x); leaves v_ = the next iterate. False: no mix
+// (no history yet), v_ and rhs_ untouched.
+bool PowerFlow::accelerate() {
+  const size_t m = injection_nodes_.size();
+  for (size_t s = 0; s < m; ++s) {
+    const size_t i = static_cast<size_t>(injection_nodes_[s]);
+    mix_x_[2 * s] = v_[i].real();
+    mix_x_[2 * s + 1] = v_[i].imag();
+    mix_g_[2 * s] = rhs_[i].real();
+    mix_g_[2 * s + 1] = rhs_[i].imag();
+  }
+  if (!mixer_.mix(mix_x_.data(), mix_g_.data())) return false;
+  v_.swap(rhs_);  // vmag_prev_ = |G(x)| already (convergence_measure)
+  for (size_t s = 0; s < m; ++s) {
+    const size_t i = static_cast<size_t>(injection_nodes_[s]);
+    const double re = mix_x_[2 * s], im = mix_x_[2 * s + 1];
+    v_[i] = cplx(re, im);
+    vmag_prev_[i] = std::sqrt(re * re + im * im);
+  }
+  return true;
 }
 
 SolveSummary PowerFlow::solve(const SolveOptions& options) {
@@ -289,6 +460,8 @@ SolveSummary PowerFlow::solve(const SolveOptions& options) {
   refactor_if_needed();
   SolveSummary summary;
   const std::vector<cplx>& source = network_.source_currents();
+  const bool use_mix = options.acceleration && options.acceleration_depth > 0;
+  if (use_mix) mixer_.reset(2 * injection_nodes_.size(), options.acceleration_depth);
   for (int it = 1; it <= options.max_iterations; ++it) {
     std::copy(source.begin(), source.end(), rhs_.begin());
     add_compensation(&rhs_);
@@ -301,8 +474,13 @@ SolveSummary PowerFlow::solve(const SolveOptions& options) {
       summary.status = SolveStatus::kDiverged;
       return summary;  // voltages keep the last finite iterate
     }
+    const bool done = max_change <= options.tolerance && it >= options.min_iterations;
+    if (!done && use_mix && it < options.max_iterations && it >= options.acceleration_from - 1 &&
+        accelerate()) {
+      continue;
+    }
     v_.swap(rhs_);
-    if (max_change <= options.tolerance && it >= options.min_iterations) {
+    if (done) {
       summary.status = SolveStatus::kConverged;
       return summary;
     }

@@ -25,7 +25,42 @@ struct SolveOptions {
   double tolerance = 1e-4;  // converged when max_i | |V_i| - |V_i,prev| | / Vbase_i <= this
   int max_iterations = 15;  // OpenDSS's MaxIterations
   int min_iterations = 2;   // OpenDSS always does at least two
+  // Anderson acceleration of the fixed-point map V <- Y^-1 (I_src + comp(V)): the next iterate
+  // mixes the last `acceleration_depth` + 1 map outputs instead of taking the newest one. The
+  // equations and the stopping rule are OpenDSS's (the accepted V is a map output whose |V|
+  // differs from its input's by <= tolerance everywhere); only the path to it changes.
+  bool acceleration = true;
+  int acceleration_depth = 3;  // history length m (0 turns acceleration off as well)
+  // First iteration whose output is mixed (history starts one iteration earlier). Feeders that
+  // converge in 2-4 plain iterations gain nothing from a mix and would pay its cost.
+  int acceleration_from = 3;
   bool IsValid(std::string* error) const;
+};
+
+// Anderson mixing (type II) for x = G(x) on real vectors of a fixed dimension: keeps the last
+// m differences of residuals f = G(x) - x and of images G(x), and proposes
+// x' = G(x) - dG gamma with gamma = argmin |f - dF gamma|_2 (normal equations, m <= 8).
+class AndersonMixer {
+ public:
+  static constexpr int kMaxDepth = 8;
+  // Sizes the history (allocates only when dim or depth grow) and forgets it.
+  void reset(size_t dim, int depth);
+  // x: the current iterate, g = G(x). Overwrites x with the next iterate and returns true, or
+  // returns false (x untouched) when there is no history yet: the caller takes g.
+  bool mix(double* x, const double* g);
+
+ private:
+  void push(const double* x, const double* g);
+  bool solve_gamma();
+
+  size_t dim_ = 0;
+  int depth_ = 0, count_ = 0, head_ = 0;
+  bool have_prev_ = false;
+  std::vector<double> df_, dg_;  // depth_ slots of dim_ each (ring)
+  std::vector<double> f_prev_, g_prev_;
+  double gram_[kMaxDepth][kMaxDepth] = {};
+  double gamma_[kMaxDepth] = {};
+  double rhs_dot_[kMaxDepth] = {};  // dF_s . f of the newest residual
 };
 
 enum class SolveStatus { kConverged, kMaxIterations, kSingular, kDiverged };
@@ -81,6 +116,7 @@ class PowerFlow {
   void refactor_if_needed();
   void add_compensation(std::vector<cplx>* current) const;
   double convergence_measure(const std::vector<cplx>& v_new, bool* finite);
+  bool accelerate();
   void rebuild_branch_kernels();
   void update_branch_kernels(int k);
 
@@ -107,11 +143,16 @@ class PowerFlow {
   std::vector<BranchKernel> kernels_;
   std::vector<int> first_kernel_;  // per injection: index of its first branch in kernels_
   std::vector<int> load_to_injection_, pv_to_injection_;
-  std::vector<double> vbase_;      // per node, volts (0: use relative test)
-  std::vector<double> inv_vbase_;  // 1 / vbase_ (0 where vbase_ is 0)
-  std::vector<cplx> v_;            // node voltages
-  std::vector<cplx> rhs_;          // work vector
-  std::vector<double> vmag_prev_;  // |V| of the previous iteration
+  std::vector<double> vbase_;       // per node, volts (0: use relative test)
+  std::vector<double> inv_vbase_;   // 1 / vbase_ (0 where vbase_ is 0)
+  std::vector<int> no_base_nodes_;  // nodes whose vbase_ is 0 (relative test)
+  std::vector<cplx> v_;             // node voltages
+  std::vector<cplx> rhs_;           // work vector
+  std::vector<double> vmag_prev_;   // |V| of the previous iteration
+  // Acceleration acts on the nodes the injections read (the map depends on nothing else).
+  std::vector<int> injection_nodes_;
+  std::vector<double> mix_x_, mix_g_;  // their V as (re, im) pairs: iterate and image
+  AndersonMixer mixer_;
 };
 
 }  // namespace gridrl::powerflow

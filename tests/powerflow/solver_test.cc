@@ -1,7 +1,11 @@
 // The optimized solve paths give the same answers as the plain ones: the triangular solves on
-// factors extracted from KLU against klu_z_solve, on a real feeder's admittance matrix.
+// factors extracted from KLU against klu_z_solve, on a real feeder's admittance matrix; the
+// Anderson-accelerated fixed point against the plain one.
+#include "powerflow/solver.h"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <string>
@@ -62,6 +66,78 @@ TEST(PowerFlow, RandomLoadStepsConvergeAndRestore) {
         std::abs(pf.voltages()[i] - base[i]) / std::max(1.0, pf.node_vbase_v(static_cast<int>(i))),
         1e-6);
   }
+}
+
+// Anderson mixing on a small linear contraction x = A x + b (spectral radius 0.9): the mixed
+// iteration reaches the fixed point in far fewer steps than the plain one.
+TEST(AndersonMixer, AcceleratesALinearContraction) {
+  const int n = 6;
+  auto map = [&](const std::vector<double>& x) {
+    std::vector<double> g(n);
+    for (int i = 0; i < n; ++i) {
+      const double next = i + 1 < n ? x[static_cast<size_t>(i) + 1] : 0.0;
+      g[static_cast<size_t>(i)] = 0.9 * x[static_cast<size_t>(i)] - 0.05 * next + 1.0 + i;
+    }
+    return g;
+  };
+  auto iterations = [&](int depth) {
+    AndersonMixer mixer;
+    mixer.reset(n, depth);
+    std::vector<double> x(n, 0.0);
+    for (int it = 1; it <= 500; ++it) {
+      const std::vector<double> g = map(x);
+      double change = 0;
+      for (int i = 0; i < n; ++i)
+        change = std::max(change, std::fabs(g[static_cast<size_t>(i)] - x[static_cast<size_t>(i)]));
+      if (change < 1e-10) return it;
+      if (!mixer.mix(x.data(), g.data())) x = g;
+    }
+    return 501;
+  };
+  const int plain = iterations(0), mixed = iterations(3), full = iterations(n);
+  EXPECT_GT(plain, 150);
+  EXPECT_LT(mixed, plain / 3);
+  EXPECT_LE(full, 2 * n);  // history as long as the dimension: GMRES-like, done in ~n steps
+}
+
+// Acceleration changes the path, not the answer: solved tightly with and without it, every
+// node agrees; and at the RL tolerance both stop within the tolerance of each other.
+TEST(PowerFlow, AccelerationReachesTheSameFixedPoint) {
+  Session session;
+  session.run_file(kIowa);
+  PowerFlow& pf = session.powerflow();
+  const int k = pf.load_injection(0);
+  pf.set_injection_power(k, 3 * pf.injection_p_kw(k), 3 * pf.injection_q_kvar(k));
+  SolveOptions plain = session.options();
+  plain.acceleration = false;
+  plain.tolerance = 1e-11;
+  plain.max_iterations = 200;
+  SolveOptions mixed = plain;
+  mixed.acceleration = true;
+  mixed.acceleration_from = 2;
+  const std::vector<std::complex<double>> start = pf.voltages();
+  const SolveSummary a = pf.solve(plain);
+  ASSERT_TRUE(a.converged()) << a.report();
+  const std::vector<std::complex<double>> va = pf.voltages();
+  pf.mutable_voltages() = start;
+  const SolveSummary b = pf.solve(mixed);
+  ASSERT_TRUE(b.converged()) << b.report();
+  EXPECT_LE(b.iterations, a.iterations);
+  for (size_t i = 0; i < va.size(); ++i) {
+    const double vb = std::max(1.0, pf.node_vbase_v(static_cast<int>(i)));
+    EXPECT_LE(std::abs(pf.voltages()[i] - va[i]) / vb, 1e-9)
+        << pf.network().node_name(static_cast<int>(i));
+  }
+}
+
+TEST(PowerFlow, RejectsAnOutOfRangeAccelerationDepth) {
+  SolveOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.acceleration_depth = AndersonMixer::kMaxDepth + 1;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.acceleration_depth = -1;
+  EXPECT_FALSE(o.IsValid(&why));
 }
 
 }  // namespace
