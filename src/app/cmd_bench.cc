@@ -144,7 +144,8 @@ StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& load
   return stats;
 }
 
-PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed, int steps) {
+PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed, int steps,
+                                   int acceleration_depth) {
   powerflow::Session session;
   load_feeder(&session, script, seed);
   session.ensure_solved();  // the script's first solve: RegControl/CapControl act here
@@ -153,7 +154,11 @@ PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed
   }
   // From here on controls are frozen: we call PowerFlow::solve, never the control loop.
   powerflow::PowerFlow& pf = session.powerflow();
-  const powerflow::SolveOptions options = session.options();
+  powerflow::SolveOptions options = session.options();
+  if (acceleration_depth >= 0) {
+    options.acceleration = acceleration_depth > 0;
+    options.acceleration_depth = acceleration_depth;
+  }
   const std::vector<LoadBase> loads = enabled_loads(pf, session.circuit().loads.size());
 
   PowerflowBench b;
@@ -220,6 +225,7 @@ void register_bench_powerflow(CLI::App& bench, int* exit_code) {
   auto steps = std::make_shared<int>(1000);
   auto seed = std::make_shared<std::uint64_t>(1);
   auto json = std::make_shared<bool>(false);
+  auto depth = std::make_shared<int>(-1);
   cmd->add_option("--model", *model, "OpenDSS script (.dss) of the feeder");
   cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder");
   cmd->add_option("--steps", *steps, "Random load steps to time (>= 1)")
@@ -228,12 +234,16 @@ void register_bench_powerflow(CLI::App& bench, int* exit_code) {
   cmd->add_option("--seed", *seed, "Seed of the load draws (and of the built-in feeder)")
       ->capture_default_str();
   cmd->add_flag("--json", *json, "Print the figures as one JSON object on the last line");
+  cmd->add_option("--acceleration-depth", *depth,
+                  "Anderson history length of the timed solves (0: plain fixed point; default: "
+                  "SolveOptions' default)")
+      ->check(CLI::Range(0, powerflow::AndersonMixer::kMaxDepth));
   cmd->callback([=] {
     if (model->empty() == !*builtin) {
       throw Error("bench powerflow needs exactly one of --model SCRIPT or --builtin");
     }
     const std::string name = *builtin ? "builtin" : *model;
-    const PowerflowBench b = run_powerflow_bench(*builtin ? "" : *model, *seed, *steps);
+    const PowerflowBench b = run_powerflow_bench(*builtin ? "" : *model, *seed, *steps, *depth);
     if (*json) {
       std::printf("%s\n", to_json(b, name, *seed).dump().c_str());
     } else {
