@@ -9,6 +9,7 @@ EPISODES=${EPISODES:-100}
 SEED=${SEED:-1}
 "$GRIDRL" train "${FEEDER[@]}" --agents all --policy decentralized --iterations "$ITERATIONS" \
   --seed "$SEED" --out "$OUT/train"
+mkdir -p "$OUT/compare"
 for c in none voltvar voltvar-integral "policy:$OUT/train"; do
   name=${c%%:*}
   [ "$name" = policy ] && name=learned

@@ -40,6 +40,39 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
   solve_options_.tolerance = config_.tolerance_pu;
   solve_options_.max_iterations = config_.max_iterations;
   build_agents();
+  const model::Circuit& circuit = session_->circuit();
+  for (size_t k = 0; k < circuit.transformers.size(); ++k) {
+    std::vector<double> taps;
+    for (const model::Winding& w : circuit.transformers.items()[k].windings) taps.push_back(w.tap);
+    initial_taps_.push_back({k, taps});
+  }
+  for (const model::Capacitor& c : circuit.capacitors.items()) {
+    initial_capacitor_states_.push_back(c.states);
+  }
+}
+
+void PvEnv::restore_initial_state() {
+  model::Circuit& circuit = session_->circuit();
+  powerflow::PowerFlow& pf = session_->powerflow();
+  for (const auto& [k, taps] : initial_taps_) {
+    model::Transformer& t = circuit.transformers.items()[k];
+    bool changed = false;
+    for (size_t w = 0; w < taps.size(); ++w) {
+      if (t.windings[w].tap != taps[w]) {
+        t.windings[w].tap = taps[w];
+        changed = true;
+      }
+    }
+    if (changed) pf.refresh_primitive(model::ElementClass::kTransformer, k);
+  }
+  for (size_t k = 0; k < circuit.capacitors.size(); ++k) {
+    model::Capacitor& c = circuit.capacitors.items()[k];
+    if (c.states != initial_capacitor_states_[k]) {
+      c.states = initial_capacitor_states_[k];
+      pf.refresh_primitive(model::ElementClass::kCapacitor, k);
+    }
+  }
+  pf.reinitialize();
 }
 
 void PvEnv::build_agents() {
@@ -140,6 +173,7 @@ void PvEnv::reset() {
   powerflow::PowerFlow& pf = session_->powerflow();
   constexpr int kHourTries = 20;
   for (int attempt = 0; attempt < kHourTries; ++attempt) {
+    restore_initial_state();
     hour_ = static_cast<int>(rng_.below(static_cast<std::uint64_t>(data_->hours)));
     set_hour_loads(hour_);
     for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);

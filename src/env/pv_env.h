@@ -78,6 +78,7 @@ class PvEnv {
 
  private:
   void build_agents();
+  void restore_initial_state();
   void set_hour_loads(int hour);
   bool solve_state();  // power flow of the present injections, then measure; false on failure
   void sample_p_env();
@@ -100,6 +101,10 @@ class PvEnv {
   std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
+  // Regulator taps after the script's own solve; every reset starts from them (and from the
+  // sources-only initial voltages) so that an episode does not depend on the ones before it.
+  std::vector<std::pair<size_t, std::vector<double>>> initial_taps_;
+  std::vector<std::vector<int>> initial_capacitor_states_;  // per capacitor
 };
 
 }  // namespace gridrl::env

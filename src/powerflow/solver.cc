@@ -204,12 +204,15 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
   rhs_.assign(static_cast<size_t>(n), cplx(0, 0));
   vmag_prev_.assign(static_cast<size_t>(n), 0.0);
   lu_.analyze(n, network_.col_ptr(), network_.row_idx());
+  reinitialize();
+}
+
+void PowerFlow::reinitialize() {
   refactor_if_needed();
   // Initial voltages: one direct solve with the sources only (OpenDSS SolveYDirect).
-  v_ = network_.source_currents();
+  std::copy(network_.source_currents().begin(), network_.source_currents().end(), v_.begin());
   lu_.solve(v_.data());
-  for (int i = 0; i < n; ++i)
-    vmag_prev_[static_cast<size_t>(i)] = std::abs(v_[static_cast<size_t>(i)]);
+  for (size_t i = 0; i < v_.size(); ++i) vmag_prev_[i] = std::abs(v_[i]);
 }
 
 Injection PowerFlow::make_load_injection(const model::Load& load,

@@ -105,6 +105,9 @@ class PowerFlow {
   // Recomputes an element's Yprim from the circuit (after a tap or capacitor change) and
   // refactors Y before the next solve.
   void refresh_primitive(model::ElementClass cls, size_t index);
+  // Forgets the last solution: the next solve starts from the sources-only direct solve, as
+  // the first one did (so that what follows does not depend on what was solved before).
+  void reinitialize();
   // Complex currents flowing INTO an element's conductors (Yprim * V, PD elements only).
   std::vector<cplx> terminal_currents(model::ElementClass cls, size_t index) const;
   // Power delivered by the sources (kW, kvar) and total load/injection consumption.

@@ -158,6 +158,24 @@ TEST(PvEnv, SameSeedSameTrajectory) {
   EXPECT_NE(run(42), run(43));
 }
 
+TEST(PvEnv, AnEpisodeDoesNotDependOnTheEpisodesBeforeIt) {
+  // reset(seed) restores the initial taps and voltages: the same seed gives the same episode
+  // whether or not other episodes ran first.
+  PvEnv fresh(FeederSpec{}, builtin_data(), small_config());
+  fresh.reset(77);
+  PvEnv used(FeederSpec{}, builtin_data(), small_config());
+  std::vector<double> a(2 * used.num_agents(), 0.7);
+  for (std::uint64_t s = 1; s < 4; ++s) {
+    used.reset(s);
+    for (int t = 0; t < 5; ++t) used.step(a.data());
+  }
+  used.reset(77);
+  EXPECT_EQ(fresh.observation(), used.observation());
+  fresh.step(a.data());
+  used.step(a.data());
+  EXPECT_EQ(fresh.observation(), used.observation());
+}
+
 TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
   auto run = [](int threads) {
     VectorEnv venv(FeederSpec{}, builtin_data(), small_config("5"), 3, threads);
