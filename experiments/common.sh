@@ -2,6 +2,7 @@
 #   DATA      the ISU 240-node data folder (default: ../shared/data/iowa240 beside the repo)
 #   GRIDRL    the CLI (default: build/gridrl)
 #   OUT       where results go (default: out/<study>)
+#   TRAIN_ARGS extra options for every `gridrl train` (e.g. "--init-log-std -1")
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 DATA=${DATA:-$ROOT/../shared/data/iowa240}
@@ -13,3 +14,4 @@ if [ ! -f "$MODEL" ] || [ ! -f "$LOADS" ]; then
   echo "the Iowa data is not at $DATA (set DATA=...)" >&2; exit 2
 fi
 FEEDER=(--model "$MODEL" --loads "$LOADS")
+read -r -a TRAIN_EXTRA <<< "${TRAIN_ARGS:-}"

@@ -9,7 +9,7 @@ SEEDS=${SEEDS:-1 2 3}
 for policy in decentralized centralized; do
   for seed in $SEEDS; do
     echo "== $policy seed $seed"
-    "$GRIDRL" train "${FEEDER[@]}" --agents 16 --policy "$policy" --iterations "$ITERATIONS" \
+    "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents 16 --policy "$policy" --iterations "$ITERATIONS" \
       --seed "$seed" --out "$OUT/$policy/seed$seed"
   done
 done

@@ -21,9 +21,9 @@ for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   case_dir=$OUT/$mode-d$delta-k$k
   settings=(--agents "$AGENTS" --scenario "$mode" --delta "$delta" --pv-scale "$k")
   echo "== $mode delta=$delta k=$k"
-  "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" --policy decentralized \
+  "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" --policy decentralized \
     --iterations "$ITERATIONS" --seed 1 --out "$case_dir/joint" --quiet
-  "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" --q-only --policy decentralized \
+  "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" --q-only --policy decentralized \
     --iterations "$ITERATIONS" --seed 1 --out "$case_dir/q_only" --quiet
   for c in none voltvar-integral "policy:$case_dir/joint" "policy:$case_dir/q_only"; do
     name=${c##*/}

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "rl/mlp_kernels.h"
 
 namespace gridrl::rl {
 namespace {
@@ -33,14 +34,20 @@ torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& w, const torch
   return torch::addmm(b, x, w.t());
 }
 
-// All agents' 2-4-4-2 tanh networks as one autograd node with a hand-written backward.
-// Per layer, a plain loop over (sample, agent) does the tiny affine maps and one vectorized
-// torch::tanh_ does the activations: no per-agent kernel launches (a batched matmul of n
-// 4x4 matrices costs n BLAS calls) and no autograd bookkeeping per op. The reference
-// forward (DecentralizedActor::mean_reference, baddbmm) checks it in the tests.
+// All agents' 2-4-4-2 tanh networks as one autograd node with a hand-written backward
+// (mlp_kernels.h): no per-agent kernel launches (a batched matmul of n 4x4 matrices costs n
+// BLAS calls) and no autograd bookkeeping per op. The reference forward
+// (DecentralizedActor::mean_reference, baddbmm) checks it in the tests.
 class DecentralizedMlp : public torch::autograd::Function<DecentralizedMlp> {
  public:
   static constexpr int H = DecentralizedActor::kHidden;
+
+  static MlpParams params(const torch::Tensor& w1, const torch::Tensor& b1, const torch::Tensor& w2,
+                          const torch::Tensor& b2, const torch::Tensor& w3,
+                          const torch::Tensor& b3) {
+    return {w1.data_ptr<float>(), b1.data_ptr<float>(), w2.data_ptr<float>(),
+            b2.data_ptr<float>(), w3.data_ptr<float>(), b3.data_ptr<float>()};
+  }
 
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& obs,
                                const torch::Tensor& w1, const torch::Tensor& b1,
@@ -51,93 +58,27 @@ class DecentralizedMlp : public torch::autograd::Function<DecentralizedMlp> {
     torch::Tensor h1 = torch::empty({batch, n, H});
     torch::Tensor h2 = torch::empty({batch, n, H});
     torch::Tensor out = torch::empty({batch, 2 * n});
-    const float *xp = x.data_ptr<float>(), *w1p = w1.data_ptr<float>(),
-                *b1p = b1.data_ptr<float>(), *w2p = w2.data_ptr<float>(),
-                *b2p = b2.data_ptr<float>(), *w3p = w3.data_ptr<float>(),
-                *b3p = b3.data_ptr<float>();
-    float *h1p = h1.data_ptr<float>(), *h2p = h2.data_ptr<float>(), *op = out.data_ptr<float>();
-    for (int64_t r = 0; r < batch * n; ++r) {  // r = (sample, agent)
-      const int64_t i = r % n;
-      const float* xi = xp + 2 * r;
-      for (int o = 0; o < H; ++o) {
-        const float* w = w1p + (i * H + o) * 2;
-        h1p[r * H + o] = b1p[i * H + o] + w[0] * xi[0] + w[1] * xi[1];
-      }
-    }
-    h1.tanh_();
-    for (int64_t r = 0; r < batch * n; ++r) {
-      const int64_t i = r % n;
-      for (int o = 0; o < H; ++o) {
-        const float* w = w2p + (i * H + o) * H;
-        float acc = b2p[i * H + o];
-        for (int k = 0; k < H; ++k) acc += w[k] * h1p[r * H + k];
-        h2p[r * H + o] = acc;
-      }
-    }
-    h2.tanh_();
-    for (int64_t r = 0; r < batch * n; ++r) {
-      const int64_t i = r % n;
-      for (int o = 0; o < 2; ++o) {
-        const float* w = w3p + (i * 2 + o) * H;
-        float acc = b3p[i * 2 + o];
-        for (int k = 0; k < H; ++k) acc += w[k] * h2p[r * H + k];
-        op[2 * r + o] = acc;
-      }
-    }
-    ctx->save_for_backward({x, w1, w2, w3, h1, h2});
+    decentralized::forward(x.data_ptr<float>(), 2 * n, batch, n, params(w1, b1, w2, b2, w3, b3),
+                           h1.data_ptr<float>(), h2.data_ptr<float>(), out.data_ptr<float>());
+    ctx->save_for_backward({x, w1, b1, w2, b2, w3, b3, h1, h2});
     return out;
   }
 
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad_out) {
-    const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &x = saved[0], &w1 = saved[1], &w2 = saved[2], &w3 = saved[3],
-                        &h1 = saved[4], &h2 = saved[5];
+    const auto v = ctx->get_saved_variables();
+    const torch::Tensor& x = v[0];
     const torch::Tensor g = grad_out[0].contiguous();
-    const int64_t batch = x.size(0), n = w1.size(0);
-    torch::Tensor dx = torch::zeros_like(x), dw1 = torch::zeros_like(w1),
-                  db1 = torch::zeros({n, H}), dw2 = torch::zeros_like(w2),
-                  db2 = torch::zeros({n, H}), dw3 = torch::zeros_like(w3),
-                  db3 = torch::zeros({n, 2});
-    const float *xp = x.data_ptr<float>(), *w1p = w1.data_ptr<float>(),
-                *w2p = w2.data_ptr<float>(), *w3p = w3.data_ptr<float>(),
-                *h1p = h1.data_ptr<float>(), *h2p = h2.data_ptr<float>(),
-                *gp = g.data_ptr<float>();
-    float *dxp = dx.data_ptr<float>(), *dw1p = dw1.data_ptr<float>(),
-          *db1p = db1.data_ptr<float>(), *dw2p = dw2.data_ptr<float>(),
-          *db2p = db2.data_ptr<float>(), *dw3p = dw3.data_ptr<float>(),
-          *db3p = db3.data_ptr<float>();
-    for (int64_t r = 0; r < batch * n; ++r) {
-      const int64_t i = r % n;
-      const float* go = gp + 2 * r;
-      const float* a2 = h2p + r * H;
-      const float* a1 = h1p + r * H;
-      float g2[H] = {}, g1[H] = {};
-      for (int o = 0; o < 2; ++o) {
-        db3p[i * 2 + o] += go[o];
-        for (int k = 0; k < H; ++k) {
-          dw3p[(i * 2 + o) * H + k] += go[o] * a2[k];
-          g2[k] += w3p[(i * 2 + o) * H + k] * go[o];
-        }
-      }
-      for (int k = 0; k < H; ++k) g2[k] *= 1 - a2[k] * a2[k];
-      for (int o = 0; o < H; ++o) {
-        db2p[i * H + o] += g2[o];
-        for (int k = 0; k < H; ++k) {
-          dw2p[(i * H + o) * H + k] += g2[o] * a1[k];
-          g1[k] += w2p[(i * H + o) * H + k] * g2[o];
-        }
-      }
-      for (int k = 0; k < H; ++k) g1[k] *= 1 - a1[k] * a1[k];
-      const float* xi = xp + 2 * r;
-      for (int o = 0; o < H; ++o) {
-        db1p[i * H + o] += g1[o];
-        for (int k = 0; k < 2; ++k) {
-          dw1p[(i * H + o) * 2 + k] += g1[o] * xi[k];
-          dxp[2 * r + k] += w1p[(i * H + o) * 2 + k] * g1[o];
-        }
-      }
-    }
+    const int64_t batch = x.size(0), n = v[1].size(0);
+    torch::Tensor dx = torch::zeros_like(x), dw1 = torch::zeros_like(v[1]),
+                  db1 = torch::zeros_like(v[2]), dw2 = torch::zeros_like(v[3]),
+                  db2 = torch::zeros_like(v[4]), dw3 = torch::zeros_like(v[5]),
+                  db3 = torch::zeros_like(v[6]);
+    const MlpGrads d{dw1.data_ptr<float>(), db1.data_ptr<float>(), dw2.data_ptr<float>(),
+                     db2.data_ptr<float>(), dw3.data_ptr<float>(), db3.data_ptr<float>()};
+    decentralized::backward(x.data_ptr<float>(), 2 * n, batch, n,
+                            params(v[1], v[2], v[3], v[4], v[5], v[6]), v[7].data_ptr<float>(),
+                            v[8].data_ptr<float>(), g.data_ptr<float>(), d, dx.data_ptr<float>());
     return {dx, dw1, db1, dw2, db2, dw3, db3};
   }
 };
@@ -167,6 +108,7 @@ ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) 
     // A defined grad is accumulated into in place by backward(), so this view receives it.
     p.mutable_grad() = flat_grad_.narrow(0, offset, count).view(s);
     params_.push_back(p);
+    offsets_.push_back(offset);
     offset += count;
   }
 }
@@ -177,9 +119,14 @@ void ParameterBlock::load(const torch::Tensor& values) {
 }
 
 DecentralizedActor::DecentralizedActor(int n, double init_log_std)
-    : Actor(n, std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
-                   {n, kHidden, 2}, {n, kHidden}, {n, kHidden, kHidden}, {n, kHidden},
-                   {n, 2, kHidden}, {n, 2}, {2 * n}})) {
+    : Actor(n, std::make_unique<ParameterBlock>(
+                   std::vector<std::vector<int64_t>>{{n, kHidden, 2},
+                                                     {n, kHidden},
+                                                     {n, kHidden, kHidden},
+                                                     {n, kHidden},
+                                                     {n, 2, kHidden},
+                                                     {n, 2},
+                                                     {2 * n}})) {
   // Each agent's small network is initialized as CleanRL initializes a whole network.
   torch::NoGradGuard no_grad;
   for (int i = 0; i < n; ++i) {
@@ -196,8 +143,8 @@ std::string DecentralizedActor::architecture() const {
 
 torch::Tensor DecentralizedActor::mean(const torch::Tensor& obs) const {
   const auto& p = *block_;
-  return DecentralizedMlp::apply(obs, p.param(0), p.param(1), p.param(2), p.param(3),
-                                 p.param(4), p.param(5));
+  return DecentralizedMlp::apply(obs, p.param(0), p.param(1), p.param(2), p.param(3), p.param(4),
+                                 p.param(5));
 }
 
 torch::Tensor DecentralizedActor::mean_reference(const torch::Tensor& obs) const {
@@ -212,9 +159,14 @@ torch::Tensor DecentralizedActor::mean_reference(const torch::Tensor& obs) const
 }
 
 CentralizedActor::CentralizedActor(int n, double init_log_std)
-    : Actor(n, std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
-                   {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden},
-                   {2 * n, kHidden}, {2 * n}, {2 * n}})) {
+    : Actor(n,
+            std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{{kHidden, 2 * n},
+                                                                               {kHidden},
+                                                                               {kHidden, kHidden},
+                                                                               {kHidden},
+                                                                               {2 * n, kHidden},
+                                                                               {2 * n},
+                                                                               {2 * n}})) {
   orthogonal(block_->param(0), kHiddenGain);
   orthogonal(block_->param(2), kHiddenGain);
   orthogonal(block_->param(4), kPolicyOutGain);
@@ -265,16 +217,26 @@ FlatAdam::FlatAdam(ParameterBlock* block, double lr, double eps, double beta1, d
 }
 
 void FlatAdam::step() {
-  torch::NoGradGuard no_grad;
   ++step_;
-  const torch::Tensor& g = block_->flat_grad();
+  const float* g = block_->flat_grad().data_ptr<float>();
+  float* p = block_->flat().data_ptr<float>();
+  float* m = exp_avg_.data_ptr<float>();
+  float* v = exp_avg_sq_.data_ptr<float>();
   const double bias_correction1 = 1 - std::pow(beta1_, static_cast<double>(step_));
   const double bias_correction2 = 1 - std::pow(beta2_, static_cast<double>(step_));
-  exp_avg_.mul_(beta1_).add_(g, 1 - beta1_);
-  exp_avg_sq_.mul_(beta2_).addcmul_(g, g, 1 - beta2_);
-  torch::sqrt_out(denom_, exp_avg_sq_);
-  denom_.div_(std::sqrt(bias_correction2)).add_(eps_);
-  block_->flat().addcdiv_(exp_avg_, denom_, -lr_ / bias_correction1);
+  const float b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
+  const float one_minus_b1 = static_cast<float>(1 - beta1_);
+  const float one_minus_b2 = static_cast<float>(1 - beta2_);
+  const float sqrt_bc2 = static_cast<float>(std::sqrt(bias_correction2));
+  const float eps = static_cast<float>(eps_);
+  const float step_size = static_cast<float>(lr_ / bias_correction1);
+  // torch::optim::Adam's arithmetic, one pass over the block (vectorized by the compiler).
+  const int64_t count = block_->numel();
+  for (int64_t i = 0; i < count; ++i) {
+    m[i] = b1 * m[i] + one_minus_b1 * g[i];
+    v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
+    p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps);
+  }
 }
 
 void FlatAdam::set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_avg_sq,
@@ -287,12 +249,17 @@ void FlatAdam::set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_
 double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm) {
   double sum_sq = 0;
   for (ParameterBlock* b : blocks) {
-    sum_sq += b->flat_grad().dot(b->flat_grad()).item<double>();
+    const float* g = b->flat_grad().data_ptr<float>();
+    for (int64_t i = 0; i < b->numel(); ++i) sum_sq += static_cast<double>(g[i]) * g[i];
   }
   const double norm = std::sqrt(sum_sq);
   const double coef = max_norm / (norm + 1e-6);
   if (coef < 1) {
-    for (ParameterBlock* b : blocks) b->flat_grad().mul_(coef);
+    const float c = static_cast<float>(coef);
+    for (ParameterBlock* b : blocks) {
+      float* g = b->flat_grad().data_ptr<float>();
+      for (int64_t i = 0; i < b->numel(); ++i) g[i] *= c;
+    }
   }
   return norm;
 }

@@ -13,12 +13,12 @@
 // minibatch of 16 cheap (SPEC §6).
 #pragma once
 
+#include <torch/torch.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <torch/torch.h>
 
 namespace gridrl::rl {
 
@@ -40,12 +40,17 @@ class ParameterBlock {
   torch::Tensor& flat_grad() { return flat_grad_; }
   int64_t numel() const { return flat_.numel(); }
   void zero_grad() { flat_grad_.zero_(); }
+  // Raw storage of parameter i and of its gradient (for the hand-written update).
+  float* data(size_t i) { return flat_.data_ptr<float>() + offsets_[i]; }
+  const float* data(size_t i) const { return flat_.data_ptr<float>() + offsets_[i]; }
+  float* grad_data(size_t i) { return flat_grad_.data_ptr<float>() + offsets_[i]; }
   // Copies values in (shape checked by the caller).
   void load(const torch::Tensor& values);
 
  private:
   torch::Tensor flat_, flat_grad_;
   std::vector<torch::Tensor> params_;
+  std::vector<int64_t> offsets_;
 };
 
 // A Gaussian policy over the 2n incremental actions.
@@ -111,8 +116,7 @@ std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std);
 // six tensor ops per step however many parameter tensors the block holds.
 class FlatAdam {
  public:
-  FlatAdam(ParameterBlock* block, double lr, double eps, double beta1 = 0.9,
-           double beta2 = 0.999);
+  FlatAdam(ParameterBlock* block, double lr, double eps, double beta1 = 0.9, double beta2 = 0.999);
   void step();
   int64_t steps() const { return step_; }
   // State for checkpoints.

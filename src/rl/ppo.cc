@@ -37,8 +37,8 @@ Gae compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
   const int64_t steps = rewards.size(0);
   const torch::Tensor nonterminal = 1 - dones;
   // V(s_{t+1}) for every t at once; the recursion below is the only sequential part.
-  const torch::Tensor next_values = torch::cat({values.narrow(0, 1, steps - 1),
-                                                next_value.unsqueeze(0)});
+  const torch::Tensor next_values =
+      torch::cat({values.narrow(0, 1, steps - 1), next_value.unsqueeze(0)});
   const torch::Tensor deltas = rewards + gamma * next_values * nonterminal - values;
   const torch::Tensor decay = (gamma * lambda) * nonterminal;
   torch::Tensor advantages = torch::empty_like(rewards);
@@ -51,8 +51,8 @@ Gae compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
 }
 
 Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& values,
-                          const torch::Tensor& dones, const torch::Tensor& next_value,
-                          double gamma, double lambda) {
+                          const torch::Tensor& dones, const torch::Tensor& next_value, double gamma,
+                          double lambda) {
   const torch::Tensor r = rewards.to(torch::kFloat64).contiguous();
   const torch::Tensor v = values.to(torch::kFloat64).contiguous();
   const torch::Tensor d = dones.to(torch::kFloat64).contiguous();

@@ -3,9 +3,9 @@
 // log-probability and entropy, and the diagnostics approx_kl and clip_fraction.
 #pragma once
 
-#include <string>
-
 #include <torch/torch.h>
+
+#include <string>
 
 namespace gridrl::rl {
 
@@ -45,8 +45,8 @@ Gae compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
                 double lambda);
 // The same, as the textbook double loop (the test's reference).
 Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& values,
-                          const torch::Tensor& dones, const torch::Tensor& next_value,
-                          double gamma, double lambda);
+                          const torch::Tensor& dones, const torch::Tensor& next_value, double gamma,
+                          double lambda);
 
 // Diagonal Gaussian log pi(a | s) summed over the action dimensions: [B, D] -> [B].
 torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tensor& mean,

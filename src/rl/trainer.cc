@@ -46,8 +46,8 @@ std::string format_row(const IterationMetrics& m) {
                 "%d,%lld,%.10g,%d,%.10g,%.10g,%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.6g,%.6g\n",
                 m.iteration, m.env_steps, m.mean_episode_reward, m.episodes_completed,
                 m.violation_fraction, m.mean_p_over_penv, m.mean_q_over_s, m.powerflow_failures,
-                m.policy_loss, m.value_loss, m.entropy, m.approx_kl, m.clip_fraction,
-                m.steps_per_s, m.wall_s);
+                m.policy_loss, m.value_loss, m.entropy, m.approx_kl, m.clip_fraction, m.steps_per_s,
+                m.wall_s);
   return buf;
 }
 
@@ -76,10 +76,11 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   torch::manual_seed(settings_.seed);
   actor_ = make_actor(settings_.policy, n_, settings_.ppo.init_log_std);
   critic_ = std::make_unique<Critic>(n_);
-  actor_adam_ = std::make_unique<FlatAdam>(&actor_->block(), settings_.ppo.actor_lr,
-                                           settings_.ppo.adam_eps);
+  actor_adam_ =
+      std::make_unique<FlatAdam>(&actor_->block(), settings_.ppo.actor_lr, settings_.ppo.adam_eps);
   critic_adam_ = std::make_unique<FlatAdam>(&critic_->block(), settings_.ppo.critic_lr,
                                             settings_.ppo.adam_eps);
+  gradient_ = std::make_unique<PpoGradient>(n_);
 
   const int64_t t = steps_per_env_, k = envs_, d = 2 * n_;
   obs_ = torch::zeros({t, k, d});
@@ -90,7 +91,7 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   dones_ = torch::zeros({t, k});
   next_value_ = torch::zeros({k});
   noise_ = torch::zeros({k, d});
-  rows_ = torch::zeros({t * k, 2 * d + 4});
+  rows_ = torch::zeros({t * k, update_row_width(n_)});
   obs_d_.assign(static_cast<size_t>(k * d), 0.0);
   act_d_.assign(static_cast<size_t>(k * d), 0.0);
   rew_d_.assign(static_cast<size_t>(k), 0.0);
@@ -113,8 +114,7 @@ std::uint64_t Trainer::iteration_seed(int iteration) const {
 PolicyFacts Trainer::facts() const {
   PolicyFacts f;
   f.load_names = load_names_;
-  f.architecture = actor_->architecture() + "; critic " + std::to_string(2 * n_) +
-                   "-64-64-1 tanh";
+  f.architecture = actor_->architecture() + "; critic " + std::to_string(2 * n_) + "-64-64-1 tanh";
   f.actor_parameters = actor_->num_parameters();
   f.critic_parameters = critic_->num_parameters();
   f.iteration = iteration_;
@@ -195,39 +195,17 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
   }
 }
 
-UpdateStats Trainer::minibatch_step(const torch::Tensor& rows) {
+UpdateStats Trainer::minibatch_step(const float* rows, int64_t batch) {
   const PpoOptions& o = settings_.ppo;
-  const int64_t d = 2 * n_;
-  const torch::Tensor obs = rows.narrow(1, 0, d);
-  const torch::Tensor act = rows.narrow(1, d, d);
-  const torch::Tensor old_logprob = rows.select(1, 2 * d);
-  torch::Tensor adv = rows.select(1, 2 * d + 1);
-  const torch::Tensor returns = rows.select(1, 2 * d + 2);
-  const torch::Tensor old_value = rows.select(1, 2 * d + 3);
-
-  const torch::Tensor newlogprob = gaussian_log_prob(act, actor_->mean(obs), actor_->log_std());
-  const torch::Tensor logratio = newlogprob - old_logprob;
-  const torch::Tensor ratio = logratio.exp();
-  if (o.norm_adv) adv = normalize_advantages(adv);
-  const torch::Tensor pg_loss = clipped_surrogate_loss(ratio, adv, o.clip_coef);
-  const torch::Tensor v_loss =
-      value_loss(critic_->value(obs), returns, old_value, o.clip_vloss ? o.clip_coef : 0.0);
-  torch::Tensor loss = pg_loss + o.vf_coef * v_loss;
-  if (o.ent_coef > 0) loss = loss - o.ent_coef * gaussian_entropy(actor_->log_std());
-
-  actor_->block().zero_grad();
-  critic_->block().zero_grad();
-  loss.backward();
+  const MinibatchLosses l = gradient_->compute(rows, batch, *actor_, *critic_, o);
   clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
   actor_adam_->step();
   critic_adam_->step();
-
-  torch::NoGradGuard no_grad;
   UpdateStats s;
-  s.policy_loss = pg_loss.item<double>();
-  s.value_loss = v_loss.item<double>();
-  s.approx_kl = approx_kl(logratio, ratio).item<double>();
-  s.clip_fraction = clip_fraction(ratio, o.clip_coef).item<double>();
+  s.policy_loss = l.policy_loss;
+  s.value_loss = l.value_loss;
+  s.approx_kl = l.approx_kl;
+  s.clip_fraction = l.clip_fraction;
   return s;
 }
 
@@ -245,13 +223,14 @@ UpdateStats Trainer::update(std::uint64_t seed_iter) {
     rows_.select(1, 2 * d + 3).copy_(values_.view({samples}));
   }
   at::Generator shuffle_gen = generator(seed_iter ^ kShuffleSalt);
+  const int64_t width = update_row_width(n_);
   UpdateStats sum;
   int count = 0;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     torch::Tensor shuffled;
     {
       torch::NoGradGuard no_grad;
-      // One gather per epoch; minibatches are then contiguous row ranges (free views).
+      // One gather per epoch; minibatches are then contiguous row ranges.
       const torch::Tensor perm =
           torch::randperm(samples, shuffle_gen, torch::TensorOptions().dtype(torch::kLong));
       shuffled = rows_.index_select(0, perm);
@@ -259,7 +238,7 @@ UpdateStats Trainer::update(std::uint64_t seed_iter) {
     for (int64_t start = 0; start < samples; start += o.minibatch_size) {
       const int64_t size = std::min<int64_t>(o.minibatch_size, samples - start);
       if (size < 2 && o.norm_adv) continue;  // a 1-sample minibatch has no advantage spread
-      const UpdateStats s = minibatch_step(shuffled.narrow(0, start, size));
+      const UpdateStats s = minibatch_step(shuffled.data_ptr<float>() + start * width, size);
       sum.policy_loss += s.policy_loss;
       sum.value_loss += s.value_loss;
       sum.approx_kl += s.approx_kl;
@@ -345,8 +324,8 @@ void Trainer::save_checkpoint(const std::string& path) const {
 
 namespace {
 
-torch::Tensor read_tensor(torch::serialize::InputArchive& a, const std::string& key,
-                          int64_t numel, const std::string& path) {
+torch::Tensor read_tensor(torch::serialize::InputArchive& a, const std::string& key, int64_t numel,
+                          const std::string& path) {
   torch::Tensor t;
   a.read(key, t);
   if (t.numel() != numel || t.scalar_type() != torch::kFloat32) {

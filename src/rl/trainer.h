@@ -17,15 +17,16 @@
 //   metrics.csv    one row per iteration (columns: kMetricsHeader)
 #pragma once
 
+#include <torch/torch.h>
+
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <torch/torch.h>
-
 #include "data/load_data.h"
 #include "env/vector_env.h"
 #include "rl/networks.h"
+#include "rl/ppo_gradient.h"
 #include "rl/settings.h"
 
 namespace gridrl::rl {
@@ -34,18 +35,18 @@ extern const char* const kMetricsHeader;
 
 struct IterationMetrics {
   int iteration = 0;
-  long long env_steps = 0;            // total so far
-  double mean_episode_reward = 0;     // completed episodes (see episodes_completed)
-  int episodes_completed = 0;         // 0: reward is partial returns scaled to an episode
-  double violation_fraction = 0;      // agent-steps with |1 - V| > delta
-  double mean_p_over_penv = 0;        // over agent-steps with p_env > 0
+  long long env_steps = 0;         // total so far
+  double mean_episode_reward = 0;  // completed episodes (see episodes_completed)
+  int episodes_completed = 0;      // 0: reward is partial returns scaled to an episode
+  double violation_fraction = 0;   // agent-steps with |1 - V| > delta
+  double mean_p_over_penv = 0;     // over agent-steps with p_env > 0
   double mean_q_over_s = 0;
-  long long powerflow_failures = 0;   // in this iteration
+  long long powerflow_failures = 0;                     // in this iteration
   double policy_loss = 0, value_loss = 0, entropy = 0;  // means over minibatches
   double approx_kl = 0, clip_fraction = 0;
   double rollout_s = 0, update_s = 0;
-  double steps_per_s = 0;             // env steps / (rollout + update) time
-  double wall_s = 0;                  // total training time so far (continues on resume)
+  double steps_per_s = 0;  // env steps / (rollout + update) time
+  double wall_s = 0;       // total training time so far (continues on resume)
 };
 
 struct UpdateStats {
@@ -93,7 +94,8 @@ class Trainer {
   std::uint64_t iteration_seed(int iteration) const;
   void record_state_metrics();
   void write_outputs(const std::string& out_dir) const;
-  UpdateStats minibatch_step(const torch::Tensor& rows);
+  // Gradient (by hand, ppo_gradient.h), joint clip and Adam on `batch` rows of the buffer.
+  UpdateStats minibatch_step(const float* rows, int64_t batch);
 
   void fresh_environments();
 
@@ -107,6 +109,7 @@ class Trainer {
   std::unique_ptr<Actor> actor_;
   std::unique_ptr<Critic> critic_;
   std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
+  std::unique_ptr<PpoGradient> gradient_;
   std::vector<std::string> load_names_;
   int iteration_ = 0;
   long long env_steps_ = 0;

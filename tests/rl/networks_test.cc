@@ -1,11 +1,10 @@
 // The networks: the paper's parameter counts, the decentralized actor's structure (agent j's
 // action depends on agent j's parameters and state only), the batched forward against a
 // per-agent loop, and the flat Adam against torch::optim::Adam.
-#include <gtest/gtest.h>
-
-#include <torch/torch.h>
-
 #include "rl/networks.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
 
 namespace gridrl::rl {
 namespace {
@@ -121,7 +120,9 @@ TEST(Networks, FlatGradientsAndAdamMatchTorchAdam) {
     adam.step();
   }
   for (size_t p = 0; p < ref.size(); ++p) {
-    EXPECT_TRUE(torch::allclose(critic.block().param(p), ref[p], 1e-6, 1e-6)) << "param " << p;
+    EXPECT_TRUE(torch::allclose(critic.block().param(p), ref[p], 1e-6, 1e-6))
+        << "param " << p << ": max |diff| "
+        << (critic.block().param(p) - ref[p]).abs().max().item<double>();
   }
 }
 

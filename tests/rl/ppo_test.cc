@@ -1,12 +1,11 @@
 // PPO's pure pieces: GAE against the plain loop, the clipped surrogate on a hand example,
 // value loss, Gaussian log-probability, approx_kl and clip_fraction.
+#include "rl/ppo.h"
+
 #include <gtest/gtest.h>
-
-#include <cmath>
-
 #include <torch/torch.h>
 
-#include "rl/ppo.h"
+#include <cmath>
 
 namespace gridrl::rl {
 namespace {
@@ -51,8 +50,8 @@ TEST(Ppo, ClippedSurrogateByHand) {
   EXPECT_NEAR(clipped_surrogate_loss(ratio, adv, 0.2).item<float>(), expected, 1e-6);
   EXPECT_NEAR(clip_fraction(ratio, 0.2).item<float>(), 0.75, 1e-6);
   const torch::Tensor logratio = ratio.log();
-  const double kl = ((0.5 - std::log(1.5)) + 2 * (-0.5 - std::log(0.5)) +
-                     (0.1 - std::log(1.1))) / 4;
+  const double kl =
+      ((0.5 - std::log(1.5)) + 2 * (-0.5 - std::log(0.5)) + (0.1 - std::log(1.1))) / 4;
   EXPECT_NEAR(approx_kl(logratio, ratio).item<float>(), kl, 1e-6);
 }
 

@@ -1,6 +1,8 @@
 // Training on the built-in feeder: a two-iteration smoke test, checkpoint round trip,
 // resume == uninterrupted run, clear errors for corrupt checkpoints, and the trained policy
 // as an evaluate controller.
+#include "rl/trainer.h"
+
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
@@ -15,7 +17,6 @@
 #include "data/load_data.h"
 #include "feeders/builtin_feeder.h"
 #include "rl/policy_controller.h"
-#include "rl/trainer.h"
 
 namespace gridrl::rl {
 namespace {
