@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "common/error.h"
+#include "env/hourly_controls.h"
 #include "env/solar.h"
 #include "feeders/builtin_feeder.h"
 #include "powerflow/controls.h"
@@ -40,38 +42,40 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
   solve_options_.tolerance = config_.tolerance_pu;
   solve_options_.max_iterations = config_.max_iterations;
   build_agents();
-  const model::Circuit& circuit = session_->circuit();
-  for (size_t k = 0; k < circuit.transformers.size(); ++k) {
-    std::vector<double> taps;
-    for (const model::Winding& w : circuit.transformers.items()[k].windings) taps.push_back(w.tap);
-    initial_taps_.push_back({k, taps});
-  }
-  for (const model::Capacitor& c : circuit.capacitors.items()) {
-    initial_capacitor_states_.push_back(c.states);
+  model::Circuit& circuit = session_->circuit();
+  controlled_ = controlled_elements(circuit);
+  initial_state_ = capture_control_state(circuit, controlled_);
+  if (config_.settle_regulators &&
+      !(controlled_.transformers.empty() && controlled_.capacitors.empty())) {
+    hourly_ = shared_hourly_controls(hourly_controls_key(feeder), data_, [&] {
+      powerflow::PowerFlow& pf = session_->powerflow();
+      for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);
+      HourlyControls h = settle_hours_in_order(
+          &pf, &circuit, controlled_, data_->hours, [&](int hour) { set_hour_loads(hour); },
+          solve_options_);
+      apply_control_state(initial_state_, controlled_, &circuit, &pf);
+      return h;
+    });
   }
 }
 
-void PvEnv::restore_initial_state() {
+std::string PvEnv::hourly_controls_key(const FeederSpec& feeder) const {
+  const std::string where = feeder.script_path.empty()
+                                ? "builtin " + std::to_string(feeder.builtin_seed)
+                                : "script " + feeder.script_path;
+  char settings[96];
+  std::snprintf(settings, sizeof settings, " | tol %.17g it %d | data %p", solve_options_.tolerance,
+                solve_options_.max_iterations, static_cast<const void*>(data_.get()));
+  return where + settings;
+}
+
+void PvEnv::restore_control_state(int hour) {
   model::Circuit& circuit = session_->circuit();
   powerflow::PowerFlow& pf = session_->powerflow();
-  for (const auto& [k, taps] : initial_taps_) {
-    model::Transformer& t = circuit.transformers.items()[k];
-    bool changed = false;
-    for (size_t w = 0; w < taps.size(); ++w) {
-      if (t.windings[w].tap != taps[w]) {
-        t.windings[w].tap = taps[w];
-        changed = true;
-      }
-    }
-    if (changed) pf.refresh_primitive(model::ElementClass::kTransformer, k);
-  }
-  for (size_t k = 0; k < circuit.capacitors.size(); ++k) {
-    model::Capacitor& c = circuit.capacitors.items()[k];
-    if (c.states != initial_capacitor_states_[k]) {
-      c.states = initial_capacitor_states_[k];
-      pf.refresh_primitive(model::ElementClass::kCapacitor, k);
-    }
-  }
+  apply_control_state(hourly_ ? hourly_->states[static_cast<size_t>(hour)] : initial_state_,
+                      controlled_, &circuit, &pf);
+  // Start the solve from the sources-only voltages, as the first one did, so that nothing of
+  // the previous episode carries over.
   pf.reinitialize();
 }
 
@@ -173,18 +177,15 @@ void PvEnv::reset() {
   powerflow::PowerFlow& pf = session_->powerflow();
   constexpr int kHourTries = 20;
   for (int attempt = 0; attempt < kHourTries; ++attempt) {
-    restore_initial_state();
     hour_ = static_cast<int>(rng_.below(static_cast<std::uint64_t>(data_->hours)));
-    set_hour_loads(hour_);
-    for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);
-    if (config_.settle_regulators) {
-      // Regulators settle on this hour's load without PV, then stay frozen for the episode.
-      const powerflow::ControlSummary c = powerflow::solve_with_controls(&pf, solve_options_);
-      if (!c.last.converged()) {
-        ++failures_;
-        continue;
-      }
+    if (hourly_ && hourly_->failed[static_cast<size_t>(hour_)]) {
+      ++failures_;  // this hour's load alone does not solve
+      continue;
     }
+    // Regulators as the year's pass left them for this hour (settled on its load without
+    // PV, hourly_controls.h); they stay frozen for the episode.
+    restore_control_state(hour_);
+    set_hour_loads(hour_);
     sample_p_env();
     for (size_t i = 0; i < agents_.size(); ++i) {
       p_kw_[i] = p_env_kw_[i];  // inverters start at MPPT, unity power factor

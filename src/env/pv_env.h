@@ -19,6 +19,7 @@
 #include "data/load_data.h"
 #include "env/agents.h"
 #include "env/config.h"
+#include "env/hourly_controls.h"
 #include "env/rng.h"
 #include "powerflow/session.h"
 
@@ -74,12 +75,16 @@ class PvEnv {
   bool violates(int i) const;  // |1 - V_i| > delta
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
+  // The per-hour regulator states resets use (null: the script's own, settle_regulators off).
+  const HourlyControls* hourly_controls() const { return hourly_.get(); }
+  // Sets every load with data to hour `hour` of the data (PV untouched).
+  void set_hour_loads(int hour);
   const data::LoadData& data() const { return *data_; }
 
  private:
   void build_agents();
-  void restore_initial_state();
-  void set_hour_loads(int hour);
+  std::string hourly_controls_key(const FeederSpec& feeder) const;
+  void restore_control_state(int hour);
   bool solve_state();  // power flow of the present injections, then measure; false on failure
   void sample_p_env();
   void apply_setpoints(const double* p_kw, const double* q_kvar);
@@ -101,10 +106,11 @@ class PvEnv {
   std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
-  // Regulator taps after the script's own solve; every reset starts from them (and from the
-  // sources-only initial voltages) so that an episode does not depend on the ones before it.
-  std::vector<std::pair<size_t, std::vector<double>>> initial_taps_;
-  std::vector<std::vector<int>> initial_capacitor_states_;  // per capacitor
+  // Regulator and capacitor states: the script's own (settle_regulators off, or nothing to
+  // control) or, per hour, those of the pass through the year (hourly_controls.h).
+  ControlledElements controlled_;
+  ControlState initial_state_;
+  std::shared_ptr<const HourlyControls> hourly_;
 };
 
 }  // namespace gridrl::env

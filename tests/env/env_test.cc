@@ -159,8 +159,8 @@ TEST(PvEnv, SameSeedSameTrajectory) {
 }
 
 TEST(PvEnv, AnEpisodeDoesNotDependOnTheEpisodesBeforeIt) {
-  // reset(seed) restores the initial taps and voltages: the same seed gives the same episode
-  // whether or not other episodes ran first.
+  // reset(seed) puts its hour's regulator state and the initial voltages in place: the same seed
+  // gives the same episode whether or not other episodes ran first.
   PvEnv fresh(FeederSpec{}, builtin_data(), small_config());
   fresh.reset(77);
   PvEnv used(FeederSpec{}, builtin_data(), small_config());

@@ -1,0 +1,113 @@
+#include "env/hourly_controls.h"
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+
+#include "powerflow/controls.h"
+
+namespace gridrl::env {
+namespace {
+
+template <class List>
+void add_index(const List& list, const std::string& name, std::vector<size_t>* out) {
+  const auto* element = list.find(name);
+  if (element == nullptr) return;  // the control's own check reports it when it samples
+  const size_t index = static_cast<size_t>(element - list.items().data());
+  if (std::find(out->begin(), out->end(), index) == out->end()) out->push_back(index);
+}
+
+}  // namespace
+
+ControlledElements controlled_elements(const model::Circuit& circuit) {
+  ControlledElements c;
+  for (const model::RegControl& rc : circuit.regcontrols.items()) {
+    add_index(circuit.transformers, rc.transformer, &c.transformers);
+  }
+  for (const model::CapControl& cc : circuit.capcontrols.items()) {
+    add_index(circuit.capacitors, cc.capacitor, &c.capacitors);
+  }
+  return c;
+}
+
+ControlState capture_control_state(const model::Circuit& circuit, const ControlledElements& c) {
+  ControlState s;
+  for (size_t k : c.transformers) {
+    for (const model::Winding& w : circuit.transformers.items()[k].windings) {
+      s.taps.push_back(w.tap);
+    }
+  }
+  for (size_t k : c.capacitors) {
+    const std::vector<int>& steps = circuit.capacitors.items()[k].states;
+    s.capacitor_steps.insert(s.capacitor_steps.end(), steps.begin(), steps.end());
+  }
+  return s;
+}
+
+void apply_control_state(const ControlState& s, const ControlledElements& c,
+                         model::Circuit* circuit, powerflow::PowerFlow* pf) {
+  size_t next = 0;
+  for (size_t k : c.transformers) {
+    bool changed = false;
+    for (model::Winding& w : circuit->transformers.items()[k].windings) {
+      const double tap = s.taps.at(next++);
+      changed = changed || w.tap != tap;
+      w.tap = tap;
+    }
+    if (changed) pf->refresh_primitive(model::ElementClass::kTransformer, k);
+  }
+  next = 0;
+  for (size_t k : c.capacitors) {
+    bool changed = false;
+    for (int& step : circuit->capacitors.items()[k].states) {
+      const int state = s.capacitor_steps.at(next++);
+      changed = changed || step != state;
+      step = state;
+    }
+    if (changed) pf->refresh_primitive(model::ElementClass::kCapacitor, k);
+  }
+}
+
+HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* circuit,
+                                     const ControlledElements& controlled, int hours,
+                                     const std::function<void(int)>& set_hour_loads,
+                                     const powerflow::SolveOptions& options) {
+  HourlyControls out;
+  out.states.reserve(static_cast<size_t>(hours));
+  out.failed.assign(static_cast<size_t>(hours), 0);
+  for (int h = 0; h < hours; ++h) {
+    const ControlState before = capture_control_state(*circuit, controlled);
+    set_hour_loads(h);
+    const powerflow::ControlSummary c = powerflow::solve_with_controls(pf, options);
+    if (!c.last.converged()) {
+      out.failed[static_cast<size_t>(h)] = 1;
+      ++out.failures;
+      apply_control_state(before, controlled, circuit, pf);
+      pf->reinitialize();
+    }
+    out.states.push_back(capture_control_state(*circuit, controlled));
+  }
+  return out;
+}
+
+std::shared_ptr<const HourlyControls> shared_hourly_controls(
+    const std::string& key, const std::shared_ptr<const void>& data,
+    const std::function<HourlyControls()>& compute) {
+  struct Entry {
+    std::weak_ptr<const void> data;
+    std::shared_ptr<const HourlyControls> controls;
+  };
+  static std::mutex mutex;
+  static std::map<std::string, Entry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();) {  // forget entries of freed data
+    it = it->second.data.expired() ? cache.erase(it) : std::next(it);
+  }
+  auto it = cache.find(key);
+  if (it != cache.end() && it->second.data.lock() == data) return it->second.controls;
+  auto controls = std::make_shared<const HourlyControls>(compute());
+  cache[key] = Entry{data, controls};
+  return controls;
+}
+
+}  // namespace gridrl::env

@@ -1,0 +1,71 @@
+// Where the feeder's regulators and switched capacitors stand in every hour of the load data.
+//
+// A real on-load tap changer holds its position until the voltage leaves its band, so the tap
+// in a given hour depends on the hours before it, not only on that hour's load. Settling each
+// episode's hour from one fixed starting tap instead puts the feeder head at whichever band
+// edge that start approaches from (on the Iowa feeder the lower one, ~1.6% below where the
+// year's own history puts it). So the states come from one quasi-static pass through the
+// hours in order, without PV (SPEC §3: regulators settle on the hour's load, then freeze), as
+// an OpenDSS yearly run would: hour h starts from hour h-1's taps and runs the static control
+// loop. The pass starts from the script's own solved state. It is deterministic, and an
+// episode depends only on its hour, never on the episodes before it.
+//
+// Only the elements a RegControl or CapControl can move are recorded.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/circuit.h"
+#include "powerflow/solver.h"
+
+namespace gridrl::env {
+
+// The transformers named by a RegControl and the capacitors named by a CapControl.
+struct ControlledElements {
+  std::vector<size_t> transformers;
+  std::vector<size_t> capacitors;
+};
+ControlledElements controlled_elements(const model::Circuit& circuit);
+
+// Every winding tap of the controlled transformers, every step state of the controlled
+// capacitors, in ControlledElements order.
+struct ControlState {
+  std::vector<double> taps;
+  std::vector<int> capacitor_steps;
+  bool operator==(const ControlState& o) const {
+    return taps == o.taps && capacitor_steps == o.capacitor_steps;
+  }
+};
+ControlState capture_control_state(const model::Circuit& circuit, const ControlledElements& c);
+// Writes a state into the circuit, refreshing the primitives that change (Y is refactored
+// before the next solve only if something did).
+void apply_control_state(const ControlState& s, const ControlledElements& c,
+                         model::Circuit* circuit, powerflow::PowerFlow* pf);
+
+struct HourlyControls {
+  std::vector<ControlState> states;  // per hour of the data
+  std::vector<char> failed;          // 1 where the hour's power flow did not converge
+  int failures = 0;
+};
+
+// The pass through `hours` hours: set_hour_loads(h) must set every load to hour h and every
+// PV to zero; then the static control loop runs from the previous hour's state. A failed
+// hour keeps the previous state and restarts the next solve from the sources-only voltages.
+HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* circuit,
+                                     const ControlledElements& controlled, int hours,
+                                     const std::function<void(int)>& set_hour_loads,
+                                     const powerflow::SolveOptions& options);
+
+// One computation per feeder, data and solver settings in the process, shared by every
+// environment that asks for the same (a vector env's K environments, a trainer's rebuilt
+// ones): `key` names the feeder and settings, `data` is held weakly so that freed data is
+// never matched by a new object at the same address.
+std::shared_ptr<const HourlyControls> shared_hourly_controls(
+    const std::string& key, const std::shared_ptr<const void>& data,
+    const std::function<HourlyControls()>& compute);
+
+}  // namespace gridrl::env

@@ -1,0 +1,112 @@
+// The regulator states of every hour (hourly_controls.h) on the built-in feeder: each hour is
+// the previous hour's state settled on its own load without PV, environments share one
+// computation, and a reset puts its hour's state in place.
+#include "env/hourly_controls.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "data/load_data.h"
+#include "env/pv_env.h"
+#include "feeders/builtin_feeder.h"
+#include "powerflow/controls.h"
+
+namespace gridrl::env {
+namespace {
+
+std::shared_ptr<const data::LoadData> week_of_data() {
+  static std::shared_ptr<const data::LoadData> data = [] {
+    feeders::BuiltinFeederOptions o;
+    o.profile_days = 7;
+    return std::make_shared<data::LoadData>(
+        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
+  }();
+  return data;
+}
+
+// The built-in feeder with line-drop compensation on its regulators, so that the taps follow
+// the daily load (its own regulators, sensing at the substation, stay within their band).
+FeederSpec compensated_feeder() {
+  static const std::string path = [] {
+    const std::string p = std::string(GRIDRL_BINARY_DIR) + "/test-hourly-controls.dss";
+    std::ofstream out(p);
+    out << feeders::make_builtin_feeder({}).dss_script;
+    for (const char* reg : {"reg1a", "reg1b", "reg1c"}) {
+      out << "Edit RegControl." << reg << " R=6 X=12\n";
+    }
+    out << "Solve\n";
+    return p;
+  }();
+  FeederSpec f;
+  f.script_path = path;
+  return f;
+}
+
+EnvConfig config() {
+  EnvConfig c;
+  c.agents = "6";
+  c.episode_steps = 5;
+  return c;
+}
+
+TEST(HourlyControls, EveryHourIsThePreviousHourSettledOnItsOwnLoad) {
+  PvEnv env(compensated_feeder(), week_of_data(), config());
+  const HourlyControls* hourly = env.hourly_controls();
+  ASSERT_NE(hourly, nullptr);
+  ASSERT_EQ(static_cast<int>(hourly->states.size()), week_of_data()->hours);
+  EXPECT_EQ(hourly->failures, 0);
+  std::set<std::vector<double>> distinct;
+  for (const ControlState& s : hourly->states) distinct.insert(s.taps);
+  EXPECT_GT(distinct.size(), 1u) << "the regulator should follow the daily load";
+
+  powerflow::PowerFlow& pf = env.powerflow();
+  model::Circuit& circuit = pf.circuit();
+  const ControlledElements controlled = controlled_elements(circuit);
+  ASSERT_FALSE(controlled.transformers.empty());
+  for (const Agent& a : env.agents()) pf.set_injection_power(a.pv_injection, 0, 0);
+  for (int h : {1, 9, 30, week_of_data()->hours - 1}) {
+    apply_control_state(hourly->states[static_cast<size_t>(h - 1)], controlled, &circuit, &pf);
+    pf.reinitialize();
+    env.set_hour_loads(h);
+    const powerflow::ControlSummary c = powerflow::solve_with_controls(&pf, {});
+    ASSERT_TRUE(c.last.converged());
+    EXPECT_EQ(capture_control_state(circuit, controlled), hourly->states[static_cast<size_t>(h)])
+        << "hour " << h;
+  }
+}
+
+TEST(HourlyControls, EnvironmentsShareOneComputationAndResetsUseIt) {
+  PvEnv a(FeederSpec{}, week_of_data(), config());
+  PvEnv b(FeederSpec{}, week_of_data(), config());
+  EXPECT_EQ(a.hourly_controls(), b.hourly_controls());
+  const ControlledElements controlled = controlled_elements(a.powerflow().circuit());
+  for (std::uint64_t seed : {3u, 4u, 5u}) {
+    a.reset(seed);
+    EXPECT_EQ(capture_control_state(a.powerflow().circuit(), controlled),
+              a.hourly_controls()->states[static_cast<size_t>(a.hour())]);
+  }
+  // Other data (here: another copy) is another computation.
+  auto copy = std::make_shared<const data::LoadData>(*week_of_data());
+  PvEnv c(FeederSpec{}, copy, config());
+  EXPECT_NE(c.hourly_controls(), a.hourly_controls());
+  EXPECT_EQ(c.hourly_controls()->states, a.hourly_controls()->states);
+}
+
+TEST(HourlyControls, SettlingOffKeepsTheScriptsOwnState) {
+  EnvConfig off = config();
+  off.settle_regulators = false;
+  PvEnv env(FeederSpec{}, week_of_data(), off);
+  EXPECT_EQ(env.hourly_controls(), nullptr);
+  const ControlledElements controlled = controlled_elements(env.powerflow().circuit());
+  const ControlState before = capture_control_state(env.powerflow().circuit(), controlled);
+  env.reset(8);
+  EXPECT_EQ(capture_control_state(env.powerflow().circuit(), controlled), before);
+}
+
+}  // namespace
+}  // namespace gridrl::env
