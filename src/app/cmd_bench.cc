@@ -1,8 +1,8 @@
 // gridrl bench: timing of the hot paths, as docs/benchmarks.md records them.
 //
 //   gridrl bench powerflow --model SCRIPT.dss   the RL step: set every load's P/Q, re-solve
-//   gridrl bench env ...                        (to come: environment steps per second)
-//   gridrl bench train ...                      (to come: one PPO update)
+//   gridrl bench env ...                        environment steps per second
+//   gridrl bench train ...                      one PPO update and one whole iteration
 //
 // Each bench subcommand registers itself in register_bench() below. They print a table by
 // default; with --json the last stdout line is one JSON object (for scripts and CI).
@@ -260,7 +260,7 @@ void register_bench(CLI::App& app, int* exit_code) {
   auto* bench = app.add_subcommand("bench", "Time gridrl's hot paths (see docs/benchmarks.md)");
   bench->require_subcommand(1);
   register_bench_powerflow(*bench, exit_code);
-  register_bench_env(*bench, exit_code);  // src/app/cmd_bench_env.cc
+  register_bench_env(*bench, exit_code);    // src/app/cmd_bench_env.cc
   register_bench_train(*bench, exit_code);  // src/app/cmd_bench_train.cc
 }
 

@@ -4,9 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "app/commands.h"
 #include "app/problem_options.h"
@@ -83,6 +82,8 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--epochs", settings->ppo.epochs, "Epochs")->capture_default_str();
   cmd->add_option("--num-envs", settings->ppo.num_envs, "Environments")->capture_default_str();
+  cmd->add_flag("--autograd-update", settings->ppo.autograd_update,
+                "Time the autograd gradient instead of the closed form");
   cmd->add_option("--repeats", *repeats, "Repeats (median)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -108,6 +109,7 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       j["steps_per_update"] = settings->ppo.steps_per_update;
       j["minibatch_size"] = settings->ppo.minibatch_size;
       j["epochs"] = settings->ppo.epochs;
+      j["gradient"] = settings->ppo.autograd_update ? "autograd" : "closed-form";
       j["update_s"] = b.update_s;
       j["rollout_s"] = b.rollout_s;
       j["iteration_s"] = b.iteration_s;
@@ -118,9 +120,8 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       std::printf("update_s      %8.4f   %d samples, minibatch %d, %d epochs, one thread\n",
                   b.update_s, settings->ppo.steps_per_update, settings->ppo.minibatch_size,
                   settings->ppo.epochs);
-      std::printf("rollout_s     %8.4f   %d env steps on %d envs, %d env thread(s)\n",
-                  b.rollout_s, settings->ppo.steps_per_update, settings->ppo.num_envs,
-                  *threads);
+      std::printf("rollout_s     %8.4f   %d env steps on %d envs, %d env thread(s)\n", b.rollout_s,
+                  settings->ppo.steps_per_update, settings->ppo.num_envs, *threads);
       std::printf("iteration_s   %8.4f   rollout + update\n", b.iteration_s);
     }
     *exit_code = 0;

@@ -4,10 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "app/problem_options.h"
@@ -92,8 +91,7 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
       ->capture_default_str();
   cmd->add_option("--adam-eps", p->adam_eps, "Adam epsilon")->capture_default_str();
   cmd->add_option("--vf-coef", p->vf_coef, "Weight of the value loss")->capture_default_str();
-  cmd->add_option("--ent-coef", p->ent_coef, "Weight of the entropy bonus")
-      ->capture_default_str();
+  cmd->add_option("--ent-coef", p->ent_coef, "Weight of the entropy bonus")->capture_default_str();
   cmd->add_option("--max-grad-norm", p->max_grad_norm,
                   "Clip of the joint gradient norm (actor and critic)")
       ->capture_default_str();
@@ -103,6 +101,9 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
       ->capture_default_str();
   cmd->add_option("--init-log-std", p->init_log_std, "Initial log-std of every action")
       ->capture_default_str();
+  cmd->add_flag("--autograd-update", p->autograd_update,
+                "Minibatch gradients through LibTorch autograd instead of the closed form "
+                "(same numbers to float rounding, slower)");
 }
 
 // --resume DIR: the settings come from DIR/policy.json; only --iterations, --threads and

@@ -21,8 +21,9 @@ int main(int argc, char** argv) {
   gridrl::app::register_report(app, &exit_code);
   gridrl::app::register_bench(app, &exit_code);
   app.parse_complete_callback([&] {
-    gridrl::log::set_level(verbose ? gridrl::log::Level::kInfo
-                                   : (quiet ? gridrl::log::Level::kError : gridrl::log::Level::kWarn));
+    gridrl::log::set_level(verbose
+                               ? gridrl::log::Level::kInfo
+                               : (quiet ? gridrl::log::Level::kError : gridrl::log::Level::kWarn));
   });
   try {
     app.parse(argc, argv);

@@ -28,6 +28,9 @@ struct PpoOptions {
   bool norm_adv = true;         // normalize advantages per minibatch
   bool clip_vloss = false;      // clip the value update like the policy (off: plain MSE)
   double init_log_std = 0.0;    // initial log-std of every action (std 1)
+  // The minibatch gradient through LibTorch's autograd instead of its closed form
+  // (ppo_gradient.h): the same numbers to float rounding, ~5x slower at n = 16.
+  bool autograd_update = false;
 
   bool IsValid(std::string* error) const;
 };

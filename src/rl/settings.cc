@@ -76,6 +76,7 @@ nlohmann::json ppo_json(const PpoOptions& o) {
   j["norm_adv"] = o.norm_adv;
   j["clip_vloss"] = o.clip_vloss;
   j["init_log_std"] = o.init_log_std;
+  j["autograd_update"] = o.autograd_update;
   return j;
 }
 
@@ -97,6 +98,7 @@ PpoOptions ppo_from_json(const nlohmann::json& j) {
   o.norm_adv = j.at("norm_adv").get<bool>();
   o.clip_vloss = j.at("clip_vloss").get<bool>();
   o.init_log_std = j.at("init_log_std").get<double>();
+  o.autograd_update = j.value("autograd_update", false);  // absent before it existed
   return o;
 }
 

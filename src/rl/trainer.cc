@@ -195,9 +195,19 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
   }
 }
 
+namespace {
+// `batch` rows of the update buffer starting at `rows`, as a tensor sharing their storage.
+torch::Tensor rows_view(const float* rows, int64_t batch, int64_t width) {
+  return torch::from_blob(const_cast<float*>(rows), {batch, width}, torch::kFloat32);
+}
+}  // namespace
+
 UpdateStats Trainer::minibatch_step(const float* rows, int64_t batch) {
   const PpoOptions& o = settings_.ppo;
-  const MinibatchLosses l = gradient_->compute(rows, batch, *actor_, *critic_, o);
+  const MinibatchLosses l =
+      o.autograd_update ? ppo_gradient_autograd(rows_view(rows, batch, update_row_width(n_)),
+                                                *actor_, *critic_, o)
+                        : gradient_->compute(rows, batch, *actor_, *critic_, o);
   clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
   actor_adam_->step();
   critic_adam_->step();

@@ -131,6 +131,27 @@ TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
   EXPECT_TRUE(torch::equal(a.critic().block().flat(), b.critic().block().flat()));
 }
 
+TEST_F(TrainerTest, AutogradAndClosedFormUpdatesTrainAlike) {
+  // One iteration from the same start: the two gradient paths differ only in float rounding.
+  for (PolicyKind kind : {PolicyKind::kDecentralized, PolicyKind::kCentralized}) {
+    TrainSettings closed = small_settings(kind), autograd = small_settings(kind);
+    autograd.ppo.autograd_update = true;
+    Trainer a(closed, builtin_data(), env::FeederSpec{}, 1);
+    Trainer b(autograd, builtin_data(), env::FeederSpec{}, 1);
+    const IterationMetrics ma = a.run_iteration(), mb = b.run_iteration();
+    EXPECT_DOUBLE_EQ(ma.mean_episode_reward, mb.mean_episode_reward);  // same rollout
+    EXPECT_NEAR(ma.policy_loss, mb.policy_loss, 1e-4);
+    EXPECT_NEAR(ma.value_loss, mb.value_loss, 1e-4 * std::abs(mb.value_loss) + 1e-6);
+    const torch::Tensor da = a.actor().block().flat(), db = b.actor().block().flat();
+    EXPECT_LT((da - db).abs().max().item<double>(), 1e-4) << policy_kind_name(kind);
+    EXPECT_GT((da - Trainer(closed, builtin_data(), env::FeederSpec{}, 1).actor().block().flat())
+                  .abs()
+                  .max()
+                  .item<double>(),
+              1e-3);  // and both did learn something
+  }
+}
+
 TEST_F(TrainerTest, CheckpointRoundTrip) {
   const std::string dir = temp_dir("roundtrip");
   Trainer t(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
