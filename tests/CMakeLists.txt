@@ -4,6 +4,7 @@ include(GoogleTest)
 file(GLOB_RECURSE GRIDRL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
 target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
+target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gridrl_tests PRIVATE
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")

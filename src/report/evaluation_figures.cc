@@ -15,8 +15,14 @@ namespace {
 
 constexpr double kDefaultDelta = 0.03;  // SPEC §3 default, when summary.json does not say
 constexpr double kCurtailsBelow = 0.999;
-constexpr double kHistLow = 0.80, kHistBin = 0.01;
-constexpr int kHistBins = 20;
+// The histogram's range: 0.80..1.00 by 0.01 (what Volt-Watt and a light-handed policy do),
+// or the whole 0..1 by 0.02 when more than kWideAbove of some controller's states lie below.
+struct HistRange {
+  double low, bin;
+  int bins;
+};
+constexpr HistRange kNarrowHist{0.80, 0.01, 20}, kWideHist{0.0, 0.02, 50};
+constexpr double kWideAbove = 5.0;  // percent
 
 struct Controller {
   std::string name;
@@ -129,17 +135,17 @@ bool curtails(const Controller& c) {
                      [](const FinalStateRow& f) { return f.p_over_penv < kCurtailsBelow; });
 }
 
-// Shares (percent) per bin of [0.80, 1.00]; the last bin includes 1.00 (and rounding above it).
-std::vector<double> histogram(const Controller& c, double* below_share) {
-  std::vector<double> bins(kHistBins, 0.0);
+// Shares (percent) per bin of [low, 1.00]; the last bin includes 1.00 (and rounding above it).
+std::vector<double> histogram(const Controller& c, const HistRange& r, double* below_share) {
+  std::vector<double> bins(static_cast<size_t>(r.bins), 0.0);
   int below = 0;
   for (const FinalStateRow& f : c.finals) {
-    if (f.p_over_penv < kHistLow) {
+    if (f.p_over_penv < r.low) {
       ++below;
       continue;
     }
-    const int b = static_cast<int>(std::floor((f.p_over_penv - kHistLow) / kHistBin + 1e-9));
-    bins[static_cast<size_t>(std::min(b, kHistBins - 1))] += 1;
+    const int b = static_cast<int>(std::floor((f.p_over_penv - r.low) / r.bin + 1e-9));
+    bins[static_cast<size_t>(std::min(b, r.bins - 1))] += 1;
   }
   const double n = static_cast<double>(c.finals.size());
   for (double& x : bins) x *= 100.0 / n;
@@ -147,23 +153,28 @@ std::vector<double> histogram(const Controller& c, double* below_share) {
   return bins;
 }
 
-std::string histogram_script(const std::vector<const Controller*>& cs,
+std::string histogram_script(const std::vector<const Controller*>& cs, const HistRange& r,
                              const std::vector<double>& below) {
-  const double width = kHistBin * 0.85 / static_cast<double>(cs.size());
+  const double width = r.bin * 0.85 / static_cast<double>(cs.size());
   std::ostringstream s;
   s << "set title "
     << gp_string(
            "Active power relative to available PV power, per bus, at the "
-           "final step\nbins of 0.01; share of all final bus-states")
+           "final step\nbins of " +
+           fmt("%.2f", r.bin) + "; share of all final bus-states")
     << "\nset xlabel 'P / p_env (1 = no curtailment)'\n"
     << "set ylabel 'share of final bus-states (%)'\n"
-    << "set xrange [0.795:1.005]\nset xtics 0.80, 0.02, 1.00 format '%.2f'\nset yrange [0:*]\n"
+    << "set xrange [" << fmt("%.3f", r.low - r.bin / 2) << ":" << fmt("%.3f", 1 + r.bin / 2)
+    << "]\nset xtics " << fmt("%.2f", r.low) << ", " << fmt("%.2f", r.low > 0 ? 0.02 : 0.1)
+    << ", 1.00 format '%.2f'\nset yrange [0:*]\n"
     << "set grid ytics\nset key top left box opaque\nset style fill solid 0.7 border -1\n"
     << "set boxwidth " << fmt("%.6f", width) << " absolute\nplot ";
   for (size_t i = 0; i < cs.size(); ++i) {
     const double offset = (static_cast<double>(i) - (cs.size() - 1) / 2.0) * width;
     std::string title = cs[i]->name;
-    if (below[i] > 0) title += " (" + fmt("%.1f", below[i]) + "% below 0.80, not shown)";
+    if (below[i] > 0) {
+      title += " (" + fmt("%.1f", below[i]) + "% below " + fmt("%.2f", r.low) + ", not shown)";
+    }
     s << (i ? ", \\\n  " : "") << "'p_over_penv_histogram.dat' using ($1+" << fmt("%.6f", offset)
       << "):" << i + 2 << " with boxes lc rgb '" << series_color(i) << "' title "
       << gp_string(title);
@@ -203,18 +214,23 @@ bool plot_p_over_penv_histogram(const std::vector<EvaluationRun>& runs,
   if (cs.empty()) return false;
   std::vector<std::vector<double>> bins;
   std::vector<double> below(cs.size());
-  for (size_t i = 0; i < cs.size(); ++i) bins.push_back(histogram(*cs[i], &below[i]));
+  HistRange range = kNarrowHist;
+  for (size_t i = 0; i < cs.size(); ++i) {
+    histogram(*cs[i], kNarrowHist, &below[i]);
+    if (below[i] > kWideAbove) range = kWideHist;
+  }
+  for (size_t i = 0; i < cs.size(); ++i) bins.push_back(histogram(*cs[i], range, &below[i]));
   std::ostringstream d;
   d << "# p_over_penv_histogram.dat: share (%) of final bus-states per P/p_env bin\n# bin_centre";
   for (const Controller* c : cs) d << " " << c->name;
   d << "\n";
-  for (int b = 0; b < kHistBins; ++b) {
-    d << fmt("%.3f", kHistLow + (b + 0.5) * kHistBin);
+  for (int b = 0; b < range.bins; ++b) {
+    d << fmt("%.3f", range.low + (b + 0.5) * range.bin);
     for (const auto& h : bins) d << fmt(" %.4f", h[static_cast<size_t>(b)]);
     d << "\n";
   }
   write_file_atomic(figures_dir + "/p_over_penv_histogram.dat", d.str());
-  *out = gp.render(figures_dir, "p_over_penv_histogram", histogram_script(cs, below));
+  *out = gp.render(figures_dir, "p_over_penv_histogram", histogram_script(cs, range, below));
   return true;
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "builtin_data.h"
 #include "control/baselines.h"
 #include "data/load_data.h"
 #include "env/pv_env.h"
@@ -15,15 +16,7 @@
 namespace gridrl::env {
 namespace {
 
-std::shared_ptr<const data::LoadData> builtin_data() {
-  static std::shared_ptr<const data::LoadData> data = [] {
-    feeders::BuiltinFeederOptions o;
-    o.profile_days = 28;
-    return std::make_shared<data::LoadData>(
-        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
-  }();
-  return data;
-}
+std::shared_ptr<const data::LoadData> builtin_data() { return testing::builtin_load_data(28); }
 
 EnvConfig small_config(const std::string& agents = "8") {
   EnvConfig c;

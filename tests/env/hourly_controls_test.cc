@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "builtin_data.h"
 #include "data/load_data.h"
 #include "env/pv_env.h"
 #include "feeders/builtin_feeder.h"
@@ -19,15 +20,7 @@
 namespace gridrl::env {
 namespace {
 
-std::shared_ptr<const data::LoadData> week_of_data() {
-  static std::shared_ptr<const data::LoadData> data = [] {
-    feeders::BuiltinFeederOptions o;
-    o.profile_days = 7;
-    return std::make_shared<data::LoadData>(
-        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
-  }();
-  return data;
-}
+std::shared_ptr<const data::LoadData> week_of_data() { return testing::builtin_load_data(7); }
 
 // The built-in feeder with line-drop compensation on its regulators, so that the taps follow
 // the daily load (its own regulators, sensing at the substation, stay within their band).

@@ -199,6 +199,14 @@ TEST(ReportFigures, SyntheticStudyAndComparisonGiveImages) {
     EXPECT_TRUE(non_empty(f.script)) << f.script;
   }
   EXPECT_TRUE(non_empty(dir + "/figures/training_curves.dat"));
+  // 15% of the policy's states below 0.80 (0.75, 0.77, 0.79): the histogram widens to 0..1 by
+  // 0.02 (50 bins, 2 header lines); 5% in the bin of 0.75, 80% at full power.
+  std::ifstream hist(dir + "/figures/p_over_penv_histogram.dat");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(hist, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 52u);
+  EXPECT_EQ(lines[2 + 37].rfind("0.750 5.0000", 0), 0u) << lines[2 + 37];
+  EXPECT_EQ(lines[2 + 49].rfind("0.990 80.0000", 0), 0u) << lines[2 + 49];
 }
 
 TEST(ReportFigures, FeederMapOfSmallScript) {

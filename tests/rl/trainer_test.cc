@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "builtin_data.h"
 #include "common/error.h"
 #include "control/evaluate.h"
 #include "data/load_data.h"
@@ -21,15 +22,7 @@
 namespace gridrl::rl {
 namespace {
 
-std::shared_ptr<const data::LoadData> builtin_data() {
-  static std::shared_ptr<const data::LoadData> data = [] {
-    feeders::BuiltinFeederOptions o;
-    o.profile_days = 28;
-    return std::make_shared<data::LoadData>(
-        data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
-  }();
-  return data;
-}
+std::shared_ptr<const data::LoadData> builtin_data() { return testing::builtin_load_data(28); }
 
 // Small and fast: 6 agents, 20-step episodes, 256 steps per update on 2 envs, 2 epochs.
 TrainSettings small_settings(PolicyKind kind = PolicyKind::kDecentralized) {
