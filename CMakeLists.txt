@@ -76,6 +76,7 @@ gridrl_module(gridrl_control src/control/curves.cc src/control/baselines.cc src/
 target_link_libraries(gridrl_control PUBLIC gridrl_env)
 # Figures with gnuplot (gridrl report).
 gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/report/discover.cc
+              src/report/sensitivity_figures.cc
               src/report/training_figure.cc src/report/evaluation_figures.cc
               src/report/feeder_map.cc)
 target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data

@@ -2,7 +2,7 @@
 # Does joint P/Q pay? The decentralized policy restricted to Q (P held at MPPT) against the
 # joint one, over k in {2,4,6}, delta in {0.03,0.05} and both scenario modes; integral
 # Volt-VAR and MPPT as references. Writes $OUT/sensitivity.csv (one row per case and
-# controller: reward, violations, curtailment, reactive power).
+# controller: reward, violations, curtailment, reactive power) and its two bar charts.
 source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/study_joint_vs_q}
 ITERATIONS=${ITERATIONS:-15}
@@ -35,4 +35,5 @@ for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   done
 done; done; done
 mv "$CSV.tmp" "$CSV"
-echo "wrote $CSV"
+"$GRIDRL" report "$OUT"
+echo "wrote $CSV; figures in $OUT/figures"

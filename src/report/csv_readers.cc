@@ -92,6 +92,34 @@ std::vector<FinalStateRow> read_final_states_csv(const std::string& path) {
   return rows;
 }
 
+std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
+  const data::CsvTable t = data::CsvTable::read_file(path);
+  const std::string needs =
+      "scenario, delta, k, controller, mean_episode_reward, violation_fraction and "
+      "curtailment_fraction";
+  const int scenario = require_column(t, "scenario", needs);
+  const int delta = require_column(t, "delta", needs);
+  const int k = require_column(t, "k", needs);
+  const int controller = require_column(t, "controller", needs);
+  const int reward = require_column(t, "mean_episode_reward", needs);
+  const int viol = require_column(t, "violation_fraction", needs);
+  const int curt = require_column(t, "curtailment_fraction", needs);
+  require_rows(t);
+  std::vector<SensitivityRow> rows;
+  for (int r = 0; r < t.rows(); ++r) {
+    SensitivityRow row;
+    row.scenario = std::string(t.cell(r, scenario));
+    row.delta = std::string(t.cell(r, delta));
+    row.k = std::string(t.cell(r, k));
+    row.controller = std::string(t.cell(r, controller));
+    row.mean_episode_reward = t.required_number(r, reward);
+    row.violation_fraction = t.required_number(r, viol);
+    row.curtailment_fraction = t.required_number(r, curt);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 double read_json_number(const std::string& path, const std::string& key, double fallback) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return fallback;

@@ -29,6 +29,16 @@ struct FinalStateRow {
 // Requires columns episode, load, v_pu, p_over_penv, q_over_s and at least one data row.
 std::vector<FinalStateRow> read_final_states_csv(const std::string& path);
 
+// One row of the joint-vs-Q study's sensitivity.csv: one controller on one case.
+struct SensitivityRow {
+  std::string scenario, delta, k, controller;  // as written (they label the figure)
+  double mean_episode_reward = 0, violation_fraction = 0, curtailment_fraction = 0;
+};
+
+// Requires columns scenario, delta, k, controller, mean_episode_reward, violation_fraction,
+// curtailment_fraction and at least one data row.
+std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path);
+
 // The number under `key` in a JSON object file (summary.json), or `fallback` when the file
 // does not exist or has no such key. Malformed JSON or a non-number value is an Error.
 double read_json_number(const std::string& path, const std::string& key, double fallback);

@@ -84,6 +84,17 @@ std::vector<EvaluationRun> find_evaluations(const std::string& dir) {
 ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error("report: no such directory: " + dir);
+  const std::string figures = (fs::path(out) / "figures").string();
+  const std::string sensitivity = (fs::path(dir) / "sensitivity.csv").string();
+  if (fs::is_regular_file(sensitivity, ec)) {
+    fs::create_directories(figures);
+    ReportSummary summary;
+    summary.figures = plot_sensitivity(sensitivity, figures, gp);
+    summary.notes.push_back(
+        "a joint-vs-Q study: training runs of its cases are not drawn here "
+        "(gridrl report DIR/<case>/joint)");
+    return summary;
+  }
   const std::vector<TrainingRun> training = find_training_runs(dir);
   const std::vector<EvaluationRun> evaluations = find_evaluations(dir);
   if (training.empty() && evaluations.empty()) {
@@ -91,7 +102,6 @@ ReportSummary report_directory(const std::string& dir, const std::string& out, c
                 ": nothing to report: expected metrics.csv, <label>/<seed>/metrics.csv, "
                 "final_states.csv or <controller>/final_states.csv (see docs/report.md)");
   }
-  const std::string figures = (fs::path(out) / "figures").string();
   fs::create_directories(figures);
   ReportSummary summary;
   if (!training.empty()) summary.figures.push_back(plot_training_curves(training, figures, gp));

@@ -34,13 +34,19 @@ Figure plot_voltage_profile(const std::vector<EvaluationRun>& runs, const std::s
 bool plot_p_over_penv_histogram(const std::vector<EvaluationRun>& runs,
                                 const std::string& figures_dir, const Gnuplot& gp, Figure* out);
 
+// The joint-vs-Q study (DIR/sensitivity.csv): sensitivity_violations and
+// sensitivity_curtailment, one bar per controller per case.
+std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& figures_dir,
+                                     const Gnuplot& gp);
+
 struct ReportSummary {
   std::vector<Figure> figures;
   std::vector<std::string> notes;  // what was skipped and why
 };
 
-// Draws every figure DIR's contents allow into OUT/figures (created). Throws Error when DIR
-// holds nothing to report.
+// Draws every figure DIR's contents allow into OUT/figures (created). A DIR holding
+// sensitivity.csv is the joint-vs-Q study: its figures only (its case folders' training runs
+// are reported one by one). Throws Error when DIR holds nothing to report.
 ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp);
 
 }  // namespace gridrl::report

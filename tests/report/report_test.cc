@@ -209,6 +209,32 @@ TEST(ReportFigures, SyntheticStudyAndComparisonGiveImages) {
   EXPECT_EQ(lines[2 + 49].rfind("0.990 80.0000", 0), 0u) << lines[2 + 49];
 }
 
+TEST(ReportFigures, SensitivityStudyGivesTwoBarCharts) {
+  std::string program;
+  if (!find_program("gnuplot", &program)) GTEST_SKIP() << "gnuplot not installed; figures skipped";
+  const std::string dir = scratch("sensitivity");
+  write(dir + "/sensitivity.csv",
+        "scenario,delta,k,controller,mean_episode_reward,violation_fraction,"
+        "final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,"
+        "mean_q_over_s\n"
+        "paper,0.03,2,none,1.0,0.09,0.09,1.04,1,0,0\n"
+        "paper,0.03,2,joint,0.9,0.001,0.002,1.03,0.7,0.3,-0.1\n"
+        "solar,0.05,4,none,-3,0.19,0.19,1.09,1,0,0\n");
+  write(dir + "/paper-d0.03-k2/joint/metrics.csv", metrics_text(0));  // not drawn here
+  const ReportSummary s = report_directory(dir, dir, Gnuplot());
+  ASSERT_EQ(s.figures.size(), 2u);
+  for (const Figure& f : s.figures) EXPECT_TRUE(non_empty(f.png)) << f.png;
+  std::ifstream dat(dir + "/figures/sensitivity_curtailment.dat");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(dat, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);  // 2 header lines, 2 cases; solar has no joint row
+  EXPECT_EQ(lines[2], "\"paper d=0.03 k=2\" 0.0000 30.0000");
+  EXPECT_EQ(lines[3], "\"solar d=0.05 k=4\" 0.0000 NaN");
+  write(dir + "/sensitivity.csv", "scenario,delta\npaper,0.03\n");
+  EXPECT_NE(error_of([&] { report_directory(dir, dir, Gnuplot()); }).find("missing column 'k'"),
+            std::string::npos);
+}
+
 TEST(ReportFigures, FeederMapOfSmallScript) {
   std::string program;
   if (!find_program("gnuplot", &program)) GTEST_SKIP() << "gnuplot not installed; map skipped";

@@ -1,0 +1,100 @@
+// The joint-vs-Q study's figures from its sensitivity.csv: per case (scenario, delta, k), the
+// share of bus-steps outside 1 +- delta and the curtailed share of available energy, one bar
+// per controller. Two figures, not one multiplot, because each figure is replotted to SVG.
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/atomic_file.h"
+#include "report/csv_readers.h"
+#include "report/report.h"
+#include "report/style.h"
+
+namespace gridrl::report {
+namespace {
+
+struct Table {
+  std::vector<std::string> cases, controllers;  // in the order they first appear
+  // value[case][controller], NaN where the CSV has no such row.
+  std::vector<std::vector<double>> violation, curtailment;
+};
+
+size_t index_of(std::vector<std::string>* names, const std::string& name) {
+  for (size_t i = 0; i < names->size(); ++i) {
+    if ((*names)[i] == name) return i;
+  }
+  names->push_back(name);
+  return names->size() - 1;
+}
+
+Table tabulate(const std::vector<SensitivityRow>& rows) {
+  Table t;
+  for (const SensitivityRow& r : rows) {
+    index_of(&t.cases, r.scenario + " d=" + r.delta + " k=" + r.k);
+    index_of(&t.controllers, r.controller);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  t.violation.assign(t.cases.size(), std::vector<double>(t.controllers.size(), nan));
+  t.curtailment = t.violation;
+  for (const SensitivityRow& r : rows) {
+    const size_t c = index_of(&t.cases, r.scenario + " d=" + r.delta + " k=" + r.k);
+    const size_t m = index_of(&t.controllers, r.controller);
+    t.violation[c][m] = 100 * r.violation_fraction;
+    t.curtailment[c][m] = 100 * r.curtailment_fraction;
+  }
+  return t;
+}
+
+std::string data_file(const Table& t, const std::vector<std::vector<double>>& values,
+                      const std::string& what) {
+  std::ostringstream d;
+  d << "# " << what << " (%) per case (rows) and controller (columns)\n# case";
+  for (const std::string& c : t.controllers) d << " " << c;
+  d << "\n";
+  for (size_t c = 0; c < t.cases.size(); ++c) {
+    d << '"' << t.cases[c] << '"';
+    for (double v : values[c]) d << (v == v ? fmt(" %.4f", v) : std::string(" NaN"));
+    d << "\n";
+  }
+  return d.str();
+}
+
+std::string bars_script(const Table& t, const std::string& dat, const std::string& title,
+                        const std::string& ylabel) {
+  std::ostringstream s;
+  s << "set title " << gp_string(title) << "\nset ylabel " << gp_string(ylabel) << "\n"
+    << "set style data histograms\nset style histogram clustered gap 1\n"
+    << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset yrange [0:*]\n"
+    << "set xtics rotate by 30 right scale 0\nset grid ytics\nset key below horizontal box\n"
+    << "set bmargin 9\nplot ";
+  for (size_t m = 0; m < t.controllers.size(); ++m) {
+    s << (m ? ", \\\n  " : "") << "'" << dat << "' using " << m + 2 << (m ? "" : ":xtic(1)")
+      << " lc rgb '" << series_color(m) << "' title " << gp_string(t.controllers[m]);
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& figures_dir,
+                                     const Gnuplot& gp) {
+  const Table t = tabulate(read_sensitivity_csv(csv));
+  write_file_atomic(figures_dir + "/sensitivity_violations.dat",
+                    data_file(t, t.violation, "bus-steps outside 1 +- delta"));
+  write_file_atomic(figures_dir + "/sensitivity_curtailment.dat",
+                    data_file(t, t.curtailment, "curtailed share of available PV energy"));
+  return {gp.render(figures_dir, "sensitivity_violations",
+                    bars_script(t, "sensitivity_violations.dat",
+                                "Does joint P/Q pay? Voltage violations per case (d = delta, "
+                                "k = PV scale)",
+                                "bus-steps outside 1 ± delta (%)")),
+          gp.render(figures_dir, "sensitivity_curtailment",
+                    bars_script(t, "sensitivity_curtailment.dat",
+                                "Does joint P/Q pay? Curtailment per case (d = delta, k = PV "
+                                "scale)",
+                                "curtailed share of available PV energy (%)"))};
+}
+
+}  // namespace gridrl::report
