@@ -24,7 +24,7 @@ struct EnvConfig {
   double dp_max_frac = 0.09;       // largest P setpoint change per step, fraction of S
   double dq_max_frac = 0.2;        // largest Q setpoint change per step, fraction of S
   double failure_penalty = -20.0;  // reward of a step whose power flow fails (episode ends)
-  bool settle_regulators = true;   // at reset: regulators settle on the hour's load, no PV
+  bool settle_regulators = true;   // at reset: the hour's regulator states (hourly_controls.h)
   double latitude_deg = 42.0;      // solar mode: the Iowa feeder's latitude
   double cloud_min = 0.2;          // solar mode: cloud factor ~ U[cloud_min, 1]
   bool q_only = false;             // P held at MPPT (p_env); only Q is controlled (a_P ignored)
