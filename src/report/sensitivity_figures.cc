@@ -28,17 +28,21 @@ size_t index_of(std::vector<std::string>* names, const std::string& name) {
   return names->size() - 1;
 }
 
+std::string case_label(const SensitivityRow& r) {
+  return r.scenario + " d=" + r.delta + " k=" + r.k;
+}
+
 Table tabulate(const std::vector<SensitivityRow>& rows) {
   Table t;
   for (const SensitivityRow& r : rows) {
-    index_of(&t.cases, r.scenario + " d=" + r.delta + " k=" + r.k);
+    index_of(&t.cases, case_label(r));
     index_of(&t.controllers, r.controller);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   t.violation.assign(t.cases.size(), std::vector<double>(t.controllers.size(), nan));
   t.curtailment = t.violation;
   for (const SensitivityRow& r : rows) {
-    const size_t c = index_of(&t.cases, r.scenario + " d=" + r.delta + " k=" + r.k);
+    const size_t c = index_of(&t.cases, case_label(r));
     const size_t m = index_of(&t.controllers, r.controller);
     t.violation[c][m] = 100 * r.violation_fraction;
     t.curtailment[c][m] = 100 * r.curtailment_fraction;

@@ -213,7 +213,6 @@ FlatAdam::FlatAdam(ParameterBlock* block, double lr, double eps, double beta1, d
     : block_(block), lr_(lr), eps_(eps), beta1_(beta1), beta2_(beta2) {
   exp_avg_ = torch::zeros_like(block->flat());
   exp_avg_sq_ = torch::zeros_like(block->flat());
-  denom_ = torch::zeros_like(block->flat());
 }
 
 void FlatAdam::step() {

@@ -128,7 +128,7 @@ class FlatAdam {
   ParameterBlock* block_;
   double lr_, eps_, beta1_, beta2_;
   int64_t step_ = 0;
-  torch::Tensor exp_avg_, exp_avg_sq_, denom_;
+  torch::Tensor exp_avg_, exp_avg_sq_;
 };
 
 // Scales the gradients of all blocks together so their joint L2 norm is at most max_norm

@@ -112,12 +112,14 @@ MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& ac
   // Policy: loss_b = max(-A r, -A clip(r)), r = exp(logp - old_logp); dloss/dlogp = dloss/dr r.
   MinibatchLosses out;
   glogp_.resize(batch);
+  grow(dmean_, batch * d);  // holds z = (a - mean) / std until the second pass scales it
   const double lo = 1 - o.clip_coef, hi = 1 + o.clip_coef;
   for (int64_t b = 0; b < batch; ++b) {
     const float* row = rows + b * stride;
     double sumsq = 0;
     for (int64_t j = 0; j < d; ++j) {
       const float z = (row[d + j] - mean_[b * d + j]) * inv_std[j];
+      dmean_[b * d + j] = z;
       sumsq += static_cast<double>(z) * z;
     }
     const double logratio = -0.5 * sumsq - log_norm - row[2 * d];
@@ -133,14 +135,12 @@ MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& ac
     out.clip_fraction += (std::abs(r - 1) > o.clip_coef ? 1.0 : 0.0) * inv_batch;
   }
   // dlogp/dmean_j = z_j / std_j; dlogp/dlog_std_j = z_j^2 - 1.
-  grow(dmean_, batch * d);
   float* dlog_std = actor.block().grad_data(kLogStd);
   std::vector<double>& dls = dls_;
   dls.assign(d, 0.0);
   for (int64_t b = 0; b < batch; ++b) {
-    const float* row = rows + b * stride;
     for (int64_t j = 0; j < d; ++j) {
-      const double z = (row[d + j] - mean_[b * d + j]) * inv_std[j];
+      const double z = dmean_[b * d + j];
       dmean_[b * d + j] = static_cast<float>(glogp_[b] * z * inv_std[j]);
       dls[j] += glogp_[b] * (z * z - 1);
     }
