@@ -73,8 +73,8 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       "Adam on a filled steps-per-update buffer), rollout_s (collecting that buffer) and\n"
       "iteration_s (rollout + update). Medians of --repeats.");
   add_problem_options(cmd, problem.get());
-  cmd->add_option("--policy", *policy, "decentralized | centralized")
-      ->check(CLI::IsMember({"decentralized", "centralized"}))
+  cmd->add_option("--policy", *policy, "deadband | decentralized | centralized")
+      ->check(CLI::IsMember({"deadband", "decentralized", "centralized"}))
       ->capture_default_str();
   cmd->add_option("--steps-per-update", settings->ppo.steps_per_update, "Buffer size")
       ->capture_default_str();

@@ -1,8 +1,10 @@
 // gridrl train: decentralized (or centralized) PPO on the PV control problem (docs/learning.md).
 #include <ATen/Parallel.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -68,7 +70,11 @@ struct TrainOptions {
   std::string resume;
   int threads = 1;
   bool quiet = false;
-  rl::PpoOptions ppo;
+  rl::PpoOptions ppo = [] {
+    rl::PpoOptions p;
+    p.init_log_std = NAN;  // unset: the policy kind's default (settings_for)
+    return p;
+  }();
 };
 
 void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
@@ -99,8 +105,17 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
       ->capture_default_str();
   cmd->add_option("--clip-vloss", p->clip_vloss, "Clip the value update too (true/false)")
       ->capture_default_str();
-  cmd->add_option("--init-log-std", p->init_log_std, "Initial log-std of every action")
-      ->capture_default_str();
+  cmd->add_option("--init-log-std", p->init_log_std,
+                  "Initial log-std of every action (default: 0 for the paper's networks, -1.5 "
+                  "for deadband)");
+  cmd->add_option("--reward", p->reward,
+                  "Credit assignment: global (the paper: every agent learns from the system-wide "
+                  "reward) or local (each agent from its own R_V,i + mu R_P,i, with its own critic "
+                  "head and advantage)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, rl::RewardMode>{{"global", rl::RewardMode::kGlobal},
+                                                {"local", rl::RewardMode::kLocal}},
+          CLI::ignore_case));
   cmd->add_flag("--autograd-update", p->autograd_update,
                 "Minibatch gradients through LibTorch autograd instead of the closed form "
                 "(same numbers to float rounding, slower)");
@@ -117,6 +132,7 @@ rl::TrainSettings settings_for(const TrainOptions& o, ProblemOptions* problem) {
     problem->feeder_seed = s.problem.feeder_seed;
     problem->config = s.problem.config;
     problem->scenario = env::scenario_name(s.problem.config.scenario);
+    problem->hours = env::hour_set_name(s.problem.config.hours);
     return s;
   }
   rl::TrainSettings s;
@@ -127,6 +143,7 @@ rl::TrainSettings settings_for(const TrainOptions& o, ProblemOptions* problem) {
   s.problem.config = problem_config(o.problem);
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
+  if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
   s.seed = o.seed;
   return s;
 }
@@ -177,9 +194,13 @@ void register_train(CLI::App& app, int* exit_code) {
       "decentralized = one 2-4-4-2 tanh network per agent on its own (s_P, s_V); centralized\n"
       "= one 2n-64-64-2n network. Writes DIR/metrics.csv (one row per iteration),\n"
       "DIR/policy.json and DIR/checkpoint.pt after every iteration. Same seed, same numbers.");
+  o->problem.hours = "train";  // a policy is judged on hours it never trained on
   add_problem_options(cmd, &o->problem);
-  cmd->add_option("--policy", o->policy, "decentralized | centralized")
-      ->check(CLI::IsMember({"decentralized", "centralized"}))
+  cmd->add_option("--policy", o->policy,
+                  "deadband (drift-free: per agent, monotone dead-band increments of its own "
+                  "voltage, starting at integral Volt-VAR) | decentralized (the paper's 2-4-4-2 "
+                  "MLP per agent) | centralized (the paper's 2n-64-64-2n)")
+      ->check(CLI::IsMember({"deadband", "decentralized", "centralized"}))
       ->capture_default_str();
   cmd->add_option("--iterations", o->iterations, "PPO iterations in total (with --resume too)")
       ->capture_default_str()

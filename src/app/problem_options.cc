@@ -27,6 +27,11 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
                   "paper: p_env ~ U[0, k x]; solar: rating x clear-sky irradiance x clouds")
       ->check(CLI::IsMember({"paper", "solar"}))
       ->capture_default_str();
+  cmd->add_option("--hours", o->hours,
+                  "Hours episodes are drawn from: train (4 of every 5 days), test (every 5th "
+                  "day: days 5, 10, ... of the data) or all")
+      ->check(CLI::IsMember({"train", "test", "all"}))
+      ->capture_default_str();
   cmd->add_option("--episode-steps", o->config.episode_steps, "Steps (10 ms) per episode")
       ->capture_default_str();
   cmd->add_flag("--q-only", o->config.q_only,
@@ -36,6 +41,7 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
 env::EnvConfig problem_config(const ProblemOptions& o) {
   env::EnvConfig c = o.config;
   c.scenario = env::parse_scenario(o.scenario);
+  c.hours = env::parse_hour_set(o.hours);
   std::string why;
   if (!c.IsValid(&why)) throw Error(why);
   return c;

@@ -18,6 +18,7 @@ struct ProblemOptions {
   std::string loads;  // load-index CSV; required with --model
   std::uint64_t feeder_seed = 1;
   std::string scenario = "paper";
+  std::string hours = "all";  // train | test | all (`gridrl train` defaults to train)
   env::EnvConfig config;
 };
 

@@ -35,6 +35,36 @@ ScenarioMode parse_scenario(const std::string& text) {
   throw Error("unknown scenario mode '" + text + "' (use paper or solar)");
 }
 
+HourSet parse_hour_set(const std::string& text) {
+  const std::string t = to_lower(text);
+  if (t == "all") return HourSet::kAll;
+  if (t == "train") return HourSet::kTrain;
+  if (t == "test") return HourSet::kTest;
+  throw Error("unknown hour set '" + text + "' (use train, test or all)");
+}
+
+const char* hour_set_name(HourSet set) {
+  switch (set) {
+    case HourSet::kAll:
+      return "all";
+    case HourSet::kTrain:
+      return "train";
+    case HourSet::kTest:
+      return "test";
+  }
+  return "?";
+}
+
+std::vector<int> hours_in_set(HourSet set, int hours) {
+  std::vector<int> out;
+  for (int h = 0; h < hours; ++h) {
+    const int day = h / 24;
+    const bool test = day % kTestDayPeriod == kTestDayPeriod - 1;
+    if (set == HourSet::kAll || (set == HourSet::kTest) == test) out.push_back(h);
+  }
+  return out;
+}
+
 const char* scenario_name(ScenarioMode mode) {
   return mode == ScenarioMode::kPaper ? "paper" : "solar";
 }

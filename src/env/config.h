@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace gridrl::env {
 
@@ -12,6 +13,12 @@ enum class ScenarioMode {
   kPaper,  // p_env ~ U[0, k x] with x the bus's load that hour (the paper)
   kSolar,  // p_env = 0.9 S x clear-sky irradiance(hour, day) x cloud factor (beyond the paper)
 };
+
+// Which hours of the load data episodes are drawn from. The year's days (day d = hours
+// 24d .. 24d + 23, d from 0) are split once and for all: every fifth day (d % 5 == 4: the
+// 5th, 10th, ... day of the data) is a test day, the others are training days. Every season
+// and weekday is in both; a policy judged on test hours never saw them in training.
+enum class HourSet { kAll, kTrain, kTest };
 
 struct EnvConfig {
   std::string agents = "all";  // "all", a count ("16": see agents.h), or "load_a,load_b,..."
@@ -30,12 +37,19 @@ struct EnvConfig {
   bool q_only = false;             // P held at MPPT (p_env); only Q is controlled (a_P ignored)
   double tolerance_pu = 1e-4;      // power-flow tolerance per step
   int max_iterations = 30;         // power-flow iteration limit per step
+  HourSet hours = HourSet::kAll;   // hours episodes are drawn from (train for `gridrl train`)
 
   bool IsValid(std::string* error) const;
   double mu_for(const std::string& load_name) const;
 };
 
 ScenarioMode parse_scenario(const std::string& text);
+HourSet parse_hour_set(const std::string& text);  // all | train | test; throws Error
+const char* hour_set_name(HourSet set);
+// The hours of `set` among `hours` hours of data, ascending. kAll: every hour. Data shorter
+// than five days have no test day: kTrain is then every hour and kTest is empty.
+std::vector<int> hours_in_set(HourSet set, int hours);
+constexpr int kTestDayPeriod = 5;  // day d is a test day when d % 5 == 4
 const char* scenario_name(ScenarioMode mode);
 
 }  // namespace gridrl::env

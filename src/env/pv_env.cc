@@ -38,6 +38,13 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
   std::string why;
   if (!config_.IsValid(&why)) throw Error("environment settings: " + why);
   if (!data_ || data_->hours <= 0) throw Error("environment: no load data");
+  episode_hours_ = hours_in_set(config_.hours, data_->hours);
+  if (episode_hours_.empty()) {
+    throw Error("environment: the load data " + data_->source + " have " +
+                std::to_string(data_->hours) + " hours, too few for a " +
+                hour_set_name(config_.hours) + " set (test days are every " +
+                std::to_string(kTestDayPeriod) + "th day; use --hours all)");
+  }
   session_ = load_session(feeder);
   solve_options_.tolerance = config_.tolerance_pu;
   solve_options_.max_iterations = config_.max_iterations;
@@ -118,6 +125,7 @@ void PvEnv::build_agents() {
   prev_load_p_.assign(n, 0);
   prev_load_q_.assign(n, 0);
   observation_.assign(2 * n, 0.0);
+  agent_rewards_.assign(n, 0.0);
 }
 
 double PvEnv::load_p_kw(int i) const {
@@ -177,7 +185,7 @@ void PvEnv::reset() {
   powerflow::PowerFlow& pf = session_->powerflow();
   constexpr int kHourTries = 20;
   for (int attempt = 0; attempt < kHourTries; ++attempt) {
-    hour_ = static_cast<int>(rng_.below(static_cast<std::uint64_t>(data_->hours)));
+    hour_ = episode_hours_[rng_.below(static_cast<std::uint64_t>(episode_hours_.size()))];
     if (hourly_ && hourly_->failed[static_cast<size_t>(hour_)]) {
       ++failures_;  // this hour's load alone does not solve
       continue;
@@ -229,11 +237,17 @@ StepResult PvEnv::finish_step() {
     last_failed_ = true;
     r.powerflow_failed = true;
     r.reward = config_.failure_penalty;
+    std::fill(agent_rewards_.begin(), agent_rewards_.end(), config_.failure_penalty);
     r.done = true;
     return r;  // the observation keeps the last valid state
   }
   update_observation();
-  r.reward = reward_now();
+  double sum = 0;
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    agent_rewards_[i] = agent_reward_now(static_cast<int>(i));
+    sum += agent_rewards_[i];
+  }
+  r.reward = sum / static_cast<double>(agents_.size());
   r.done = t_ >= config_.episode_steps;
   return r;
 }
@@ -267,13 +281,16 @@ bool PvEnv::violates(int i) const {
   return std::fabs(1.0 - v_pu_[static_cast<size_t>(i)]) > config_.delta;
 }
 
+double PvEnv::agent_reward_now(int i) const {
+  const size_t k = static_cast<size_t>(i);
+  const double r_v = std::min(config_.delta - std::fabs(1.0 - v_pu_[k]), 0.0) / 0.05;
+  const double r_p = p_kw_[k] / (0.9 * agents_[k].s_kva);
+  return r_v + agents_[k].mu * r_p;
+}
+
 double PvEnv::reward_now() const {
   double sum = 0;
-  for (size_t i = 0; i < agents_.size(); ++i) {
-    const double r_v = std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
-    const double r_p = p_kw_[i] / (0.9 * agents_[i].s_kva);
-    sum += r_v + agents_[i].mu * r_p;
-  }
+  for (int i = 0; i < num_agents(); ++i) sum += agent_reward_now(i);
   return sum / static_cast<double>(agents_.size());
 }
 

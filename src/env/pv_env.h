@@ -72,6 +72,10 @@ class PvEnv {
   bool last_step_failed() const { return last_failed_; }
   // Reward terms of the present state (the last step's reward is their combination).
   double reward_now() const;
+  // Agent i's own terms R_V,i + mu_i R_P,i of the present state; the reward is their mean.
+  double agent_reward_now(int i) const;
+  // The last step's per-agent rewards (each config.failure_penalty after a failed step).
+  const std::vector<double>& agent_rewards() const { return agent_rewards_; }
   bool violates(int i) const;  // |1 - V_i| > delta
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
@@ -99,11 +103,12 @@ class PvEnv {
   std::vector<int> load_injection_;              // per circuit load
   Rng rng_;
   powerflow::SolveOptions solve_options_;
+  std::vector<int> episode_hours_;  // config.hours among the data's hours
   int hour_ = 0;
   int t_ = 0;
   bool last_failed_ = false;
   long long failures_ = 0;
-  std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_;
+  std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_, agent_rewards_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
   // Regulator and capacitor states: the script's own (settle_regulators off, or nothing to

@@ -27,7 +27,8 @@ void VectorEnv::reset(std::uint64_t seed, double* observations) {
 }
 
 void VectorEnv::step(const double* actions, double* observations, double* rewards, bool* dones,
-                     bool* failed) {
+                     bool* failed, double* agent_rewards) {
+  const int n = num_agents();
   const int obs = observation_size();
   const int act = 2 * num_agents();
   pool_.parallel_for(num_envs(), [&](int k) {
@@ -36,6 +37,9 @@ void VectorEnv::step(const double* actions, double* observations, double* reward
     rewards[k] = r.reward;
     dones[k] = r.done;
     failed[k] = r.powerflow_failed;
+    if (agent_rewards != nullptr) {
+      std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), agent_rewards + k * n);
+    }
     if (r.done) e.reset();
     std::copy(e.observation().begin(), e.observation().end(), observations + k * obs);
   });

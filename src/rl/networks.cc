@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "rl/deadband_actor.h"
 #include "rl/mlp_kernels.h"
 
 namespace gridrl::rl {
@@ -88,12 +89,23 @@ class DecentralizedMlp : public torch::autograd::Function<DecentralizedMlp> {
 PolicyKind parse_policy_kind(const std::string& text) {
   if (text == "decentralized") return PolicyKind::kDecentralized;
   if (text == "centralized") return PolicyKind::kCentralized;
-  throw Error("unknown policy '" + text + "' (known: decentralized, centralized)");
+  if (text == "deadband") return PolicyKind::kDeadband;
+  throw Error("unknown policy '" + text + "' (known: deadband, decentralized, centralized)");
 }
 
 const char* policy_kind_name(PolicyKind kind) {
-  return kind == PolicyKind::kDecentralized ? "decentralized" : "centralized";
+  switch (kind) {
+    case PolicyKind::kDecentralized:
+      return "decentralized";
+    case PolicyKind::kCentralized:
+      return "centralized";
+    case PolicyKind::kDeadband:
+      return "deadband";
+  }
+  return "?";
 }
+
+double default_init_log_std(PolicyKind kind) { return kind == PolicyKind::kDeadband ? -1.5 : 0.0; }
 
 ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) {
   int64_t total = 0;
@@ -186,23 +198,34 @@ torch::Tensor CentralizedActor::mean(const torch::Tensor& obs) const {
   return linear(x, p.param(4), p.param(5));
 }
 
-Critic::Critic(int n)
-    : block_(std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
-          {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden}, {1, kHidden}, {1}})) {
+Critic::Critic(int n, int heads)
+    : heads_(heads),
+      block_(std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
+          {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden}, {heads, kHidden}, {heads}})) {
+  if (heads < 1) throw Error("a critic needs at least one head");
   orthogonal(block_->param(0), kHiddenGain);
   orthogonal(block_->param(2), kHiddenGain);
   orthogonal(block_->param(4), kValueOutGain);
 }
 
-torch::Tensor Critic::value(const torch::Tensor& obs) const {
+torch::Tensor Critic::values(const torch::Tensor& obs) const {
   const auto& p = *block_;
   torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
   x = torch::tanh(linear(x, p.param(2), p.param(3)));
-  return linear(x, p.param(4), p.param(5)).squeeze(1);
+  return linear(x, p.param(4), p.param(5));
 }
 
-std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std) {
+torch::Tensor Critic::value(const torch::Tensor& obs) const {
+  if (heads_ != 1) throw Error("Critic::value is for a one-head critic; use values()");
+  return values(obs).squeeze(1);
+}
+
+std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
+                                  const DeadbandInit* deadband) {
   if (n < 1) throw Error("a policy needs at least one agent");
+  if (kind == PolicyKind::kDeadband) {
+    return std::make_unique<DeadbandActor>(n, init_log_std, deadband ? *deadband : DeadbandInit{});
+  }
   if (kind == PolicyKind::kDecentralized) {
     return std::make_unique<DecentralizedActor>(n, init_log_std);
   }

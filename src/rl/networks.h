@@ -4,7 +4,10 @@
 //                       weights of all agents live in batched tensors ([n,4,2], [n,4,4],
 //                       [n,2,4]) so a forward pass is one batched matmul per layer
 //   CentralizedActor    2n -> 64 -> 64 -> 2n tanh (the paper's comparison)
-//   Critic              2n -> 64 -> 64 -> 1 tanh, one for all agents (global reward)
+//   DeadbandActor       n agents, 7 parameters each: monotone dead-band increments of the
+//                       agent's own voltage (deadband_actor.h)
+//   Critic              2n -> 64 -> 64 -> H tanh, one for all agents: H = 1 (global reward)
+//                       or n (per-agent rewards)
 //
 // The actors output the mean of a Gaussian with a learned, state-independent log-std [2n].
 // Every network keeps its parameters as views into one contiguous tensor, and their
@@ -22,7 +25,9 @@
 
 namespace gridrl::rl {
 
-enum class PolicyKind { kDecentralized, kCentralized };
+// decentralized: the paper's per-agent 2-4-4-2 MLPs; centralized: the paper's comparison;
+// deadband: the drift-free per-agent actor of deadband_actor.h.
+enum class PolicyKind { kDecentralized, kCentralized, kDeadband };
 PolicyKind parse_policy_kind(const std::string& text);  // throws Error
 const char* policy_kind_name(PolicyKind kind);
 
@@ -96,21 +101,34 @@ class CentralizedActor : public Actor {
   torch::Tensor mean(const torch::Tensor& obs) const override;
 };
 
+// One value head for the global reward; with per-agent rewards one head per agent (head i
+// estimates agent i's own return), all on the same 2n -> 64 -> 64 trunk.
 class Critic {
  public:
   static constexpr int kHidden = 64;
-  explicit Critic(int n);
-  // obs [B, 2n] -> V [B].
+  explicit Critic(int n, int heads = 1);
+  // obs [B, 2n] -> V [B] (one head only).
   torch::Tensor value(const torch::Tensor& obs) const;
+  // obs [B, 2n] -> V [B, heads].
+  torch::Tensor values(const torch::Tensor& obs) const;
+  int heads() const { return heads_; }
   int64_t num_parameters() const { return block_->numel(); }
   ParameterBlock& block() { return *block_; }
   const ParameterBlock& block() const { return *block_; }
 
  private:
+  int heads_;
   std::unique_ptr<ParameterBlock> block_;
 };
 
-std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std);
+struct DeadbandInit;
+// `deadband` (may be null: the defaults) sets the dead-band actor's initial curve.
+std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
+                                  const DeadbandInit* deadband = nullptr);
+// The initial log-std a policy kind trains from unless the user sets one: 0 (std 1, the
+// paper's networks) or -1.5 for the dead-band actor, whose exploration noise is integrated
+// into the setpoints by a policy that already acts sensibly.
+double default_init_log_std(PolicyKind kind);
 
 // Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:
 // six tensor ops per step however many parameter tensors the block holds.

@@ -2,7 +2,19 @@
 
 #include <cmath>
 
+#include "common/error.h"
+
 namespace gridrl::rl {
+
+RewardMode parse_reward_mode(const std::string& text) {
+  if (text == "global") return RewardMode::kGlobal;
+  if (text == "local") return RewardMode::kLocal;
+  throw Error("unknown reward '" + text + "' (use global or local)");
+}
+
+const char* reward_mode_name(RewardMode mode) {
+  return mode == RewardMode::kGlobal ? "global" : "local";
+}
 
 bool PpoOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
@@ -81,6 +93,15 @@ torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tenso
   const torch::Tensor z = (actions - mean) * torch::exp(-log_std);
   const double dims = static_cast<double>(log_std.numel());
   return -0.5 * z.square().sum(1) - (log_std.sum() + dims * kHalfLog2Pi);
+}
+
+torch::Tensor gaussian_log_prob_per_head(const torch::Tensor& actions, const torch::Tensor& mean,
+                                         const torch::Tensor& log_std, int heads) {
+  static const double kHalfLog2Pi = 0.5 * std::log(2 * M_PI);
+  const torch::Tensor z = (actions - mean) * torch::exp(-log_std);
+  const int64_t batch = actions.size(0), per_head = log_std.numel() / heads;
+  const torch::Tensor norm = (log_std + kHalfLog2Pi).view({heads, per_head}).sum(1);
+  return -0.5 * z.square().view({batch, heads, per_head}).sum(2) - norm;
 }
 
 torch::Tensor gaussian_entropy(const torch::Tensor& log_std) {

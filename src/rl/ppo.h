@@ -9,6 +9,15 @@
 
 namespace gridrl::rl {
 
+// Whose reward an agent's advantage is computed from.
+//   global  the paper's: every agent is credited with the system-wide reward R (one critic
+//           head, one ratio for the joint action)
+//   local   agent i with its own terms r_i = R_V,i + mu_i R_P,i (R is their mean): a critic
+//           head, GAE, advantage and PPO ratio per agent (MAPPO-style per-agent credit)
+enum class RewardMode { kGlobal, kLocal };
+RewardMode parse_reward_mode(const std::string& text);  // throws Error
+const char* reward_mode_name(RewardMode mode);
+
 // Every PPO setting with its default: the paper's appendix for the batch sizes, standard PPO
 // (CleanRL's ppo_continuous_action) for the rest.
 struct PpoOptions {
@@ -31,6 +40,7 @@ struct PpoOptions {
   // The minibatch gradient through LibTorch's autograd instead of its closed form
   // (ppo_gradient.h): the same numbers to float rounding, ~5x slower at n = 16.
   bool autograd_update = false;
+  RewardMode reward = RewardMode::kGlobal;  // credit assignment (above)
 
   bool IsValid(std::string* error) const;
 };
@@ -54,6 +64,10 @@ Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& val
 // Diagonal Gaussian log pi(a | s) summed over the action dimensions: [B, D] -> [B].
 torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tensor& mean,
                                 const torch::Tensor& log_std);
+// The same per head: the D dimensions in `heads` equal consecutive groups, [B, D] -> [B, heads]
+// (heads = 1: [B, 1], gaussian_log_prob's value).
+torch::Tensor gaussian_log_prob_per_head(const torch::Tensor& actions, const torch::Tensor& mean,
+                                         const torch::Tensor& log_std, int heads);
 // Entropy of that Gaussian (state independent): scalar.
 torch::Tensor gaussian_entropy(const torch::Tensor& log_std);
 

@@ -30,6 +30,7 @@ nlohmann::json problem_json(const ProblemSettings& p) {
   j["cloud_min"] = c.cloud_min;
   j["tolerance_pu"] = c.tolerance_pu;
   j["max_iterations"] = c.max_iterations;
+  j["hours"] = env::hour_set_name(c.hours);
   return j;
 }
 
@@ -55,6 +56,7 @@ ProblemSettings problem_from_json(const nlohmann::json& j) {
   c.cloud_min = j.at("cloud_min").get<double>();
   c.tolerance_pu = j.at("tolerance_pu").get<double>();
   c.max_iterations = j.at("max_iterations").get<int>();
+  c.hours = env::parse_hour_set(j.value("hours", "all"));  // absent before the split existed
   return p;
 }
 
@@ -77,6 +79,7 @@ nlohmann::json ppo_json(const PpoOptions& o) {
   j["clip_vloss"] = o.clip_vloss;
   j["init_log_std"] = o.init_log_std;
   j["autograd_update"] = o.autograd_update;
+  j["reward"] = reward_mode_name(o.reward);
   return j;
 }
 
@@ -98,7 +101,8 @@ PpoOptions ppo_from_json(const nlohmann::json& j) {
   o.norm_adv = j.at("norm_adv").get<bool>();
   o.clip_vloss = j.at("clip_vloss").get<bool>();
   o.init_log_std = j.at("init_log_std").get<double>();
-  o.autograd_update = j.value("autograd_update", false);  // absent before it existed
+  o.autograd_update = j.value("autograd_update", false);      // absent before it existed
+  o.reward = parse_reward_mode(j.value("reward", "global"));  // likewise
   return o;
 }
 

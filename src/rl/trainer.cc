@@ -10,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
+#include "rl/deadband_actor.h"
 #include "rl/ppo.h"
 
 namespace gridrl::rl {
@@ -74,27 +75,31 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   settings_.problem.config.agents = join(load_names_);
 
   torch::manual_seed(settings_.seed);
-  actor_ = make_actor(settings_.policy, n_, settings_.ppo.init_log_std);
-  critic_ = std::make_unique<Critic>(n_);
+  const env::EnvConfig& c = settings_.problem.config;
+  const DeadbandInit deadband = deadband_init_for(c.dq_max_frac, c.delta);
+  actor_ = make_actor(settings_.policy, n_, settings_.ppo.init_log_std, &deadband);
+  heads_ = settings_.ppo.reward == RewardMode::kLocal ? n_ : 1;
+  critic_ = std::make_unique<Critic>(n_, heads_);
   actor_adam_ =
       std::make_unique<FlatAdam>(&actor_->block(), settings_.ppo.actor_lr, settings_.ppo.adam_eps);
   critic_adam_ = std::make_unique<FlatAdam>(&critic_->block(), settings_.ppo.critic_lr,
                                             settings_.ppo.adam_eps);
-  gradient_ = std::make_unique<PpoGradient>(n_);
+  gradient_ = std::make_unique<PpoGradient>(n_, heads_);
 
-  const int64_t t = steps_per_env_, k = envs_, d = 2 * n_;
+  const int64_t t = steps_per_env_, k = envs_, d = 2 * n_, h = heads_;
   obs_ = torch::zeros({t, k, d});
   actions_ = torch::zeros({t, k, d});
-  logprobs_ = torch::zeros({t, k});
-  values_ = torch::zeros({t, k});
-  rewards_ = torch::zeros({t, k});
+  logprobs_ = torch::zeros({t, k, h});
+  values_ = torch::zeros({t, k, h});
+  rewards_ = torch::zeros({t, k, h});
   dones_ = torch::zeros({t, k});
-  next_value_ = torch::zeros({k});
+  next_value_ = torch::zeros({k, h});
   noise_ = torch::zeros({k, d});
-  rows_ = torch::zeros({t * k, update_row_width(n_)});
+  rows_ = torch::zeros({t * k, update_row_width(n_, heads_)});
   obs_d_.assign(static_cast<size_t>(k * d), 0.0);
   act_d_.assign(static_cast<size_t>(k * d), 0.0);
   rew_d_.assign(static_cast<size_t>(k), 0.0);
+  agent_rew_d_.assign(static_cast<size_t>(k * n_), 0.0);
   done_b_.reset(new bool[static_cast<size_t>(k)]);
   failed_b_.reset(new bool[static_cast<size_t>(k)]);
 }
@@ -114,7 +119,8 @@ std::uint64_t Trainer::iteration_seed(int iteration) const {
 PolicyFacts Trainer::facts() const {
   PolicyFacts f;
   f.load_names = load_names_;
-  f.architecture = actor_->architecture() + "; critic " + std::to_string(2 * n_) + "-64-64-1 tanh";
+  f.architecture = actor_->architecture() + "; critic " + std::to_string(2 * n_) + "-64-64-" +
+                   std::to_string(heads_) + " tanh";
   f.actor_parameters = actor_->num_parameters();
   f.critic_parameters = critic_->num_parameters();
   f.iteration = iteration_;
@@ -149,7 +155,8 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
   torch::Tensor act_view = torch::from_blob(act_d_.data(), {envs_, d}, torch::kFloat64);
   const torch::Tensor log_std = actor_->log_std();
   const torch::Tensor std = log_std.exp();
-  auto rewards = rewards_.accessor<float, 2>();
+  auto rewards = rewards_.accessor<float, 3>();
+  const bool local = heads_ > 1;
   auto dones = dones_.accessor<float, 2>();
   std::vector<double> ret(static_cast<size_t>(envs_), 0.0);
   std::vector<int> len(static_cast<size_t>(envs_), 0);
@@ -165,14 +172,21 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
     // The unclipped sample is stored and scored; the environment clips it to [-1, 1].
     torch::Tensor action = actions_[t];
     torch::addcmul_out(action, mean, noise_, std);
-    logprobs_[t].copy_(gaussian_log_prob(action, mean, log_std));
-    values_[t].copy_(critic_->value(obs));
+    logprobs_[t].copy_(gaussian_log_prob_per_head(action, mean, log_std, heads_));
+    values_[t].copy_(critic_->values(obs));
     act_view.copy_(action);
     record_state_metrics();
-    venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get());
+    venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(),
+                local ? agent_rew_d_.data() : nullptr);
     for (int k = 0; k < envs_; ++k) {
       const size_t kk = static_cast<size_t>(k);
-      rewards[t][k] = static_cast<float>(rew_d_[kk]);
+      if (local) {
+        for (int i = 0; i < n_; ++i) {
+          rewards[t][k][i] = static_cast<float>(agent_rew_d_[kk * static_cast<size_t>(n_) + i]);
+        }
+      } else {
+        rewards[t][k][0] = static_cast<float>(rew_d_[kk]);
+      }
       dones[t][k] = done_b_[kk] ? 1.0f : 0.0f;
       last_rollout_.failures += failed_b_[kk] ? 1 : 0;
       ret[kk] += rew_d_[kk];
@@ -186,7 +200,7 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
     }
   }
   // Bootstrap of the episodes the iteration's end cuts.
-  next_value_.copy_(critic_->value(obs_view.to(torch::kFloat32)));
+  next_value_.copy_(critic_->values(obs_view.to(torch::kFloat32)));
   const double episode_steps = settings_.problem.config.episode_steps;
   for (size_t k = 0; k < ret.size(); ++k) {
     if (len[k] == 0) continue;
@@ -205,9 +219,10 @@ torch::Tensor rows_view(const float* rows, int64_t batch, int64_t width) {
 UpdateStats Trainer::minibatch_step(const float* rows, int64_t batch) {
   const PpoOptions& o = settings_.ppo;
   const MinibatchLosses l =
-      o.autograd_update ? ppo_gradient_autograd(rows_view(rows, batch, update_row_width(n_)),
-                                                *actor_, *critic_, o)
-                        : gradient_->compute(rows, batch, *actor_, *critic_, o);
+      o.autograd_update
+          ? ppo_gradient_autograd(rows_view(rows, batch, update_row_width(n_, heads_)), *actor_,
+                                  *critic_, o)
+          : gradient_->compute(rows, batch, *actor_, *critic_, o);
   clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
   actor_adam_->step();
   critic_adam_->step();
@@ -221,19 +236,22 @@ UpdateStats Trainer::minibatch_step(const float* rows, int64_t batch) {
 
 UpdateStats Trainer::update(std::uint64_t seed_iter) {
   const PpoOptions& o = settings_.ppo;
-  const int64_t d = 2 * n_, samples = static_cast<int64_t>(steps_per_env_) * envs_;
+  const int64_t d = 2 * n_, h = heads_, samples = static_cast<int64_t>(steps_per_env_) * envs_;
+  const RowLayout at(n_, heads_);
   {
     torch::NoGradGuard no_grad;
-    const Gae gae = compute_gae(rewards_, values_, dones_, next_value_, o.gamma, o.gae_lambda);
+    // Per head: with per-agent rewards every agent has its own returns and advantages.
+    const Gae gae =
+        compute_gae(rewards_, values_, dones_.unsqueeze(2), next_value_, o.gamma, o.gae_lambda);
     rows_.narrow(1, 0, d).copy_(obs_.view({samples, d}));
     rows_.narrow(1, d, d).copy_(actions_.view({samples, d}));
-    rows_.select(1, 2 * d).copy_(logprobs_.view({samples}));
-    rows_.select(1, 2 * d + 1).copy_(gae.advantages.view({samples}));
-    rows_.select(1, 2 * d + 2).copy_(gae.returns.view({samples}));
-    rows_.select(1, 2 * d + 3).copy_(values_.view({samples}));
+    rows_.narrow(1, at.logprob, h).copy_(logprobs_.view({samples, h}));
+    rows_.narrow(1, at.adv, h).copy_(gae.advantages.view({samples, h}));
+    rows_.narrow(1, at.ret, h).copy_(gae.returns.view({samples, h}));
+    rows_.narrow(1, at.value, h).copy_(values_.view({samples, h}));
   }
   at::Generator shuffle_gen = generator(seed_iter ^ kShuffleSalt);
-  const int64_t width = update_row_width(n_);
+  const int64_t width = at.width;
   UpdateStats sum;
   int count = 0;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {

@@ -106,6 +106,7 @@ class Trainer {
   std::unique_ptr<env::VectorEnv> venv_;
   bool venv_fresh_ = false;  // built and not stepped yet
   int n_ = 0, envs_ = 0, steps_per_env_ = 0;
+  int heads_ = 1;  // critic heads: 1 (global reward) or n (per-agent rewards)
   std::unique_ptr<Actor> actor_;
   std::unique_ptr<Critic> critic_;
   std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
@@ -117,11 +118,11 @@ class Trainer {
   std::vector<IterationMetrics> history_;
   std::string metrics_rows_;  // metrics.csv without the header
 
-  // Rollout buffers, allocated once: [T, K, ...].
+  // Rollout buffers, allocated once: [T, K, ...]; logprobs, values and rewards [T, K, heads].
   torch::Tensor obs_, actions_, logprobs_, values_, rewards_, dones_, next_value_, noise_;
-  // Update input: one row per sample, [obs | action | logprob | advantage | return | value].
+  // Update input: one row per sample, ppo_gradient.h's RowLayout.
   torch::Tensor rows_;
-  std::vector<double> obs_d_, act_d_, rew_d_;
+  std::vector<double> obs_d_, act_d_, rew_d_, agent_rew_d_;
   std::unique_ptr<bool[]> done_b_, failed_b_;
   RolloutSummary last_rollout_;
 };

@@ -221,3 +221,59 @@ TEST(Baselines, VoltVarAbsorbsAtHighVoltage) {
 
 }  // namespace
 }  // namespace gridrl::env
+
+namespace gridrl::env {
+namespace {
+
+TEST(HourSets, TrainAndTestAreDisjointAndCoverTheData) {
+  const int hours = 8760;
+  const std::vector<int> all = hours_in_set(HourSet::kAll, hours);
+  const std::vector<int> train = hours_in_set(HourSet::kTrain, hours);
+  const std::vector<int> test = hours_in_set(HourSet::kTest, hours);
+  ASSERT_EQ(static_cast<int>(all.size()), hours);
+  EXPECT_EQ(train.size() + test.size(), all.size());
+  EXPECT_EQ(test.size(), 73u * 24u);  // every fifth day of 365
+  std::vector<int> seen(hours, 0);
+  for (int h : train) ++seen[static_cast<size_t>(h)];
+  for (int h : test) {
+    ++seen[static_cast<size_t>(h)];
+    EXPECT_EQ((h / 24) % 5, 4) << "hour " << h;
+  }
+  for (int h = 0; h < hours; ++h) EXPECT_EQ(seen[static_cast<size_t>(h)], 1) << "hour " << h;
+  // Too short for a test day.
+  EXPECT_TRUE(hours_in_set(HourSet::kTest, 24 * 4).empty());
+  EXPECT_EQ(hours_in_set(HourSet::kTrain, 24 * 4).size(), 96u);
+}
+
+TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {
+  for (HourSet set : {HourSet::kTrain, HourSet::kTest}) {
+    EnvConfig c;
+    c.agents = "4";
+    c.episode_steps = 2;
+    c.hours = set;
+    PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
+    for (std::uint64_t seed = 0; seed < 60; ++seed) {
+      env.reset(seed);
+      const bool test_day = (env.hour() / 24) % 5 == 4;
+      EXPECT_EQ(test_day, set == HourSet::kTest) << hour_set_name(set) << " hour " << env.hour();
+    }
+  }
+  // "all" draws exactly as before the split existed: hour = below(hours).
+  EnvConfig c;
+  c.agents = "4";
+  PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
+  env.reset(3);
+  Rng rng;
+  rng.seed(3);
+  EXPECT_EQ(env.hour(), static_cast<int>(rng.below(28 * 24)));
+}
+
+TEST(HourSets, DataWithoutATestDayIsAClearError) {
+  EnvConfig c;
+  c.agents = "4";
+  c.hours = HourSet::kTest;
+  EXPECT_ANY_THROW(PvEnv(FeederSpec{}, testing::builtin_load_data(3), c));
+}
+
+}  // namespace
+}  // namespace gridrl::env

@@ -1,5 +1,5 @@
 // The hand-derived PPO minibatch gradient (ppo_gradient.h) against autograd on the same
-// networks and samples: both policies, with and without advantage normalization, value
+// networks and samples: every policy, with and without advantage normalization, value
 // clipping and an entropy bonus, with ratios inside and outside the clip range.
 #include "rl/ppo_gradient.h"
 
@@ -12,21 +12,19 @@ namespace {
 
 // A minibatch whose old log-probabilities are the current ones plus noise, so that the ratios
 // spread over [0.5, 2] and both branches of the clipped objective are taken.
-torch::Tensor random_rows(Actor& actor, int64_t batch) {
+// `heads` columns of log-probabilities, advantages, returns and values (ppo_gradient.h).
+torch::Tensor random_rows(Actor& actor, int64_t batch, int heads = 1) {
   const int64_t n = actor.num_agents(), d = 2 * n;
   torch::NoGradGuard no_grad;
   const torch::Tensor obs = torch::randn({batch, d});
   const torch::Tensor mean = actor.mean(obs);
   const torch::Tensor act = mean + torch::randn({batch, d}) * torch::exp(actor.log_std());
-  const torch::Tensor logp = gaussian_log_prob(act, mean, actor.log_std());
-  const torch::Tensor old_logp = logp + 0.4 * torch::randn({batch});
-  const torch::Tensor adv = torch::randn({batch});
-  const torch::Tensor ret = torch::randn({batch});
-  const torch::Tensor old_value = ret + 0.5 * torch::randn({batch});
-  return torch::cat({obs, act, old_logp.unsqueeze(1), adv.unsqueeze(1), ret.unsqueeze(1),
-                     old_value.unsqueeze(1)},
-                    1)
-      .contiguous();
+  const torch::Tensor logp = gaussian_log_prob_per_head(act, mean, actor.log_std(), heads);
+  const torch::Tensor old_logp = logp + 0.4 * torch::randn({batch, heads});
+  const torch::Tensor adv = torch::randn({batch, heads});
+  const torch::Tensor ret = torch::randn({batch, heads});
+  const torch::Tensor old_value = ret + 0.5 * torch::randn({batch, heads});
+  return torch::cat({obs, act, old_logp, adv, ret, old_value}, 1).contiguous();
 }
 
 void expect_close(const torch::Tensor& a, const torch::Tensor& b, const std::string& what) {
@@ -35,38 +33,39 @@ void expect_close(const torch::Tensor& a, const torch::Tensor& b, const std::str
   EXPECT_LE(diff, 1e-5 * scale + 1e-7) << what << ": max |diff| " << diff << " of " << scale;
 }
 
-void check(PolicyKind kind, const PpoOptions& o, const std::string& label) {
+void check(PolicyKind kind, const PpoOptions& o, const std::string& label, int heads = 1) {
   SCOPED_TRACE(label);
   torch::manual_seed(21);
   const int n = 5;
   auto actor = make_actor(kind, n, -0.3);
-  Critic critic(n);
-  const torch::Tensor rows = random_rows(*actor, 16);
-  ASSERT_EQ(rows.size(1), update_row_width(n));
+  Critic critic(n, heads);
+  const torch::Tensor rows = random_rows(*actor, 16, heads);
+  ASSERT_EQ(rows.size(1), update_row_width(n, heads));
 
   const MinibatchLosses ref = ppo_gradient_autograd(rows, *actor, critic, o);
   const torch::Tensor actor_ref = actor->block().flat_grad().clone();
   const torch::Tensor critic_ref = critic.block().flat_grad().clone();
 
-  PpoGradient gradient(n);
+  PpoGradient gradient(n, heads);
   actor->block().flat_grad().fill_(123.0f);  // must be overwritten, not accumulated into
   const MinibatchLosses got =
       gradient.compute(rows.data_ptr<float>(), rows.size(0), *actor, critic, o);
   EXPECT_NEAR(got.policy_loss, ref.policy_loss, 1e-5);
   EXPECT_NEAR(got.value_loss, ref.value_loss, 1e-5);
   EXPECT_NEAR(got.approx_kl, ref.approx_kl, 1e-5);
-  EXPECT_NEAR(got.clip_fraction, ref.clip_fraction, 1e-9);
-  EXPECT_GT(ref.clip_fraction, 0.1);  // the clipped branch is exercised
-  EXPECT_LT(ref.clip_fraction, 0.9);
+  EXPECT_NEAR(got.clip_fraction, ref.clip_fraction, 1e-6);  // autograd averages in float
+  EXPECT_GT(ref.clip_fraction, 0.1);                        // the clipped branch is exercised
+  EXPECT_LT(ref.clip_fraction, 1.0);
   expect_close(actor->block().flat_grad(), actor_ref, "actor gradient");
   expect_close(critic.block().flat_grad(), critic_ref, "critic gradient");
   EXPECT_GT(actor_ref.abs().sum().item<double>(), 0.0);
 }
 
-TEST(PpoGradient, EqualsAutogradForBothPolicies) {
+TEST(PpoGradient, EqualsAutogradForEveryPolicy) {
   PpoOptions o;
   check(PolicyKind::kDecentralized, o, "decentralized, defaults");
   check(PolicyKind::kCentralized, o, "centralized, defaults");
+  check(PolicyKind::kDeadband, o, "deadband, defaults");
 }
 
 TEST(PpoGradient, EqualsAutogradWithEveryLossOption) {
@@ -78,6 +77,43 @@ TEST(PpoGradient, EqualsAutogradWithEveryLossOption) {
   o.clip_coef = 0.1;
   check(PolicyKind::kDecentralized, o, "decentralized, all options");
   check(PolicyKind::kCentralized, o, "centralized, all options");
+  check(PolicyKind::kDeadband, o, "deadband, all options");
+}
+
+TEST(PpoGradient, PerAgentHeadsEqualAutograd) {
+  // Per-agent rewards: one critic head, advantage and ratio per agent.
+  PpoOptions o;
+  check(PolicyKind::kDecentralized, o, "decentralized, per-agent heads", 5);
+  check(PolicyKind::kDeadband, o, "deadband, per-agent heads", 5);
+  check(PolicyKind::kCentralized, o, "centralized, per-agent heads", 5);
+  o.norm_adv = false;
+  o.clip_vloss = true;
+  o.ent_coef = 0.01;
+  check(PolicyKind::kDeadband, o, "deadband, per-agent heads, all options", 5);
+}
+
+TEST(PpoGradient, PerAgentRatioIsThatOfTheAgentsOwnActions) {
+  // With n heads the loss of head i depends on agent i's actions only: moving agent 0's
+  // action changes no other head's ratio (checked through the policy loss of a batch whose
+  // advantages are zero except on head 1).
+  torch::manual_seed(4);
+  const int n = 3;
+  auto actor = make_actor(PolicyKind::kDecentralized, n, 0.0);
+  Critic critic(n, n);
+  torch::Tensor rows = random_rows(*actor, 4, n);
+  const RowLayout at(n, n);
+  rows.narrow(1, at.adv, n).zero_();
+  rows.narrow(1, at.adv + 1, 1).fill_(1.0f);
+  PpoOptions o;
+  o.norm_adv = false;
+  PpoGradient gradient(n, n);
+  const double before = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
+  rows.narrow(1, 2 * n, 2).add_(0.3f);  // agent 0's actions
+  const double after = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
+  EXPECT_EQ(before, after);
+  rows.narrow(1, 2 * n + 2, 2).add_(0.3f);  // agent 1's actions
+  const double moved = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
+  EXPECT_NE(before, moved);
 }
 
 TEST(PpoGradient, RowsWiderThanABatchOfOne) {

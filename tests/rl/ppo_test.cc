@@ -23,6 +23,38 @@ TEST(Ppo, VectorizedGaeEqualsThePlainLoop) {
   EXPECT_TRUE(torch::allclose(fast.returns.to(torch::kFloat64), ref.returns, 1e-5, 1e-5));
 }
 
+TEST(Ppo, PerAgentGaeEqualsThePlainLoopPerAgent) {
+  // [T, K, H] rewards and values, dones [T, K] shared by the agents of an environment.
+  torch::manual_seed(6);
+  const int64_t t = 30, k = 3, h = 4;
+  const torch::Tensor rewards = torch::randn({t, k, h});
+  const torch::Tensor values = torch::randn({t, k, h});
+  const torch::Tensor dones = (torch::rand({t, k}) < 0.15).to(torch::kFloat32);
+  const torch::Tensor next_value = torch::randn({k, h});
+  const Gae fast = compute_gae(rewards, values, dones.unsqueeze(2), next_value, 0.99, 0.95);
+  for (int64_t i = 0; i < h; ++i) {
+    const Gae ref = compute_gae_reference(rewards.select(2, i), values.select(2, i), dones,
+                                          next_value.select(1, i), 0.99, 0.95);
+    EXPECT_TRUE(torch::allclose(fast.advantages.select(2, i).to(torch::kFloat64), ref.advantages,
+                                1e-5, 1e-5))
+        << "agent " << i;
+    EXPECT_TRUE(
+        torch::allclose(fast.returns.select(2, i).to(torch::kFloat64), ref.returns, 1e-5, 1e-5));
+  }
+}
+
+TEST(Ppo, LogProbPerHeadSumsToTheJointOne) {
+  torch::manual_seed(2);
+  const torch::Tensor mean = torch::randn({5, 6}), act = torch::randn({5, 6});
+  const torch::Tensor log_std = torch::randn({6}) * 0.3;
+  const torch::Tensor joint = gaussian_log_prob(act, mean, log_std);
+  const torch::Tensor per = gaussian_log_prob_per_head(act, mean, log_std, 3);
+  ASSERT_EQ(per.size(1), 3);
+  EXPECT_TRUE(torch::allclose(per.sum(1), joint, 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(gaussian_log_prob_per_head(act, mean, log_std, 1).squeeze(1), joint,
+                              1e-6, 1e-6));
+}
+
 TEST(Ppo, GaeByHand) {
   // One env, three steps, the episode ends after step 1: A_2 bootstraps on next_value, the
   // episode boundary stops the sum from leaking into A_1.

@@ -126,8 +126,19 @@ TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
 
 TEST_F(TrainerTest, AutogradAndClosedFormUpdatesTrainAlike) {
   // One iteration from the same start: the two gradient paths differ only in float rounding.
-  for (PolicyKind kind : {PolicyKind::kDecentralized, PolicyKind::kCentralized}) {
-    TrainSettings closed = small_settings(kind), autograd = small_settings(kind);
+  struct Case {
+    PolicyKind kind;
+    RewardMode reward;
+  };
+  for (const Case c : {Case{PolicyKind::kDecentralized, RewardMode::kGlobal},
+                       Case{PolicyKind::kCentralized, RewardMode::kGlobal},
+                       Case{PolicyKind::kDeadband, RewardMode::kGlobal},
+                       Case{PolicyKind::kDeadband, RewardMode::kLocal},
+                       Case{PolicyKind::kDecentralized, RewardMode::kLocal}}) {
+    const PolicyKind kind = c.kind;
+    TrainSettings closed = small_settings(kind);
+    closed.ppo.reward = c.reward;
+    TrainSettings autograd = closed;
     autograd.ppo.autograd_update = true;
     Trainer a(closed, builtin_data(), env::FeederSpec{}, 1);
     Trainer b(autograd, builtin_data(), env::FeederSpec{}, 1);
@@ -136,13 +147,44 @@ TEST_F(TrainerTest, AutogradAndClosedFormUpdatesTrainAlike) {
     EXPECT_NEAR(ma.policy_loss, mb.policy_loss, 1e-4);
     EXPECT_NEAR(ma.value_loss, mb.value_loss, 1e-4 * std::abs(mb.value_loss) + 1e-6);
     const torch::Tensor da = a.actor().block().flat(), db = b.actor().block().flat();
-    EXPECT_LT((da - db).abs().max().item<double>(), 1e-4) << policy_kind_name(kind);
+    EXPECT_LT((da - db).abs().max().item<double>(), 1e-4)
+        << policy_kind_name(kind) << " " << reward_mode_name(c.reward);
     EXPECT_GT((da - Trainer(closed, builtin_data(), env::FeederSpec{}, 1).actor().block().flat())
                   .abs()
                   .max()
                   .item<double>(),
               1e-3);  // and both did learn something
   }
+}
+
+TEST_F(TrainerTest, DeadbandWithPerAgentRewardsResumesExactly) {
+  TrainSettings s = small_settings(PolicyKind::kDeadband);
+  s.ppo.reward = RewardMode::kLocal;
+  s.ppo.init_log_std = default_init_log_std(PolicyKind::kDeadband);
+  const std::string full = temp_dir("deadband-full"), part = temp_dir("deadband-part");
+  {
+    Trainer t(s, builtin_data(), env::FeederSpec{}, 1);
+    EXPECT_EQ(t.critic().heads(), 6);
+    t.train(2, full, true);
+  }
+  {
+    Trainer t(s, builtin_data(), env::FeederSpec{}, 2);
+    t.train(1, part, true);
+  }
+  {
+    Trainer t(s, builtin_data(), env::FeederSpec{}, 2);
+    t.load_checkpoint(part + "/checkpoint.pt");
+    t.train(2, part, true);
+  }
+  EXPECT_EQ(deterministic_rows(read(full + "/metrics.csv")),
+            deterministic_rows(read(part + "/metrics.csv")));
+  const nlohmann::json j = read_json_file(full + "/policy.json");
+  EXPECT_EQ(j.at("policy"), "deadband");
+  EXPECT_EQ(j.at("ppo").at("reward"), "local");
+  EXPECT_EQ(j.at("actor_parameters"), 6 * 7);
+  // A global-reward trainer cannot load the per-agent critic.
+  Trainer global(small_settings(PolicyKind::kDeadband), builtin_data(), env::FeederSpec{}, 1);
+  EXPECT_THROW(global.load_checkpoint(full + "/checkpoint.pt"), Error);
 }
 
 TEST_F(TrainerTest, CheckpointRoundTrip) {

@@ -1,0 +1,142 @@
+#include "rl/deadband_actor.h"
+
+#include <cmath>
+
+#include "common/error.h"
+
+namespace gridrl::rl {
+namespace {
+
+constexpr double kVoltageScale = 0.05;  // x = (V - 1) / 0.05, as the state's s_V
+
+// The per-agent terms of one sample, shared by the forward and the backward pass.
+struct Terms {
+  float above_q, below_q, below_p, above_p;  // relu arguments (<= 0: inactive)
+};
+
+inline Terms terms(float x, const float* e) {
+  return {x - e[DeadbandActor::kBandHigh], -e[DeadbandActor::kBandLow] - x,
+          e[DeadbandActor::kPThreshold] - x, x - e[DeadbandActor::kPThreshold]};
+}
+
+inline void exp_thetas(const float* theta, float* e) {
+  for (int k = 0; k < DeadbandActor::kThetas; ++k) e[k] = std::exp(theta[k]);
+}
+
+}  // namespace
+
+bool DeadbandInit::IsValid(std::string* error) const {
+  const double values[] = {q_gain, q_high, q_low, p_curtail_gain, p_threshold, p_return_gain};
+  for (double v : values) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      *error = "every dead-band gain and threshold must be positive and finite";
+      return false;
+    }
+  }
+  return true;
+}
+
+DeadbandInit deadband_init_for(double dq_max_frac, double delta) {
+  DeadbandInit init;
+  // Integral Volt-VAR moves Q by 5 S per pu of voltage error per step; one unit of action
+  // moves it by dq_max_frac S; one unit of x is 0.05 pu.
+  init.q_gain = 5.0 * kVoltageScale / dq_max_frac;
+  init.p_threshold = delta / kVoltageScale;
+  return init;
+}
+
+DeadbandActor::DeadbandActor(int n, double init_log_std, const DeadbandInit& init)
+    : Actor(n, std::make_unique<ParameterBlock>(
+                   std::vector<std::vector<int64_t>>{{n, kThetas}, {2 * n}})) {
+  std::string why;
+  if (!init.IsValid(&why)) throw Error("dead-band actor: " + why);
+  torch::NoGradGuard no_grad;
+  float values[kThetas];
+  values[kGainHigh] = static_cast<float>(std::log(init.q_gain));
+  values[kBandHigh] = static_cast<float>(std::log(init.q_high));
+  values[kGainLow] = static_cast<float>(std::log(init.q_gain));
+  values[kBandLow] = static_cast<float>(std::log(init.q_low));
+  values[kCurtailGain] = static_cast<float>(std::log(init.p_curtail_gain));
+  values[kPThreshold] = static_cast<float>(std::log(init.p_threshold));
+  values[kReturnGain] = static_cast<float>(std::log(init.p_return_gain));
+  float* theta = block_->data(0);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < kThetas; ++k) theta[i * kThetas + k] = values[k];
+  }
+  block_->param(1).fill_(init_log_std);
+}
+
+std::string DeadbandActor::architecture() const {
+  return std::to_string(n_) +
+         " x dead-band (7 parameters: monotone Q and P increments of the "
+         "own voltage), Gaussian, learned log-std";
+}
+
+torch::Tensor DeadbandActor::mean(const torch::Tensor& obs) const {
+  const int64_t batch = obs.size(0);
+  const torch::Tensor x = -obs.view({batch, n_, 2}).select(2, 1);  // [B, n]
+  const torch::Tensor e = block_->param(0).exp();                  // [n, 7]
+  auto col = [&](int k) { return e.select(1, k); };
+  const torch::Tensor a_q = -col(kGainHigh) * torch::relu(x - col(kBandHigh)) +
+                            col(kGainLow) * torch::relu(-col(kBandLow) - x);
+  const torch::Tensor a_p = col(kReturnGain) * torch::relu(col(kPThreshold) - x) -
+                            col(kCurtailGain) * torch::relu(x - col(kPThreshold));
+  return torch::stack({a_p, a_q}, 2).reshape({batch, 2 * n_});
+}
+
+namespace deadband {
+
+void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+             float* out) {
+  float e[DeadbandActor::kThetas];
+  for (int64_t i = 0; i < n; ++i) {
+    exp_thetas(theta + i * DeadbandActor::kThetas, e);
+    for (int64_t b = 0; b < batch; ++b) {
+      const Terms t = terms(-x[b * x_stride + 2 * i + 1], e);
+      float a_q = 0, a_p = 0;
+      if (t.above_q > 0) a_q -= e[DeadbandActor::kGainHigh] * t.above_q;
+      if (t.below_q > 0) a_q += e[DeadbandActor::kGainLow] * t.below_q;
+      if (t.below_p > 0) a_p += e[DeadbandActor::kReturnGain] * t.below_p;
+      if (t.above_p > 0) a_p -= e[DeadbandActor::kCurtailGain] * t.above_p;
+      out[b * 2 * n + 2 * i] = a_p;
+      out[b * 2 * n + 2 * i + 1] = a_q;
+    }
+  }
+}
+
+void backward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+              const float* g, float* dtheta) {
+  using A = DeadbandActor;
+  float e[A::kThetas];
+  for (int64_t i = 0; i < n; ++i) {
+    exp_thetas(theta + i * A::kThetas, e);
+    double d[A::kThetas] = {0, 0, 0, 0, 0, 0, 0};
+    for (int64_t b = 0; b < batch; ++b) {
+      const Terms t = terms(-x[b * x_stride + 2 * i + 1], e);
+      const double g_p = g[b * 2 * n + 2 * i], g_q = g[b * 2 * n + 2 * i + 1];
+      // d(g e^theta relu(u)) / d theta: the gain's own e^theta, and u's threshold's.
+      if (t.above_q > 0) {
+        d[A::kGainHigh] -= g_q * e[A::kGainHigh] * t.above_q;
+        d[A::kBandHigh] += g_q * e[A::kGainHigh] * e[A::kBandHigh];
+      }
+      if (t.below_q > 0) {
+        d[A::kGainLow] += g_q * e[A::kGainLow] * t.below_q;
+        d[A::kBandLow] -= g_q * e[A::kGainLow] * e[A::kBandLow];
+      }
+      if (t.below_p > 0) {
+        d[A::kReturnGain] += g_p * e[A::kReturnGain] * t.below_p;
+        d[A::kPThreshold] += g_p * e[A::kReturnGain] * e[A::kPThreshold];
+      }
+      if (t.above_p > 0) {
+        d[A::kCurtailGain] -= g_p * e[A::kCurtailGain] * t.above_p;
+        d[A::kPThreshold] += g_p * e[A::kCurtailGain] * e[A::kPThreshold];
+      }
+    }
+    for (int k = 0; k < A::kThetas; ++k) {
+      dtheta[i * A::kThetas + k] += static_cast<float>(d[k]);
+    }
+  }
+}
+
+}  // namespace deadband
+}  // namespace gridrl::rl

@@ -1,0 +1,153 @@
+// The drift-free actor: exactly zero Q increment inside its dead band and non-increasing
+// increments in the voltage for any parameters (a property test over a grid of voltages),
+// no dependence on another agent's state, the hand-written forward and backward against
+// autograd, and the initial curve equal to integral Volt-VAR's.
+#include "rl/deadband_actor.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <vector>
+
+namespace gridrl::rl {
+namespace {
+
+// Observations whose agent i sees voltage v[i] (s_V = (1 - V) / 0.05); s_P random.
+torch::Tensor observations(const std::vector<float>& v, int n) {
+  const int64_t batch = static_cast<int64_t>(v.size());
+  torch::Tensor obs = torch::randn({batch, 2 * n});
+  for (int64_t b = 0; b < batch; ++b) {
+    for (int i = 0; i < n; ++i) obs[b][2 * i + 1] = (1.0f - v[static_cast<size_t>(b)]) / 0.05f;
+  }
+  return obs;
+}
+
+std::vector<float> voltage_grid() {
+  std::vector<float> v;
+  for (int k = 0; k <= 400; ++k) v.push_back(0.90f + 0.0005f * static_cast<float>(k));
+  return v;
+}
+
+void randomize(DeadbandActor& actor) {
+  torch::NoGradGuard g;
+  actor.block().param(0).normal_(0.0, 1.0);
+}
+
+TEST(DeadbandActor, ZeroQInsideTheBandAndMonotoneEverywhere) {
+  torch::manual_seed(5);
+  const int n = 8;
+  for (int trial = 0; trial < 20; ++trial) {
+    DeadbandActor actor(n, -1.0);
+    if (trial > 0) randomize(actor);
+    const std::vector<float> v = voltage_grid();
+    torch::NoGradGuard g;
+    const torch::Tensor mean = actor.mean(observations(v, n));
+    const float* theta = actor.block().data(0);
+    for (int i = 0; i < n; ++i) {
+      const float* t = theta + i * DeadbandActor::kThetas;
+      const double hi = 1 + 0.05 * std::exp(t[DeadbandActor::kBandHigh]);
+      const double lo = 1 - 0.05 * std::exp(t[DeadbandActor::kBandLow]);
+      const double p_threshold = 1 + 0.05 * std::exp(t[DeadbandActor::kPThreshold]);
+      for (size_t b = 0; b < v.size(); ++b) {
+        // Float rounding decides a point within 1e-5 pu of a threshold: no claim there.
+        auto near = [&](double threshold) { return std::fabs(v[b] - threshold) < 1e-5; };
+        if (near(hi) || near(lo) || near(p_threshold)) continue;
+        const float a_p = mean[static_cast<int64_t>(b)][2 * i].item<float>();
+        const float a_q = mean[static_cast<int64_t>(b)][2 * i + 1].item<float>();
+        if (v[b] >= lo && v[b] <= hi) {
+          EXPECT_EQ(a_q, 0.0f) << "V " << v[b] << " agent " << i;
+        }
+        if (v[b] > hi) {
+          EXPECT_LT(a_q, 0.0f);  // absorbs above the band
+        }
+        if (v[b] < lo) {
+          EXPECT_GT(a_q, 0.0f);  // injects below it
+        }
+        if (v[b] > p_threshold) {
+          EXPECT_LT(a_p, 0.0f);
+        }
+        if (v[b] < p_threshold) {
+          EXPECT_GT(a_p, 0.0f);
+        }
+        if (b == 0) continue;
+        const float prev_p = mean[static_cast<int64_t>(b - 1)][2 * i].item<float>();
+        const float prev_q = mean[static_cast<int64_t>(b - 1)][2 * i + 1].item<float>();
+        EXPECT_LE(a_q, prev_q + 1e-6f) << "Q increment rises with V at " << v[b];
+        EXPECT_LE(a_p, prev_p + 1e-6f) << "P increment rises with V at " << v[b];
+      }
+    }
+  }
+}
+
+TEST(DeadbandActor, InitialCurveIsIntegralVoltVar) {
+  // Integral Volt-VAR: Q/S changes by 5 (1.02 - V) per step above 1.02 pu (dead band
+  // 0.98..1.02); the environment moves Q/S by 0.2 per unit of action.
+  const DeadbandInit init = deadband_init_for(0.2, 0.03);
+  DeadbandActor actor(1, 0.0, init);
+  torch::NoGradGuard g;
+  const std::vector<float> v = {0.95f, 0.97f, 0.99f, 1.0f, 1.015f, 1.025f, 1.04f};
+  const torch::Tensor mean = actor.mean(observations(v, 1));
+  for (size_t b = 0; b < v.size(); ++b) {
+    const double error = v[b] < 0.98 ? 0.98 - v[b] : (v[b] > 1.02 ? 1.02 - v[b] : 0.0);
+    EXPECT_NEAR(0.2 * mean[static_cast<int64_t>(b)][1].item<double>(), 5 * error, 1e-5)
+        << "V " << v[b];
+  }
+  // P: curtailed only above 1 + delta.
+  EXPECT_GT(mean[5][0].item<float>(), 0.0f);  // 1.025
+  EXPECT_LT(mean[6][0].item<float>(), 0.0f);  // 1.04
+}
+
+TEST(DeadbandActor, HandWrittenPassesEqualAutograd) {
+  torch::manual_seed(9);
+  const int n = 6, batch = 32;
+  DeadbandActor actor(n, 0.0);
+  randomize(actor);
+  const torch::Tensor obs = torch::randn({batch, 2 * n});
+  const torch::Tensor weights = torch::randn({batch, 2 * n});
+  std::vector<float> out(static_cast<size_t>(batch * 2 * n));
+  deadband::forward(obs.data_ptr<float>(), 2 * n, batch, n, actor.block().data(0), out.data());
+  const torch::Tensor fast = torch::from_blob(out.data(), {batch, 2 * n}, torch::kFloat32);
+  EXPECT_TRUE(torch::allclose(fast, actor.mean(obs), 1e-5, 1e-6));
+
+  actor.block().zero_grad();
+  (actor.mean(obs) * weights).sum().backward();
+  const torch::Tensor ref = actor.block().flat_grad().narrow(0, 0, n * DeadbandActor::kThetas);
+  std::vector<float> dtheta(static_cast<size_t>(n * DeadbandActor::kThetas), 0.0f);
+  deadband::backward(obs.data_ptr<float>(), 2 * n, batch, n, actor.block().data(0),
+                     weights.data_ptr<float>(), dtheta.data());
+  const torch::Tensor got =
+      torch::from_blob(dtheta.data(), {n * DeadbandActor::kThetas}, torch::kFloat32);
+  EXPECT_TRUE(torch::allclose(got, ref, 1e-4, 1e-5));
+  EXPECT_GT(ref.abs().sum().item<float>(), 0.0f);
+}
+
+TEST(DeadbandActor, EachAgentSeesOnlyItsOwnVoltage) {
+  torch::manual_seed(2);
+  const int n = 4;
+  DeadbandActor actor(n, 0.0);
+  randomize(actor);
+  const torch::Tensor obs = torch::randn({3, 2 * n}).requires_grad_(true);
+  const torch::Tensor mean = actor.mean(obs);
+  for (int j = 0; j < n; ++j) {
+    const torch::Tensor grad =
+        torch::autograd::grad({mean.narrow(1, 2 * j, 2).sum()}, {obs}, {}, true)[0];
+    for (int i = 0; i < n; ++i) {
+      // Nothing of another agent's state, nor of the own s_P (the curve is of V alone).
+      EXPECT_EQ(grad.narrow(1, 2 * i, 1).abs().max().item<float>(), 0.0f);
+      if (i != j) {
+        EXPECT_EQ(grad.narrow(1, 2 * i + 1, 1).abs().max().item<float>(), 0.0f);
+      }
+    }
+  }
+}
+
+TEST(DeadbandActor, ParameterCountAndBadInit) {
+  EXPECT_EQ(DeadbandActor(16, 0).num_parameters(), 16 * 7);
+  DeadbandInit bad;
+  bad.q_gain = 0;
+  EXPECT_ANY_THROW(DeadbandActor(2, 0, bad));
+}
+
+}  // namespace
+}  // namespace gridrl::rl
