@@ -63,7 +63,7 @@ class JsonConfig : public CLI::Config {
 
 struct TrainOptions {
   ProblemOptions problem;
-  std::string policy = "decentralized";
+  std::string policy = "deadband";  // the best method found (docs/learning.md)
   int iterations = 10;
   std::uint64_t seed = 1;
   std::string out;
@@ -72,7 +72,8 @@ struct TrainOptions {
   bool quiet = false;
   rl::PpoOptions ppo = [] {
     rl::PpoOptions p;
-    p.init_log_std = NAN;  // unset: the policy kind's default (settings_for)
+    p.init_log_std = NAN;               // unset: the policy kind's default (settings_for)
+    p.reward = rl::RewardMode::kLocal;  // the best method found; the paper's is global
     return p;
   }();
 };
@@ -106,7 +107,7 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
   cmd->add_option("--clip-vloss", p->clip_vloss, "Clip the value update too (true/false)")
       ->capture_default_str();
   cmd->add_option("--init-log-std", p->init_log_std,
-                  "Initial log-std of every action (default: 0 for the paper's networks, -1.5 "
+                  "Initial log-std of every action (default: 0 for the paper's networks, -2.5 "
                   "for deadband)");
   cmd->add_option("--reward", p->reward,
                   "Credit assignment: global (the paper: every agent learns from the system-wide "
@@ -115,7 +116,8 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, rl::RewardMode>{{"global", rl::RewardMode::kGlobal},
                                                 {"local", rl::RewardMode::kLocal}},
-          CLI::ignore_case));
+          CLI::ignore_case))
+      ->default_str("local");
   cmd->add_flag("--autograd-update", p->autograd_update,
                 "Minibatch gradients through LibTorch autograd instead of the closed form "
                 "(same numbers to float rounding, slower)");
@@ -190,10 +192,14 @@ void register_train(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<TrainOptions>();
   auto* cmd = app.add_subcommand(
       "train",
-      "Train a PV-inverter policy with PPO and a centralized critic (the paper's §V):\n"
-      "decentralized = one 2-4-4-2 tanh network per agent on its own (s_P, s_V); centralized\n"
-      "= one 2n-64-64-2n network. Writes DIR/metrics.csv (one row per iteration),\n"
-      "DIR/policy.json and DIR/checkpoint.pt after every iteration. Same seed, same numbers.");
+      "Train a PV-inverter policy with PPO and a centralized critic. The default method\n"
+      "(--policy deadband --reward local) gives each agent a drift-free dead-band curve of its\n"
+      "own voltage that starts at integral Volt-VAR and learns from its own reward; the\n"
+      "paper's method is --policy decentralized --reward global (one 2-4-4-2 tanh network per\n"
+      "agent on its own (s_P, s_V), the system-wide reward); centralized = one 2n-64-64-2n\n"
+      "network. Episodes are drawn from the training hours (--hours train). Writes\n"
+      "DIR/metrics.csv (one row per iteration), DIR/policy.json and DIR/checkpoint.pt after\n"
+      "every iteration. Same seed, same numbers.");
   o->problem.hours = "train";  // a policy is judged on hours it never trained on
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--policy", o->policy,

@@ -126,8 +126,9 @@ struct DeadbandInit;
 std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
                                   const DeadbandInit* deadband = nullptr);
 // The initial log-std a policy kind trains from unless the user sets one: 0 (std 1, the
-// paper's networks) or -1.5 for the dead-band actor, whose exploration noise is integrated
-// into the setpoints by a policy that already acts sensibly.
+// paper's networks) or -2.5 (std 0.08) for the dead-band actor, which starts at a sensible
+// rule: its exploration noise is integrated into the setpoints, and larger noise made the
+// learned curve worse than the rule it started from (docs/learning.md).
 double default_init_log_std(PolicyKind kind);
 
 // Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:

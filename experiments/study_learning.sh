@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Learned control against today's rules, judged on hours it never trained on: over the grid
+# scenario mode x delta x k, the default learning method (`gridrl train` with no method
+# options) beside the paper's (decentralized 2-4-4-2 MLPs on the global reward), MPPT and
+# integral Volt-VAR, every controller on the same test-hour episodes. Writes
+#   $OUT/sensitivity.csv  one row per case and controller (the joint-vs-Q study's columns)
+#   $OUT/drift.csv        the default policy's violations with 100- and 1000-step episodes
+#   $OUT/seeds.csv        the default method with several seeds on the first case
+# and the report's bar charts. Re-running resumes finished or interrupted training runs (to
+# ITERATIONS) and re-evaluates; JOBS cases run side by side.
+source "$(dirname "$0")/common.sh"
+OUT=${OUT:-$ROOT/out/study_learning}
+ITERATIONS=${ITERATIONS:-150}        # default method
+PAPER_ITERATIONS=${PAPER_ITERATIONS:-$ITERATIONS}
+EPISODES=${EPISODES:-50}
+MODES=${MODES:-paper solar}
+DELTAS=${DELTAS:-0.03 0.05}
+KS=${KS:-2 4 6}
+SEEDS=${SEEDS:-1 2 3}               # for the first case (mode, delta, k of the lists' heads)
+JOBS=${JOBS:-2}
+PAPER=${PAPER:-1}                    # 0: skip the paper's method
+PY=/usr/bin/python3
+mkdir -p "$OUT"
+HEADER="scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s"
+
+row() {  # scenario delta k controller summary.json
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
+}
+
+train() {  # dir iterations args...: train, or resume what a previous run left
+  local dir=$1 iterations=$2
+  shift 2
+  if [ -f "$dir/checkpoint.pt" ]; then
+    "$GRIDRL" train --resume "$dir" --iterations "$iterations" --quiet
+  else
+    "$GRIDRL" train "${FEEDER[@]}" "$@" --iterations "$iterations" --out "$dir" --quiet
+  fi
+}
+
+evaluate() {  # out_dir controller settings...
+  local out=$1 controller=$2
+  shift 2
+  "$GRIDRL" -q evaluate "${FEEDER[@]}" "$@" --controller "$controller" --episodes "$EPISODES" \
+    --seed 100000 --hours test --out "$out" > /dev/null
+}
+
+run_case() {  # mode delta k
+  local mode=$1 delta=$2 k=$3
+  local dir=$OUT/$mode-d$delta-k$k
+  local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
+  mkdir -p "$dir"
+  train "$dir/default" "$ITERATIONS" "${TRAIN_EXTRA[@]}" "${settings[@]}" --seed 1
+  [ "$PAPER" = 1 ] && train "$dir/paper" "$PAPER_ITERATIONS" "${settings[@]}" \
+    --policy decentralized --reward global --seed 1
+  local rows=$dir/rows.csv
+  : > "$rows.tmp"
+  for c in none voltvar-integral "policy:$dir/default" "policy:$dir/paper"; do
+    local name=${c##*/}
+    [ "$name" = paper ] && [ "$PAPER" != 1 ] && continue
+    [ "$name" = none ] && name=mppt
+    evaluate "$dir/eval-$name" "$c" "${settings[@]}"
+    row "$mode" "$delta" "$k" "$name" "$dir/eval-$name/summary.json" >> "$rows.tmp"
+  done
+  # Drift: the same episodes ten times longer.
+  evaluate "$dir/eval-default-1000" "policy:$dir/default" "${settings[@]}" --episode-steps 1000
+  "$PY" -c 'import json,sys; a=json.load(open(sys.argv[4])); b=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:4]+[str(a["final_violation_fraction"]),str(b["final_violation_fraction"]),str(a["v_min_pu"]),str(b["v_min_pu"])]))' \
+    "$mode" "$delta" "$k" "$dir/eval-default/summary.json" "$dir/eval-default-1000/summary.json" \
+    > "$dir/drift.csv"
+  mv "$rows.tmp" "$rows"
+  echo "done: $mode delta=$delta k=$k"
+}
+
+run_seed() {  # seed: the default method on the first case
+  local seed=$1 mode delta k
+  read -r mode _ <<< "$MODES"; read -r delta _ <<< "$DELTAS"; read -r k _ <<< "$KS"
+  local dir=$OUT/seeds/seed$seed
+  local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
+  train "$dir/default" "$ITERATIONS" "${TRAIN_EXTRA[@]}" "${settings[@]}" --seed "$seed"
+  evaluate "$dir/eval" "policy:$dir/default" "${settings[@]}"
+  row "$mode" "$delta" "$k" "default-seed$seed" "$dir/eval/summary.json" > "$dir/row.csv"
+  echo "done: seed $seed"
+}
+
+running=0
+launch() {  # runs "$@" in the background, at most JOBS at a time
+  if [ "$running" -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
+  "$@" &
+  running=$((running + 1))
+}
+for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
+  launch run_case "$mode" "$delta" "$k"
+done; done; done
+for seed in $SEEDS; do launch run_seed "$seed"; done
+wait
+
+{ echo "$HEADER"
+  for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
+    cat "$OUT/$mode-d$delta-k$k/rows.csv"
+  done; done; done; } > "$OUT/sensitivity.csv.tmp"
+mv "$OUT/sensitivity.csv.tmp" "$OUT/sensitivity.csv"
+{ echo "scenario,delta,k,final_violation_fraction_100,final_violation_fraction_1000,v_min_pu_100,v_min_pu_1000"
+  for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
+    cat "$OUT/$mode-d$delta-k$k/drift.csv"
+  done; done; done; } > "$OUT/drift.csv"
+{ echo "$HEADER"; for seed in $SEEDS; do cat "$OUT/seeds/seed$seed/row.csv"; done; } > "$OUT/seeds.csv"
+"$GRIDRL" report "$OUT" > /dev/null
+echo "wrote $OUT/sensitivity.csv, drift.csv, seeds.csv; figures in $OUT/figures"
