@@ -118,6 +118,11 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
                                                 {"local", rl::RewardMode::kLocal}},
           CLI::ignore_case))
       ->default_str("local");
+  cmd->add_option("--neighbor-weight", p->neighbor_weight,
+                  "With --reward local: agent i's reward also counts this weight times the mean "
+                  "of the other agents' voltage penalties, weighted by how much i's reactive "
+                  "power moves their voltage (0: its own terms only)")
+      ->capture_default_str();
   cmd->add_flag("--autograd-update", p->autograd_update,
                 "Minibatch gradients through LibTorch autograd instead of the closed form "
                 "(same numbers to float rounding, slower)");

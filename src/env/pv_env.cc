@@ -126,6 +126,7 @@ void PvEnv::build_agents() {
   prev_load_q_.assign(n, 0);
   observation_.assign(2 * n, 0.0);
   agent_rewards_.assign(n, 0.0);
+  agent_voltage_terms_.assign(n, 0.0);
 }
 
 double PvEnv::load_p_kw(int i) const {
@@ -238,12 +239,14 @@ StepResult PvEnv::finish_step() {
     r.powerflow_failed = true;
     r.reward = config_.failure_penalty;
     std::fill(agent_rewards_.begin(), agent_rewards_.end(), config_.failure_penalty);
+    std::fill(agent_voltage_terms_.begin(), agent_voltage_terms_.end(), config_.failure_penalty);
     r.done = true;
     return r;  // the observation keeps the last valid state
   }
   update_observation();
   double sum = 0;
   for (size_t i = 0; i < agents_.size(); ++i) {
+    agent_voltage_terms_[i] = std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
     agent_rewards_[i] = agent_reward_now(static_cast<int>(i));
     sum += agent_rewards_[i];
   }
@@ -292,6 +295,41 @@ double PvEnv::reward_now() const {
   double sum = 0;
   for (int i = 0; i < num_agents(); ++i) sum += agent_reward_now(i);
   return sum / static_cast<double>(agents_.size());
+}
+
+}  // namespace gridrl::env
+
+namespace gridrl::env {
+
+std::vector<double> PvEnv::voltage_sensitivity() {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  const size_t n = agents_.size();
+  const std::vector<double> v0 = v_pu_;
+  std::vector<double> m(n * n, 0.0);
+  constexpr double kProbe = 0.01;  // of S_i: small enough to be linear, large against 1e-4
+  powerflow::SolveOptions tight = solve_options_;
+  tight.tolerance = std::min(solve_options_.tolerance, 1e-9);
+  auto solve = [&](const char* what) {
+    if (!pf.solve(tight).converged()) throw Error(std::string("voltage sensitivity: ") + what);
+  };
+  solve("the present state does not solve");
+  const std::vector<double> base = [&] {
+    std::vector<double> v(n);
+    for (size_t j = 0; j < n; ++j) v[j] = measure_voltage_pu(pf, agents_[j]);
+    return v;
+  }();
+  for (size_t i = 0; i < n; ++i) {
+    const double dq = kProbe * agents_[i].s_kva;
+    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -(q_kvar_[i] + dq));
+    solve("a probe's power flow failed");
+    for (size_t j = 0; j < n; ++j) {
+      m[i * n + j] = (measure_voltage_pu(pf, agents_[j]) - base[j]) / kProbe;
+    }
+    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
+  }
+  solve("the present state does not solve");
+  v_pu_ = v0;  // the state as measured before (same setpoints, its own tolerance)
+  return m;
 }
 
 }  // namespace gridrl::env

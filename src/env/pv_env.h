@@ -74,8 +74,15 @@ class PvEnv {
   double reward_now() const;
   // Agent i's own terms R_V,i + mu_i R_P,i of the present state; the reward is their mean.
   double agent_reward_now(int i) const;
-  // The last step's per-agent rewards (each config.failure_penalty after a failed step).
+  // The last step's per-agent rewards (each config.failure_penalty after a failed step) and
+  // their voltage terms R_V,i alone (likewise).
   const std::vector<double>& agent_rewards() const { return agent_rewards_; }
+  const std::vector<double>& agent_voltage_terms() const { return agent_voltage_terms_; }
+  // How much each agent's reactive power moves the others' voltages at the present state:
+  // row i holds dV_j / d(Q_i / S_i) in pu for every agent j (a 1% of S_i probe of Q_i, one
+  // power flow per agent). The state, setpoints and observation are left as they were.
+  // Throws Error when a probe's power flow fails.
+  std::vector<double> voltage_sensitivity();
   bool violates(int i) const;  // |1 - V_i| > delta
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
@@ -109,6 +116,7 @@ class PvEnv {
   bool last_failed_ = false;
   long long failures_ = 0;
   std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_, agent_rewards_;
+  std::vector<double> agent_voltage_terms_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
   // Regulator and capacitor states: the script's own (settle_regulators off, or nothing to

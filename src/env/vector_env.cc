@@ -27,7 +27,7 @@ void VectorEnv::reset(std::uint64_t seed, double* observations) {
 }
 
 void VectorEnv::step(const double* actions, double* observations, double* rewards, bool* dones,
-                     bool* failed, double* agent_rewards) {
+                     bool* failed, double* agent_rewards, double* agent_voltage_terms) {
   const int n = num_agents();
   const int obs = observation_size();
   const int act = 2 * num_agents();
@@ -39,6 +39,10 @@ void VectorEnv::step(const double* actions, double* observations, double* reward
     failed[k] = r.powerflow_failed;
     if (agent_rewards != nullptr) {
       std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), agent_rewards + k * n);
+    }
+    if (agent_voltage_terms != nullptr) {
+      std::copy(e.agent_voltage_terms().begin(), e.agent_voltage_terms().end(),
+                agent_voltage_terms + k * n);
     }
     if (r.done) e.reset();
     std::copy(e.observation().begin(), e.observation().end(), observations + k * obs);

@@ -25,10 +25,11 @@ class VectorEnv {
 
   // Resets every environment (env k with seed + k); observations: num_envs x obs_size.
   void reset(std::uint64_t seed, double* observations);
-  // actions: num_envs x (2 n); rewards, dones, failed: num_envs each; agent_rewards (unless
-  // null): num_envs x n, each environment's per-agent rewards (PvEnv::agent_rewards).
+  // actions: num_envs x (2 n); rewards, dones, failed: num_envs each; agent_rewards (unless  //
+  // null): num_envs x n, each environment's per-agent rewards (PvEnv::agent_rewards);
+  // agent_voltage_terms likewise (PvEnv::agent_voltage_terms).
   void step(const double* actions, double* observations, double* rewards, bool* dones, bool* failed,
-            double* agent_rewards = nullptr);
+            double* agent_rewards = nullptr, double* agent_voltage_terms = nullptr);
 
  private:
   std::vector<std::unique_ptr<PvEnv>> envs_;

@@ -39,6 +39,12 @@ bool PpoOptions::IsValid(std::string* error) const {
   if (!(vf_coef >= 0) || !(ent_coef >= 0)) return fail("vf_coef and ent_coef must be >= 0");
   if (!(max_grad_norm > 0)) return fail("max_grad_norm must be > 0");
   if (!std::isfinite(init_log_std)) return fail("init_log_std must be finite");
+  if (!(neighbor_weight >= 0 && neighbor_weight <= 10)) {
+    return fail("neighbor_weight must be in [0, 10]");
+  }
+  if (neighbor_weight > 0 && reward != RewardMode::kLocal) {
+    return fail("neighbor_weight needs the local reward (--reward local)");
+  }
   return true;
 }
 

@@ -41,6 +41,9 @@ struct PpoOptions {
   // (ppo_gradient.h): the same numbers to float rounding, ~5x slower at n = 16.
   bool autograd_update = false;
   RewardMode reward = RewardMode::kGlobal;  // credit assignment (above)
+  // local only: agent i's reward also gets this weight times the electrically weighted mean
+  // of the other agents' voltage terms (neighbour_coupling in trainer.h); 0: its own alone.
+  double neighbor_weight = 0.0;
 
   bool IsValid(std::string* error) const;
 };

@@ -80,6 +80,7 @@ nlohmann::json ppo_json(const PpoOptions& o) {
   j["init_log_std"] = o.init_log_std;
   j["autograd_update"] = o.autograd_update;
   j["reward"] = reward_mode_name(o.reward);
+  j["neighbor_weight"] = o.neighbor_weight;
   return j;
 }
 
@@ -101,8 +102,10 @@ PpoOptions ppo_from_json(const nlohmann::json& j) {
   o.norm_adv = j.at("norm_adv").get<bool>();
   o.clip_vloss = j.at("clip_vloss").get<bool>();
   o.init_log_std = j.at("init_log_std").get<double>();
-  o.autograd_update = j.value("autograd_update", false);      // absent before it existed
-  o.reward = parse_reward_mode(j.value("reward", "global"));  // likewise
+  o.autograd_update = j.value(
+      "autograd_update", false);  // absent before it existed  o.reward =
+                                  // parse_reward_mode(j.value("reward", "global"));  // likewise
+  o.neighbor_weight = j.value("neighbor_weight", 0.0);
   return o;
 }
 

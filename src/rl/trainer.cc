@@ -2,6 +2,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -100,6 +101,15 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   act_d_.assign(static_cast<size_t>(k * d), 0.0);
   rew_d_.assign(static_cast<size_t>(k), 0.0);
   agent_rew_d_.assign(static_cast<size_t>(k * n_), 0.0);
+  if (settings_.ppo.neighbor_weight > 0) {
+    agent_v_d_.assign(static_cast<size_t>(k * n_), 0.0);
+    // The coupling of one reset state (the sensitivity varies little with the operating
+    // point); the environment is rebuilt before the first rollout, so no history remains.
+    env::PvEnv& e = venv_->env(0);
+    e.reset(settings_.seed);
+    coupling_ = neighbour_coupling(e.voltage_sensitivity(), n_);
+    venv_fresh_ = false;
+  }
   done_b_.reset(new bool[static_cast<size_t>(k)]);
   failed_b_.reset(new bool[static_cast<size_t>(k)]);
 }
@@ -177,7 +187,9 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
     act_view.copy_(action);
     record_state_metrics();
     venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(),
-                local ? agent_rew_d_.data() : nullptr);
+                local ? agent_rew_d_.data() : nullptr,
+                coupling_.empty() ? nullptr : agent_v_d_.data());
+    if (!coupling_.empty()) add_neighbour_terms();
     for (int k = 0; k < envs_; ++k) {
       const size_t kk = static_cast<size_t>(k);
       if (local) {
@@ -207,6 +219,41 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
     last_rollout_.partial_scaled_sum += ret[k] * episode_steps / len[k];
     ++last_rollout_.partial;
   }
+}
+
+void Trainer::add_neighbour_terms() {
+  const size_t n = static_cast<size_t>(n_);
+  const double w = settings_.ppo.neighbor_weight;
+  for (size_t k = 0; k < static_cast<size_t>(envs_); ++k) {
+    const double* rv = agent_v_d_.data() + k * n;
+    double* r = agent_rew_d_.data() + k * n;
+    for (size_t i = 0; i < n; ++i) {
+      const double* c = coupling_.data() + i * n;
+      double sum = 0;
+      for (size_t j = 0; j < n; ++j) sum += c[j] * rv[j];
+      r[i] += w * sum;
+    }
+  }
+}
+
+std::vector<double> neighbour_coupling(const std::vector<double>& m, int n) {
+  const size_t nn = static_cast<size_t>(n);
+  if (m.size() != nn * nn) throw Error("neighbour_coupling: the matrix is not n x n");
+  std::vector<double> w(nn * nn, 0.0);
+  for (size_t i = 0; i < nn; ++i) {
+    const double own = m[i * nn + i];
+    if (!(own > 0)) continue;  // an agent whose Q does not move its own voltage: no neighbours
+    double sum = 0;
+    for (size_t j = 0; j < nn; ++j) {
+      if (j == i) continue;
+      w[i * nn + j] = std::max(0.0, m[i * nn + j] / own);
+      sum += w[i * nn + j];
+    }
+    if (sum > 0) {
+      for (size_t j = 0; j < nn; ++j) w[i * nn + j] /= sum;
+    }
+  }
+  return w;
 }
 
 namespace {

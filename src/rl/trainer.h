@@ -33,6 +33,13 @@ namespace gridrl::rl {
 
 extern const char* const kMetricsHeader;
 
+// The spatial discount of the neighbour reward term: from a voltage sensitivity matrix
+// m[i * n + j] = dV_j / dQ_i (PvEnv::voltage_sensitivity), w[i * n + j] = max(0, m_ij / m_ii)
+// for j != i, 0 on the diagonal, each row scaled to sum 1 (a row of zeros stays zero). In a
+// radial feeder m_ij / m_ii is the share of i's path reactance that j's path shares: 1 for an
+// agent on the same service, falling with electrical distance.
+std::vector<double> neighbour_coupling(const std::vector<double>& m, int n);
+
 struct IterationMetrics {
   int iteration = 0;
   long long env_steps = 0;         // total so far
@@ -96,8 +103,9 @@ class Trainer {
   void write_outputs(const std::string& out_dir) const;
   // Gradient (by hand, ppo_gradient.h), joint clip and Adam on `batch` rows of the buffer.
   UpdateStats minibatch_step(const float* rows, int64_t batch);
-
   void fresh_environments();
+  // agent_rew_d_ += neighbor_weight x coupling_ x agent_v_d_, per environment.
+  void add_neighbour_terms();
 
   TrainSettings settings_;
   std::shared_ptr<const data::LoadData> data_;
@@ -122,7 +130,8 @@ class Trainer {
   torch::Tensor obs_, actions_, logprobs_, values_, rewards_, dones_, next_value_, noise_;
   // Update input: one row per sample, ppo_gradient.h's RowLayout.
   torch::Tensor rows_;
-  std::vector<double> obs_d_, act_d_, rew_d_, agent_rew_d_;
+  std::vector<double> obs_d_, act_d_, rew_d_, agent_rew_d_, agent_v_d_;
+  std::vector<double> coupling_;  // neighbour_coupling, n x n (empty: no neighbour term)
   std::unique_ptr<bool[]> done_b_, failed_b_;
   RolloutSummary last_rollout_;
 };

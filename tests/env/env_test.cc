@@ -277,3 +277,28 @@ TEST(HourSets, DataWithoutATestDayIsAClearError) {
 
 }  // namespace
 }  // namespace gridrl::env
+
+namespace gridrl::env {
+namespace {
+
+TEST(PvEnv, VoltageSensitivityLeavesTheStateAndIsPositiveOnTheDiagonal) {
+  EnvConfig c;
+  c.agents = "6";
+  PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
+  env.reset(5);
+  const std::vector<double> obs = env.observation();
+  const std::vector<double> m = env.voltage_sensitivity();
+  ASSERT_EQ(m.size(), 36u);
+  for (int i = 0; i < 6; ++i) {
+    const double own = m[static_cast<size_t>(i * 6 + i)];
+    EXPECT_GT(own, 1e-4) << "injecting Q raises the own voltage, agent " << i;
+    for (int j = 0; j < 6; ++j) EXPECT_TRUE(std::isfinite(m[static_cast<size_t>(i * 6 + j)]));
+  }
+  EXPECT_EQ(env.observation(), obs);
+  // The environment steps on as before.
+  std::vector<double> hold(12, 0.0);
+  EXPECT_FALSE(env.step(hold.data()).powerflow_failed);
+}
+
+}  // namespace
+}  // namespace gridrl::env

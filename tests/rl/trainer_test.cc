@@ -265,3 +265,47 @@ TEST_F(TrainerTest, TrainedPolicyEvaluatesDeterministicallyAndChecksAgents) {
 
 }  // namespace
 }  // namespace gridrl::rl
+
+namespace gridrl::rl {
+namespace {
+
+TEST(NeighbourCoupling, RowsAreNormalizedPositiveSensitivityRatios) {
+  // dV_j / dQ_i: agent 0 moves agent 1 by half its own, agent 2 the wrong way (ignored);
+  // agent 1 moves agent 0 by a quarter; agent 2 moves nobody, itself included.
+  const std::vector<double> m = {2, 1, -0.5, 1, 4, 0, 0, 0, 0};
+  const std::vector<double> w = neighbour_coupling(m, 3);
+  const std::vector<double> expected = {0, 1, 0, 1, 0, 0, 0, 0, 0};
+  ASSERT_EQ(w.size(), expected.size());
+  for (size_t i = 0; i < w.size(); ++i) EXPECT_DOUBLE_EQ(w[i], expected[i]) << i;
+  const std::vector<double> m2 = {1, 0.5, 0.25, 0.5, 1, 0.5, 0.25, 0.5, 1};
+  const std::vector<double> w2 = neighbour_coupling(m2, 3);
+  EXPECT_NEAR(w2[1], 2.0 / 3, 1e-12);  // 0.5 / (0.5 + 0.25)
+  EXPECT_NEAR(w2[2], 1.0 / 3, 1e-12);
+  EXPECT_ANY_THROW(neighbour_coupling(m2, 2));
+}
+
+TEST_F(TrainerTest, NeighbourRewardTermTrainsDeterministically) {
+  TrainSettings s = small_settings(PolicyKind::kDeadband);
+  s.ppo.reward = RewardMode::kLocal;
+  s.ppo.neighbor_weight = 0.5;
+  Trainer a(s, builtin_data(), env::FeederSpec{}, 1);
+  Trainer b(s, builtin_data(), env::FeederSpec{}, 2);
+  const IterationMetrics ma = a.run_iteration(), mb = b.run_iteration();
+  EXPECT_TRUE(std::isfinite(ma.value_loss));
+  EXPECT_EQ(ma.value_loss, mb.value_loss);
+  EXPECT_EQ(ma.mean_episode_reward, mb.mean_episode_reward);
+  // The neighbour term changes what the critic is fitted to, not the rollout.
+  TrainSettings own = s;
+  own.ppo.neighbor_weight = 0;
+  Trainer c(own, builtin_data(), env::FeederSpec{}, 1);
+  const IterationMetrics mc = c.run_iteration();
+  EXPECT_EQ(ma.mean_episode_reward, mc.mean_episode_reward);
+  EXPECT_NE(ma.value_loss, mc.value_loss);
+  // It needs the local reward.
+  TrainSettings global = small_settings(PolicyKind::kDeadband);
+  global.ppo.neighbor_weight = 0.5;
+  EXPECT_THROW(Trainer(global, builtin_data(), env::FeederSpec{}, 1), Error);
+}
+
+}  // namespace
+}  // namespace gridrl::rl
