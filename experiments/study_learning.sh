@@ -6,7 +6,8 @@
 #   $OUT/sensitivity.csv  one row per case and controller (the joint-vs-Q study's columns)
 #   $OUT/drift.csv        the default policy's violations with 100- and 1000-step episodes
 #   $OUT/seeds.csv        the default method with several seeds on the first case
-# and the report's bar charts. Re-running resumes finished or interrupted training runs (to
+# and the report's bar charts, and for the first case the voltage profiles and P/p_env
+# histogram of every controller ($OUT/<case>/compare/figures). Re-running resumes finished or interrupted training runs (to
 # ITERATIONS) and re-evaluates; JOBS cases run side by side.
 source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/study_learning}
@@ -104,4 +105,12 @@ mv "$OUT/sensitivity.csv.tmp" "$OUT/sensitivity.csv"
   done; done; done; } > "$OUT/drift.csv"
 { echo "$HEADER"; for seed in $SEEDS; do cat "$OUT/seeds/seed$seed/row.csv"; done; } > "$OUT/seeds.csv"
 "$GRIDRL" report "$OUT" > /dev/null
+# The all-agent comparison of the first case: final-step voltage profiles and P/p_env.
+read -r mode _ <<< "$MODES"; read -r delta _ <<< "$DELTAS"; read -r k _ <<< "$KS"
+first=$OUT/$mode-d$delta-k$k
+mkdir -p "$first/compare"
+for name in mppt voltvar-integral default paper; do
+  [ -d "$first/eval-$name" ] && ln -sfn "../eval-$name" "$first/compare/$name"
+done
+"$GRIDRL" report "$first/compare" > /dev/null
 echo "wrote $OUT/sensitivity.csv, drift.csv, seeds.csv; figures in $OUT/figures"

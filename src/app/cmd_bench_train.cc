@@ -84,6 +84,10 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
   cmd->add_option("--num-envs", settings->ppo.num_envs, "Environments")->capture_default_str();
   cmd->add_flag("--autograd-update", settings->ppo.autograd_update,
                 "Time the autograd gradient instead of the closed form");
+  auto reward = std::make_shared<std::string>("global");
+  cmd->add_option("--reward", *reward, "global (one critic head) | local (one head per agent)")
+      ->check(CLI::IsMember({"global", "local"}))
+      ->capture_default_str();
   cmd->add_option("--repeats", *repeats, "Repeats (median)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -98,11 +102,13 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
     settings->problem.feeder_seed = problem->feeder_seed;
     settings->problem.config = problem_config(*problem);
     settings->policy = rl::parse_policy_kind(*policy);
+    settings->ppo.reward = rl::parse_reward_mode(*reward);
     const TrainBench b = run(*problem, *settings, *repeats, *threads);
     if (*json) {
       nlohmann::json j;
       j["bench"] = "train";
       j["policy"] = *policy;
+      j["reward"] = *reward;
       j["agents"] = b.agents;
       j["actor_parameters"] = b.actor_parameters;
       j["critic_parameters"] = b.critic_parameters;
@@ -115,8 +121,9 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       j["iteration_s"] = b.iteration_s;
       std::printf("%s\n", j.dump().c_str());
     } else {
-      std::printf("policy        %s, %d agents (%lld actor / %lld critic parameters)\n",
-                  policy->c_str(), b.agents, b.actor_parameters, b.critic_parameters);
+      std::printf("policy        %s, %s reward, %d agents (%lld actor / %lld critic parameters)\n",
+                  policy->c_str(), reward->c_str(), b.agents, b.actor_parameters,
+                  b.critic_parameters);
       std::printf("update_s      %8.4f   %d samples, minibatch %d, %d epochs, one thread\n",
                   b.update_s, settings->ppo.steps_per_update, settings->ppo.minibatch_size,
                   settings->ppo.epochs);

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Which learning method: actor (the paper's MLP or the dead-band actor) x credit assignment
+# (global reward, per-agent reward, per-agent plus neighbours), each trained ITERATIONS on
+# training hours and judged on the same test-hour episodes, on a few cases of the grid.
+# Writes $OUT/methods.csv (one row per case and method). Re-running resumes.
+source "$(dirname "$0")/common.sh"
+OUT=${OUT:-$ROOT/out/study_credit}
+ITERATIONS=${ITERATIONS:-100}
+EPISODES=${EPISODES:-50}
+CASES=${CASES:-"paper:0.03:2 paper:0.03:6 solar:0.03:6"}
+JOBS=${JOBS:-2}
+PY=/usr/bin/python3
+# name = train options
+METHODS=(
+  "deadband-global=--policy deadband --reward global"
+  "deadband-local=--policy deadband --reward local"
+  "deadband-local-nb0.5=--policy deadband --reward local --neighbor-weight 0.5"
+  "mlp-global=--policy decentralized --reward global --init-log-std -1"
+  "mlp-local=--policy decentralized --reward local --init-log-std -1"
+)
+mkdir -p "$OUT"
+
+run() {  # case method
+  local mode delta k
+  IFS=: read -r mode delta k <<< "$1"
+  local name=${2%%=*} options
+  read -r -a options <<< "${2#*=}"
+  local dir=$OUT/$mode-d$delta-k$k/$name
+  local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
+  if [ -f "$dir/train/checkpoint.pt" ]; then
+    "$GRIDRL" train --resume "$dir/train" --iterations "$ITERATIONS" --quiet
+  else
+    "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" "${options[@]}" --iterations "$ITERATIONS" \
+      --seed 1 --out "$dir/train" --quiet
+  fi
+  "$GRIDRL" -q evaluate "${FEEDER[@]}" "${settings[@]}" --controller "policy:$dir/train" \
+    --episodes "$EPISODES" --seed 100000 --hours test --out "$dir/eval" > /dev/null
+  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","curtailment_fraction","mean_q_over_s"]]))' \
+    "$mode" "$delta" "$k" "$name" "$dir/eval/summary.json" > "$dir/row.csv"
+  echo "done: $1 $name"
+}
+
+running=0
+for c in $CASES; do for m in "${METHODS[@]}"; do
+  if [ "$running" -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
+  run "$c" "$m" &
+  running=$((running + 1))
+done; done
+wait
+{ echo "scenario,delta,k,method,mean_episode_reward,violation_fraction,final_violation_fraction,curtailment_fraction,mean_q_over_s"
+  for c in $CASES; do
+    IFS=: read -r mode delta k <<< "$c"
+    for m in "${METHODS[@]}"; do cat "$OUT/$mode-d$delta-k$k/${m%%=*}/row.csv"; done
+  done; } > "$OUT/methods.csv"
+echo "wrote $OUT/methods.csv"
