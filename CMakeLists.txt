@@ -97,6 +97,7 @@ file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
   add_executable(gridrl ${GRIDRL_APP_SOURCES})
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
+  target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}")
   target_link_libraries(gridrl PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_powerflow
                         gridrl_feeders gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
   target_link_libraries(gridrl PRIVATE gridrl_report)

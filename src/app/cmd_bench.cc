@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/feeder_source.h"
 #include "common/error.h"
@@ -249,7 +250,7 @@ void register_bench_powerflow(CLI::App& bench, int* exit_code) {
   cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder");
   cmd->add_option("--steps", *steps, "Random load steps to time (>= 1)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "load steps to time"));
   cmd->add_option("--seed", *seed, "Seed of the load draws (and of the built-in feeder)")
       ->capture_default_str();
   cmd->add_flag("--json", *json, "Print the figures as one JSON object on the last line");

@@ -5,6 +5,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/problem_options.h"
 #include "env/rng.h"
@@ -85,10 +86,10 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
   add_problem_options(cmd, o.get());
   cmd->add_option("--steps", *steps, "Steps to time")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "steps to time"));
   cmd->add_option("--threads", *threads, "Threads for the vector env")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "threads"));
   cmd->add_flag("--json", *json, "Last stdout line: one JSON object with the figures");
   cmd->callback([=] {
     const EnvBench b = run(*o, *steps, *threads);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/problem_options.h"
 #include "rl/trainer.h"
@@ -86,10 +87,10 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
                 "Time the autograd gradient instead of the closed form");
   cmd->add_option("--repeats", *repeats, "Repeats (median)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "repeats"));
   cmd->add_option("--threads", *threads, "Threads stepping the environments")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "threads"));
   cmd->add_flag("--json", *json, "Last stdout line: one JSON object with the figures");
   cmd->callback([=] {
     at::set_num_threads(1);

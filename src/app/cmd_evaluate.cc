@@ -3,8 +3,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/problem_options.h"
+#include "app/saved_settings.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
@@ -35,6 +37,9 @@ nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions
   j["mu"] = c.mu;
   j["delta"] = c.delta;
   j["pv_scale"] = c.pv_scale;
+  j["q_only"] = c.q_only;
+  j["episode_steps"] = c.episode_steps;
+  j["model"] = o.problem.model.empty() ? std::string("builtin") : o.problem.model;
   j["mean_episode_reward"] = r.mean_episode_reward;
   j["violation_fraction"] = r.violation_fraction;
   j["final_violation_fraction"] = r.final_violation_fraction;
@@ -49,11 +54,33 @@ nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions
   return j;
 }
 
+constexpr const char* kPolicyPrefix = "policy:";
+
+// policy:DIR: the policy, whose saved problem settings become the defaults of the problem
+// options; a given option that differs from them is used, with a warning.
+std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOptions* o) {
+  if (o->controller.rfind(kPolicyPrefix, 0) != 0) {
+    control::BaselineOptions bo;
+    bo.priority = control::parse_priority(o->priority);
+    return control::make_baseline(o->controller, bo);
+  }
+  const std::string dir = o->controller.substr(std::string(kPolicyPrefix).size());
+  auto policy = std::make_unique<rl::PolicyController>(dir);
+  const std::vector<Difference> d =
+      adopt_saved_problem(cmd, policy->settings().problem, &o->problem);
+  if (!d.empty()) {
+    log::warn("evaluating policy " + dir +
+              " with settings other than it was trained with: " + describe(d));
+  }
+  return policy;
+}
+
 void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, int episodes) {
   std::printf("controller               %s (%d agents, %d episodes of %d steps)\n",
               r.controller.c_str(), r.agents, episodes, c.episode_steps);
-  std::printf("settings                 scenario %s, k %.3g, delta %.3g, mu %.3g\n",
-              env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu);
+  std::printf("settings                 scenario %s, k %.3g, delta %.3g, mu %.3g%s\n",
+              env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu,
+              c.q_only ? ", Q only (P at MPPT)" : "");
   std::printf("mean episode reward      %.4f\n", r.mean_episode_reward);
   std::printf(
       "violations               %.2f%% of bus-steps outside 1 +- %.3g (%.2f%% at the "
@@ -74,15 +101,20 @@ void register_evaluate(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<EvaluateOptions>();
   auto* cmd = app.add_subcommand(
       "evaluate",
-      "Run a controller for N episodes of the PV control problem (SPEC §3: 100 steps of 10 ms on\n"
-      "a random hour of load data, p_env drawn per bus) and report reward, voltage violations,\n"
+      "Run a controller for N episodes of the PV control problem (100 steps of 10 ms on a random\n"
+      "hour of load data, p_env drawn per bus) and report reward, voltage violations,\n"
       "curtailment and reactive power. Controllers: none (MPPT, unity pf), voltvar,\n"
-      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves).");
+      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves), or\n"
+      "policy:DIR, the policy gridrl train wrote to DIR: its saved problem settings (feeder,\n"
+      "loads, agents, mu, delta, k, scenario, q-only, ...) are then the defaults, and an option\n"
+      "given with another value is used with a warning.");
   add_problem_options(cmd, &o->problem);
-  cmd->add_option("--controller", o->controller, "Controller to evaluate")->capture_default_str();
+  cmd->add_option("--controller", o->controller,
+                  "none | voltvar | voltvar-integral | voltwatt | voltvar-voltwatt | policy:DIR")
+      ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "Episodes")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "episodes to run"));
   cmd->add_option("--seed", o->seed, "Episode e uses seed + e")->capture_default_str();
   cmd->add_option("--priority", o->priority,
                   "Who yields at the inverter limit for the curves: reactive (curtail P) or active")
@@ -92,16 +124,10 @@ void register_evaluate(CLI::App& app, int* exit_code) {
   cmd->add_option(
       "--out", o->out,
       "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created)");
-  cmd->callback([o, exit_code] {
+  cmd->callback([cmd, o, exit_code] {
+    std::unique_ptr<control::Controller> controller = make_controller(cmd, o.get());
     const env::EnvConfig config = problem_config(o->problem);
     auto data = load_problem_data(o->problem);
-    control::BaselineOptions bo;
-    bo.priority = control::parse_priority(o->priority);
-    // policy:DIR is a trained policy (rl/policy_controller.h); anything else a baseline.
-    std::unique_ptr<control::Controller> controller =
-        o->controller.rfind("policy:", 0) == 0
-            ? std::make_unique<rl::PolicyController>(o->controller.substr(7))
-            : control::make_baseline(o->controller, bo);
     env::PvEnv env(feeder_spec(o->problem), data, config);
     log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents");

@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <string>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/feeder_source.h"
 #include "common/error.h"
+#include "common/log.h"
 #include "powerflow/controls.h"
 #include "powerflow/session.h"
 
@@ -22,6 +24,22 @@ void print_csv(powerflow::Session& s) {
     const std::complex<double> v = pf.voltages()[static_cast<size_t>(node)];
     std::printf("%s,%.6f,%.9f,%.6f\n", net.node_name(node).c_str(), std::abs(v), pf.vmag_pu(node),
                 std::arg(v) * kRadToDeg);
+  }
+}
+
+// On stderr, whatever the output mode.
+void warn_if_implausible(powerflow::Session& s) {
+  powerflow::PowerFlow& pf = s.powerflow();
+  int lo = -1;
+  for (int node = 0; node < pf.network().num_nodes(); ++node) {
+    if (pf.node_vbase_v(node) <= 0) continue;
+    if (lo < 0 || pf.vmag_pu(node) < pf.vmag_pu(lo)) lo = node;
+  }
+  if (lo >= 0 && pf.vmag_pu(lo) < 0.5) {
+    log::warn("the lowest voltage is " + std::to_string(pf.vmag_pu(lo)) + " pu (at " +
+              pf.network().node_name(lo) +
+              "): the circuit is implausibly loaded (loads below vlowpu draw constant "
+              "impedance, as in OpenDSS)");
   }
 }
 
@@ -50,12 +68,6 @@ void print_summary(powerflow::Session& s) {
     if (hi < 0 || pf.vmag_pu(node) > pf.vmag_pu(hi)) hi = node;
   }
   if (lo >= 0) {
-    if (pf.vmag_pu(lo) < 0.5) {
-      std::fprintf(stderr,
-                   "warning: the lowest voltage is %.4f pu: the circuit is implausibly "
-                   "loaded (loads below vlowpu draw constant impedance, as in OpenDSS)\n",
-                   pf.vmag_pu(lo));
-    }
     std::printf("lowest       %.6f pu at %s\n", pf.vmag_pu(lo), net.node_name(lo).c_str());
     std::printf("highest      %.6f pu at %s\n", pf.vmag_pu(hi), net.node_name(hi).c_str());
   }
@@ -95,7 +107,8 @@ void register_solve(CLI::App& app, int* exit_code) {
                 "line-to-neutral base)");
   cmd->add_option("--tolerance", *tolerance,
                   "After the script, re-solve to this tolerance (pu) with up to 500 iterations, as "
-                  "OpenDSS reference answers are computed (e.g. 1e-10)");
+                  "OpenDSS reference answers are computed (e.g. 1e-10)")
+      ->check(real_between(0, 0.1, "the convergence tolerance of the re-solve in pu, e.g. 1e-10"));
   cmd->add_option("-c,--command", *commands,
                   "OpenDSS command to run after the script (repeatable), e.g. "
                   "\"Transformer.reg1.taps=[1 1.05]\"");
@@ -121,6 +134,7 @@ void register_solve(CLI::App& app, int* exit_code) {
       *exit_code = 1;
       return;
     }
+    warn_if_implausible(session);
     if (*csv) {
       print_csv(session);
     } else {

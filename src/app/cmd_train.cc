@@ -1,6 +1,7 @@
 // gridrl train: decentralized (or centralized) PPO on the PV control problem (docs/learning.md).
 #include <ATen/Parallel.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,8 +9,10 @@
 #include <sstream>
 #include <string>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/problem_options.h"
+#include "app/saved_settings.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "rl/settings.h"
@@ -18,47 +21,6 @@
 namespace gridrl::app {
 namespace {
 
-// --config FILE.json: a flat JSON object whose keys are the command's long options
-// ("pv_scale" or "pv-scale"); command-line options given as well win.
-class JsonConfig : public CLI::Config {
- public:
-  std::string to_config(const CLI::App* app, bool, bool, std::string) const override {
-    nlohmann::json j;
-    for (const CLI::Option* opt : app->get_options()) {
-      if (opt->get_lnames().empty() || !opt->get_configurable()) continue;
-      const std::vector<std::string> r = opt->reduced_results();
-      if (r.size() == 1) j[opt->get_lnames()[0]] = r[0];
-    }
-    return j.dump(2);
-  }
-  std::vector<CLI::ConfigItem> from_config(std::istream& in) const override {
-    nlohmann::json j;
-    try {
-      in >> j;
-    } catch (const nlohmann::json::exception& e) {
-      throw CLI::ConversionError("--config: not valid JSON: " + std::string(e.what()));
-    }
-    if (!j.is_object()) throw CLI::ConversionError("--config: the JSON must be an object");
-    std::vector<CLI::ConfigItem> result;
-    for (const auto& [key, value] : j.items()) {
-      CLI::ConfigItem item;
-      item.name = key;
-      for (char& c : item.name) c = c == '_' ? '-' : c;
-      if (value.is_string()) {
-        item.inputs = {value.get<std::string>()};
-      } else if (value.is_array()) {
-        for (const auto& v : value) {
-          item.inputs.push_back(v.is_string() ? v.get<std::string>() : v.dump());
-        }
-      } else {
-        item.inputs = {value.dump()};
-      }
-      result.push_back(item);
-    }
-    return result;
-  }
-};
-
 struct TrainOptions {
   ProblemOptions problem;
   std::string policy = "decentralized";
@@ -66,6 +28,7 @@ struct TrainOptions {
   std::uint64_t seed = 1;
   std::string out;
   std::string resume;
+  std::string config;  // --config FILE.json, applied before the run (apply_json_config)
   int threads = 1;
   bool quiet = false;
   rl::PpoOptions ppo;
@@ -106,32 +69,79 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
                 "(same numbers to float rounding, slower)");
 }
 
-// --resume DIR: the settings come from DIR/policy.json; only --iterations, --threads and
-// --quiet still apply.
-rl::TrainSettings settings_for(const TrainOptions& o, ProblemOptions* problem) {
-  if (!o.resume.empty()) {
-    const std::string path = o.resume + "/policy.json";
-    const rl::TrainSettings s = rl::settings_from_json(rl::read_json_file(path), path);
-    problem->model = s.problem.model;
-    problem->loads = s.problem.loads;
-    problem->feeder_seed = s.problem.feeder_seed;
-    problem->config = s.problem.config;
-    problem->scenario = env::scenario_name(s.problem.config.scenario);
-    return s;
-  }
+rl::TrainSettings fresh_settings(const TrainOptions& o) {
   rl::TrainSettings s;
-  *problem = o.problem;
-  s.problem.model = o.problem.model;
-  s.problem.loads = o.problem.loads;
-  s.problem.feeder_seed = o.problem.feeder_seed;
+  s.problem = problem_settings(o.problem);
   s.problem.config = problem_config(o.problem);
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
   s.seed = o.seed;
+  s.target_iterations = o.iterations;
   return s;
 }
 
-void run_train(const TrainOptions& o) {
+// --resume DIR: the settings come from DIR/policy.json, and training continues to the run's
+// saved target unless --iterations is given. A given option that contradicts the saved
+// settings is an error (--iterations, --threads and --quiet may change; --agents is compared
+// by load name in check_resumed_agents).
+rl::TrainSettings resumed_settings(const CLI::App* cmd, const TrainOptions& o,
+                                   ProblemOptions* problem) {
+  const nlohmann::json saved_json = rl::read_policy_json(o.resume);
+  rl::TrainSettings s = rl::settings_from_json(saved_json, o.resume + "/policy.json");
+  const std::vector<Difference> d =
+      differences(cmd, rl::to_json(fresh_settings(o), rl::PolicyFacts{}), saved_json);
+  if (!d.empty()) {
+    throw Error("--resume " + o.resume + " continues with the run's saved settings, and " +
+                describe(d) + " contradict(s) them: omit the option(s), or start a new run " +
+                "with another --out");
+  }
+  if (given(cmd, "--iterations")) {
+    s.target_iterations = o.iterations;
+  } else if (s.target_iterations <= 0) {
+    log::warn(o.resume + "/policy.json records no target number of iterations (written by an " +
+              "older gridrl); continuing to " + std::to_string(o.iterations) +
+              " (--iterations K to choose)");
+    s.target_iterations = o.iterations;
+  }
+  *problem = o.problem;
+  problem->model = s.problem.model;
+  problem->loads = s.problem.loads;
+  problem->feeder_seed = s.problem.feeder_seed;
+  problem->config = s.problem.config;
+  problem->scenario = env::scenario_name(s.problem.config.scenario);
+  return s;
+}
+
+// --agents given with --resume: the loads it selects must be the run's.
+void check_resumed_agents(const TrainOptions& o, const ProblemOptions& problem,
+                          const std::shared_ptr<const data::LoadData>& data,
+                          const std::vector<std::string>& load_names) {
+  env::EnvConfig c = problem.config;
+  c.agents = o.problem.config.agents;
+  const env::PvEnv probe(feeder_spec(problem), data, c);
+  std::vector<std::string> names;
+  for (const env::Agent& a : probe.agents()) names.push_back(a.load_name);
+  if (names != load_names) {
+    throw Error("--resume " + o.resume + ": --agents " + o.problem.config.agents + " selects " +
+                std::to_string(names.size()) + " loads, not the run's " +
+                std::to_string(load_names.size()) + " (omit --agents to continue the run)");
+  }
+}
+
+// The effective settings on one line (the 193 load names of `all` shortened to a count).
+std::string settings_text(const rl::TrainSettings& s) {
+  const nlohmann::json full = rl::to_json(s, rl::PolicyFacts{});
+  nlohmann::json j;
+  for (const char* key : {"policy", "seed", "target_iterations", "problem", "ppo"}) {
+    j[key] = full[key];
+  }
+  const std::string agents = j["problem"]["agents"].get<std::string>();
+  const size_t commas = static_cast<size_t>(std::count(agents.begin(), agents.end(), ','));
+  if (commas >= 3) j["problem"]["agents"] = std::to_string(commas + 1) + " loads";
+  return j.dump();
+}
+
+void run_train(const CLI::App* cmd, const TrainOptions& o) {
   if (o.out.empty() && o.resume.empty()) throw Error("train needs --out DIR (or --resume DIR)");
   const std::string out = o.resume.empty() ? o.out : o.resume;
   if (!o.resume.empty() && !o.out.empty() && o.out != o.resume) {
@@ -140,17 +150,22 @@ void run_train(const TrainOptions& o) {
   // One intra-op thread: the same seed then gives the same numbers (and tiny tensors do not
   // gain from more).
   at::set_num_threads(1);
-  ProblemOptions problem;
-  const rl::TrainSettings settings = settings_for(o, &problem);
+  ProblemOptions problem = o.problem;
+  const rl::TrainSettings settings =
+      o.resume.empty() ? fresh_settings(o) : resumed_settings(cmd, o, &problem);
   if (o.resume.empty() && std::filesystem::exists(out + "/checkpoint.pt")) {
     throw Error(out + " already holds a training run; use --resume " + out +
                 " to continue it or choose another --out");
   }
   auto data = load_problem_data(problem);
   rl::Trainer trainer(settings, data, feeder_spec(problem), o.threads);
-  if (!o.resume.empty()) trainer.load_checkpoint(out + "/checkpoint.pt");
+  if (!o.resume.empty()) {
+    trainer.load_checkpoint(out + "/checkpoint.pt");
+    if (given(cmd, "--agents")) check_resumed_agents(o, problem, data, trainer.facts().load_names);
+  }
   const rl::PolicyFacts f = trainer.facts();
   if (!o.quiet) {
+    std::fprintf(stderr, "train: settings %s\n", settings_text(settings).c_str());
     std::fprintf(stderr,
                  "train: %s policy, %d agents, %lld actor parameters (%s), critic %lld; "
                  "%d steps/update on %d envs, minibatch %d, %d epochs; from iteration %d to %d\n",
@@ -158,9 +173,9 @@ void run_train(const TrainOptions& o) {
                  static_cast<long long>(f.actor_parameters), f.architecture.c_str(),
                  static_cast<long long>(f.critic_parameters), settings.ppo.steps_per_update,
                  settings.ppo.num_envs, settings.ppo.minibatch_size, settings.ppo.epochs,
-                 trainer.iteration(), o.iterations);
+                 trainer.iteration(), settings.target_iterations);
   }
-  trainer.train(o.iterations, out, o.quiet);
+  trainer.train(settings.target_iterations, out, o.quiet);
   if (!o.quiet) {
     std::fprintf(stderr, "train: wrote %s/metrics.csv, %s/policy.json, %s/checkpoint.pt\n",
                  out.c_str(), out.c_str(), out.c_str());
@@ -181,25 +196,40 @@ void register_train(CLI::App& app, int* exit_code) {
   cmd->add_option("--policy", o->policy, "decentralized | centralized")
       ->check(CLI::IsMember({"decentralized", "centralized"}))
       ->capture_default_str();
-  cmd->add_option("--iterations", o->iterations, "PPO iterations in total (with --resume too)")
+  cmd->add_option("--iterations", o->iterations,
+                  "PPO iterations in total (with --resume: default the run's own target)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "PPO iterations in total"));
   cmd->add_option("--seed", o->seed, "Seed of the networks, the scenarios and the sampling")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output directory (created)");
   cmd->add_option("--resume", o->resume,
-                  "Continue the run in DIR from its checkpoint, with the settings of its "
-                  "policy.json, up to --iterations");
+                  "Continue the run in DIR from its checkpoint with the settings of its "
+                  "policy.json (an option that contradicts them is an error), to its saved "
+                  "target or --iterations");
   cmd->add_option("--threads", o->threads,
                   "Threads stepping the environments (results do not depend on it)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "threads stepping the environments"));
   cmd->add_flag("--quiet", o->quiet, "No progress lines");
   add_ppo_options(cmd, &o->ppo);
-  cmd->set_config("--config", "", "JSON object of these options (keys: long option names)");
-  cmd->config_formatter(std::make_shared<JsonConfig>());
-  cmd->callback([o, exit_code] {
-    run_train(*o);
+  cmd->add_option("--config", o->config,
+                  "JSON object of these options, keys the long option names (\"pv_scale\": 4 "
+                  "or \"pv-scale\": 4); options on the command line win, unknown keys are "
+                  "errors");
+  cmd->callback([cmd, o, exit_code] {
+    if (!o->config.empty()) {
+      const std::vector<std::string> keys =
+          apply_json_config(cmd, o->config, {"--config", "--help"});
+      std::string list;
+      for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
+      if (!o->quiet) {
+        std::fprintf(
+            stderr, "train: from %s: %s\n", o->config.c_str(),
+            list.empty() ? "nothing (every key is also on the command line)" : list.c_str());
+      }
+    }
+    run_train(cmd, *o);
     *exit_code = 0;
   });
 }

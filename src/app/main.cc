@@ -2,15 +2,21 @@
 #include <cstdio>
 #include <exception>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "common/error.h"
 #include "common/log.h"
+
+#ifndef GRIDRL_VERSION
+#define GRIDRL_VERSION "unknown"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{
       "gridrl: exact three-phase power flow for OpenDSS feeders, and learned decentralized\n"
       "control of PV smart inverters compared with IEEE 1547 Volt-VAR / Volt-Watt."};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("gridrl ") + GRIDRL_VERSION);
   bool verbose = false, quiet = false;
   app.add_flag("-v,--verbose", verbose, "Print progress and informational messages");
   app.add_flag("-q,--quiet", quiet, "Print errors only");
@@ -27,8 +33,12 @@ int main(int argc, char** argv) {
   });
   try {
     app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    std::fprintf(stderr, "error: %s\n",
+                 gridrl::app::explain_parse_error(app, e, argc, argv).c_str());
+    return 2;
   } catch (const gridrl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

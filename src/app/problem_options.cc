@@ -1,5 +1,8 @@
 #include "app/problem_options.h"
 
+#include <cmath>
+
+#include "app/cli_support.h"
 #include "common/error.h"
 #include "feeders/builtin_feeder.h"
 
@@ -17,18 +20,23 @@ void add_problem_options(CLI::App* cmd, ProblemOptions* o) {
                   "Inverter buses: all | N (N loads evenly spread over the feeder's loads with "
                   "data) | load_a,load_b,... | feeder:A (the load index's feeder column)")
       ->capture_default_str();
-  cmd->add_option("--mu", o->config.mu, "Weight of the solar-power reward")->capture_default_str();
+  cmd->add_option("--mu", o->config.mu, "Weight of the solar-power reward")
+      ->capture_default_str()
+      ->check(real_at_least(0, "the weight of the solar-power reward"));
   cmd->add_option("--delta", o->config.delta, "Voltages inside 1 +- delta (pu) earn no penalty")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(real_between(0, 0.5, "the half-width of the voltage band 1 +- delta, pu"));
   cmd->add_option("--pv-scale", o->config.pv_scale,
                   "k: p_env ~ U[0, k x load]; inverters sized S = k Pmax / 0.9")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(real_between(0, HUGE_VAL, "k, PV size as a multiple of the load"));
   cmd->add_option("--scenario", o->scenario,
                   "paper: p_env ~ U[0, k x]; solar: rating x clear-sky irradiance x clouds")
       ->check(CLI::IsMember({"paper", "solar"}))
       ->capture_default_str();
   cmd->add_option("--episode-steps", o->config.episode_steps, "Steps (10 ms) per episode")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_at_least(1, "steps per episode"));
   cmd->add_flag("--q-only", o->config.q_only,
                 "Hold P at MPPT (p_env) and control Q only (learned policies' a_P is ignored)");
 }

@@ -28,7 +28,7 @@ void load_actor(const std::string& path, Actor* actor) {
 
 PolicyController::PolicyController(const std::string& dir) : dir_(dir) {
   const std::string json_path = dir + "/policy.json";
-  const nlohmann::json j = read_json_file(json_path);
+  const nlohmann::json j = read_policy_json(dir);
   settings_ = settings_from_json(j, json_path);
   load_names_ = load_names_from_json(j, json_path);
   if (load_names_.empty()) throw Error(json_path + ": the policy has no agents");

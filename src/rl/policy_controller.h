@@ -16,7 +16,8 @@ namespace gridrl::rl {
 
 class PolicyController : public control::Controller {
  public:
-  // Reads DIR/policy.json and the actor of DIR/checkpoint.pt; throws Error naming the file.
+  // Reads DIR/policy.json and the actor of DIR/checkpoint.pt; throws Error naming the file
+  // (or saying that DIR holds no trained policy).
   explicit PolicyController(const std::string& dir);
 
   std::string name() const override { return "policy:" + dir_; }

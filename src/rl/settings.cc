@@ -1,14 +1,15 @@
 #include "rl/settings.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "common/error.h"
 
 namespace gridrl::rl {
-namespace {
+namespace {}  // namespace
 
-nlohmann::json problem_json(const ProblemSettings& p) {
+nlohmann::json to_json(const ProblemSettings& p) {
   const env::EnvConfig& c = p.config;
   nlohmann::json j;
   j["model"] = p.model;
@@ -32,6 +33,8 @@ nlohmann::json problem_json(const ProblemSettings& p) {
   j["max_iterations"] = c.max_iterations;
   return j;
 }
+
+namespace {
 
 ProblemSettings problem_from_json(const nlohmann::json& j) {
   ProblemSettings p;
@@ -117,7 +120,8 @@ nlohmann::json to_json(const TrainSettings& s, const PolicyFacts& facts) {
   j["iteration"] = facts.iteration;
   j["env_steps"] = facts.env_steps;
   j["seed"] = s.seed;
-  j["problem"] = problem_json(s.problem);
+  j["target_iterations"] = s.target_iterations;
+  j["problem"] = to_json(s.problem);
   j["ppo"] = ppo_json(s.ppo);
   return j;
 }
@@ -130,6 +134,7 @@ TrainSettings settings_from_json(const nlohmann::json& j, const std::string& pat
     TrainSettings s;
     s.policy = parse_policy_kind(j.at("policy").get<std::string>());
     s.seed = j.at("seed").get<std::uint64_t>();
+    s.target_iterations = j.value("target_iterations", 0);  // absent before it was recorded
     s.problem = problem_from_json(j.at("problem"));
     s.ppo = ppo_from_json(j.at("ppo"));
     return s;
@@ -158,6 +163,22 @@ nlohmann::json read_json_file(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": not valid JSON: " + e.what());
   }
+}
+
+nlohmann::json read_policy_json(const std::string& dir) {
+  if (dir.empty()) {
+    throw Error("policy: needs the directory of a training run, e.g. policy:out/demo/train");
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw Error(dir + ": no such directory (a trained policy is the --out DIR of gridrl train)");
+  }
+  const std::string path = dir + "/policy.json";
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error(dir + ": no trained policy here (no policy.json; gridrl train --out " + dir +
+                " writes one)");
+  }
+  return read_json_file(path);
 }
 
 }  // namespace gridrl::rl

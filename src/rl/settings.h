@@ -26,6 +26,9 @@ struct TrainSettings {
   PolicyKind policy = PolicyKind::kDecentralized;
   PpoOptions ppo;
   std::uint64_t seed = 1;
+  // The run's target (train --iterations): where `train --resume` continues to. 0 in
+  // policy.json files written before it was recorded.
+  int target_iterations = 0;
 };
 
 // Facts of the trained policy written next to the settings.
@@ -39,9 +42,15 @@ struct PolicyFacts {
 };
 
 nlohmann::json to_json(const TrainSettings& s, const PolicyFacts& facts);
+// The "problem" object of policy.json alone.
+nlohmann::json to_json(const ProblemSettings& p);
 // Throws Error naming `path` when a field is missing or of the wrong type.
 TrainSettings settings_from_json(const nlohmann::json& j, const std::string& path);
 std::vector<std::string> load_names_from_json(const nlohmann::json& j, const std::string& path);
 nlohmann::json read_json_file(const std::string& path);  // throws Error naming the file
+
+// DIR/policy.json of a training run, read and checked. An empty DIR, a missing directory and a
+// directory without policy.json are Errors that say what DIR should be.
+nlohmann::json read_policy_json(const std::string& dir);
 
 }  // namespace gridrl::rl

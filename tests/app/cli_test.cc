@@ -1,42 +1,15 @@
 // The CLI on bad input: a non-zero exit, one "error: file:line: ..." line on stderr and
 // nothing on stdout (so --csv output is never half-written); and a clean run of --builtin.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-#include "../dss/script_dir.h"
+#include "cli_run.h"
 
 namespace {
 
+using gridrl::testing::CliRun;
 using gridrl::testing::ScriptDir;
-
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CliRun run_cli(const ScriptDir& d, const std::string& args) {
-  const std::string out = d.path("stdout.txt"), err = d.path("stderr.txt");
-  const std::string cmd =
-      std::string("'") + GRIDRL_BINARY_DIR "/gridrl' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int raw = std::system(cmd.c_str());
-  CliRun r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 void expect_clean_failure(const ScriptDir& d, const std::string& name, const std::string& text,
                           const std::string& token) {

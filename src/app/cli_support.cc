@@ -1,0 +1,246 @@
+#include "app/cli_support.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace gridrl::app {
+namespace {
+
+// Parses all of `text` as a number; false when it is not one (or has trailing characters).
+bool parse_number(const std::string& text, double* value) {
+  if (text.empty()) return false;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  *value = std::strtod(begin, &end);
+  return end == begin + text.size();
+}
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::vector<std::string> long_names(const CLI::App& cmd) {
+  std::vector<std::string> names;
+  for (const CLI::Option* opt : cmd.get_options()) {
+    for (const std::string& n : opt->get_lnames()) names.push_back("--" + n);
+  }
+  return names;
+}
+
+// The subcommand path the user typed ("evaluate", "bench env") and the innermost subcommand.
+const CLI::App* innermost(const CLI::App& app, int argc, const char* const* argv,
+                          std::string* path) {
+  const CLI::App* current = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.empty() || arg[0] == '-') continue;
+    for (const CLI::App* sub : current->get_subcommands({})) {
+      if (sub->get_name() == arg) {
+        current = sub;
+        *path += (path->empty() ? "" : " ") + arg;
+        break;
+      }
+    }
+  }
+  return current;
+}
+
+// Whether `arg` (an option as typed, maybe with "=value") names an option of `cmd` or of one of
+// the apps above it.
+bool known_option(const CLI::App* cmd, const std::string& arg) {
+  const std::string name = arg.substr(0, arg.find('='));
+  for (const CLI::App* a = cmd; a != nullptr; a = a->get_parent()) {
+    if (a->get_option_no_throw(name) != nullptr) return true;
+    if (name == "-h" || name == "--help") return true;
+  }
+  return false;
+}
+
+std::string command_help(const std::string& path) {
+  return "see gridrl " + (path.empty() ? std::string() : path + " ") + "--help";
+}
+
+}  // namespace
+
+CLI::Validator whole_at_least(long long low, const std::string& meaning) {
+  return CLI::Validator(
+      [low, meaning](std::string& text) -> std::string {
+        double v = 0;
+        if (!parse_number(text, &v) || v != std::floor(v) || v < static_cast<double>(low)) {
+          return "must be a whole number >= " + std::to_string(low) + " (" + meaning + "), not " +
+                 (text.empty() ? std::string("empty") : "'" + text + "'");
+        }
+        return std::string();
+      },
+      "INT>=" + std::to_string(low));
+}
+
+CLI::Validator real_between(double low, double high, const std::string& meaning) {
+  return CLI::Validator(
+      [low, high, meaning](std::string& text) -> std::string {
+        double v = 0;
+        if (!parse_number(text, &v) || !(v > low && v < high)) {
+          std::ostringstream s;
+          s << "must be a number";
+          if (std::isfinite(low) && std::isfinite(high)) {
+            s << " with " << low << " < x < " << high;
+          } else if (std::isfinite(low)) {
+            s << " > " << low;
+          } else if (std::isfinite(high)) {
+            s << " < " << high;
+          }
+          s << " (" << meaning << "), not '" << text << "'";
+          return s.str();
+        }
+        return std::string();
+      },
+      "NUMBER");
+}
+
+CLI::Validator real_at_least(double low, const std::string& meaning) {
+  return CLI::Validator(
+      [low, meaning](std::string& text) -> std::string {
+        double v = 0;
+        if (!parse_number(text, &v) || !(v >= low)) {
+          std::ostringstream s;
+          s << "must be a number >= " << low << " (" << meaning << "), not '" << text << "'";
+          return s.str();
+        }
+        return std::string();
+      },
+      "NUMBER");
+}
+
+std::string closest_name(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t best_distance = std::numeric_limits<size_t>::max();
+  for (const std::string& c : candidates) {
+    const size_t d = edit_distance(word, c);
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  const size_t allowed = std::max<size_t>(2, word.size() / 3);
+  return best_distance <= allowed ? best : std::string();
+}
+
+std::string explain_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc,
+                                const char* const* argv) {
+  std::string path;
+  const CLI::App* cmd = innermost(app, argc, argv, &path);
+  const std::string where = path.empty() ? std::string("gridrl") : path;
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    // The first argument the user typed that is not an option of the command (CLI11 lists
+    // them in reverse and cannot tell an unknown option from its value).
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      if (arg.size() < 2 || arg[0] != '-' || known_option(cmd, arg)) continue;
+      std::string text = where + ": unknown option '" + arg.substr(0, arg.find('=')) + "'";
+      const std::string guess = closest_name(arg.substr(0, arg.find('=')), long_names(*cmd));
+      if (!guess.empty()) text += " (did you mean " + guess + "?)";
+      return text + "; " + command_help(path);
+    }
+    const std::vector<std::string> extras = cmd->remaining();
+    const std::string first = extras.empty() ? std::string("?") : extras.front();
+    return where + ": unexpected argument '" + first + "'; " + command_help(path);
+  }
+  if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && cmd == &app) {
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    return "a command is required (" + names + "); see gridrl --help";
+  }
+  if (cmd->get_subcommands({}).size() > 0 && cmd->get_subcommands().empty() &&
+      dynamic_cast<const CLI::RequiredError*>(&e) != nullptr) {
+    std::string names;
+    for (const CLI::App* sub : cmd->get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    return where + " needs one of: " + names + "; " + command_help(path);
+  }
+  return where + ": " + e.what() + "; " + command_help(path);
+}
+
+bool given(const CLI::App* cmd, const std::string& name) {
+  const CLI::Option* opt = cmd->get_option_no_throw(name);
+  return opt != nullptr && opt->count() > 0;
+}
+
+std::vector<std::string> apply_json_config(CLI::App* cmd, const std::string& path,
+                                           const std::vector<std::string>& refused) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the --config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) {
+    throw Error(path + ": the --config file must hold one JSON object, e.g. {\"pv_scale\": 4}");
+  }
+  std::vector<std::string> options;
+  for (const std::string& n : long_names(*cmd)) {
+    if (std::find(refused.begin(), refused.end(), n) == refused.end()) options.push_back(n);
+  }
+  std::vector<std::string> applied;
+  for (const auto& [key, value] : j.items()) {
+    std::string name = "--" + key;
+    std::replace(name.begin(), name.end(), '_', '-');
+    CLI::Option* opt = cmd->get_option_no_throw(name);
+    if (opt == nullptr || opt->get_lnames().empty() ||
+        std::find(refused.begin(), refused.end(), name) != refused.end()) {
+      std::string why = path + ": unknown key \"" + key + "\"";
+      const std::string guess = closest_name(name, options);
+      std::string suggestion = guess.empty() ? guess : guess.substr(2);
+      if (key.find('_') != std::string::npos) {
+        std::replace(suggestion.begin(), suggestion.end(), '-', '_');
+      }
+      if (!suggestion.empty()) why += " (did you mean \"" + suggestion + "\"?)";
+      throw Error(why + "; keys are the long options of gridrl " + cmd->get_name() +
+                  " --help, without the dashes");
+    }
+    if (opt->count() > 0) continue;  // the command line wins
+    std::vector<std::string> inputs;
+    if (value.is_string()) {
+      inputs.push_back(value.get<std::string>());
+    } else if (value.is_boolean() || value.is_number()) {
+      inputs.push_back(value.dump());
+    } else {
+      throw Error(path + ": key \"" + key + "\" must be a string, number or true/false, not " +
+                  value.dump());
+    }
+    try {
+      for (const std::string& s : inputs) opt->add_result(s);
+      opt->run_callback();
+    } catch (const CLI::ParseError& e) {
+      throw Error(path + ": key \"" + key + "\": " + e.what());
+    }
+    applied.push_back(name.substr(2));
+  }
+  return applied;
+}
+
+}  // namespace gridrl::app

@@ -1,0 +1,153 @@
+// Every option reaches what it configures, or is an error: train --config FILE, and a policy's
+// saved settings as the defaults of evaluate --controller policy:DIR and train --resume DIR.
+// Trainings here are tiny (64 steps, 8-step episodes, on the built-in feeder).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_run.h"
+
+namespace {
+
+using gridrl::testing::CliRun;
+using gridrl::testing::one_line_error;
+using gridrl::testing::ScriptDir;
+using gridrl::testing::slurp;
+
+const std::string kTiny =
+    " --steps-per-update 64 --num-envs 1 --minibatch-size 16 --epochs 1 --episode-steps 8 ";
+
+nlohmann::json json_file(const std::string& path) { return nlohmann::json::parse(slurp(path)); }
+
+// The JSON object on the last line of stdout (evaluate --json).
+nlohmann::json last_json_line(const std::string& out) {
+  const size_t end = out.find_last_not_of('\n');
+  const size_t begin = out.rfind('\n', end);
+  return nlohmann::json::parse(out.substr(begin == std::string::npos ? 0 : begin + 1));
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST(CliConfig, ConfigFileIsReadValidatedAndOverridden) {
+  ScriptDir d;
+  d.write("c.json",
+          "{\"pv_scale\": 3, \"delta\": 0.05, \"iterations\": 1, \"steps-per-update\": 64,"
+          " \"num_envs\": 1, \"minibatch_size\": 16, \"epochs\": 1, \"episode_steps\": 8,"
+          " \"q_only\": true}");
+  const CliRun r = run_cli(d, "train --config c.json --delta 0.04 --out run --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json p = json_file(d.path("run/policy.json"));
+  EXPECT_EQ(p["problem"]["pv_scale"], 3.0);
+  EXPECT_EQ(p["problem"]["delta"], 0.04);  // the command line wins
+  EXPECT_EQ(p["problem"]["q_only"], true);
+  EXPECT_EQ(p["ppo"]["steps_per_update"], 64);
+  EXPECT_EQ(p["iteration"], 1);
+  EXPECT_EQ(p["target_iterations"], 1);
+}
+
+TEST(CliConfig, BadConfigFilesAreOneLineErrors) {
+  ScriptDir d;
+  const struct {
+    std::string name, text, expect;
+  } cases[] = {
+      {"typo.json", "{\"pv_scael\": 3}",
+       "typo.json: unknown key \"pv_scael\" (did you mean "
+       "\"pv_scale\"?)"},
+      {"junk.json", "{\"pv_scale\": 3", "junk.json: not valid JSON"},
+      {"array.json", "[1, 2]", "array.json: the --config file must hold one JSON object"},
+      {"range.json", "{\"iterations\": 0}",
+       "range.json: key \"iterations\": --iterations: must "
+       "be a whole number >= 1"},
+      {"nested.json", "{\"ppo\": {\"epochs\": 2}}", "nested.json: unknown key \"ppo\""},
+      {"self.json", "{\"config\": \"other.json\"}", "self.json: unknown key \"config\""},
+  };
+  for (const auto& c : cases) {
+    d.write(c.name, c.text);
+    const CliRun r = run_cli(d, "train --config " + c.name + " --out run");
+    EXPECT_TRUE(one_line_error(r)) << c.name;
+    EXPECT_TRUE(has(r.err, c.expect)) << c.name << ": " << r.err;
+  }
+  const CliRun r = run_cli(d, "train --config missing.json --out run");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "missing.json: cannot open the --config file")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.path("run/checkpoint.pt")));
+}
+
+class CliPolicy : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const CliRun r = run_cli(
+        d_, "train --q-only --pv-scale 4 --delta 0.05 --iterations 1 --quiet --out run" + kTiny);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  ScriptDir d_;
+};
+
+TEST_F(CliPolicy, EvaluateTakesThePolicysSettings) {
+  CliRun r = run_cli(d_, "evaluate --controller policy:run --episodes 2 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // nothing contradicts the policy, nothing to warn about
+  nlohmann::json j = last_json_line(r.out);
+  EXPECT_EQ(j["pv_scale"], 4.0);
+  EXPECT_EQ(j["delta"], 0.05);
+  EXPECT_EQ(j["q_only"], true);
+  EXPECT_EQ(j["episode_steps"], 8);
+  EXPECT_EQ(j["agents"], 150);
+  // An explicit option that differs is used, with a warning naming it and the saved value.
+  r = run_cli(d_, "evaluate --controller policy:run --episodes 2 --delta 0.03 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = last_json_line(r.out);
+  EXPECT_EQ(j["delta"], 0.03);
+  EXPECT_EQ(j["pv_scale"], 4.0);
+  EXPECT_TRUE(has(r.err,
+                  "warning: evaluating policy run with settings other than it was "
+                  "trained with: --delta 0.03 (saved: 0.05)"))
+      << r.err;
+  // The same value given explicitly is no contradiction.
+  r = run_cli(d_, "evaluate --controller policy:run --episodes 1 --pv-scale 4 --q-only");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(CliPolicy, ResumeKeepsTheRunsSettingsAndContinuesToItsTarget) {
+  // Resume to 2 iterations: the run's k, delta, q-only and steps per update are kept.
+  CliRun r = run_cli(d_, "train --resume run --iterations 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json p = json_file(d_.path("run/policy.json"));
+  EXPECT_EQ(p["iteration"], 2);
+  EXPECT_EQ(p["target_iterations"], 2);
+  EXPECT_EQ(p["problem"]["pv_scale"], 4.0);
+  EXPECT_EQ(p["problem"]["q_only"], true);
+  EXPECT_EQ(p["ppo"]["steps_per_update"], 64);
+  // A run stopped before its target (as if killed): --resume alone goes on to the target, not
+  // to the default 10.
+  p["target_iterations"] = 3;
+  d_.write("run/policy.json", p.dump(2));
+  r = run_cli(d_, "train --resume run --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  p = json_file(d_.path("run/policy.json"));
+  EXPECT_EQ(p["iteration"], 3);
+  EXPECT_EQ(p["target_iterations"], 3);
+  // At its target, resuming again does nothing and says so.
+  r = run_cli(d_, "train --resume run --quiet");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(has(r.err, "already trained 3 iterations")) << r.err;
+  // Repeating the run's own options is fine; contradicting them is an error.
+  r = run_cli(d_, "train --resume run --pv-scale 4 --q-only --agents all --quiet" + kTiny);
+  EXPECT_EQ(r.status, 0) << r.err;
+  r = run_cli(d_, "train --resume run --pv-scale 2 --steps-per-update 128");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "--pv-scale 2.0 (saved: 4.0)")) << r.err;
+  EXPECT_TRUE(has(r.err, "--steps-per-update 128 (saved: 64)")) << r.err;
+  r = run_cli(d_, "train --resume run --agents 10");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "--agents 10 selects 10 loads, not the run's 150")) << r.err;
+  p = json_file(d_.path("run/policy.json"));
+  EXPECT_EQ(p["iteration"], 3);  // the refused resumes trained nothing
+}
+
+}  // namespace
