@@ -1,4 +1,6 @@
 # Shared settings of the studies. Override any of these in the environment.
+# A study run again resumes its training runs (train_run below: a complete one is left as it
+# is) and redoes its evaluations and figures; delete $OUT, or set another OUT, to start over.
 #   DATA      the ISU 240-node data folder (default: ../shared/data/iowa240 beside the repo)
 #   GRIDRL    the CLI (default: build/gridrl)
 #   OUT       where results go (default: out/<study>)
@@ -15,3 +17,17 @@ if [ ! -f "$MODEL" ] || [ ! -f "$LOADS" ]; then
 fi
 FEEDER=(--model "$MODEL" --loads "$LOADS")
 read -r -a TRAIN_EXTRA <<< "${TRAIN_ARGS:-}"
+
+# train_run DIR OPTION...: `gridrl train OPTION... --out DIR`, or, when DIR already holds a
+# run, `gridrl train OPTION... --resume DIR` (gridrl refuses options that contradict the run's
+# saved settings, so a changed study fails loudly instead of mixing two settings).
+train_run() {
+  local dir=$1
+  shift
+  if [ -f "$dir/checkpoint.pt" ]; then
+    echo "(resuming the run in $dir; delete it to start over)" >&2
+    "$GRIDRL" train "$@" --resume "$dir"
+  else
+    "$GRIDRL" train "$@" --out "$dir"
+  fi
+}

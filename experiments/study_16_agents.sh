@@ -9,8 +9,8 @@ SEEDS=${SEEDS:-1 2 3}
 for policy in decentralized centralized; do
   for seed in $SEEDS; do
     echo "== $policy seed $seed"
-    "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents 16 --policy "$policy" --iterations "$ITERATIONS" \
-      --seed "$seed" --out "$OUT/$policy/seed$seed"
+    train_run "$OUT/$policy/seed$seed" "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents 16 \
+      --policy "$policy" --iterations "$ITERATIONS" --seed "$seed"
   done
 done
 "$GRIDRL" report "$OUT"

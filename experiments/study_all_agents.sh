@@ -7,8 +7,8 @@ OUT=${OUT:-$ROOT/out/study_all_agents}
 ITERATIONS=${ITERATIONS:-20}
 EPISODES=${EPISODES:-100}
 SEED=${SEED:-1}
-"$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents all --policy decentralized --iterations "$ITERATIONS" \
-  --seed "$SEED" --out "$OUT/train"
+train_run "$OUT/train" "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents all --policy decentralized \
+  --iterations "$ITERATIONS" --seed "$SEED"
 mkdir -p "$OUT/compare"
 for c in none voltvar voltvar-integral "policy:$OUT/train"; do
   name=${c%%:*}

@@ -15,16 +15,16 @@ mkdir -p "$OUT"
 CSV=$OUT/sensitivity.csv
 echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s" > "$CSV.tmp"
 row() {  # scenario delta k controller json
-  python3 -c 'import json,sys; j=json.loads(sys.argv[5]); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
+  /usr/bin/python3 -c 'import json,sys; j=json.loads(sys.argv[5]); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
 }
 for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   case_dir=$OUT/$mode-d$delta-k$k
   settings=(--agents "$AGENTS" --scenario "$mode" --delta "$delta" --pv-scale "$k")
   echo "== $mode delta=$delta k=$k"
-  "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" --policy decentralized \
-    --iterations "$ITERATIONS" --seed 1 --out "$case_dir/joint" --quiet
-  "$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" --q-only --policy decentralized \
-    --iterations "$ITERATIONS" --seed 1 --out "$case_dir/q_only" --quiet
+  train_run "$case_dir/joint" "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" \
+    --policy decentralized --iterations "$ITERATIONS" --seed 1 --quiet
+  train_run "$case_dir/q_only" "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" "${settings[@]}" --q-only \
+    --policy decentralized --iterations "$ITERATIONS" --seed 1 --quiet
   for c in none voltvar-integral "policy:$case_dir/joint" "policy:$case_dir/q_only"; do
     name=${c##*/}
     extra=()
