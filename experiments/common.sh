@@ -31,3 +31,13 @@ train_run() {
     "$GRIDRL" train "$@" --out "$dir"
   fi
 }
+
+# json_field JSON KEY: the value of KEY in a one-line JSON object such as `evaluate --json`
+# prints (numbers and plain strings; no nesting).
+json_field() {
+  local v
+  v=$(printf '%s\n' "$1" | sed -n "s/.*\"$2\":\(\"[^\"]*\"\|[^,}]*\).*/\1/p")
+  if [ -z "$v" ]; then echo "no \"$2\" in: $1" >&2; return 1; fi
+  v=${v#\"}
+  echo "${v%\"}"
+}

@@ -7,7 +7,7 @@ source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/scenarios}
 EPISODES=${EPISODES:-200}
 mkdir -p "$OUT"
-field() { /usr/bin/python3 -c 'import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])' "$1" "$2"; }
+field() { json_field "$@"; }
 hours_violating() {  # share of episodes (hours) with a violation, from episodes.csv
   awk -F, 'NR > 1 { n++; if ($4 > 0) v++ } END { printf "%.4f", v / n }' "$1/episodes.csv"
 }

@@ -15,7 +15,12 @@ mkdir -p "$OUT"
 CSV=$OUT/sensitivity.csv
 echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s" > "$CSV.tmp"
 row() {  # scenario delta k controller json
-  /usr/bin/python3 -c 'import json,sys; j=json.loads(sys.argv[5]); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
+  local line="$1,$2,$3,$4" key
+  for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
+      mean_p_over_penv curtailment_fraction mean_q_over_s; do
+    line="$line,$(json_field "$5" "$key")"
+  done
+  echo "$line"
 }
 for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   case_dir=$OUT/$mode-d$delta-k$k

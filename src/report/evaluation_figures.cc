@@ -13,7 +13,7 @@
 namespace gridrl::report {
 namespace {
 
-constexpr double kDefaultDelta = 0.03;  // SPEC §3 default, when summary.json does not say
+constexpr double kDefaultDelta = 0.03;  // the problem's default, when summary.json does not say
 constexpr double kCurtailsBelow = 0.999;
 // The histogram's range: 0.80..1.00 by 0.01 (what Volt-Watt and a light-handed policy do),
 // or the whole 0..1 by 0.02 when more than kWideAbove of some controller's states lie below.
