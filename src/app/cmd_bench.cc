@@ -26,9 +26,9 @@
 #include "powerflow/session.h"
 #include "powerflow/solver.h"
 
-// Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench proves it by
-// counting every operator new while it runs. This is the only replacement of the global
-// operator new in the binary; it costs one relaxed atomic increment per allocation. Every
+// Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench
+// proves it by counting every operator new while it runs. This is the only replacement of the
+// global operator new in the binary; it costs one relaxed atomic increment per allocation. Every
 // plain, array and nothrow form is replaced, so that no allocation made by a form left to the
 // runtime (AddressSanitizer replaces them all) is released by ours, or the other way round;
 // the aligned forms stay the runtime's, news and deletes alike.
