@@ -74,6 +74,20 @@ bool known_option(const CLI::App* cmd, const std::string& arg) {
   return false;
 }
 
+std::string number_text(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// "(0,0.5)", ">0".
+std::string range_text(double low, double high) {
+  if (std::isfinite(low) && std::isfinite(high)) {
+    return "(" + number_text(low) + "," + number_text(high) + ")";
+  }
+  return std::isfinite(low) ? ">" + number_text(low) : "<" + number_text(high);
+}
+
 std::string command_help(const std::string& path) {
   return "see gridrl " + (path.empty() ? std::string() : path + " ") + "--help";
 }
@@ -112,7 +126,7 @@ CLI::Validator real_between(double low, double high, const std::string& meaning)
         }
         return std::string();
       },
-      "NUMBER");
+      range_text(low, high));
 }
 
 CLI::Validator real_at_least(double low, const std::string& meaning) {
@@ -126,7 +140,7 @@ CLI::Validator real_at_least(double low, const std::string& meaning) {
         }
         return std::string();
       },
-      "NUMBER");
+      ">=" + number_text(low));
 }
 
 std::string closest_name(const std::string& word, const std::vector<std::string>& candidates) {
