@@ -78,7 +78,7 @@ target_link_libraries(gridrl_control PUBLIC gridrl_env)
 gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/report/discover.cc
               src/report/sensitivity_figures.cc
               src/report/training_figure.cc src/report/evaluation_figures.cc
-              src/report/feeder_map.cc)
+              src/report/feeder_map.cc src/report/run_settings.cc)
 target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data
                       nlohmann_json::nlohmann_json)
 

@@ -120,26 +120,48 @@ std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
   return rows;
 }
 
-double read_json_number(const std::string& path, const std::string& key, double fallback) {
+namespace {
+
+// The JSON object in `path`, or nullptr-like empty when the file does not exist.
+bool read_json_object(const std::string& path, nlohmann::json* j) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return fallback;
+  if (!std::filesystem::exists(path, ec)) return false;
   std::ifstream in(path);
   if (!in) throw Error(SourceLocation{path, 0}, "cannot open");
   std::ostringstream text;
   text << in.rdbuf();
-  nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text.str());
+    *j = nlohmann::json::parse(text.str());
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(SourceLocation{path, 0}, std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object()) throw Error(SourceLocation{path, 0}, "expected a JSON object");
+  if (!j->is_object()) throw Error(SourceLocation{path, 0}, "expected a JSON object");
+  return true;
+}
+
+}  // namespace
+
+double read_json_number(const std::string& path, const std::string& key, double fallback) {
+  nlohmann::json j;
+  if (!read_json_object(path, &j)) return fallback;
   const auto found = j.find(key);
   if (found == j.end()) return fallback;
   if (!found->is_number()) {
     throw Error(SourceLocation{path, 0}, "'" + key + "' is not a number: " + found->dump());
   }
   return found->get<double>();
+}
+
+std::string read_json_string(const std::string& path, const std::string& key,
+                             const std::string& fallback) {
+  nlohmann::json j;
+  if (!read_json_object(path, &j)) return fallback;
+  const auto found = j.find(key);
+  if (found == j.end()) return fallback;
+  if (!found->is_string()) {
+    throw Error(SourceLocation{path, 0}, "'" + key + "' is not a string: " + found->dump());
+  }
+  return found->get<std::string>();
 }
 
 }  // namespace gridrl::report

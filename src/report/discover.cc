@@ -33,14 +33,24 @@ std::string name_of(const fs::path& dir) {
   return name.empty() ? "run" : name;
 }
 
-// The paper's controllers first, in the order its figures show them.
+// The paper's controllers first, in the order its figures show them; a folder named after one
+// with a suffix (none-paper-0.03-2, as experiments/scenarios.sh writes) ranks with it.
 int controller_rank(const std::string& name) {
   static const char* const kOrder[] = {"none", "voltvar", "voltvar-integral", "voltwatt",
                                        "voltvar-voltwatt"};
+  int best = 5;
+  size_t best_length = 0;
   for (int i = 0; i < 5; ++i) {
-    if (name == kOrder[i]) return i;
+    const std::string c = kOrder[i];
+    const bool exact = name == c;
+    const bool prefix =
+        name.size() > c.size() && name.compare(0, c.size(), c) == 0 && name[c.size()] == '-';
+    if ((exact || prefix) && c.size() > best_length) {
+      best = i;
+      best_length = c.size();
+    }
   }
-  return 5;
+  return best;
 }
 
 }  // namespace

@@ -52,6 +52,49 @@ std::vector<MapSegment> segments(const model::Circuit& c) {
   return out;
 }
 
+// Breadth-first from the source bus over enabled Lines and Transformers to the first bus with
+// coordinates.
+void locate_source(const model::Circuit& c, FeederMap* map) {
+  std::string start;
+  for (const model::Vsource& v : c.vsources.items()) {
+    if (v.enabled) {
+      start = v.bus1.bus;
+      break;
+    }
+  }
+  if (start.empty()) return;
+  std::unordered_map<std::string, std::vector<std::string>> next;
+  auto link = [&](const std::string& a, const std::string& b) {
+    next[a].push_back(b);
+    next[b].push_back(a);
+  };
+  for (const model::Line& l : c.lines.items()) {
+    if (l.enabled) link(l.bus1.bus, l.bus2.bus);
+  }
+  for (const model::Transformer& t : c.transformers.items()) {
+    if (!t.enabled) continue;
+    for (size_t w = 1; w < t.windings.size(); ++w)
+      link(t.windings[0].bus.bus, t.windings[w].bus.bus);
+  }
+  std::vector<std::string> queue{start};
+  std::unordered_map<std::string, bool> seen{{start, true}};
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const auto at = c.bus_coords.find(queue[q]);
+    if (at != c.bus_coords.end()) {
+      map->source_bus = queue[q];
+      map->source_x = at->second.x;
+      map->source_y = at->second.y;
+      return;
+    }
+    for (const std::string& n : next[queue[q]]) {
+      if (!seen[n]) {
+        seen[n] = true;
+        queue.push_back(n);
+      }
+    }
+  }
+}
+
 void write_data_files(const FeederMap& map, const std::string& dir) {
   std::ostringstream b;
   b << "# feeder_map_buses.dat: x y v_pu(max over nodes) bus\n";
@@ -68,6 +111,13 @@ void write_data_files(const FeederMap& map, const std::string& dir) {
       << fmt("%.6g", seg.x2) << " " << fmt("%.6g", seg.y2) << "\n\n";
   }
   write_file_atomic(dir + "/feeder_map_segments.dat", s.str());
+  std::ostringstream src;
+  src << "# feeder_map_source.dat: x y bus of the substation (the source)\n";
+  if (!map.source_bus.empty()) {
+    src << fmt("%.6g", map.source_x) << " " << fmt("%.6g", map.source_y) << " " << map.source_bus
+        << "\n";
+  }
+  write_file_atomic(dir + "/feeder_map_source.dat", src.str());
 }
 
 std::string map_script(const FeederMap& map, const MapStyle& style) {
@@ -102,7 +152,13 @@ std::string map_script(const FeederMap& map, const MapStyle& style) {
     << "  'feeder_map_buses.dat' using 1:2:3 with points pt 7 ps 0.7 lc palette title 'bus', \\\n"
     << "  '' using 1:(outside($3) ? $2 : NaN) with points pt 6 ps 1.6 lw 1.5 lc rgb 'black' "
        "title "
-    << gp_string(std::to_string(outside) + " buses outside 1 ± " + band + " pu") << "\n";
+    << gp_string(std::to_string(outside) + " buses outside 1 ± " + band + " pu");
+  if (!map.source_bus.empty()) {
+    s << ", \\\n  'feeder_map_source.dat' using 1:2 with points pt 5 ps 2.8 lc rgb 'black' "
+         "title "
+      << gp_string("substation (" + map.source_bus + ")");
+  }
+  s << "\n";
   return s.str();
 }
 
@@ -130,6 +186,7 @@ FeederMap feeder_map(powerflow::Session& session) {
   std::sort(map.buses.begin(), map.buses.end(),
             [](const MapBus& a, const MapBus& b) { return a.name < b.name; });
   map.segments = segments(c);
+  locate_source(c, &map);
   return map;
 }
 

@@ -26,6 +26,10 @@ struct FeederMap {
   std::vector<MapBus> buses;         // the buses that have coordinates
   std::vector<MapSegment> segments;  // enabled Lines and Transformers with both ends placed
   int buses_without_coords = 0;
+  // The substation: the bus of the first enabled Vsource or, when it has no coordinates, the
+  // nearest bus (fewest lines and transformers away) that has them. Empty when none is found.
+  std::string source_bus;
+  double source_x = 0, source_y = 0;
 };
 
 // From a solved session. Throws Error when no bus has coordinates.

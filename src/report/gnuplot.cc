@@ -92,8 +92,7 @@ Gnuplot::Gnuplot(GnuplotOptions options) : options_(std::move(options)) {
   }
 }
 
-std::string Gnuplot::header(const std::string& name) const {
-  const std::string size = std::to_string(options_.width) + "," + std::to_string(options_.height);
+std::string Gnuplot::header(const std::string& name, const std::string& size) const {
   std::ostringstream s;
   s << "# gridrl report: " << name << ". Restyle and redraw with: gnuplot " << name << ".gp\n"
     << "# (run in this directory; the plot is drawn to PNG, then replotted to SVG)\n"
@@ -106,9 +105,14 @@ std::string Gnuplot::header(const std::string& name) const {
 
 Figure Gnuplot::render(const std::string& dir, const std::string& name,
                        const std::string& body) const {
-  const std::string size = std::to_string(options_.width) + "," + std::to_string(options_.height);
+  return render(dir, name, body, options_.width, options_.height);
+}
+
+Figure Gnuplot::render(const std::string& dir, const std::string& name, const std::string& body,
+                       int width, int height) const {
+  const std::string size = std::to_string(width) + "," + std::to_string(height);
   Figure f{dir + "/" + name + ".gp", dir + "/" + name + ".png", dir + "/" + name + ".svg"};
-  std::string script = header(name) + body;
+  std::string script = header(name, size) + body;
   if (!script.empty() && script.back() != '\n') script += '\n';
   script +=
       "set output\n"  // closes the PNG before the SVG is drawn

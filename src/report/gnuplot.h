@@ -26,11 +26,18 @@ class Gnuplot {
   // runs it in DIR and checks that non-empty NAME.png and NAME.svg appeared. Throws Error with
   // gnuplot's messages when it fails.
   Figure render(const std::string& dir, const std::string& name, const std::string& body) const;
+  // The same at `width` x `height` pixels instead of the options' size (a figure with many
+  // controllers is drawn wider).
+  Figure render(const std::string& dir, const std::string& name, const std::string& body, int width,
+                int height) const;
+
+  int width() const { return options_.width; }
+  int height() const { return options_.height; }
 
   const std::string& png_terminal() const { return png_terminal_; }
 
  private:
-  std::string header(const std::string& name) const;
+  std::string header(const std::string& name, const std::string& size) const;
 
   GnuplotOptions options_;
   std::string program_;       // resolved path

@@ -9,6 +9,7 @@
 #include "common/atomic_file.h"
 #include "report/csv_readers.h"
 #include "report/report.h"
+#include "report/run_settings.h"
 #include "report/style.h"
 
 namespace gridrl::report {
@@ -74,7 +75,7 @@ std::string bars_script(const Table& t, const std::string& dat, const std::strin
     << "set bmargin 9\nplot ";
   for (size_t m = 0; m < t.controllers.size(); ++m) {
     s << (m ? ", \\\n  " : "") << "'" << dat << "' using " << m + 2 << (m ? "" : ":xtic(1)")
-      << " lc rgb '" << series_color(m) << "' title " << gp_string(t.controllers[m]);
+      << " lc rgb '" << series_color(m) << "' title " << gp_string(display_name(t.controllers[m]));
   }
   s << "\n";
   return s.str();
@@ -91,13 +92,15 @@ std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& 
                     data_file(t, t.curtailment, "curtailed share of available PV energy"));
   return {gp.render(figures_dir, "sensitivity_violations",
                     bars_script(t, "sensitivity_violations.dat",
-                                "Does joint P/Q pay? Voltage violations per case (d = delta, "
-                                "k = PV scale)",
+                                "Does joint P/Q pay? Voltage violations per case\n(scenario, d = "
+                                "delta, k = PV scale; joint = learned joint P/Q, q_only = learned "
+                                "Q only)",
                                 "bus-steps outside 1 ± delta (%)")),
           gp.render(figures_dir, "sensitivity_curtailment",
                     bars_script(t, "sensitivity_curtailment.dat",
-                                "Does joint P/Q pay? Curtailment per case (d = delta, k = PV "
-                                "scale)",
+                                "Does joint P/Q pay? Curtailment per case\n(scenario, d = delta, "
+                                "k = PV scale; joint = learned joint P/Q, q_only = learned Q "
+                                "only)",
                                 "curtailed share of available PV energy (%)"))};
 }
 

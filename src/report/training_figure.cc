@@ -2,12 +2,14 @@
 // spread as a band, and the paper's criterion (reward 0) as a dashed line.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
 #include "common/atomic_file.h"
 #include "report/csv_readers.h"
 #include "report/report.h"
+#include "report/run_settings.h"
 #include "report/style.h"
 
 namespace gridrl::report {
@@ -20,6 +22,7 @@ struct Point {
 
 struct Curve {
   std::string label;
+  RunSettings settings;  // of its first run (policy.json next to metrics.csv)
   int seeds = 0;
   std::map<int, Point> points;  // by iteration
 };
@@ -32,7 +35,11 @@ std::vector<Curve> aggregate(const std::vector<TrainingRun>& runs) {
   for (const TrainingRun& run : runs) {
     auto it = std::find_if(curves.begin(), curves.end(),
                            [&](const Curve& c) { return c.label == run.label; });
-    if (it == curves.end()) it = curves.insert(curves.end(), Curve{run.label, 0, {}});
+    if (it == curves.end()) {
+      const std::string policy =
+          (std::filesystem::path(run.metrics_csv).parent_path() / "policy.json").string();
+      it = curves.insert(curves.end(), Curve{run.label, settings_from_policy(policy), 0, {}});
+    }
     ++it->seeds;
     for (const MetricsRow& m : read_metrics_csv(run.metrics_csv)) {
       values[run.label][m.iteration].push_back(m.mean_episode_reward);
@@ -69,11 +76,14 @@ std::string data_file(const std::vector<Curve>& curves) {
 }
 
 std::string script(const std::vector<Curve>& curves) {
+  std::vector<RunSettings> all;
+  for (const Curve& c : curves) all.push_back(c.settings);
+  const std::string shared = shared_text(all);
   std::ostringstream s;
   s << "set title "
-    << gp_string(
-           "Training curves: mean episode reward per PPO iteration\n"
-           "line = mean over seeds, band = min–max over seeds")
+    << gp_string("Training curves: mean episode reward per PPO iteration" +
+                 (shared.empty() ? std::string() : "\n" + shared) +
+                 "\nline = mean over seeds, band = min–max over seeds")
     << "\nset xlabel 'PPO iteration'\n"
     << "set ylabel 'mean episode reward (sum of step rewards, dimensionless)'\n"
     << "set grid\nset key bottom right box opaque\nset offsets 0, 0, graph 0.05, graph 0.05\n"
@@ -81,8 +91,9 @@ std::string script(const std::vector<Curve>& curves) {
   for (size_t i = 0; i < curves.size(); ++i) {
     const std::string color = series_color(i);
     const Curve& c = curves[i];
-    const std::string title =
-        c.label + " (" + std::to_string(c.seeds) + (c.seeds == 1 ? " seed)" : " seeds)");
+    const std::string own = own_text(all, i);
+    const std::string title = c.label + " (" + (own.empty() ? "" : own + "; ") +
+                              std::to_string(c.seeds) + (c.seeds == 1 ? " seed)" : " seeds)");
     s << "  'training_curves.dat' index " << i << " using 1:3:4 with filledcurves fc rgb '" << color
       << "' fs transparent solid 0.2 noborder notitle, \\\n"
       << "  '' index " << i << " using 1:2 with linespoints lw 2 pt 7 ps 0.5 lc rgb '" << color

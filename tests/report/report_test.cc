@@ -7,11 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "common/error.h"
 #include "report/csv_readers.h"
 #include "report/feeder_map.h"
+#include "report/run_settings.h"
 
 namespace gridrl::report {
 namespace {
@@ -24,6 +26,13 @@ std::string scratch(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 std::string write(const std::string& path, const std::string& text) {
@@ -249,6 +258,7 @@ TEST(ReportFigures, FeederMapOfSmallScript) {
   powerflow::Session session;
   session.run_file(dir + "/feeder.dss");
   const FeederMap map = feeder_map(session);
+  EXPECT_EQ(map.source_bus, "src");  // the substation is marked
   ASSERT_EQ(map.buses.size(), 3u);
   EXPECT_EQ(map.segments.size(), 2u);
   ASSERT_EQ(map.buses[0].name, "b1");               // sorted by name
@@ -257,6 +267,64 @@ TEST(ReportFigures, FeederMapOfSmallScript) {
   const Figure f = plot_feeder_map(map, MapStyle{}, dir + "/figures", Gnuplot{});
   EXPECT_TRUE(non_empty(f.png));
   EXPECT_TRUE(non_empty(f.svg));
+  EXPECT_NE(read_text(f.script).find("substation (src)"), std::string::npos);
+  EXPECT_EQ(read_text(dir + "/figures/feeder_map_source.dat").find("0 0 src"),
+            read_text(dir + "/figures/feeder_map_source.dat").find('\n') + 1);
+}
+
+TEST(ReportSettings, TitlesAndLabelsNameWhatRunsShareAndWhatDiffers) {
+  EXPECT_EQ(feeder_text(""), "built-in feeder");
+  EXPECT_EQ(feeder_text("builtin"), "built-in feeder");
+  EXPECT_EQ(feeder_text("../shared/data/iowa240/opendss/Master.dss"), "iowa240/Master.dss");
+  EXPECT_EQ(display_name("none"), "MPPT (none)");
+  EXPECT_EQ(display_name("voltvar"), "voltvar");
+  const std::string dir = scratch("settings");
+  const std::vector<RunSettings> runs = {
+      settings_from_summary(write(dir + "/a.json", R"({"controller": "none", "model": "",
+          "pv_scale": 2.0, "delta": 0.03, "scenario": "paper", "q_only": false})")),
+      settings_from_summary(write(dir + "/b.json", R"({"controller": "policy:x", "model": "",
+          "pv_scale": 4.0, "delta": 0.03, "scenario": "paper", "q_only": true})")),
+      settings_from_summary(dir + "/missing.json")};
+  EXPECT_EQ(runs[0].mode, "");  // a baseline has no learning mode
+  EXPECT_EQ(runs[1].mode, "Q only");
+  EXPECT_EQ(shared_text({runs[0], runs[1]}), "built-in feeder, δ 0.03, paper scenario");
+  EXPECT_EQ(own_text({runs[0], runs[1]}, 0), "k 2");
+  EXPECT_EQ(own_text({runs[0], runs[1]}, 1), "k 4, Q only");
+  EXPECT_EQ(shared_text({runs[2]}), "");
+  const RunSettings trained = settings_from_policy(
+      write(dir + "/policy.json",
+            R"({"problem": {"model": "x/ieee13/IEEE13.dss", "pv_scale": 6, "delta": 0.05,
+          "scenario": "solar", "q_only": false}})"));
+  EXPECT_EQ(shared_text({trained}), "ieee13/IEEE13.dss, k 6, δ 0.05, solar scenario, joint P/Q");
+  write(dir + "/bad.json", "{");
+  EXPECT_NE(error_of([&] { settings_from_summary(dir + "/bad.json"); }).find("bad.json"),
+            std::string::npos);
+}
+
+TEST(ReportFigures, ManyControllersGetOneRowEachAndTheirSettings) {
+  std::string program;
+  if (!find_program("gnuplot", &program)) GTEST_SKIP() << "gnuplot not installed; figures skipped";
+  const std::string dir = scratch("many");
+  for (int k = 1; k <= 8; ++k) {
+    const std::string c = dir + "/none-paper-" + std::to_string(k);
+    write(c + "/final_states.csv", finals_text(1.0 + 0.005 * k, 1.0));
+    write(c + "/summary.json",
+          R"({"controller": "none", "model": "", "delta": 0.03, "pv_scale": )" + std::to_string(k) +
+              R"(, "scenario": "paper"})");
+  }
+  write(dir + "/voltvar/final_states.csv", finals_text(1.0, 1.0));
+  write(dir + "/voltvar/summary.json", R"({"controller": "voltvar", "model": "", "delta": 0.03,
+      "pv_scale": 2, "scenario": "paper"})");
+  const ReportSummary s = report_directory(dir, dir, Gnuplot());
+  ASSERT_EQ(s.figures.size(), 1u);
+  const std::string gp = read_text(s.figures[0].script);
+  // Rows (controllers on the y axis), MPPT named as such with its k, the shared settings in
+  // the title, the voltvar folder ranked after the none-* folders.
+  EXPECT_NE(gp.find("set yrange [9.6:0.4]"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("\"MPPT (none) (k 3)\" 3"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("\"voltvar (k 2)\" 9"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("built-in feeder, δ 0.03, paper scenario"), std::string::npos) << gp;
+  EXPECT_TRUE(non_empty(s.figures[0].png));
 }
 
 }  // namespace
