@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common/atomic_file.h"
@@ -77,7 +78,11 @@ std::string data_file(const std::vector<Curve>& curves) {
 
 std::string script(const std::vector<Curve>& curves) {
   std::vector<RunSettings> all;
-  for (const Curve& c : curves) all.push_back(c.settings);
+  std::set<int> iterations;
+  for (const Curve& c : curves) {
+    all.push_back(c.settings);
+    for (const auto& point : c.points) iterations.insert(point.first);
+  }
   const std::string shared = shared_text(all);
   std::ostringstream s;
   s << "set title "
@@ -86,6 +91,10 @@ std::string script(const std::vector<Curve>& curves) {
                  "\nline = mean over seeds, band = min–max over seeds")
     << "\nset xlabel 'PPO iteration'\n"
     << "set ylabel 'mean episode reward (sum of step rewards, dimensionless)'\n"
+    << (iterations.size() == 1  // one iteration: gnuplot cannot make a range of one point
+            ? "set xrange [" + std::to_string(*iterations.begin() - 1) + ":" +
+                  std::to_string(*iterations.begin() + 1) + "]\n"
+            : std::string())
     << "set grid\nset key bottom right box opaque\nset offsets 0, 0, graph 0.05, graph 0.05\n"
     << "plot \\\n";
   for (size_t i = 0; i < curves.size(); ++i) {
