@@ -192,7 +192,26 @@ std::string explain_parse_error(const CLI::App& app, const CLI::ParseError& e, i
     }
     return where + " needs one of: " + names + "; " + command_help(path);
   }
-  return where + ": " + e.what() + "; " + command_help(path);
+  const std::string what = e.what();
+  const std::string prefix = "Could not convert: ";
+  if (dynamic_cast<const CLI::ConversionError*>(&e) != nullptr && what.rfind(prefix, 0) == 0) {
+    // "Could not convert: --norm-adv = maybe": say what the option takes.
+    const std::string rest = what.substr(prefix.size());
+    const size_t eq = rest.find(" = ");
+    const std::string name = rest.substr(0, eq);
+    const CLI::Option* opt = cmd->get_option_no_throw(name);
+    std::string takes = opt != nullptr ? opt->get_type_name() : std::string();
+    takes = takes.substr(0, takes.find(':'));
+    if (takes == "BOOLEAN") takes = "true or false";
+    if (takes == "UINT") takes = "a whole number >= 0";
+    if (takes == "INT") takes = "a whole number";
+    if (takes == "FLOAT") takes = "a number";
+    if (eq != std::string::npos && !takes.empty()) {
+      return where + ": " + name + ": '" + rest.substr(eq + 3) + "' is not a valid value (" + name +
+             " takes " + takes + "); " + command_help(path);
+    }
+  }
+  return where + ": " + what + "; " + command_help(path);
 }
 
 bool given(const CLI::App* cmd, const std::string& name) {

@@ -60,6 +60,9 @@ TEST(CliMessages, NumbersOutOfRangeSayWhatTheyMean) {
       {"evaluate --mu -0.1", "--mu: must be a number >= 0"},
       {"solve --builtin --tolerance 0", "--tolerance: must be a number with 0 < x < 0.1"},
       {"solve --builtin --tolerance abc", "--tolerance: must be a number"},
+      {"train --norm-adv maybe --out x",
+       "--norm-adv: 'maybe' is not a valid value (--norm-adv takes true or false)"},
+      {"evaluate --seed x", "--seed: 'x' is not a valid value (--seed takes a whole number >= 0)"},
   };
   for (const auto& c : cases) {
     const CliRun r = run_cli(d, c.args);
