@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034  # sourced by the studies, which use these variables
 # Shared settings of the studies. Override any of these in the environment.
 # A study run again resumes its training runs (train_run below: a complete one is left as it
 # is) and redoes its evaluations and figures; delete $OUT, or set another OUT, to start over.
