@@ -43,13 +43,14 @@ void PolicyController::reset(const env::PvEnv& env) {
   if (agents.size() != load_names_.size()) {
     throw Error("policy " + dir_ + " was trained for " + std::to_string(load_names_.size()) +
                 " agents, the environment has " + std::to_string(agents.size()) +
-                " (pass the same --model, --loads and --agents as in training)");
+                " (omit --model, --loads and --agents: the policy's are the defaults)");
   }
   for (size_t i = 0; i < agents.size(); ++i) {
     if (agents[i].load_name != load_names_[i]) {
       throw Error("policy " + dir_ + ": agent " + std::to_string(i) + " is load '" +
                   load_names_[i] + "' in the policy but '" + agents[i].load_name +
-                  "' in the environment (pass the same --model, --loads and --agents)");
+                  "' in the environment (omit --model, --loads and --agents: the policy's are the "
+                  "defaults)");
     }
   }
 }

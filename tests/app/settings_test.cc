@@ -107,6 +107,10 @@ TEST_F(CliPolicy, EvaluateTakesThePolicysSettings) {
                   "warning: evaluating policy run with settings other than it was "
                   "trained with: --delta 0.03 (saved: 0.05)"))
       << r.err;
+  // Other agents than the policy's cannot run it.
+  r = run_cli(d_, "evaluate --controller policy:run --episodes 1 --agents 10");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "trained for 150 agents, the environment has 10 (omit --model")) << r.err;
   // The same value given explicitly is no contradiction.
   r = run_cli(d_, "evaluate --controller policy:run --episodes 1 --pv-scale 4 --q-only");
   EXPECT_EQ(r.status, 0) << r.err;
