@@ -1,4 +1,5 @@
 // gridrl evaluate: run a controller on the control problem and report how it does.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,15 @@ constexpr const char* kPolicyPrefix = "policy:";
 // options; a given option that differs from them is used, with a warning.
 std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOptions* o) {
   if (o->controller.rfind(kPolicyPrefix, 0) != 0) {
+    const std::vector<std::string> names = control::baseline_names();
+    if (std::find(names.begin(), names.end(), o->controller) == names.end()) {
+      std::string known;
+      for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+      const std::string guess = closest_name(o->controller, names);
+      throw Error("unknown controller '" + o->controller + "'" +
+                  (guess.empty() ? std::string() : " (did you mean " + guess + "?)") +
+                  "; the controllers are " + known + " and policy:DIR");
+    }
     control::BaselineOptions bo;
     bo.priority = control::parse_priority(o->priority);
     return control::make_baseline(o->controller, bo);

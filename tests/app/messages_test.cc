@@ -41,6 +41,10 @@ TEST(CliMessages, UnknownOptionSuggestsTheClosest) {
   r = run_cli(d, "evaluate --frobnicate");
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(has(r.err, "unknown option '--frobnicate'; see gridrl evaluate --help")) << r.err;
+  r = run_cli(d, "evaluate --controller voltvar-integal");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "unknown controller 'voltvar-integal' (did you mean voltvar-integral?)"))
+      << r.err;
   r = run_cli(d, "evaluate --episodes 2 surplus");
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(has(r.err, "unexpected argument 'surplus'")) << r.err;
