@@ -2,7 +2,8 @@
 # Does joint P/Q pay? The decentralized policy restricted to Q (P held at MPPT) against the
 # joint one, over k in {2,4,6}, delta in {0.03,0.05} and both scenario modes; integral
 # Volt-VAR and MPPT as references. Writes $OUT/sensitivity.csv (one row per case and
-# controller: reward, violations, curtailment, reactive power) and its two bar charts.
+# controller: reward, violations, curtailment, reactive power, the feeder script) and its two
+# bar charts.
 source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/study_joint_vs_q}
 ITERATIONS=${ITERATIONS:-15}
@@ -13,14 +14,14 @@ DELTAS=${DELTAS:-0.03 0.05}
 MODES=${MODES:-paper solar}
 mkdir -p "$OUT"
 CSV=$OUT/sensitivity.csv
-echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s" > "$CSV.tmp"
+echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s,model" > "$CSV.tmp"
 row() {  # scenario delta k controller json
   local line="$1,$2,$3,$4" key
   for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
       mean_p_over_penv curtailment_fraction mean_q_over_s; do
     line="$line,$(json_field "$5" "$key")"
   done
-  echo "$line"
+  echo "$line,$MODEL"
 }
 for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   case_dir=$OUT/$mode-d$delta-k$k

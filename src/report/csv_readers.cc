@@ -104,6 +104,7 @@ std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
   const int reward = require_column(t, "mean_episode_reward", needs);
   const int viol = require_column(t, "violation_fraction", needs);
   const int curt = require_column(t, "curtailment_fraction", needs);
+  const int model = t.find_column("model");
   require_rows(t);
   std::vector<SensitivityRow> rows;
   for (int r = 0; r < t.rows(); ++r) {
@@ -115,6 +116,7 @@ std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
     row.mean_episode_reward = t.required_number(r, reward);
     row.violation_fraction = t.required_number(r, viol);
     row.curtailment_fraction = t.required_number(r, curt);
+    if (model >= 0) row.model = std::string(t.cell(r, model));
     rows.push_back(row);
   }
   return rows;

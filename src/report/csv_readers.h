@@ -32,11 +32,12 @@ std::vector<FinalStateRow> read_final_states_csv(const std::string& path);
 // One row of the joint-vs-Q study's sensitivity.csv: one controller on one case.
 struct SensitivityRow {
   std::string scenario, delta, k, controller;  // as written (they label the figure)
+  std::string model;  // the feeder script, when the file has a model column (else empty)
   double mean_episode_reward = 0, violation_fraction = 0, curtailment_fraction = 0;
 };
 
 // Requires columns scenario, delta, k, controller, mean_episode_reward, violation_fraction,
-// curtailment_fraction and at least one data row.
+// curtailment_fraction and at least one data row; reads model when present.
 std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path);
 
 // The number under `key` in a JSON object file (summary.json), or `fallback` when the file

@@ -17,6 +17,7 @@ namespace {
 
 struct Table {
   std::vector<std::string> cases, controllers;  // in the order they first appear
+  std::string feeder;  // ", on iowa240/Master.dss" when every row names the same, else ""
   // value[case][controller], NaN where the CSV has no such row.
   std::vector<std::vector<double>> violation, curtailment;
 };
@@ -40,6 +41,9 @@ Table tabulate(const std::vector<SensitivityRow>& rows) {
     index_of(&t.controllers, r.controller);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  bool same_model = !rows.empty() && !rows[0].model.empty();
+  for (const SensitivityRow& r : rows) same_model = same_model && r.model == rows[0].model;
+  if (same_model) t.feeder = ", on " + feeder_text(rows[0].model);
   t.violation.assign(t.cases.size(), std::vector<double>(t.controllers.size(), nan));
   t.curtailment = t.violation;
   for (const SensitivityRow& r : rows) {
@@ -90,18 +94,21 @@ std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& 
                     data_file(t, t.violation, "bus-steps outside 1 +- delta"));
   write_file_atomic(figures_dir + "/sensitivity_curtailment.dat",
                     data_file(t, t.curtailment, "curtailed share of available PV energy"));
-  return {gp.render(figures_dir, "sensitivity_violations",
-                    bars_script(t, "sensitivity_violations.dat",
-                                "Does joint P/Q pay? Voltage violations per case\n(scenario, d = "
+  return {
+      gp.render(figures_dir, "sensitivity_violations",
+                bars_script(t, "sensitivity_violations.dat",
+                            "Does joint P/Q pay? Voltage violations per case" + t.feeder +
+                                "\n(scenario, d = "
                                 "delta, k = PV scale; joint = learned joint P/Q, q_only = learned "
                                 "Q only)",
-                                "bus-steps outside 1 ± delta (%)")),
-          gp.render(figures_dir, "sensitivity_curtailment",
-                    bars_script(t, "sensitivity_curtailment.dat",
-                                "Does joint P/Q pay? Curtailment per case\n(scenario, d = delta, "
+                            "bus-steps outside 1 ± delta (%)")),
+      gp.render(figures_dir, "sensitivity_curtailment",
+                bars_script(t, "sensitivity_curtailment.dat",
+                            "Does joint P/Q pay? Curtailment per case" + t.feeder +
+                                "\n(scenario, d = delta, "
                                 "k = PV scale; joint = learned joint P/Q, q_only = learned Q "
                                 "only)",
-                                "curtailed share of available PV energy (%)"))};
+                            "curtailed share of available PV energy (%)"))};
 }
 
 }  // namespace gridrl::report

@@ -225,10 +225,10 @@ TEST(ReportFigures, SensitivityStudyGivesTwoBarCharts) {
   write(dir + "/sensitivity.csv",
         "scenario,delta,k,controller,mean_episode_reward,violation_fraction,"
         "final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,"
-        "mean_q_over_s\n"
-        "paper,0.03,2,none,1.0,0.09,0.09,1.04,1,0,0\n"
-        "paper,0.03,2,joint,0.9,0.001,0.002,1.03,0.7,0.3,-0.1\n"
-        "solar,0.05,4,none,-3,0.19,0.19,1.09,1,0,0\n");
+        "mean_q_over_s,model\n"
+        "paper,0.03,2,none,1.0,0.09,0.09,1.04,1,0,0,d/iowa240/Master.dss\n"
+        "paper,0.03,2,joint,0.9,0.001,0.002,1.03,0.7,0.3,-0.1,d/iowa240/Master.dss\n"
+        "solar,0.05,4,none,-3,0.19,0.19,1.09,1,0,0,d/iowa240/Master.dss\n");
   write(dir + "/paper-d0.03-k2/joint/metrics.csv", metrics_text(0));  // not drawn here
   const ReportSummary s = report_directory(dir, dir, Gnuplot());
   ASSERT_EQ(s.figures.size(), 2u);
@@ -239,6 +239,9 @@ TEST(ReportFigures, SensitivityStudyGivesTwoBarCharts) {
   ASSERT_EQ(lines.size(), 4u);  // 2 header lines, 2 cases; solar has no joint row
   EXPECT_EQ(lines[2], "\"paper d=0.03 k=2\" 0.0000 30.0000");
   EXPECT_EQ(lines[3], "\"solar d=0.05 k=4\" 0.0000 NaN");
+  const std::string gp = read_text(dir + "/figures/sensitivity_violations.gp");
+  EXPECT_NE(gp.find("violations per case, on iowa240/Master.dss"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("title \"MPPT (none)\""), std::string::npos) << gp;
   write(dir + "/sensitivity.csv", "scenario,delta\npaper,0.03\n");
   EXPECT_NE(error_of([&] { report_directory(dir, dir, Gnuplot()); }).find("missing column 'k'"),
             std::string::npos);
