@@ -78,7 +78,7 @@ target_link_libraries(gridrl_control PUBLIC gridrl_env)
 gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/report/discover.cc
               src/report/sensitivity_figures.cc
               src/report/training_figure.cc src/report/evaluation_figures.cc
-              src/report/feeder_map.cc)
+              src/report/feeder_map.cc src/report/run_settings.cc)
 target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data
                       nlohmann_json::nlohmann_json)
 
@@ -97,6 +97,7 @@ file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(GRIDRL_APP_SOURCES)
   add_executable(gridrl ${GRIDRL_APP_SOURCES})
   target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
+  target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}")
   target_link_libraries(gridrl PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_powerflow
                         gridrl_feeders gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
   target_link_libraries(gridrl PRIVATE gridrl_report)

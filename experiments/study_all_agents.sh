@@ -7,14 +7,14 @@ OUT=${OUT:-$ROOT/out/study_all_agents}
 ITERATIONS=${ITERATIONS:-20}
 EPISODES=${EPISODES:-100}
 SEED=${SEED:-1}
-"$GRIDRL" train "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents all --policy decentralized --iterations "$ITERATIONS" \
-  --seed "$SEED" --out "$OUT/train"
+train_run "$OUT/train" "${FEEDER[@]}" "${TRAIN_EXTRA[@]}" --agents all --policy decentralized --reward global \
+  --iterations "$ITERATIONS" --seed "$SEED"
 mkdir -p "$OUT/compare"
 for c in none voltvar voltvar-integral "policy:$OUT/train"; do
   name=${c%%:*}
   [ "$name" = policy ] && name=learned
   "$GRIDRL" evaluate "${FEEDER[@]}" --agents all --controller "$c" --episodes "$EPISODES" \
-    --seed 100000 --out "$OUT/compare/$name" --json | tail -n 1 > "$OUT/compare/$name.json"
+    --seed 100000 --hours test --out "$OUT/compare/$name" --json | tail -n 1 > "$OUT/compare/$name.json"
 done
 "$GRIDRL" report "$OUT/compare"
 "$GRIDRL" report "$OUT/train" --out "$OUT/train"

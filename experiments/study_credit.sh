@@ -9,7 +9,6 @@ ITERATIONS=${ITERATIONS:-100}
 EPISODES=${EPISODES:-50}
 CASES=${CASES:-"paper:0.03:2 paper:0.03:6 solar:0.03:6"}
 JOBS=${JOBS:-2}
-PY=/usr/bin/python3
 # name = train options
 METHODS=(
   "deadband-global=--policy deadband --reward global"
@@ -27,16 +26,16 @@ run() {  # case method
   read -r -a options <<< "${2#*=}"
   local dir=$OUT/$mode-d$delta-k$k/$name
   local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
-  if [ -f "$dir/train/checkpoint.pt" ]; then
-    "$GRIDRL" train --resume "$dir/train" --iterations "$ITERATIONS" --quiet
-  else
-    "$GRIDRL" train "${FEEDER[@]}" "${settings[@]}" "${options[@]}" --iterations "$ITERATIONS" \
-      --seed 1 --out "$dir/train" --quiet
-  fi
-  "$GRIDRL" -q evaluate "${FEEDER[@]}" "${settings[@]}" --controller "policy:$dir/train" \
-    --episodes "$EPISODES" --seed 100000 --hours test --out "$dir/eval" > /dev/null
-  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","curtailment_fraction","mean_q_over_s"]]))' \
-    "$mode" "$delta" "$k" "$name" "$dir/eval/summary.json" > "$dir/row.csv"
+  train_run "$dir/train" "${FEEDER[@]}" "${settings[@]}" "${options[@]}" \
+    --iterations "$ITERATIONS" --seed 1 --quiet
+  local j key line="$mode,$delta,$k,$name"
+  j=$("$GRIDRL" -q evaluate "${FEEDER[@]}" "${settings[@]}" --controller "policy:$dir/train" \
+    --episodes "$EPISODES" --seed 100000 --hours test --out "$dir/eval" --json | tail -n 1)
+  for key in mean_episode_reward violation_fraction final_violation_fraction \
+      curtailment_fraction mean_q_over_s; do
+    line="$line,$(json_field "$j" "$key")"
+  done
+  echo "$line" > "$dir/row.csv"
   echo "done: $1 $name"
 }
 

@@ -20,29 +20,29 @@ KS=${KS:-2 4 6}
 SEEDS=${SEEDS:-1 2 3}               # for the first case (mode, delta, k of the lists' heads)
 JOBS=${JOBS:-2}
 PAPER=${PAPER:-1}                    # 0: skip the paper's method
-PY=/usr/bin/python3
 mkdir -p "$OUT"
 HEADER="scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s"
 
-row() {  # scenario delta k controller summary.json
-  "$PY" -c 'import json,sys; j=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:5]+[str(j[k]) for k in ["mean_episode_reward","violation_fraction","final_violation_fraction","v_max_pu","mean_p_over_penv","curtailment_fraction","mean_q_over_s"]]))' "$@"
+row() {  # scenario delta k controller json
+  local line="$1,$2,$3,$4" key
+  for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
+      mean_p_over_penv curtailment_fraction mean_q_over_s; do
+    line="$line,$(json_field "$5" "$key")"
+  done
+  echo "$line"
 }
 
 train() {  # dir iterations args...: train, or resume what a previous run left
   local dir=$1 iterations=$2
   shift 2
-  if [ -f "$dir/checkpoint.pt" ]; then
-    "$GRIDRL" train --resume "$dir" --iterations "$iterations" --quiet
-  else
-    "$GRIDRL" train "${FEEDER[@]}" "$@" --iterations "$iterations" --out "$dir" --quiet
-  fi
+  train_run "$dir" "${FEEDER[@]}" "$@" --iterations "$iterations" --quiet
 }
 
-evaluate() {  # out_dir controller settings...
+evaluate() {  # out_dir controller settings...: writes out_dir/ and its one-line JSON out_dir.json
   local out=$1 controller=$2
   shift 2
   "$GRIDRL" -q evaluate "${FEEDER[@]}" "$@" --controller "$controller" --episodes "$EPISODES" \
-    --seed 100000 --hours test --out "$out" > /dev/null
+    --seed 100000 --hours test --out "$out" --json | tail -n 1 > "$out.json"
 }
 
 run_case() {  # mode delta k
@@ -60,12 +60,14 @@ run_case() {  # mode delta k
     [ "$name" = paper ] && [ "$PAPER" != 1 ] && continue
     [ "$name" = none ] && name=mppt
     evaluate "$dir/eval-$name" "$c" "${settings[@]}"
-    row "$mode" "$delta" "$k" "$name" "$dir/eval-$name/summary.json" >> "$rows.tmp"
+    row "$mode" "$delta" "$k" "$name" "$(cat "$dir/eval-$name.json")" >> "$rows.tmp"
   done
   # Drift: the same episodes ten times longer.
   evaluate "$dir/eval-default-1000" "policy:$dir/default" "${settings[@]}" --episode-steps 1000
-  "$PY" -c 'import json,sys; a=json.load(open(sys.argv[4])); b=json.load(open(sys.argv[5])); print(",".join(sys.argv[1:4]+[str(a["final_violation_fraction"]),str(b["final_violation_fraction"]),str(a["v_min_pu"]),str(b["v_min_pu"])]))' \
-    "$mode" "$delta" "$k" "$dir/eval-default/summary.json" "$dir/eval-default-1000/summary.json" \
+  local a b
+  a=$(cat "$dir/eval-default.json")
+  b=$(cat "$dir/eval-default-1000.json")
+  echo "$mode,$delta,$k,$(json_field "$a" final_violation_fraction),$(json_field "$b" final_violation_fraction),$(json_field "$a" v_min_pu),$(json_field "$b" v_min_pu)" \
     > "$dir/drift.csv"
   mv "$rows.tmp" "$rows"
   echo "done: $mode delta=$delta k=$k"
@@ -78,7 +80,7 @@ run_seed() {  # seed: the default method on the first case
   local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
   train "$dir/default" "$ITERATIONS" "${TRAIN_EXTRA[@]}" "${settings[@]}" --seed "$seed"
   evaluate "$dir/eval" "policy:$dir/default" "${settings[@]}"
-  row "$mode" "$delta" "$k" "default-seed$seed" "$dir/eval/summary.json" > "$dir/row.csv"
+  row "$mode" "$delta" "$k" "default-seed$seed" "$(cat "$dir/eval.json")" > "$dir/row.csv"
   echo "done: seed $seed"
 }
 

@@ -19,15 +19,16 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/feeder_source.h"
 #include "common/error.h"
 #include "powerflow/session.h"
 #include "powerflow/solver.h"
 
-// Counting allocator: the hot loop must not allocate (SPEC §6), and the bench proves it by
-// counting every operator new while it runs. This is the only replacement of the global
-// operator new in the binary; it costs one relaxed atomic increment per allocation. Every
+// Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench
+// proves it by counting every operator new while it runs. This is the only replacement of the
+// global operator new in the binary; it costs one relaxed atomic increment per allocation. Every
 // plain, array and nothrow form is replaced, so that no allocation made by a form left to the
 // runtime (AddressSanitizer replaces them all) is released by ours, or the other way round;
 // the aligned forms stay the runtime's, news and deletes alike.
@@ -249,7 +250,7 @@ void register_bench_powerflow(CLI::App& bench, int* exit_code) {
   cmd->add_flag("--builtin", *builtin, "Use gridrl's built-in synthetic feeder");
   cmd->add_option("--steps", *steps, "Random load steps to time (>= 1)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1, "load steps to time"));
   cmd->add_option("--seed", *seed, "Seed of the load draws (and of the built-in feeder)")
       ->capture_default_str();
   cmd->add_flag("--json", *json, "Print the figures as one JSON object on the last line");

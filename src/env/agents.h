@@ -10,7 +10,7 @@
 
 namespace gridrl::env {
 
-// How the controller's V_i is formed from the bus's node voltages (SPEC §3).
+// How the controller's V_i is formed from the bus's node voltages.
 enum class VoltageMeasure {
   kPositiveSequence,  // three-phase load: |V1| of the three phase-to-neutral voltages, pu
   kMeanPhase,         // fewer phases (incl. a split-phase 120/240 V secondary): mean |V_ph|, pu

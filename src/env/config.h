@@ -1,5 +1,5 @@
-// Settings of the PV-inverter control problem (SPEC §3, the paper's §II–IV). Every field has
-// the paper's / SPEC's default; the CLI exposes them as --mu, --delta, --pv-scale, ...
+// Settings of the PV-inverter control problem (the paper's §II–IV). Every field has the
+// paper's default or ours (docs/scenarios.md); the CLI exposes them as --mu, --delta, ...
 #pragma once
 
 #include <cstdint>

@@ -5,7 +5,7 @@
 // episode's hour from one fixed starting tap instead puts the feeder head at whichever band
 // edge that start approaches from (on the Iowa feeder the lower one, ~1.6% below where the
 // year's own history puts it). So the states come from one quasi-static pass through the
-// hours in order, without PV (SPEC §3: regulators settle on the hour's load, then freeze), as
+// hours in order, without PV (regulators settle on the hour's load, then freeze), as
 // an OpenDSS yearly run would: hour h starts from hour h-1's taps and runs the static control
 // loop. The pass starts from the script's own solved state. It is deterministic, and an
 // episode depends only on its hour, never on the episodes before it.

@@ -13,7 +13,7 @@
 // Every network keeps its parameters as views into one contiguous tensor, and their
 // gradients as views into another: zeroing, clipping and Adam are then a handful of tensor
 // ops per network instead of a handful per parameter tensor, which is what makes a
-// minibatch of 16 cheap (SPEC §6).
+// minibatch of 16 cheap (docs/benchmarks.md).
 #pragma once
 
 #include <torch/torch.h>

@@ -4,7 +4,7 @@
 // log-probability, the clipped surrogate, the (optionally clipped) value loss and the
 // entropy have closed-form derivatives, and the networks' backward passes are
 // mlp_kernels.h. One minibatch of 16 then costs microseconds of arithmetic instead of an
-// autograd graph of ~60 ops (SPEC §6's speed goal for the update).
+// autograd graph of ~60 ops (the update's speed goal, docs/benchmarks.md).
 //
 // ppo_gradient_autograd computes the same with torch's autograd from ppo.h's functions: the
 // reference the tests hold the hand-written one to.

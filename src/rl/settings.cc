@@ -1,14 +1,15 @@
 #include "rl/settings.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "common/error.h"
 
 namespace gridrl::rl {
-namespace {
+namespace {}  // namespace
 
-nlohmann::json problem_json(const ProblemSettings& p) {
+nlohmann::json to_json(const ProblemSettings& p) {
   const env::EnvConfig& c = p.config;
   nlohmann::json j;
   j["model"] = p.model;
@@ -33,6 +34,8 @@ nlohmann::json problem_json(const ProblemSettings& p) {
   j["hours"] = env::hour_set_name(c.hours);
   return j;
 }
+
+namespace {
 
 ProblemSettings problem_from_json(const nlohmann::json& j) {
   ProblemSettings p;
@@ -102,9 +105,9 @@ PpoOptions ppo_from_json(const nlohmann::json& j) {
   o.norm_adv = j.at("norm_adv").get<bool>();
   o.clip_vloss = j.at("clip_vloss").get<bool>();
   o.init_log_std = j.at("init_log_std").get<double>();
-  o.autograd_update = j.value(
-      "autograd_update", false);  // absent before it existed  o.reward =
-                                  // parse_reward_mode(j.value("reward", "global"));  // likewise
+  // Absent from policies saved before these options existed: their values then.
+  o.autograd_update = j.value("autograd_update", false);
+  o.reward = parse_reward_mode(j.value("reward", "global"));
   o.neighbor_weight = j.value("neighbor_weight", 0.0);
   return o;
 }
@@ -124,7 +127,8 @@ nlohmann::json to_json(const TrainSettings& s, const PolicyFacts& facts) {
   j["iteration"] = facts.iteration;
   j["env_steps"] = facts.env_steps;
   j["seed"] = s.seed;
-  j["problem"] = problem_json(s.problem);
+  j["target_iterations"] = s.target_iterations;
+  j["problem"] = to_json(s.problem);
   j["ppo"] = ppo_json(s.ppo);
   return j;
 }
@@ -137,6 +141,7 @@ TrainSettings settings_from_json(const nlohmann::json& j, const std::string& pat
     TrainSettings s;
     s.policy = parse_policy_kind(j.at("policy").get<std::string>());
     s.seed = j.at("seed").get<std::uint64_t>();
+    s.target_iterations = j.value("target_iterations", 0);  // absent before it was recorded
     s.problem = problem_from_json(j.at("problem"));
     s.ppo = ppo_from_json(j.at("ppo"));
     return s;
@@ -165,6 +170,22 @@ nlohmann::json read_json_file(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": not valid JSON: " + e.what());
   }
+}
+
+nlohmann::json read_policy_json(const std::string& dir) {
+  if (dir.empty()) {
+    throw Error("policy: needs the directory of a training run, e.g. policy:out/demo/train");
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw Error(dir + ": no such directory (a trained policy is the --out DIR of gridrl train)");
+  }
+  const std::string path = dir + "/policy.json";
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error(dir + ": no trained policy here (no policy.json; gridrl train --out " + dir +
+                " writes one)");
+  }
+  return read_json_file(path);
 }
 
 }  // namespace gridrl::rl

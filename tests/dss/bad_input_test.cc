@@ -1,5 +1,5 @@
 // Bad input: every failure is a gridrl::Error whose message names the file, the line and the
-// offending text (SPEC §1) -- never a crash, a hang or a silently wrong circuit.
+// offending text -- never a crash, a hang or a silently wrong circuit.
 #include <gtest/gtest.h>
 
 #include <cmath>

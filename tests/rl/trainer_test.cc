@@ -182,6 +182,17 @@ TEST_F(TrainerTest, DeadbandWithPerAgentRewardsResumesExactly) {
   EXPECT_EQ(j.at("policy"), "deadband");
   EXPECT_EQ(j.at("ppo").at("reward"), "local");
   EXPECT_EQ(j.at("actor_parameters"), 6 * 7);
+  // Read back as written.
+  const TrainSettings back = settings_from_json(j, "policy.json");
+  EXPECT_EQ(back.policy, PolicyKind::kDeadband);
+  EXPECT_EQ(back.ppo.reward, RewardMode::kLocal);
+  EXPECT_EQ(back.ppo.init_log_std, s.ppo.init_log_std);
+  TrainSettings other = s;
+  other.ppo.neighbor_weight = 0.25;
+  other.problem.config.hours = env::HourSet::kTest;
+  const TrainSettings round = settings_from_json(to_json(other, PolicyFacts{}), "p.json");
+  EXPECT_EQ(round.ppo.neighbor_weight, 0.25);
+  EXPECT_EQ(round.problem.config.hours, env::HourSet::kTest);
   // A global-reward trainer cannot load the per-agent critic.
   Trainer global(small_settings(PolicyKind::kDeadband), builtin_data(), env::FeederSpec{}, 1);
   EXPECT_THROW(global.load_checkpoint(full + "/checkpoint.pt"), Error);
