@@ -42,3 +42,15 @@ json_field() {
   v=${v#\"}
   echo "${v%\"}"
 }
+
+# The columns of a study's sensitivity.csv (gridrl report draws its bar charts), and one row:
+# sensitivity_row SCENARIO DELTA K CONTROLLER JSON (an `evaluate --json` line).
+SENSITIVITY_HEADER="scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s,model"
+sensitivity_row() {
+  local line="$1,$2,$3,$4" key
+  for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
+      mean_p_over_penv curtailment_fraction mean_q_over_s; do
+    line="$line,$(json_field "$5" "$key")"
+  done
+  echo "$line,$MODEL"
+}

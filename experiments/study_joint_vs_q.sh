@@ -14,15 +14,7 @@ DELTAS=${DELTAS:-0.03 0.05}
 MODES=${MODES:-paper solar}
 mkdir -p "$OUT"
 CSV=$OUT/sensitivity.csv
-echo "scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s,model" > "$CSV.tmp"
-row() {  # scenario delta k controller json
-  local line="$1,$2,$3,$4" key
-  for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
-      mean_p_over_penv curtailment_fraction mean_q_over_s; do
-    line="$line,$(json_field "$5" "$key")"
-  done
-  echo "$line,$MODEL"
-}
+echo "$SENSITIVITY_HEADER" > "$CSV.tmp"
 for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   case_dir=$OUT/$mode-d$delta-k$k
   settings=(--agents "$AGENTS" --scenario "$mode" --delta "$delta" --pv-scale "$k")
@@ -37,7 +29,7 @@ for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
     [ "$name" = q_only ] && extra=(--q-only)
     j=$("$GRIDRL" -q evaluate "${FEEDER[@]}" "${settings[@]}" "${extra[@]}" --controller "$c" \
         --episodes "$EPISODES" --seed 100000 --hours test --json | tail -n 1)
-    row "$mode" "$delta" "$k" "$name" "$j" >> "$CSV.tmp"
+    sensitivity_row "$mode" "$delta" "$k" "$name" "$j" >> "$CSV.tmp"
   done
 done; done; done
 mv "$CSV.tmp" "$CSV"

@@ -21,17 +21,6 @@ SEEDS=${SEEDS:-1 2 3}               # for the first case (mode, delta, k of the 
 JOBS=${JOBS:-2}
 PAPER=${PAPER:-1}                    # 0: skip the paper's method
 mkdir -p "$OUT"
-HEADER="scenario,delta,k,controller,mean_episode_reward,violation_fraction,final_violation_fraction,v_max_pu,mean_p_over_penv,curtailment_fraction,mean_q_over_s"
-
-row() {  # scenario delta k controller json
-  local line="$1,$2,$3,$4" key
-  for key in mean_episode_reward violation_fraction final_violation_fraction v_max_pu \
-      mean_p_over_penv curtailment_fraction mean_q_over_s; do
-    line="$line,$(json_field "$5" "$key")"
-  done
-  echo "$line"
-}
-
 train() {  # dir iterations args...: train, or resume what a previous run left
   local dir=$1 iterations=$2
   shift 2
@@ -60,7 +49,7 @@ run_case() {  # mode delta k
     [ "$name" = paper ] && [ "$PAPER" != 1 ] && continue
     [ "$name" = none ] && name=mppt
     evaluate "$dir/eval-$name" "$c" "${settings[@]}"
-    row "$mode" "$delta" "$k" "$name" "$(cat "$dir/eval-$name.json")" >> "$rows.tmp"
+    sensitivity_row "$mode" "$delta" "$k" "$name" "$(cat "$dir/eval-$name.json")" >> "$rows.tmp"
   done
   # Drift: the same episodes ten times longer.
   evaluate "$dir/eval-default-1000" "policy:$dir/default" "${settings[@]}" --episode-steps 1000
@@ -80,7 +69,7 @@ run_seed() {  # seed: the default method on the first case
   local settings=(--agents all --scenario "$mode" --delta "$delta" --pv-scale "$k")
   train "$dir/default" "$ITERATIONS" "${TRAIN_EXTRA[@]}" "${settings[@]}" --seed "$seed"
   evaluate "$dir/eval" "policy:$dir/default" "${settings[@]}"
-  row "$mode" "$delta" "$k" "default-seed$seed" "$(cat "$dir/eval.json")" > "$dir/row.csv"
+  sensitivity_row "$mode" "$delta" "$k" "default-seed$seed" "$(cat "$dir/eval.json")" > "$dir/row.csv"
   echo "done: seed $seed"
 }
 
@@ -96,7 +85,7 @@ done; done; done
 for seed in $SEEDS; do launch run_seed "$seed"; done
 wait
 
-{ echo "$HEADER"
+{ echo "$SENSITIVITY_HEADER"
   for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
     cat "$OUT/$mode-d$delta-k$k/rows.csv"
   done; done; done; } > "$OUT/sensitivity.csv.tmp"
@@ -105,7 +94,7 @@ mv "$OUT/sensitivity.csv.tmp" "$OUT/sensitivity.csv"
   for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
     cat "$OUT/$mode-d$delta-k$k/drift.csv"
   done; done; done; } > "$OUT/drift.csv"
-{ echo "$HEADER"; for seed in $SEEDS; do cat "$OUT/seeds/seed$seed/row.csv"; done; } > "$OUT/seeds.csv"
+{ echo "$SENSITIVITY_HEADER"; for seed in $SEEDS; do cat "$OUT/seeds/seed$seed/row.csv"; done; } > "$OUT/seeds.csv"
 "$GRIDRL" report "$OUT" > /dev/null
 # The all-agent comparison of the first case: final-step voltage profiles and P/p_env.
 read -r mode _ <<< "$MODES"; read -r delta _ <<< "$DELTAS"; read -r k _ <<< "$KS"
