@@ -16,3 +16,9 @@ copy out/study_all_agents_200/compare/figures/p_over_penv_histogram.png \
   all_agents_p_over_penv_histogram.png
 copy out/study_joint_vs_q/figures/sensitivity_violations.png joint_vs_q_violations.png
 copy out/study_joint_vs_q/figures/sensitivity_curtailment.png joint_vs_q_curtailment.png
+copy out/study_learning/figures/sensitivity_violations.png learning_violations.png
+copy out/study_learning/figures/sensitivity_curtailment.png learning_curtailment.png
+copy out/study_learning/paper-d0.03-k2/compare/figures/voltage_profile.png \
+  learning_voltage_profile.png
+copy out/study_learning/paper-d0.03-k2/compare/figures/p_over_penv_histogram.png \
+  learning_p_over_penv_histogram.png
