@@ -1,6 +1,6 @@
-// The joint-vs-Q study's figures from its sensitivity.csv: per case (scenario, delta, k), the
-// share of bus-steps outside 1 +- delta and the curtailed share of available energy, one bar
-// per controller. Two figures, not one multiplot, because each figure is replotted to SVG.
+// A study's sensitivity.csv (the joint-vs-Q and learning studies) as figures: per case (scenario,
+// delta, k), the share of bus-steps outside 1 +- delta and the curtailed share of available energy,
+// one bar per controller. Two figures, not one multiplot, because each figure is replotted to SVG.
 #include <limits>
 #include <sstream>
 #include <string>
@@ -94,21 +94,24 @@ std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& 
                     data_file(t, t.violation, "bus-steps outside 1 +- delta"));
   write_file_atomic(figures_dir + "/sensitivity_curtailment.dat",
                     data_file(t, t.curtailment, "curtailed share of available PV energy"));
-  return {
-      gp.render(figures_dir, "sensitivity_violations",
-                bars_script(t, "sensitivity_violations.dat",
-                            "Does joint P/Q pay? Voltage violations per case" + t.feeder +
-                                "\n(scenario, d = "
-                                "delta, k = PV scale; joint = learned joint P/Q, q_only = learned "
-                                "Q only)",
-                            "bus-steps outside 1 ± delta (%)")),
-      gp.render(figures_dir, "sensitivity_curtailment",
-                bars_script(t, "sensitivity_curtailment.dat",
-                            "Does joint P/Q pay? Curtailment per case" + t.feeder +
-                                "\n(scenario, d = delta, "
-                                "k = PV scale; joint = learned joint P/Q, q_only = learned Q "
-                                "only)",
-                            "curtailed share of available PV energy (%)"))};
+  // The joint-vs-Q study names its runs joint and q_only; other studies (the learning study)
+  // compare other controllers, and their titles say only what the bars are.
+  bool joint_vs_q = false;
+  for (const std::string& c : t.controllers)
+    joint_vs_q = joint_vs_q || c == "joint" || c == "q_only";
+  const std::string study = joint_vs_q ? "Does joint P/Q pay? " : "";
+  const std::string legend =
+      joint_vs_q ? "\n(scenario, d = delta, k = PV scale; joint = learned joint P/Q, q_only = "
+                   "learned Q only)"
+                 : "\n(scenario, d = delta, k = PV scale; same test episodes for every controller)";
+  return {gp.render(figures_dir, "sensitivity_violations",
+                    bars_script(t, "sensitivity_violations.dat",
+                                study + "Voltage violations per case" + t.feeder + legend,
+                                "bus-steps outside 1 ± delta (%)")),
+          gp.render(figures_dir, "sensitivity_curtailment",
+                    bars_script(t, "sensitivity_curtailment.dat",
+                                study + "Curtailment per case" + t.feeder + legend,
+                                "curtailed share of available PV energy (%)"))};
 }
 
 }  // namespace gridrl::report
