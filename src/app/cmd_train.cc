@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -72,14 +71,12 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
   cmd->add_option("--init-log-std", p->init_log_std,
                   "Initial log-std of every action (default: 0 for the paper's networks, -2.5 "
                   "for deadband)");
-  cmd->add_option("--reward", p->reward,
-                  "Credit assignment: global (the paper: every agent learns from the system-wide "
-                  "reward) or local (each agent from its own R_V,i + mu R_P,i, with its own critic "
-                  "head and advantage)")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, rl::RewardMode>{{"global", rl::RewardMode::kGlobal},
-                                                {"local", rl::RewardMode::kLocal}},
-          CLI::ignore_case))
+  cmd->add_option_function<std::string>(
+         "--reward", [p](const std::string& v) { p->reward = rl::parse_reward_mode(v); },
+         "Credit assignment: global (the paper: every agent learns from the system-wide "
+         "reward) or local (each agent from its own R_V,i + mu R_P,i, with its own critic "
+         "head and advantage)")
+      ->check(CLI::IsMember({"local", "global"}))
       ->default_str("local");
   cmd->add_option("--neighbor-weight", p->neighbor_weight,
                   "With --reward local: agent i's reward also counts this weight times the mean "
