@@ -1,6 +1,7 @@
 #include "data/load_data.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -449,7 +450,8 @@ TEST(LoadDataIowa, UsesThePartialFeederCQ) {
     out << f[0] << ',' << (csv_dir / f[13]).string() << ',' << f[14] << ','
         << (csv_dir / "FeederC_Q_kvar_PARTIAL.csv").string() << ",yes\n";
   }
-  const fs::path index = fs::temp_directory_path() / "gridrl_load_data_iowa_partial_index.csv";
+  const fs::path index = fs::temp_directory_path() / ("gridrl_load_data_iowa_partial_index_" +
+                                                      std::to_string(::getpid()) + ".csv");
   std::ofstream(index) << out.str();
   const LoadData data = read_load_index(index.string());
   fs::remove(index);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,11 +12,13 @@ namespace gridrl::testing {
 
 class ScriptDir {
  public:
-  // One directory per test (tests may run in parallel processes under ctest).
+  // One directory per test and process (tests run in parallel processes under ctest, and two
+  // test runs, e.g. a Release and a sanitizer build's, may run at once on one machine).
   ScriptDir() {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = std::filesystem::temp_directory_path() /
-           ("gridrl_" + std::string(info->test_suite_name()) + "_" + info->name());
+           ("gridrl_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+            std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

@@ -3,6 +3,7 @@
 #include "report/report.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,7 +23,8 @@ namespace fs = std::filesystem;
 
 // A fresh directory per test under the system temp dir.
 std::string scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("gridrl_report_test_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("gridrl_report_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
