@@ -54,3 +54,12 @@ sensitivity_row() {
   done
   echo "$line,$MODEL"
 }
+
+# launch COMMAND...: runs it in the background, at most JOBS (default 1) at a time; `wait` for
+# the rest at the end. A job that fails stops the study at the next launch or wait.
+LAUNCHED=0
+launch() {
+  if [ "$LAUNCHED" -ge "${JOBS:-1}" ]; then wait -n; LAUNCHED=$((LAUNCHED - 1)); fi
+  "$@" &
+  LAUNCHED=$((LAUNCHED + 1))
+}

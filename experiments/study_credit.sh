@@ -39,12 +39,7 @@ run() {  # case method
   echo "done: $1 $name"
 }
 
-running=0
-for c in $CASES; do for m in "${METHODS[@]}"; do
-  if [ "$running" -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
-  run "$c" "$m" &
-  running=$((running + 1))
-done; done
+for c in $CASES; do for m in "${METHODS[@]}"; do launch run "$c" "$m"; done; done
 wait
 { echo "scenario,delta,k,method,mean_episode_reward,violation_fraction,final_violation_fraction,curtailment_fraction,mean_q_over_s"
   for c in $CASES; do

@@ -7,8 +7,8 @@
 #   $OUT/drift.csv        the default policy's violations with 100- and 1000-step episodes
 #   $OUT/seeds.csv        the default method with several seeds on the first case
 # and the report's bar charts, and for the first case the voltage profiles and P/p_env
-# histogram of every controller ($OUT/<case>/compare/figures). Re-running resumes finished or interrupted training runs (to
-# ITERATIONS) and re-evaluates; JOBS cases run side by side.
+# histogram of every controller ($OUT/<case>/compare/figures). Re-running resumes finished or
+# interrupted training runs (to ITERATIONS) and re-evaluates; JOBS cases run side by side.
 source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/study_learning}
 ITERATIONS=${ITERATIONS:-150}        # default method
@@ -73,12 +73,6 @@ run_seed() {  # seed: the default method on the first case
   echo "done: seed $seed"
 }
 
-running=0
-launch() {  # runs "$@" in the background, at most JOBS at a time
-  if [ "$running" -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
-  "$@" &
-  running=$((running + 1))
-}
 for mode in $MODES; do for delta in $DELTAS; do for k in $KS; do
   launch run_case "$mode" "$delta" "$k"
 done; done; done

@@ -104,6 +104,7 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
     settings->problem.config = problem_config(*problem);
     settings->policy = rl::parse_policy_kind(*policy);
     settings->ppo.reward = rl::parse_reward_mode(*reward);
+    settings->ppo.init_log_std = rl::default_init_log_std(settings->policy);  // as train
     const TrainBench b = run(*problem, *settings, *repeats, *threads);
     if (*json) {
       nlohmann::json j;

@@ -246,8 +246,8 @@ StepResult PvEnv::finish_step() {
   update_observation();
   double sum = 0;
   for (size_t i = 0; i < agents_.size(); ++i) {
-    agent_voltage_terms_[i] = std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
-    agent_rewards_[i] = agent_reward_now(static_cast<int>(i));
+    agent_voltage_terms_[i] = voltage_term(i);
+    agent_rewards_[i] = agent_voltage_terms_[i] + solar_term(i);
     sum += agent_rewards_[i];
   }
   r.reward = sum / static_cast<double>(agents_.size());
@@ -284,11 +284,17 @@ bool PvEnv::violates(int i) const {
   return std::fabs(1.0 - v_pu_[static_cast<size_t>(i)]) > config_.delta;
 }
 
+double PvEnv::voltage_term(size_t i) const {
+  return std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
+}
+
+double PvEnv::solar_term(size_t i) const {
+  return agents_[i].mu * (p_kw_[i] / (0.9 * agents_[i].s_kva));
+}
+
 double PvEnv::agent_reward_now(int i) const {
   const size_t k = static_cast<size_t>(i);
-  const double r_v = std::min(config_.delta - std::fabs(1.0 - v_pu_[k]), 0.0) / 0.05;
-  const double r_p = p_kw_[k] / (0.9 * agents_[k].s_kva);
-  return r_v + agents_[k].mu * r_p;
+  return voltage_term(k) + solar_term(k);
 }
 
 double PvEnv::reward_now() const {
@@ -296,10 +302,6 @@ double PvEnv::reward_now() const {
   for (int i = 0; i < num_agents(); ++i) sum += agent_reward_now(i);
   return sum / static_cast<double>(agents_.size());
 }
-
-}  // namespace gridrl::env
-
-namespace gridrl::env {
 
 std::vector<double> PvEnv::voltage_sensitivity() {
   powerflow::PowerFlow& pf = session_->powerflow();

@@ -101,6 +101,9 @@ class PvEnv {
   void apply_setpoints(const double* p_kw, const double* q_kvar);
   void update_observation();
   StepResult finish_step();
+  // Agent i's reward terms R_V,i and mu_i R_P,i of the present state.
+  double voltage_term(size_t i) const;
+  double solar_term(size_t i) const;
 
   EnvConfig config_;
   std::shared_ptr<const data::LoadData> data_;

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "common/atomic_file.h"
 #include "report/csv_readers.h"
@@ -159,15 +162,21 @@ std::string tic_labels(const std::vector<Controller>& cs, const std::vector<Volt
   return tics.str();
 }
 
-// The 1 +- delta lines, horizontal (`vertical` false) or vertical, one colour per delta.
-std::string band_lines(const std::vector<Controller>& cs, bool vertical) {
+// The distinct deltas of the controllers, ascending, each with its band lines' colour.
+std::vector<std::pair<double, std::string>> band_colors(const std::vector<Controller>& cs) {
   std::set<double> deltas;
   for (const Controller& c : cs) deltas.insert(c.delta);
-  std::ostringstream s;
-  size_t k = 0;
+  std::vector<std::pair<double, std::string>> out;
   for (double d : deltas) {
-    const std::string color = k == 0 ? "#cc0000" : series_color(k + 3);
-    ++k;
+    out.emplace_back(d, out.empty() ? std::string("#cc0000") : series_color(out.size() + 3));
+  }
+  return out;
+}
+
+// The 1 +- delta lines, horizontal (`vertical` false) or vertical, one colour per delta.
+std::string band_lines(const std::vector<Controller>& cs, bool vertical) {
+  std::ostringstream s;
+  for (const auto& [d, color] : band_colors(cs)) {
     if (vertical) {
       for (double v : {1 + d, 1 - d}) {
         s << "set arrow from " << fmt("%.6g", v) << ", graph 0 to " << fmt("%.6g", v)
@@ -184,13 +193,8 @@ std::string band_lines(const std::vector<Controller>& cs, bool vertical) {
 
 // The legend entries of vertical band lines (NaN plots that only draw a key sample).
 std::string band_keys(const std::vector<Controller>& cs) {
-  std::set<double> deltas;
-  for (const Controller& c : cs) deltas.insert(c.delta);
   std::ostringstream s;
-  size_t k = 0;
-  for (double d : deltas) {
-    const std::string color = k == 0 ? "#cc0000" : series_color(k + 3);
-    ++k;
+  for (const auto& [d, color] : band_colors(cs)) {
     s << ", \\\n  NaN with lines dt 2 lw 1.5 lc rgb '" << color << "' title "
       << gp_string("1 ± δ, δ = " + fmt("%.3g", d));
   }

@@ -215,11 +215,6 @@ torch::Tensor Critic::values(const torch::Tensor& obs) const {
   return linear(x, p.param(4), p.param(5));
 }
 
-torch::Tensor Critic::value(const torch::Tensor& obs) const {
-  if (heads_ != 1) throw Error("Critic::value is for a one-head critic; use values()");
-  return values(obs).squeeze(1);
-}
-
 std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
                                   const DeadbandInit* deadband) {
   if (n < 1) throw Error("a policy needs at least one agent");

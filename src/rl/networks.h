@@ -107,8 +107,6 @@ class Critic {
  public:
   static constexpr int kHidden = 64;
   explicit Critic(int n, int heads = 1);
-  // obs [B, 2n] -> V [B] (one head only).
-  torch::Tensor value(const torch::Tensor& obs) const;
   // obs [B, 2n] -> V [B, heads].
   torch::Tensor values(const torch::Tensor& obs) const;
   int heads() const { return heads_; }

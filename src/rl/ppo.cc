@@ -95,10 +95,7 @@ Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& val
 
 torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tensor& mean,
                                 const torch::Tensor& log_std) {
-  static const double kHalfLog2Pi = 0.5 * std::log(2 * M_PI);
-  const torch::Tensor z = (actions - mean) * torch::exp(-log_std);
-  const double dims = static_cast<double>(log_std.numel());
-  return -0.5 * z.square().sum(1) - (log_std.sum() + dims * kHalfLog2Pi);
+  return gaussian_log_prob_per_head(actions, mean, log_std, 1).squeeze(1);
 }
 
 torch::Tensor gaussian_log_prob_per_head(const torch::Tensor& actions, const torch::Tensor& mean,
@@ -106,7 +103,9 @@ torch::Tensor gaussian_log_prob_per_head(const torch::Tensor& actions, const tor
   static const double kHalfLog2Pi = 0.5 * std::log(2 * M_PI);
   const torch::Tensor z = (actions - mean) * torch::exp(-log_std);
   const int64_t batch = actions.size(0), per_head = log_std.numel() / heads;
-  const torch::Tensor norm = (log_std + kHalfLog2Pi).view({heads, per_head}).sum(1);
+  // sum(log_std) + dims log(2 pi) / 2 per head, in the order the closed-form gradient sums it.
+  const torch::Tensor norm =
+      log_std.view({heads, per_head}).sum(1) + static_cast<double>(per_head) * kHalfLog2Pi;
   return -0.5 * z.square().view({batch, heads, per_head}).sum(2) - norm;
 }
 

@@ -68,7 +68,7 @@ Gae compute_gae_reference(const torch::Tensor& rewards, const torch::Tensor& val
 torch::Tensor gaussian_log_prob(const torch::Tensor& actions, const torch::Tensor& mean,
                                 const torch::Tensor& log_std);
 // The same per head: the D dimensions in `heads` equal consecutive groups, [B, D] -> [B, heads]
-// (heads = 1: [B, 1], gaussian_log_prob's value).
+// (gaussian_log_prob is its one-head case).
 torch::Tensor gaussian_log_prob_per_head(const torch::Tensor& actions, const torch::Tensor& mean,
                                          const torch::Tensor& log_std, int heads);
 // Entropy of that Gaussian (state independent): scalar.

@@ -111,7 +111,7 @@ TEST(Networks, FlatGradientsAndAdamMatchTorchAdam) {
   for (int step = 0; step < 5; ++step) {
     const torch::Tensor obs = torch::randn({8, 6});
     critic.block().zero_grad();
-    critic.value(obs).square().mean().backward();
+    critic.values(obs).square().mean().backward();
     flat.step();
     adam.zero_grad();
     torch::Tensor x = torch::tanh(torch::addmm(ref[1], obs, ref[0].t()));
