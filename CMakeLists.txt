@@ -70,7 +70,7 @@ endif()
 
 # The control problem (env) and the baseline controllers (control).
 gridrl_module(gridrl_env src/env/config.cc src/env/solar.cc src/env/agents.cc src/env/hourly_controls.cc src/env/pv_env.cc
-              src/env/vector_env.cc)
+              src/env/vector_env.cc src/env/step_metrics.cc)
 target_link_libraries(gridrl_env PUBLIC gridrl_powerflow gridrl_data gridrl_feeders)
 gridrl_module(gridrl_control src/control/curves.cc src/control/baselines.cc src/control/evaluate.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env)

@@ -7,33 +7,78 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "env/step_metrics.h"
 
 namespace gridrl::control {
 namespace {
 
-struct Accumulator {  // running sums over agent-steps
-  long long steps = 0, violations = 0, p_steps = 0;
-  double p_ratio = 0, q_ratio = 0, p_sum = 0, p_env_sum = 0, v_sum = 0;
-  double v_min = 1e9, v_max = -1e9;
+double ratio(double num, long long den) { return den > 0 ? num / static_cast<double>(den) : 0.0; }
 
-  void add(const env::PvEnv& e, int i) {
-    ++steps;
-    const double v = e.v_pu(i);
-    if (e.violates(i)) ++violations;
-    v_sum += v;
-    v_min = std::min(v_min, v);
-    v_max = std::max(v_max, v);
-    q_ratio += e.q_kvar(i) / e.s_kva(i);
-    p_sum += e.p_kw(i);
-    p_env_sum += e.p_env_kw(i);
-    if (e.p_env_kw(i) > 1e-9) {
-      ++p_steps;
-      p_ratio += e.p_kw(i) / e.p_env_kw(i);
-    }
-  }
+}  // namespace
+
+namespace {
+
+// Scratch of the controller's outputs, allocated once per evaluation.
+struct ControllerOutputs {
+  explicit ControllerOutputs(int n)
+      : actions(static_cast<size_t>(2 * n)), p_kw(static_cast<size_t>(n)),
+        q_kvar(static_cast<size_t>(n)) {}
+  std::vector<double> actions, p_kw, q_kvar;
 };
 
-double ratio(double num, long long den) { return den > 0 ? num / static_cast<double>(den) : 0.0; }
+env::StepResult controller_step(env::PvEnv* env, Controller* controller, ControllerOutputs* out) {
+  if (controller->incremental()) {
+    controller->act_incremental(*env, out->actions.data());
+    return env->step(out->actions.data());
+  }
+  controller->act(*env, out->p_kw.data(), out->q_kvar.data());
+  return env->step_setpoints(out->p_kw.data(), out->q_kvar.data());
+}
+
+// Runs episode e to its end (or its failed power flow); each step's state is added to
+// `episode` and to the agent's entry of `per_bus`.
+EpisodeRecord run_episode(env::PvEnv* env, Controller* controller, const EvaluationOptions& o,
+                          int e, ControllerOutputs* scratch, env::AgentStepTally* episode,
+                          std::vector<env::AgentStepTally>* per_bus, long long* env_steps) {
+  env->reset(o.seed + static_cast<std::uint64_t>(e));
+  controller->reset(*env);
+  EpisodeRecord rec;
+  rec.episode = e;
+  rec.hour = env->hour();
+  for (bool done = false; !done;) {
+    const env::StepResult r = controller_step(env, controller, scratch);
+    ++*env_steps;
+    rec.reward += r.reward;
+    done = r.done;
+    if (r.powerflow_failed) {
+      rec.failed = true;
+      break;
+    }
+    episode->add_step(*env);
+    for (int i = 0; i < env->num_agents(); ++i) (*per_bus)[static_cast<size_t>(i)].add(*env, i);
+  }
+  rec.violation_fraction = episode->violation_fraction();
+  rec.v_min_pu = episode->v_min_pu();
+  rec.v_max_pu = episode->v_max_pu();
+  rec.p_over_penv = episode->mean_p_over_penv();
+  rec.q_over_s = episode->mean_q_over_s();
+  return rec;
+}
+
+BusRecord bus_record(const env::PvEnv& env, int i, const env::AgentStepTally& b,
+                     double final_v_mean) {
+  BusRecord out;
+  out.load_name = env.agents()[static_cast<size_t>(i)].load_name;
+  out.s_kva = env.s_kva(i);
+  out.v_mean = b.v_mean_pu();
+  out.v_min = b.v_min_pu();
+  out.v_max = b.v_max_pu();
+  out.v_final_mean = final_v_mean;
+  out.p_over_penv = b.mean_p_over_penv();
+  out.q_over_s = b.mean_q_over_s();
+  out.violation_fraction = b.violation_fraction();
+  return out;
+}
 
 }  // namespace
 
@@ -43,85 +88,45 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
   result.controller = controller->name();
   const int n = env->num_agents();
   result.agents = n;
-  result.buses.resize(static_cast<size_t>(n));
-  std::vector<Accumulator> per_bus(static_cast<size_t>(n));
+  std::vector<env::AgentStepTally> per_bus(static_cast<size_t>(n));
   std::vector<double> final_v_sum(static_cast<size_t>(n), 0.0);
-  Accumulator all;
-  long long final_steps = 0, final_violations = 0;
-  std::vector<double> a(static_cast<size_t>(2 * n)), p(static_cast<size_t>(n)),
-      q(static_cast<size_t>(n));
+  env::AgentStepTally all;
+  long long final_violations = 0;
+  ControllerOutputs scratch(n);
   const long long failures_before = env->powerflow_failures();
   double reward_sum = 0;
   for (int e = 0; e < o.episodes; ++e) {
-    env->reset(o.seed + static_cast<std::uint64_t>(e));
-    controller->reset(*env);
-    EpisodeRecord rec;
-    rec.episode = e;
-    rec.hour = env->hour();
-    Accumulator ep;
-    bool done = false;
-    while (!done) {
-      env::StepResult r;
-      if (controller->incremental()) {
-        controller->act_incremental(*env, a.data());
-        r = env->step(a.data());
-      } else {
-        controller->act(*env, p.data(), q.data());
-        r = env->step_setpoints(p.data(), q.data());
-      }
-      ++result.env_steps;
-      rec.reward += r.reward;
-      done = r.done;
-      if (r.powerflow_failed) {
-        rec.failed = true;
-        break;
-      }
-      for (int i = 0; i < n; ++i) {
-        ep.add(*env, i);
-        all.add(*env, i);
-        per_bus[static_cast<size_t>(i)].add(*env, i);
-      }
-    }
+    env::AgentStepTally episode;
+    EpisodeRecord rec =
+        run_episode(env, controller, o, e, &scratch, &episode, &per_bus, &result.env_steps);
+    // The last step's state, per bus (for the distributions of where each controller ends).
     int final_viol = 0;
     for (int i = 0; i < n; ++i) {
       final_viol += env->violates(i) ? 1 : 0;
       final_v_sum[static_cast<size_t>(i)] += env->v_pu(i);
-      result.finals.push_back(FinalState{
-          e, i, env->v_pu(i), env->p_env_kw(i) > 1e-9 ? env->p_kw(i) / env->p_env_kw(i) : 1.0,
-          env->q_kvar(i) / env->s_kva(i)});
+      result.finals.push_back(FinalState{e, i, env->v_pu(i), env::p_over_penv(*env, i),
+                                         env->q_kvar(i) / env->s_kva(i)});
     }
-    final_steps += n;
     final_violations += final_viol;
-    rec.violation_fraction = ratio(static_cast<double>(ep.violations), ep.steps);
     rec.final_violation_fraction = ratio(final_viol, n);
-    rec.v_min_pu = ep.v_min;
-    rec.v_max_pu = ep.v_max;
-    rec.p_over_penv = ratio(ep.p_ratio, ep.p_steps);
-    rec.q_over_s = ratio(ep.q_ratio, ep.steps);
+    all.merge(episode);
     reward_sum += rec.reward;
     result.episodes.push_back(rec);
   }
   result.mean_episode_reward = o.episodes > 0 ? reward_sum / o.episodes : 0.0;
-  result.violation_fraction = ratio(static_cast<double>(all.violations), all.steps);
-  result.final_violation_fraction = ratio(static_cast<double>(final_violations), final_steps);
-  result.v_min_pu = all.steps > 0 ? all.v_min : 0.0;
-  result.v_max_pu = all.steps > 0 ? all.v_max : 0.0;
-  result.mean_p_over_penv = ratio(all.p_ratio, all.p_steps);
-  result.mean_q_over_s = ratio(all.q_ratio, all.steps);
-  result.curtailment_fraction = all.p_env_sum > 0 ? 1.0 - all.p_sum / all.p_env_sum : 0.0;
+  result.violation_fraction = all.violation_fraction();
+  result.final_violation_fraction =
+      ratio(static_cast<double>(final_violations), static_cast<long long>(n) * o.episodes);
+  result.v_min_pu = all.v_min_pu();
+  result.v_max_pu = all.v_max_pu();
+  result.mean_p_over_penv = all.mean_p_over_penv();
+  result.mean_q_over_s = all.mean_q_over_s();
+  result.curtailment_fraction = all.curtailment_fraction();
   result.powerflow_failures = env->powerflow_failures() - failures_before;
   for (int i = 0; i < n; ++i) {
-    const Accumulator& b = per_bus[static_cast<size_t>(i)];
-    BusRecord& out = result.buses[static_cast<size_t>(i)];
-    out.load_name = env->agents()[static_cast<size_t>(i)].load_name;
-    out.s_kva = env->s_kva(i);
-    out.v_mean = ratio(b.v_sum, b.steps);
-    out.v_min = b.v_min;
-    out.v_max = b.v_max;
-    out.v_final_mean = o.episodes > 0 ? final_v_sum[static_cast<size_t>(i)] / o.episodes : 0.0;
-    out.p_over_penv = ratio(b.p_ratio, b.p_steps);
-    out.q_over_s = ratio(b.q_ratio, b.steps);
-    out.violation_fraction = ratio(static_cast<double>(b.violations), b.steps);
+    const double final_v_mean =
+        o.episodes > 0 ? final_v_sum[static_cast<size_t>(i)] / o.episodes : 0.0;
+    result.buses.push_back(bus_record(*env, i, per_bus[static_cast<size_t>(i)], final_v_mean));
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -1,5 +1,5 @@
-// Settings of the PV-inverter control problem (the paper's §II–IV). Every field has the
-// paper's default or ours (docs/scenarios.md); the CLI exposes them as --mu, --delta, ...
+// Settings of the PV-inverter control problem (docs/problem.md). Every field has the
+// paper's default or ours (docs/problem.md says which); the CLI exposes them as --mu, ...
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// The control problem of the paper (its §II-IV) on a real feeder: one PV inverter per agent bus,
+// The control problem (docs/problem.md) on a real feeder: one PV inverter per agent bus,
 // local state, incremental (integral-controller) actions, one-step setpoint delay, the
 // system-wide reward, 100-step episodes on a randomly drawn hour of load data.
 //

@@ -27,7 +27,7 @@ void VectorEnv::reset(std::uint64_t seed, double* observations) {
 }
 
 void VectorEnv::step(const double* actions, double* observations, double* rewards, bool* dones,
-                     bool* failed, double* agent_rewards, double* agent_voltage_terms) {
+                     bool* failed, const StepExtras& extras) {
   const int n = num_agents();
   const int obs = observation_size();
   const int act = 2 * num_agents();
@@ -37,13 +37,14 @@ void VectorEnv::step(const double* actions, double* observations, double* reward
     rewards[k] = r.reward;
     dones[k] = r.done;
     failed[k] = r.powerflow_failed;
-    if (agent_rewards != nullptr) {
-      std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), agent_rewards + k * n);
+    if (extras.agent_rewards != nullptr) {
+      std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), extras.agent_rewards + k * n);
     }
-    if (agent_voltage_terms != nullptr) {
+    if (extras.agent_voltage_terms != nullptr) {
       std::copy(e.agent_voltage_terms().begin(), e.agent_voltage_terms().end(),
-                agent_voltage_terms + k * n);
+                extras.agent_voltage_terms + k * n);
     }
+    if (extras.tallies != nullptr && !r.powerflow_failed) extras.tallies[k].add_step(e);
     if (r.done) e.reset();
     std::copy(e.observation().begin(), e.observation().end(), observations + k * obs);
   });

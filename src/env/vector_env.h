@@ -10,8 +10,17 @@
 
 #include "common/thread_pool.h"
 #include "env/pv_env.h"
+#include "env/step_metrics.h"
 
 namespace gridrl::env {
+
+// What a step can write besides observations, rewards and done flags (each null: not wanted).
+struct StepExtras {
+  double* agent_rewards = nullptr;        // num_envs x n: PvEnv::agent_rewards
+  double* agent_voltage_terms = nullptr;  // num_envs x n: PvEnv::agent_voltage_terms
+  AgentStepTally* tallies = nullptr;      // num_envs: each environment's post-step state is
+                                          // added (before an autoreset; not after a failure)
+};
 
 class VectorEnv {
  public:
@@ -25,11 +34,9 @@ class VectorEnv {
 
   // Resets every environment (env k with seed + k); observations: num_envs x obs_size.
   void reset(std::uint64_t seed, double* observations);
-  // actions: num_envs x (2 n); rewards, dones, failed: num_envs each; agent_rewards (unless  //
-  // null): num_envs x n, each environment's per-agent rewards (PvEnv::agent_rewards);
-  // agent_voltage_terms likewise (PvEnv::agent_voltage_terms).
+  // actions: num_envs x (2 n); rewards, dones, failed: num_envs each.
   void step(const double* actions, double* observations, double* rewards, bool* dones, bool* failed,
-            double* agent_rewards = nullptr, double* agent_voltage_terms = nullptr);
+            const StepExtras& extras = {});
 
  private:
   std::vector<std::unique_ptr<PvEnv>> envs_;

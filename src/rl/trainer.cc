@@ -138,24 +138,6 @@ PolicyFacts Trainer::facts() const {
   return f;
 }
 
-// The state each action is chosen in: violations, P/p_env and Q/S over all agents.
-void Trainer::record_state_metrics() {
-  RolloutSummary& s = last_rollout_;
-  for (int k = 0; k < envs_; ++k) {
-    const env::PvEnv& e = venv_->env(k);
-    for (int i = 0; i < n_; ++i) {
-      s.violations += e.violates(i) ? 1 : 0;
-      const double penv = e.p_env_kw(i);
-      if (penv > 0) {
-        s.p_over_penv_sum += e.p_kw(i) / penv;
-        ++s.penv_steps;
-      }
-      s.q_over_s_sum += e.q_kvar(i) / e.s_kva(i);
-    }
-    s.agent_steps += n_;
-  }
-}
-
 void Trainer::collect_rollout(std::uint64_t seed_iter) {
   torch::NoGradGuard no_grad;
   at::Generator noise_gen = generator(seed_iter);
@@ -170,6 +152,7 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
   auto dones = dones_.accessor<float, 2>();
   std::vector<double> ret(static_cast<size_t>(envs_), 0.0);
   std::vector<int> len(static_cast<size_t>(envs_), 0);
+  std::vector<env::AgentStepTally> tallies(static_cast<size_t>(envs_));
 
   fresh_environments();
   venv_fresh_ = false;
@@ -185,10 +168,12 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
     logprobs_[t].copy_(gaussian_log_prob_per_head(action, mean, log_std, heads_));
     values_[t].copy_(critic_->values(obs));
     act_view.copy_(action);
-    record_state_metrics();
+    env::StepExtras extras;
+    extras.agent_rewards = local ? agent_rew_d_.data() : nullptr;
+    extras.agent_voltage_terms = coupling_.empty() ? nullptr : agent_v_d_.data();
+    extras.tallies = tallies.data();
     venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(),
-                local ? agent_rew_d_.data() : nullptr,
-                coupling_.empty() ? nullptr : agent_v_d_.data());
+                extras);
     if (!coupling_.empty()) add_neighbour_terms();
     for (int k = 0; k < envs_; ++k) {
       const size_t kk = static_cast<size_t>(k);
@@ -211,6 +196,7 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
       }
     }
   }
+  for (const env::AgentStepTally& t : tallies) last_rollout_.state.merge(t);
   // Bootstrap of the episodes the iteration's end cuts.
   next_value_.copy_(critic_->values(obs_view.to(torch::kFloat32)));
   const double episode_steps = settings_.problem.config.episode_steps;
@@ -352,9 +338,9 @@ IterationMetrics Trainer::run_iteration() {
   m.episodes_completed = r.completed;
   m.mean_episode_reward = r.completed > 0 ? r.reward_sum / r.completed
                                           : (r.partial > 0 ? r.partial_scaled_sum / r.partial : 0);
-  m.violation_fraction = r.agent_steps > 0 ? static_cast<double>(r.violations) / r.agent_steps : 0;
-  m.mean_p_over_penv = r.penv_steps > 0 ? r.p_over_penv_sum / r.penv_steps : 1.0;
-  m.mean_q_over_s = r.agent_steps > 0 ? r.q_over_s_sum / r.agent_steps : 0;
+  m.violation_fraction = r.state.violation_fraction();
+  m.mean_p_over_penv = r.state.mean_p_over_penv();
+  m.mean_q_over_s = r.state.mean_q_over_s();
   m.powerflow_failures = r.failures;
   m.policy_loss = u.policy_loss;
   m.value_loss = u.value_loss;

@@ -45,8 +45,9 @@ struct IterationMetrics {
   long long env_steps = 0;         // total so far
   double mean_episode_reward = 0;  // completed episodes (see episodes_completed)
   int episodes_completed = 0;      // 0: reward is partial returns scaled to an episode
-  double violation_fraction = 0;   // agent-steps with |1 - V| > delta
-  double mean_p_over_penv = 0;     // over agent-steps with p_env > 0
+  // The per-agent figures of env/step_metrics.h over the iteration's steps.
+  double violation_fraction = 0;
+  double mean_p_over_penv = 0;
   double mean_q_over_s = 0;
   long long powerflow_failures = 0;                     // in this iteration
   double policy_loss = 0, value_loss = 0, entropy = 0;  // means over minibatches
@@ -95,11 +96,10 @@ class Trainer {
   struct RolloutSummary {
     double reward_sum = 0, partial_scaled_sum = 0;
     int completed = 0, partial = 0;
-    long long agent_steps = 0, violations = 0, penv_steps = 0, failures = 0;
-    double p_over_penv_sum = 0, q_over_s_sum = 0;
+    long long failures = 0;
+    env::AgentStepTally state;  // the states the actions produced (env/step_metrics.h)
   };
   std::uint64_t iteration_seed(int iteration) const;
-  void record_state_metrics();
   void write_outputs(const std::string& out_dir) const;
   // Gradient (by hand, ppo_gradient.h), joint clip and Adam on `batch` rows of the buffer.
   UpdateStats minibatch_step(const float* rows, int64_t batch);

@@ -1,11 +1,12 @@
 // Training on the built-in feeder: a two-iteration smoke test, checkpoint round trip,
 // resume == uninterrupted run, clear errors for corrupt checkpoints, and the trained policy
-// as an evaluate controller.
+// as an evaluate controller, whose figures are training's.
 #include "rl/trainer.h"
 
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -316,6 +317,37 @@ TEST_F(TrainerTest, NeighbourRewardTermTrainsDeterministically) {
   TrainSettings global = small_settings(PolicyKind::kDeadband);
   global.ppo.neighbor_weight = 0.5;
   EXPECT_THROW(Trainer(global, builtin_data(), env::FeederSpec{}, 1), Error);
+}
+
+// metrics.csv and evaluate's summary use one definition of each figure (env/step_metrics.h):
+// a rollout of one episode with (almost) no action noise and an evaluation of the same policy
+// on the same episode report the same numbers.
+TEST_F(TrainerTest, TrainingAndEvaluationFiguresAgreeOnTheSameEpisode) {
+  TrainSettings s = small_settings(PolicyKind::kDecentralized);
+  s.ppo.num_envs = 1;
+  s.ppo.steps_per_update = s.problem.config.episode_steps;  // exactly one episode
+  s.ppo.minibatch_size = s.ppo.steps_per_update;
+  s.ppo.init_log_std = -30;  // std 1e-13: the sampled actions are the mean's
+  const std::string dir = temp_dir("metrics-agree");
+  Trainer t(s, builtin_data(), env::FeederSpec{}, 1);
+  t.train(0, dir, true);  // writes the untrained policy the first rollout acts with
+  const IterationMetrics m = t.run_iteration();
+
+  PolicyController policy(dir);
+  env::PvEnv e(env::FeederSpec{}, builtin_data(), t.settings().problem.config);
+  control::EvaluationOptions o;
+  o.episodes = 1;
+  o.seed = s.seed * 1000003ULL + 7919ULL;  // iteration 1's (trainer.h): env 0 is reset with it
+  const control::EvaluationResult r = control::evaluate(&e, &policy, o);
+
+  ASSERT_EQ(m.episodes_completed, 1);
+  // The random untrained policy moves P and Q, so the figures are not trivially equal.
+  EXPECT_LT(m.mean_p_over_penv, 0.999);
+  EXPECT_GT(std::abs(m.mean_q_over_s), 1e-3);
+  EXPECT_NEAR(m.mean_episode_reward, r.mean_episode_reward, 1e-9);
+  EXPECT_NEAR(m.violation_fraction, r.violation_fraction, 1e-12);
+  EXPECT_NEAR(m.mean_p_over_penv, r.mean_p_over_penv, 1e-9);
+  EXPECT_NEAR(m.mean_q_over_s, r.mean_q_over_s, 1e-9);
 }
 
 }  // namespace
