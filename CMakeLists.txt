@@ -40,69 +40,103 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 QUIET)
 find_package(nlohmann_json 3 REQUIRED)
 
-function(gridrl_module name)
+# Each module is a static library whose include root holds only its own headers (a link
+# src/<dir> under build/include-roots/<dir>/, so sources keep writing "powerflow/solver.h").
+# A module sees the headers of the modules it links: the PUBLIC ones when its own headers
+# include theirs, PRIVATE otherwise. An include of a module it does not link (a lower layer
+# reaching up: powerflow including "env/pv_env.h") is then "No such file" at build time.
+function(gridrl_include_root target dir scope)
+  set(root ${PROJECT_BINARY_DIR}/include-roots/${dir})
+  file(MAKE_DIRECTORY ${root})
+  if(NOT EXISTS ${root}/${dir})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src/${dir} ${root}/${dir} SYMBOLIC)
+  endif()
+  target_include_directories(${target} ${scope} ${root})
+endfunction()
+function(gridrl_module name dir)
   add_library(${name} STATIC ${ARGN})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  gridrl_include_root(${name} ${dir} PUBLIC)
   target_compile_options(${name} PRIVATE ${GRIDRL_WARNINGS})
 endfunction()
 
-# Layering: common <- dss <- model <- powerflow <- app. Each module lists what it may use.
-gridrl_module(gridrl_common src/common/strings.cc src/common/log.cc src/common/atomic_file.cc
-              src/common/thread_pool.cc)
+# The layers, lowest first: common; model; dss (the OpenDSS reader) and powerflow, which know
+# nothing of each other; session (a script run with the power flow attached); feeders (the
+# built-in feeder) and data (load profiles); env (the control problem); control (the IEEE 1547
+# baselines and evaluation); problem (a problem's settings and their JSON); report (figures);
+# rl (PPO, needs LibTorch); the gridrl executable on top.
+gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
+              src/common/atomic_file.cc src/common/thread_pool.cc)
 target_link_libraries(gridrl_common PUBLIC Threads::Threads)
-gridrl_module(gridrl_model src/model/elements.cc)
+gridrl_module(gridrl_model model src/model/elements.cc)
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
-gridrl_module(gridrl_dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
+gridrl_module(gridrl_dss dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
               src/dss/properties_transformer.cc src/dss/properties_other.cc)
 target_link_libraries(gridrl_dss PUBLIC gridrl_model gridrl_common)
-gridrl_module(gridrl_feeders src/feeders/builtin_feeder.cc)
-gridrl_module(gridrl_data src/data/load_data.cc src/data/csv_table.cc src/data/q_synthesis.cc)
+file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
+gridrl_module(gridrl_powerflow powerflow ${GRIDRL_POWERFLOW_SOURCES})
+target_include_directories(gridrl_powerflow PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(gridrl_powerflow PUBLIC gridrl_model Eigen3::Eigen
+                      PRIVATE gridrl_common ${KLU_LIBRARY} ${AMD_LIBRARY} ${COLAMD_LIBRARY}
+                      ${BTF_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+gridrl_module(gridrl_feeders feeders src/feeders/builtin_feeder.cc)
+gridrl_module(gridrl_session session src/session/session.cc src/session/feeder.cc)
+target_link_libraries(gridrl_session PUBLIC gridrl_dss gridrl_powerflow
+                      PRIVATE gridrl_common gridrl_feeders)
+gridrl_module(gridrl_data data src/data/load_data.cc src/data/csv_table.cc
+              src/data/q_synthesis.cc)
 target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders)
 
-file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
-if(GRIDRL_POWERFLOW_SOURCES)
-  gridrl_module(gridrl_powerflow ${GRIDRL_POWERFLOW_SOURCES})
-  target_include_directories(gridrl_powerflow PRIVATE ${KLU_INCLUDE_DIR})
-  target_link_libraries(gridrl_powerflow PUBLIC gridrl_model gridrl_dss gridrl_common Eigen3::Eigen
-                        PRIVATE ${KLU_LIBRARY} ${AMD_LIBRARY} ${COLAMD_LIBRARY} ${BTF_LIBRARY}
-                        ${SUITESPARSECONFIG_LIBRARY})
-endif()
-
-# The control problem (env) and the baseline controllers (control).
-gridrl_module(gridrl_env src/env/config.cc src/env/solar.cc src/env/agents.cc src/env/hourly_controls.cc src/env/pv_env.cc
-              src/env/vector_env.cc src/env/step_metrics.cc)
-target_link_libraries(gridrl_env PUBLIC gridrl_powerflow gridrl_data gridrl_feeders)
-gridrl_module(gridrl_control src/control/curves.cc src/control/baselines.cc src/control/evaluate.cc)
-target_link_libraries(gridrl_control PUBLIC gridrl_env)
+gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
+              src/env/hourly_controls.cc src/env/pv_env.cc src/env/vector_env.cc
+              src/env/step_metrics.cc)
+target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
+                      gridrl_model gridrl_common)
+gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines.cc
+              src/control/evaluate.cc)
+target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
+gridrl_module(gridrl_problem problem src/problem/problem.cc)
+target_link_libraries(gridrl_problem PUBLIC gridrl_env gridrl_data gridrl_session
+                      nlohmann_json::nlohmann_json PRIVATE gridrl_feeders gridrl_common)
 # Figures with gnuplot (gridrl report).
-gridrl_module(gridrl_report src/report/csv_readers.cc src/report/gnuplot.cc src/report/discover.cc
-              src/report/sensitivity_figures.cc
+gridrl_module(gridrl_report report src/report/csv_readers.cc src/report/gnuplot.cc
+              src/report/discover.cc src/report/sensitivity_figures.cc
               src/report/training_figure.cc src/report/evaluation_figures.cc
               src/report/feeder_map.cc src/report/run_settings.cc)
-target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridrl_data
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(gridrl_report PUBLIC gridrl_session gridrl_model
+                      PRIVATE gridrl_data gridrl_common nlohmann_json::nlohmann_json)
 
-# The learning (PPO in LibTorch). Only this module and the app link Torch; everything above
-# builds without it. Torch's headers are SYSTEM includes so our -Werror does not see their
-# warnings.
-find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
-gridrl_module(gridrl_rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc src/rl/ppo.cc
-              src/rl/ppo_gradient.cc src/rl/trainer.cc src/rl/policy_controller.cc
-              src/rl/settings.cc)
-target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env ${TORCH_LIBRARIES}
-                      nlohmann_json::nlohmann_json Eigen3::Eigen)
+# The learning (PPO in LibTorch). Only this module and the commands that train or run a
+# policy need Torch; with -DGRIDRL_WITH_TORCH=OFF everything else builds, and gridrl has no
+# `train`, `bench train` or `policy:DIR`. Torch's headers are SYSTEM includes so our -Werror
+# does not see their warnings.
+option(GRIDRL_WITH_TORCH "Build the learning (needs LibTorch, Debian libtorch-dev)" ON)
+if(GRIDRL_WITH_TORCH)
+  find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+  gridrl_module(gridrl_rl rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc
+                src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/trainer.cc
+                src/rl/policy_controller.cc src/rl/settings.cc)
+  target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env gridrl_problem
+                        ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
+                        PRIVATE gridrl_common Eigen3::Eigen)
+endif()
 
 file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
-if(GRIDRL_APP_SOURCES)
-  add_executable(gridrl ${GRIDRL_APP_SOURCES})
-  target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
-  target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}")
-  target_link_libraries(gridrl PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_powerflow
-                        gridrl_feeders gridrl_dss Threads::Threads nlohmann_json::nlohmann_json)
-  target_link_libraries(gridrl PRIVATE gridrl_report)
-  set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+if(NOT GRIDRL_WITH_TORCH)
+  list(FILTER GRIDRL_APP_SOURCES EXCLUDE REGEX "cmd_(train|bench_train)\\.cc$")
 endif()
+add_executable(gridrl ${GRIDRL_APP_SOURCES})
+gridrl_include_root(gridrl app PRIVATE)
+target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
+target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}"
+                           GRIDRL_WITH_TORCH=$<BOOL:${GRIDRL_WITH_TORCH}>)
+target_link_libraries(gridrl PRIVATE gridrl_control gridrl_env gridrl_problem gridrl_report
+                      gridrl_session gridrl_powerflow gridrl_feeders gridrl_dss gridrl_data
+                      gridrl_common Threads::Threads nlohmann_json::nlohmann_json)
+if(GRIDRL_WITH_TORCH)
+  target_link_libraries(gridrl PRIVATE gridrl_rl)
+endif()
+set_target_properties(gridrl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(GRIDRL_TESTS)
   enable_testing()

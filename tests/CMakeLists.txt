@@ -1,18 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The tests of every module; those of the learning only with LibTorch.
 file(GLOB_RECURSE GRIDRL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(NOT GRIDRL_WITH_TORCH)
+  list(FILTER GRIDRL_TEST_SOURCES EXCLUDE REGEX "/rl/")
+endif()
 add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
 target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
 target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gridrl_tests PRIVATE
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(gridrl_tests PRIVATE gridrl_rl gridrl_control gridrl_env gridrl_dss
-                      gridrl_feeders
-                      gridrl_data GTest::gtest GTest::gtest_main)
-target_link_libraries(gridrl_tests PRIVATE gridrl_report)
-if(TARGET gridrl_powerflow)
-  target_link_libraries(gridrl_tests PRIVATE gridrl_powerflow)
+target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_env gridrl_problem gridrl_report
+                      gridrl_session gridrl_powerflow gridrl_dss gridrl_feeders gridrl_data
+                      gridrl_model gridrl_common nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+if(GRIDRL_WITH_TORCH)
+  target_link_libraries(gridrl_tests PRIVATE gridrl_rl)
 endif()
 gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60)

@@ -21,9 +21,9 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
-#include "app/feeder_source.h"
+#include "session/feeder.h"
 #include "common/error.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 #include "powerflow/solver.h"
 
 // Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench
@@ -166,8 +166,8 @@ StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& load
 
 PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed, int steps,
                                    int acceleration_depth) {
-  powerflow::Session session;
-  load_feeder(&session, script, seed);
+  session::Session session;
+  session::load_feeder(&session, session::FeederSpec{script, seed});
   session.ensure_solved();  // the script's first solve: RegControl/CapControl act here
   if (!session.last().last.converged()) {
     throw Error("bench: the base case did not converge: " + session.last().last.report());
@@ -281,7 +281,9 @@ void register_bench(CLI::App& app, int* exit_code) {
   bench->require_subcommand(1);
   register_bench_powerflow(*bench, exit_code);
   register_bench_env(*bench, exit_code);    // src/app/cmd_bench_env.cc
+#if GRIDRL_WITH_TORCH
   register_bench_train(*bench, exit_code);  // src/app/cmd_bench_train.cc
+#endif
 }
 
 }  // namespace gridrl::app

@@ -29,13 +29,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Random actions in [-1, 1], episodes reset when done (resets are part of the cost).
-EnvBench run(const ProblemOptions& o, int steps, int threads) {
-  const env::EnvConfig config = problem_config(o);
-  auto data = load_problem_data(o);
+EnvBench run(const problem::ProblemSettings& o, int steps, int threads) {
+  auto data = problem::load_problem_data(o);
+  const env::EnvConfig& config = o.config;
   EnvBench b;
   env::Rng rng(12345);
   {
-    env::PvEnv e(feeder_spec(o), data, config);
+    env::PvEnv e(o.feeder, data, config);
     b.agents = e.num_agents();
     std::vector<double> a(static_cast<size_t>(2 * b.agents));
     e.reset(1);
@@ -51,7 +51,7 @@ EnvBench run(const ProblemOptions& o, int steps, int threads) {
   }
   b.threads = threads;
   b.envs = 2 * threads;  // two envs per thread keeps every core busy between resets
-  env::VectorEnv venv(feeder_spec(o), data, config, b.envs, threads);
+  env::VectorEnv venv(o.feeder, data, config, b.envs, threads);
   const int obs = venv.observation_size();
   std::vector<double> ob(static_cast<size_t>(b.envs * obs)), rw(static_cast<size_t>(b.envs));
   std::vector<double> a(static_cast<size_t>(b.envs * 2 * b.agents));
@@ -73,7 +73,7 @@ EnvBench run(const ProblemOptions& o, int steps, int threads) {
 }  // namespace
 
 void register_bench_env(CLI::App& bench, int* exit_code) {
-  auto o = std::make_shared<ProblemOptions>();
+  auto o = std::make_shared<problem::ProblemSettings>();
   auto steps = std::make_shared<int>(20000);
   auto threads =
       std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));

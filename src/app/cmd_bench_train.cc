@@ -32,10 +32,9 @@ struct TrainBench {
   double update_s = 0, rollout_s = 0, iteration_s = 0;
 };
 
-TrainBench run(const ProblemOptions& problem, const rl::TrainSettings& s, int repeats,
-               int threads) {
-  auto data = load_problem_data(problem);
-  rl::Trainer trainer(s, data, feeder_spec(problem), threads);
+TrainBench run(const rl::TrainSettings& s, int repeats, int threads) {
+  auto data = problem::load_problem_data(s.problem);
+  rl::Trainer trainer(s, data, s.problem.feeder, threads);
   TrainBench b;
   b.agents = trainer.num_agents();
   b.actor_parameters = trainer.actor().num_parameters();
@@ -62,7 +61,6 @@ TrainBench run(const ProblemOptions& problem, const rl::TrainSettings& s, int re
 }  // namespace
 
 void register_bench_train(CLI::App& bench, int* exit_code) {
-  auto problem = std::make_shared<ProblemOptions>();
   auto settings = std::make_shared<rl::TrainSettings>();
   auto policy = std::make_shared<std::string>("decentralized");
   auto repeats = std::make_shared<int>(3);
@@ -73,7 +71,7 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
       "Time PPO on one intra-op thread: update_s (one update: GAE, epochs x minibatches of\n"
       "Adam on a filled steps-per-update buffer), rollout_s (collecting that buffer) and\n"
       "iteration_s (rollout + update). Medians of --repeats.");
-  add_problem_options(cmd, problem.get());
+  add_problem_options(cmd, &settings->problem);
   cmd->add_option("--policy", *policy, "deadband | decentralized | centralized")
       ->check(CLI::IsMember({"deadband", "decentralized", "centralized"}))
       ->capture_default_str();
@@ -98,14 +96,10 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
   cmd->add_flag("--json", *json, "Last stdout line: one JSON object with the figures");
   cmd->callback([=] {
     at::set_num_threads(1);
-    settings->problem.model = problem->model;
-    settings->problem.loads = problem->loads;
-    settings->problem.feeder_seed = problem->feeder_seed;
-    settings->problem.config = problem_config(*problem);
     settings->policy = rl::parse_policy_kind(*policy);
     settings->ppo.reward = rl::parse_reward_mode(*reward);
     settings->ppo.init_log_std = rl::default_init_log_std(settings->policy);  // as train
-    const TrainBench b = run(*problem, *settings, *repeats, *threads);
+    const TrainBench b = run(*settings, *repeats, *threads);
     if (*json) {
       nlohmann::json j;
       j["bench"] = "train";

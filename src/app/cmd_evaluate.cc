@@ -12,13 +12,15 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "control/evaluate.h"
+#if GRIDRL_WITH_TORCH
 #include "rl/policy_controller.h"
+#endif
 
 namespace gridrl::app {
 namespace {
 
 struct EvaluateOptions {
-  ProblemOptions problem;
+  problem::ProblemSettings problem;
   std::string controller = "none";
   int episodes = 10;
   std::uint64_t seed = 1;
@@ -27,20 +29,15 @@ struct EvaluateOptions {
   std::string out;
 };
 
-nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions& o,
-                       const env::EnvConfig& c) {
-  nlohmann::json j;
+// The problem's settings (the mapping of policy.json's "problem", problem/problem.h) at the
+// top level, then the run and its figures (docs/problem.md, "What is reported").
+nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions& o) {
+  nlohmann::json j = problem::to_json(o.problem);
+  j["model"] = o.problem.feeder.builtin() ? std::string("builtin") : o.problem.feeder.script_path;
   j["controller"] = r.controller;
-  j["agents"] = r.agents;
+  j["agents"] = r.agents;  // the count (the load names are in buses.csv)
   j["episodes"] = o.episodes;
   j["seed"] = o.seed;
-  j["scenario"] = env::scenario_name(c.scenario);
-  j["mu"] = c.mu;
-  j["delta"] = c.delta;
-  j["pv_scale"] = c.pv_scale;
-  j["q_only"] = c.q_only;
-  j["episode_steps"] = c.episode_steps;
-  j["model"] = o.problem.model.empty() ? std::string("builtin") : o.problem.model;
   j["mean_episode_reward"] = r.mean_episode_reward;
   j["violation_fraction"] = r.violation_fraction;
   j["final_violation_fraction"] = r.final_violation_fraction;
@@ -74,6 +71,7 @@ std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOpti
     bo.priority = control::parse_priority(o->priority);
     return control::make_baseline(o->controller, bo);
   }
+#if GRIDRL_WITH_TORCH
   const std::string dir = o->controller.substr(std::string(kPolicyPrefix).size());
   auto policy = std::make_unique<rl::PolicyController>(dir);
   const std::vector<Difference> d =
@@ -83,6 +81,10 @@ std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOpti
               " with settings other than it was trained with: " + describe(d));
   }
   return policy;
+#else
+  (void)cmd;
+  throw Error("policy:DIR needs LibTorch: this gridrl was built with -DGRIDRL_WITH_TORCH=OFF");
+#endif
 }
 
 void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, int episodes) {
@@ -136,9 +138,9 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created)");
   cmd->callback([cmd, o, exit_code] {
     std::unique_ptr<control::Controller> controller = make_controller(cmd, o.get());
-    const env::EnvConfig config = problem_config(o->problem);
-    auto data = load_problem_data(o->problem);
-    env::PvEnv env(feeder_spec(o->problem), data, config);
+    auto data = problem::load_problem_data(o->problem);
+    const env::EnvConfig& config = o->problem.config;
+    env::PvEnv env(o->problem.feeder, data, config);
     log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents");
     control::EvaluationOptions eo;
@@ -150,10 +152,10 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       control::write_episode_csv(r, o->out + "/episodes.csv");
       control::write_bus_csv(r, o->out + "/buses.csv");
       control::write_final_state_csv(r, env, o->out + "/final_states.csv");
-      write_file_atomic(o->out + "/summary.json", to_json(r, *o, config).dump(2) + "\n");
+      write_file_atomic(o->out + "/summary.json", to_json(r, *o).dump(2) + "\n");
     }
     print_table(r, config, o->episodes);
-    if (o->json) std::printf("%s\n", to_json(r, *o, config).dump().c_str());
+    if (o->json) std::printf("%s\n", to_json(r, *o).dump().c_str());
     *exit_code = 0;
   });
 }

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
-#include "app/feeder_source.h"
+#include "session/feeder.h"
 #include "common/error.h"
 #include "feeders/builtin_feeder.h"
 #include "report/feeder_map.h"
@@ -26,17 +26,15 @@ void print_figure(const report::Figure& f) {
 
 // Loads the feeder with coordinates: the built-in one with its generator's coordinates, or a
 // script with its own BusCoords and optionally a --buscoords file on top.
-void load_map_feeder(const ReportOptions& o, powerflow::Session* session) {
-  if (o.builtin) {
+void load_map_feeder(const ReportOptions& o, session::Session* session) {
+  const session::FeederSpec feeder{o.builtin ? "" : o.model, o.seed};
+  session::load_feeder(session, feeder);
+  if (feeder.builtin()) {
     feeders::BuiltinFeederOptions fo;
     fo.seed = o.seed;
-    fo.profile_days = 1;  // the script and coordinates are all the map needs
-    const feeders::BuiltinFeeder feeder = feeders::make_builtin_feeder(fo);
-    const std::string origin = "<builtin feeder seed " + std::to_string(o.seed) + ">";
-    session->run_text(feeder.dss_script, origin, std::filesystem::current_path().string());
-    report::add_bus_coords_csv(&session->circuit(), feeder.bus_coords_csv, origin + " coordinates");
-  } else {
-    load_feeder(session, o.model, o.seed);
+    fo.profile_days = 1;  // the coordinates are all the map needs of it
+    report::add_bus_coords_csv(&session->circuit(), feeders::make_builtin_feeder(fo).bus_coords_csv,
+                               session::feeder_origin(feeder) + " coordinates");
   }
   if (!o.buscoords.empty()) {
     if (!std::filesystem::exists(o.buscoords)) throw Error("file not found: " + o.buscoords);
@@ -50,7 +48,7 @@ void draw_map(const ReportOptions& o, const report::Gnuplot& gp) {
   if (o.model.empty() == !o.builtin) {
     throw Error("report --map needs exactly one of --model SCRIPT or --builtin");
   }
-  powerflow::Session session;
+  session::Session session;
   load_map_feeder(o, &session);
   session.ensure_solved();
   if (!session.last().last.converged()) {

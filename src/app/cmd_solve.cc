@@ -5,18 +5,18 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
-#include "app/feeder_source.h"
+#include "session/feeder.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/controls.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 
 namespace gridrl::app {
 namespace {
 
 constexpr double kRadToDeg = 57.29577951308232;
 
-void print_csv(powerflow::Session& s) {
+void print_csv(session::Session& s) {
   powerflow::PowerFlow& pf = s.powerflow();
   const powerflow::Network& net = pf.network();
   std::printf("bus.node,Vmag_volts,Vpu,angle_deg\n");
@@ -28,7 +28,7 @@ void print_csv(powerflow::Session& s) {
 }
 
 // On stderr, whatever the output mode.
-void warn_if_implausible(powerflow::Session& s) {
+void warn_if_implausible(session::Session& s) {
   powerflow::PowerFlow& pf = s.powerflow();
   int lo = -1;
   for (int node = 0; node < pf.network().num_nodes(); ++node) {
@@ -43,7 +43,7 @@ void warn_if_implausible(powerflow::Session& s) {
   }
 }
 
-void print_summary(powerflow::Session& s) {
+void print_summary(session::Session& s) {
   powerflow::PowerFlow& pf = s.powerflow();
   const powerflow::Network& net = pf.network();
   const powerflow::ControlSummary& c = s.last();
@@ -116,8 +116,8 @@ void register_solve(CLI::App& app, int* exit_code) {
     if (script->empty() == !*builtin) {
       throw Error("solve needs exactly one of SCRIPT or --builtin (see gridrl solve --help)");
     }
-    powerflow::Session session;
-    load_feeder(&session, *builtin ? "" : *script, *seed);
+    session::Session session;
+    session::load_feeder(&session, session::FeederSpec{*builtin ? "" : *script, *seed});
     for (const std::string& c : *commands) {
       session.interpreter().run_command(c, SourceLocation{"--command", 0});
     }

@@ -23,7 +23,7 @@ namespace gridrl::app {
 namespace {
 
 struct TrainOptions {
-  ProblemOptions problem;
+  problem::ProblemSettings problem;
   std::string policy = "deadband";  // the best method found (docs/learning.md)
   int iterations = 10;
   std::uint64_t seed = 1;
@@ -90,8 +90,7 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
 
 rl::TrainSettings fresh_settings(const TrainOptions& o) {
   rl::TrainSettings s;
-  s.problem = problem_settings(o.problem);
-  s.problem.config = problem_config(o.problem);
+  s.problem = o.problem;
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
   if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
@@ -105,7 +104,7 @@ rl::TrainSettings fresh_settings(const TrainOptions& o) {
 // settings is an error (--iterations, --threads and --quiet may change; --agents is compared
 // by load name in check_resumed_agents).
 rl::TrainSettings resumed_settings(const CLI::App* cmd, const TrainOptions& o,
-                                   ProblemOptions* problem) {
+                                   problem::ProblemSettings* problem) {
   const nlohmann::json saved_json = rl::read_policy_json(o.resume);
   rl::TrainSettings s = rl::settings_from_json(saved_json, o.resume + "/policy.json");
   const std::vector<Difference> d =
@@ -123,23 +122,17 @@ rl::TrainSettings resumed_settings(const CLI::App* cmd, const TrainOptions& o,
               " (--iterations K to choose)");
     s.target_iterations = o.iterations;
   }
-  *problem = o.problem;
-  problem->model = s.problem.model;
-  problem->loads = s.problem.loads;
-  problem->feeder_seed = s.problem.feeder_seed;
-  problem->config = s.problem.config;
-  problem->scenario = env::scenario_name(s.problem.config.scenario);
-  problem->hours = env::hour_set_name(s.problem.config.hours);
+  *problem = s.problem;
   return s;
 }
 
 // --agents given with --resume: the loads it selects must be the run's.
-void check_resumed_agents(const TrainOptions& o, const ProblemOptions& problem,
+void check_resumed_agents(const TrainOptions& o, const problem::ProblemSettings& problem,
                           const std::shared_ptr<const data::LoadData>& data,
                           const std::vector<std::string>& load_names) {
   env::EnvConfig c = problem.config;
   c.agents = o.problem.config.agents;
-  const env::PvEnv probe(feeder_spec(problem), data, c);
+  const env::PvEnv probe(problem.feeder, data, c);
   std::vector<std::string> names;
   for (const env::Agent& a : probe.agents()) names.push_back(a.load_name);
   if (names != load_names) {
@@ -171,15 +164,15 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   // One intra-op thread: the same seed then gives the same numbers (and tiny tensors do not
   // gain from more).
   at::set_num_threads(1);
-  ProblemOptions problem = o.problem;
+  problem::ProblemSettings problem = o.problem;
   const rl::TrainSettings settings =
       o.resume.empty() ? fresh_settings(o) : resumed_settings(cmd, o, &problem);
   if (o.resume.empty() && std::filesystem::exists(out + "/checkpoint.pt")) {
     throw Error(out + " already holds a training run; use --resume " + out +
                 " to continue it or choose another --out");
   }
-  auto data = load_problem_data(problem);
-  rl::Trainer trainer(settings, data, feeder_spec(problem), o.threads);
+  auto data = problem::load_problem_data(problem);
+  rl::Trainer trainer(settings, data, problem.feeder, o.threads);
   if (!o.resume.empty()) {
     trainer.load_checkpoint(out + "/checkpoint.pt");
     if (given(cmd, "--agents")) check_resumed_agents(o, problem, data, trainer.facts().load_names);
@@ -217,7 +210,7 @@ void register_train(CLI::App& app, int* exit_code) {
       "network. Episodes are drawn from the training hours (--hours train). Writes\n"
       "DIR/metrics.csv (one row per iteration), DIR/policy.json and DIR/checkpoint.pt after\n"
       "every iteration. Same seed, same numbers.");
-  o->problem.hours = "train";  // a policy is judged on hours it never trained on
+  o->problem.config.hours = env::HourSet::kTrain;  // judged on hours it never trained on
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--policy", o->policy,
                   "deadband (drift-free: per agent, monotone dead-band increments of its own "

@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   gridrl::app::register_solve(app, &exit_code);
   gridrl::app::register_evaluate(app, &exit_code);
+#if GRIDRL_WITH_TORCH
   gridrl::app::register_train(app, &exit_code);
+#endif
   gridrl::app::register_report(app, &exit_code);
   gridrl::app::register_bench(app, &exit_code);
   app.parse_complete_callback([&] {

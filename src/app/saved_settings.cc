@@ -62,35 +62,23 @@ std::string describe(const std::vector<Difference>& d) {
   return text;
 }
 
-rl::ProblemSettings problem_settings(const ProblemOptions& o) {
-  rl::ProblemSettings p;
-  p.model = o.model;
-  p.loads = o.loads;
-  p.feeder_seed = o.feeder_seed;
-  p.config = o.config;
-  p.config.scenario = env::parse_scenario(o.scenario);
-  return p;
-}
-
-std::vector<Difference> adopt_saved_problem(CLI::App* cmd, const rl::ProblemSettings& saved,
-                                            ProblemOptions* o) {
-  o->model = saved.model;
-  o->loads = saved.loads;
-  o->feeder_seed = saved.feeder_seed;
-  o->config = saved.config;
-  o->scenario = env::scenario_name(saved.config.scenario);
+std::vector<Difference> adopt_saved_problem(CLI::App* cmd, const problem::ProblemSettings& saved,
+                                            problem::ProblemSettings* o) {
   // Not the hours: a policy trained on --hours train is judged on the command's own --hours
-  // (evaluate: all unless told test), which problem_config applies from o->hours.
+  // (evaluate: all unless told test).
+  const env::HourSet own_hours = o->config.hours;
+  *o = saved;
+  o->config.hours = own_hours;
   // The given options store their parsed values again (CLI11 reruns the option's callback,
   // which writes the bound variable), over the saved ones.
-  const nlohmann::json saved_json = rl::to_json(saved);
+  const nlohmann::json saved_json = problem::to_json(saved);
   for (CLI::Option* opt : cmd->get_options()) {
     if (opt->count() == 0 || opt->get_lnames().empty()) continue;
     std::string key = opt->get_lnames()[0];
     for (char& c : key) c = c == '-' ? '_' : c;
     if (saved_json.contains(key)) opt->run_callback();
   }
-  return differences(cmd, rl::to_json(problem_settings(*o)), saved_json);
+  return differences(cmd, problem::to_json(*o), saved_json);
 }
 
 }  // namespace gridrl::app

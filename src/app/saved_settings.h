@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "app/problem_options.h"
-#include "rl/settings.h"
 
 namespace gridrl::app {
 
@@ -34,10 +33,7 @@ std::string describe(const std::vector<Difference>& d);
 
 // The problem options of `o` become those of `saved`, except the ones given to `cmd`, which keep
 // their values; returns those of them that differ from `saved`.
-std::vector<Difference> adopt_saved_problem(CLI::App* cmd, const rl::ProblemSettings& saved,
-                                            ProblemOptions* o);
-
-// The problem settings the problem options describe.
-rl::ProblemSettings problem_settings(const ProblemOptions& o);
+std::vector<Difference> adopt_saved_problem(CLI::App* cmd, const problem::ProblemSettings& saved,
+                                            problem::ProblemSettings* o);
 
 }  // namespace gridrl::app

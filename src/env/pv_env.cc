@@ -8,24 +8,14 @@
 #include "common/error.h"
 #include "env/hourly_controls.h"
 #include "env/solar.h"
-#include "feeders/builtin_feeder.h"
 #include "powerflow/controls.h"
 
 namespace gridrl::env {
 namespace {
 
-std::unique_ptr<powerflow::Session> load_session(const FeederSpec& feeder) {
-  auto session = std::make_unique<powerflow::Session>();
-  if (feeder.script_path.empty()) {
-    feeders::BuiltinFeederOptions options;
-    options.seed = feeder.builtin_seed;
-    options.profile_days = 1;
-    session->run_text(feeders::make_builtin_feeder(options).dss_script,
-                      "<builtin feeder seed " + std::to_string(feeder.builtin_seed) + ">",
-                      std::filesystem::current_path().string());
-  } else {
-    session->run_file(feeder.script_path);
-  }
+std::unique_ptr<session::Session> load_session(const FeederSpec& feeder) {
+  auto session = std::make_unique<session::Session>();
+  session::load_feeder(session.get(), feeder);
   session->ensure_solved();
   return session;
 }

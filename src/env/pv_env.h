@@ -21,15 +21,12 @@
 #include "env/config.h"
 #include "env/hourly_controls.h"
 #include "env/rng.h"
-#include "powerflow/session.h"
+#include "session/feeder.h"
+#include "session/session.h"
 
 namespace gridrl::env {
 
-// Where the feeder comes from: an OpenDSS script, or the built-in feeder (empty path).
-struct FeederSpec {
-  std::string script_path;  // empty: built-in feeder
-  std::uint64_t builtin_seed = 1;
-};
+using session::FeederSpec;  // the script, or the built-in feeder (session/feeder.h)
 
 struct StepResult {
   double reward = 0;
@@ -107,7 +104,7 @@ class PvEnv {
 
   EnvConfig config_;
   std::shared_ptr<const data::LoadData> data_;
-  std::unique_ptr<powerflow::Session> session_;
+  std::unique_ptr<session::Session> session_;
   std::vector<Agent> agents_;
   std::vector<const data::LoadSeries*> series_;  // per circuit load (nullptr: no data)
   std::vector<int> load_injection_;              // per circuit load

@@ -164,7 +164,7 @@ std::string map_script(const FeederMap& map, const MapStyle& style) {
 
 }  // namespace
 
-FeederMap feeder_map(powerflow::Session& session) {
+FeederMap feeder_map(session::Session& session) {
   session.ensure_solved();
   const model::Circuit& c = session.circuit();
   FeederMap map;

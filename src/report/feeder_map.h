@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "model/circuit.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 #include "report/gnuplot.h"
 
 namespace gridrl::report {
@@ -33,7 +33,7 @@ struct FeederMap {
 };
 
 // From a solved session. Throws Error when no bus has coordinates.
-FeederMap feeder_map(powerflow::Session& session);
+FeederMap feeder_map(session::Session& session);
 
 // Adds the coordinates of a "bus,x,y" CSV (the built-in feeder's bus_coords_csv) to `circuit`.
 void add_bus_coords_csv(model::Circuit* circuit, const std::string& csv, const std::string& origin);

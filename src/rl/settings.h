@@ -8,18 +8,20 @@
 #include <string>
 #include <vector>
 
-#include "env/config.h"
+#include "problem/problem.h"
 #include "rl/networks.h"
 #include "rl/ppo.h"
 
 namespace gridrl::rl {
 
-struct ProblemSettings {
-  std::string model;  // OpenDSS script; empty: the built-in feeder
-  std::string loads;  // load-index CSV (empty with the built-in feeder)
-  std::uint64_t feeder_seed = 1;
-  env::EnvConfig config;  // with config.agents the agents' load names, comma separated
-};
+// policy.json's format: "format": "gridrl-policy", "version": kPolicyVersion. Version 1 is
+// today's; it gained fields over time (target_iterations, problem.hours, ppo.autograd_update,
+// ppo.reward, ppo.neighbor_weight), and a file without one reads with the value it had before
+// the field existed (the struct defaults below; the reward then was global). A file of a newer
+// version is an Error that says so.
+inline constexpr int kPolicyVersion = 1;
+
+using problem::ProblemSettings;  // with config.agents the agents' load names, comma separated
 
 struct TrainSettings {
   ProblemSettings problem;
@@ -42,9 +44,7 @@ struct PolicyFacts {
 };
 
 nlohmann::json to_json(const TrainSettings& s, const PolicyFacts& facts);
-// The "problem" object of policy.json alone.
-nlohmann::json to_json(const ProblemSettings& p);
-// Throws Error naming `path` when a field is missing or of the wrong type.
+// Throws Error naming `path` when a required field is missing or a value is bad.
 TrainSettings settings_from_json(const nlohmann::json& j, const std::string& path);
 std::vector<std::string> load_names_from_json(const nlohmann::json& j, const std::string& path);
 nlohmann::json read_json_file(const std::string& path);  // throws Error naming the file

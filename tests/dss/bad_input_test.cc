@@ -6,7 +6,7 @@
 #include <string>
 
 #include "dss/interpreter.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 #include "script_dir.h"
 
 namespace gridrl::dss {
@@ -182,7 +182,7 @@ TEST(BadInput, HopelessPowerFlowNeverGivesNaN) {
                              "New Line.l bus1=sourcebus bus2=b length=1 units=mi\n"
                              "New Load.ld bus1=b kw=1e9 kv=12.47\nSet voltagebases=[12.47]\n"
                              "CalcVoltageBases\nSolve\n");
-  powerflow::Session s;
+  session::Session s;
   try {
     s.run_file(path);
     s.ensure_solved();

@@ -19,10 +19,12 @@
 
 #include "../test_support.h"
 #include "common/error.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 
 namespace gridrl::powerflow {
 namespace {
+
+using session::Session;
 
 namespace ts = test_support;
 using cplx = std::complex<double>;

@@ -13,10 +13,12 @@
 #include "../test_support.h"
 #include "feeders/builtin_feeder.h"
 #include "powerflow/controls.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 
 namespace gridrl::powerflow {
 namespace {
+
+using session::Session;
 
 namespace ts = test_support;
 

@@ -15,10 +15,12 @@
 #include "../test_support.h"
 #include "common/error.h"
 #include "powerflow/controls.h"
-#include "powerflow/session.h"
+#include "session/session.h"
 
 namespace gridrl::powerflow {
 namespace {
+
+using session::Session;
 
 namespace ts = test_support;
 

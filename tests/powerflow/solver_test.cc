@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "powerflow/session.h"
+#include "session/session.h"
 #include "powerflow/sparse_lu.h"
 
 namespace gridrl::powerflow {
 namespace {
+
+using session::Session;
 
 const std::string kIowa =
     std::string(GRIDRL_SOURCE_DIR) + "/../shared/data/iowa240/opendss/Master.dss";

@@ -260,7 +260,7 @@ TEST(ReportFigures, FeederMapOfSmallScript) {
         "New Line.l2 bus1=b1 bus2=b2 length=0.5 units=mi\n"
         "New Load.ld bus1=b2 kV=12.47 kW=800 kvar=200\n"
         "Set VoltageBases=[12.47]\nCalcVoltageBases\nBusCoords coords.csv\nSolve\n");
-  powerflow::Session session;
+  session::Session session;
   session.run_file(dir + "/feeder.dss");
   const FeederMap map = feeder_map(session);
   EXPECT_EQ(map.source_bus, "src");  // the substation is marked

@@ -1,4 +1,4 @@
-#include "powerflow/session.h"
+#include "session/session.h"
 
 #include <optional>
 
@@ -6,7 +6,10 @@
 #include "common/log.h"
 #include "powerflow/voltage_bases.h"
 
-namespace gridrl::powerflow {
+namespace gridrl::session {
+
+using powerflow::calc_voltage_bases;
+using powerflow::solve_with_controls;
 
 Session::Session() {
   interpreter_.on_solve = [this](model::Circuit&, const SourceLocation& where) {
@@ -90,4 +93,4 @@ PowerFlow& Session::powerflow() {
   return *pf_;
 }
 
-}  // namespace gridrl::powerflow
+}  // namespace gridrl::session

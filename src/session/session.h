@@ -1,6 +1,7 @@
 // A session runs an OpenDSS script with the power flow attached: `Solve` solves (static
 // controls included), `CalcVoltageBases` computes bases. This is what the CLI and the
-// environments use to load a feeder.
+// environments use to load a feeder. It sits above both the reader (dss) and the power flow,
+// which know nothing of each other.
 #pragma once
 
 #include <memory>
@@ -10,7 +11,11 @@
 #include "powerflow/controls.h"
 #include "powerflow/solver.h"
 
-namespace gridrl::powerflow {
+namespace gridrl::session {
+
+using powerflow::ControlSummary;
+using powerflow::PowerFlow;
+using powerflow::SolveOptions;
 
 class Session {
  public:
@@ -44,4 +49,4 @@ class Session {
   ControlSummary last_;
 };
 
-}  // namespace gridrl::powerflow
+}  // namespace gridrl::session
