@@ -65,8 +65,8 @@ endfunction()
 # baselines and evaluation); problem (a problem's settings and their JSON); report (figures);
 # rl (PPO, needs LibTorch); the gridrl executable on top.
 gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
-              src/common/atomic_file.cc src/common/thread_pool.cc)
-target_link_libraries(gridrl_common PUBLIC Threads::Threads)
+              src/common/atomic_file.cc src/common/thread_pool.cc src/common/json_file.cc)
+target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json)
 gridrl_module(gridrl_model model src/model/elements.cc)
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
 gridrl_module(gridrl_dss dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc

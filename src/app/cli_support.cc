@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/json_file.h"
 
 namespace gridrl::app {
 namespace {
@@ -221,16 +222,8 @@ bool given(const CLI::App* cmd, const std::string& name) {
 
 std::vector<std::string> apply_json_config(CLI::App* cmd, const std::string& path,
                                            const std::vector<std::string>& refused) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the --config file");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON: " + e.what());
-  }
+  if (!std::ifstream(path)) throw Error(path + ": cannot open the --config file");
+  const nlohmann::json j = read_json_file(path);
   if (!j.is_object()) {
     throw Error(path + ": the --config file must hold one JSON object, e.g. {\"pv_scale\": 4}");
   }

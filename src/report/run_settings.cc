@@ -1,32 +1,19 @@
 #include "report/run_settings.h"
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
-#include "common/error.h"
+#include "common/json_file.h"
 #include "report/style.h"
 
 namespace gridrl::report {
 namespace {
 
-nlohmann::json read_object(const std::string& path, bool* exists) {
+// The file's object, or an empty one when there is no such file (a run without it).
+nlohmann::json read_object_if_present(const std::string& path) {
   std::error_code ec;
-  *exists = std::filesystem::exists(path, ec);
-  if (!*exists) return nlohmann::json::object();
-  std::ifstream in(path);
-  if (!in) throw Error(SourceLocation{path, 0}, "cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(SourceLocation{path, 0}, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw Error(SourceLocation{path, 0}, "expected a JSON object");
-  return j;
+  if (!std::filesystem::exists(path, ec)) return nlohmann::json::object();
+  return read_json_object_file(path);
 }
 
 std::string number(const nlohmann::json& j, const char* key) {
@@ -77,29 +64,31 @@ std::string feeder_text(const std::string& model) {
   return out;
 }
 
-RunSettings settings_from_summary(const std::string& path) {
-  bool exists = false;
-  const nlohmann::json j = read_object(path, &exists);
+namespace {
+
+// Feeder, k, delta and scenario from an object with the problem's keys (problem/problem.h).
+RunSettings settings_from_problem(const nlohmann::json& problem) {
   RunSettings s;
-  if (!exists) return s;
-  if (j.contains("model")) s.feeder = feeder_text(text(j, "model"));
-  s.k = number(j, "pv_scale");
-  s.delta = number(j, "delta");
-  s.scenario = text(j, "scenario");
+  if (problem.contains("model")) s.feeder = feeder_text(text(problem, "model"));
+  s.k = number(problem, "pv_scale");
+  s.delta = number(problem, "delta");
+  s.scenario = text(problem, "scenario");
+  return s;
+}
+
+}  // namespace
+
+RunSettings settings_from_summary(const std::string& path) {
+  const nlohmann::json j = read_object_if_present(path);  // the problem's keys at the top
+  RunSettings s = settings_from_problem(j);
   if (text(j, "controller").rfind("policy:", 0) == 0) s.mode = mode_of(j);
   return s;
 }
 
 RunSettings settings_from_policy(const std::string& path) {
-  bool exists = false;
-  const nlohmann::json j = read_object(path, &exists);
-  RunSettings s;
-  if (!exists) return s;
-  const nlohmann::json problem = j.value("problem", nlohmann::json::object());
-  if (problem.contains("model")) s.feeder = feeder_text(text(problem, "model"));
-  s.k = number(problem, "pv_scale");
-  s.delta = number(problem, "delta");
-  s.scenario = text(problem, "scenario");
+  const nlohmann::json problem =
+      read_object_if_present(path).value("problem", nlohmann::json::object());
+  RunSettings s = settings_from_problem(problem);
   s.mode = mode_of(problem);
   return s;
 }

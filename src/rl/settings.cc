@@ -111,18 +111,6 @@ std::vector<std::string> load_names_from_json(const nlohmann::json& j, const std
   }
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    return nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON: " + e.what());
-  }
-}
-
 nlohmann::json read_policy_json(const std::string& dir) {
   if (dir.empty()) {
     throw Error("policy: needs the directory of a training run, e.g. policy:out/demo/train");

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/json_file.h"
 #include "problem/problem.h"
 #include "rl/networks.h"
 #include "rl/ppo.h"
@@ -47,7 +48,6 @@ nlohmann::json to_json(const TrainSettings& s, const PolicyFacts& facts);
 // Throws Error naming `path` when a required field is missing or a value is bad.
 TrainSettings settings_from_json(const nlohmann::json& j, const std::string& path);
 std::vector<std::string> load_names_from_json(const nlohmann::json& j, const std::string& path);
-nlohmann::json read_json_file(const std::string& path);  // throws Error naming the file
 
 // DIR/policy.json of a training run, read and checked. An empty DIR, a missing directory and a
 // directory without policy.json are Errors that say what DIR should be.
