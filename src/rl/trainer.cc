@@ -69,7 +69,8 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   if (!settings_.ppo.IsValid(&why)) throw Error("PPO options: " + why);
   envs_ = settings_.ppo.num_envs;
   steps_per_env_ = settings_.ppo.steps_per_update / envs_;
-  fresh_environments();
+  venv_ = std::make_unique<env::VectorEnv>(feeder_, data_, settings_.problem.config, envs_,
+                                           num_threads_);
   n_ = venv_->num_agents();
   for (const env::Agent& a : venv_->env(0).agents()) load_names_.push_back(a.load_name);
   // The policy remembers its agents by name, whatever spec selected them.
@@ -104,22 +105,13 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   if (settings_.ppo.neighbor_weight > 0) {
     agent_v_d_.assign(static_cast<size_t>(k * n_), 0.0);
     // The coupling of one reset state (the sensitivity varies little with the operating
-    // point); the environment is rebuilt before the first rollout, so no history remains.
+    // point); the first rollout's reset leaves nothing of this one (PvEnv::reset).
     env::PvEnv& e = venv_->env(0);
     e.reset(settings_.seed);
     coupling_ = neighbour_coupling(e.voltage_sensitivity(), n_);
-    venv_fresh_ = false;
   }
   done_b_.reset(new bool[static_cast<size_t>(k)]);
   failed_b_.reset(new bool[static_cast<size_t>(k)]);
-}
-
-void Trainer::fresh_environments() {
-  if (venv_fresh_) return;
-  venv_.reset();
-  venv_ = std::make_unique<env::VectorEnv>(feeder_, data_, settings_.problem.config, envs_,
-                                           num_threads_);
-  venv_fresh_ = true;
 }
 
 std::uint64_t Trainer::iteration_seed(int iteration) const {
@@ -171,8 +163,6 @@ void Trainer::collect_rollout(std::uint64_t seed_iter) {
   std::vector<double> ret(static_cast<size_t>(envs_), 0.0);
   std::vector<int> len(static_cast<size_t>(envs_), 0);
 
-  fresh_environments();
-  venv_fresh_ = false;
   venv_->reset(seed_iter, obs_d_.data());
   for (int t = 0; t < steps_per_env_; ++t) {
     const torch::Tensor obs = obs_[t];

@@ -2,14 +2,14 @@
 // (the paper's Algorithm 2): per iteration, steps_per_update environment steps on K parallel
 // environments, GAE, then epochs x shuffled minibatches of Adam on the clipped objective.
 //
-// Determinism: every iteration starts from freshly built environments (a PvEnv's reset
-// warm-starts the power flow and the regulator taps from its previous episode, so an
-// environment with a history gives slightly different numbers than a new one), resets them
-// with
+// Determinism (docs/learning.md): every iteration resets all environments with
 //   seed_iter = seed * 1000003 + iteration * 7919
-// and seeds its two torch generators (action noise, minibatch shuffling) from seed_iter, so
-// an iteration depends only on the networks and optimizer state it starts from. A checkpoint
-// at an iteration boundary therefore makes --resume reproduce the uninterrupted run exactly.
+// and seeds its two torch generators (action noise, minibatch shuffling) from seed_iter. A
+// PvEnv's reset depends only on its seed (its hour's regulator states, the power flow started
+// from the sources-only voltages), so the environments are built once and an environment with
+// a history steps exactly as a new one (tested); an iteration then depends only on the
+// networks and optimizer state it starts from, and a checkpoint at an iteration boundary
+// makes --resume reproduce the uninterrupted run exactly.
 //
 // Output in DIR, all written atomically after every iteration:
 //   checkpoint.pt  networks, Adam states, iteration, env steps, the metrics so far
@@ -103,7 +103,6 @@ class Trainer {
   void write_outputs(const std::string& out_dir) const;
   // Gradient (by hand, ppo_gradient.h), joint clip and Adam on `batch` rows of the buffer.
   UpdateStats minibatch_step(const float* rows, int64_t batch);
-  void fresh_environments();
   // agent_rew_d_ += neighbor_weight x coupling_ x agent_v_d_, per environment.
   void add_neighbour_terms();
 
@@ -112,7 +111,6 @@ class Trainer {
   env::FeederSpec feeder_;
   int num_threads_ = 1;
   std::unique_ptr<env::VectorEnv> venv_;
-  bool venv_fresh_ = false;  // built and not stepped yet
   int n_ = 0, envs_ = 0, steps_per_env_ = 0;
   int heads_ = 1;  // critic heads: 1 (global reward) or n (per-agent rewards)
   std::unique_ptr<Actor> actor_;
