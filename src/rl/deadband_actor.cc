@@ -84,6 +84,16 @@ torch::Tensor DeadbandActor::mean(const torch::Tensor& obs) const {
   return torch::stack({a_p, a_q}, 2).reshape({batch, 2 * n_});
 }
 
+void DeadbandActor::forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                                 KernelScratch* /*scratch*/) const {
+  deadband::forward(obs, stride, batch, n_, block_->data(0), mean);
+}
+
+void DeadbandActor::backward_rows(const float* obs, int64_t stride, int64_t batch,
+                                  const float* dmean, KernelScratch* /*scratch*/) {
+  deadband::backward(obs, stride, batch, n_, block_->data(0), dmean, block_->grad_data(0));
+}
+
 namespace deadband {
 
 void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,

@@ -51,6 +51,11 @@ class DeadbandActor : public Actor {
   std::string architecture() const override;
   // Through autograd (torch ops): rollouts and the reference for the hand-written gradient.
   torch::Tensor mean(const torch::Tensor& obs) const override;
+  // deadband::forward and backward (no activations to keep: the scratch stays unused).
+  void forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                    KernelScratch* scratch) const override;
+  void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
+                     KernelScratch* scratch) override;
 };
 
 namespace deadband {

@@ -30,6 +30,20 @@ const double kHiddenGain = std::sqrt(2.0);
 constexpr double kPolicyOutGain = 0.01;
 constexpr double kValueOutGain = 1.0;
 
+// Raw pointers to an MLP block's parameters (w1, b1, w2, b2, w3, b3: the first six) and to
+// their gradients, for the closed-form passes of mlp_kernels.h.
+MlpParams params_of(const ParameterBlock& b) {
+  return {b.data(0), b.data(1), b.data(2), b.data(3), b.data(4), b.data(5)};
+}
+MlpGrads grads_of(ParameterBlock& b) {
+  return {b.grad_data(0), b.grad_data(1), b.grad_data(2),
+          b.grad_data(3), b.grad_data(4), b.grad_data(5)};
+}
+
+void grow(std::vector<float>& v, int64_t size) {
+  if (static_cast<int64_t>(v.size()) < size) v.resize(static_cast<size_t>(size));
+}
+
 // x W^T + b in one op (W stored [out, in] as in torch.nn.Linear).
 torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
   return torch::addmm(b, x, w.t());
@@ -170,6 +184,20 @@ torch::Tensor DecentralizedActor::mean_reference(const torch::Tensor& obs) const
   return x.transpose(0, 1).reshape({batch, 2 * n_});
 }
 
+void DecentralizedActor::forward_rows(const float* obs, int64_t stride, int64_t batch,
+                                      float* mean, KernelScratch* scratch) const {
+  grow(scratch->h1, batch * n_ * kHidden);
+  grow(scratch->h2, batch * n_ * kHidden);
+  decentralized::forward(obs, stride, batch, n_, params_of(*block_), scratch->h1.data(),
+                         scratch->h2.data(), mean);
+}
+
+void DecentralizedActor::backward_rows(const float* obs, int64_t stride, int64_t batch,
+                                       const float* dmean, KernelScratch* scratch) {
+  decentralized::backward(obs, stride, batch, n_, params_of(*block_), scratch->h1.data(),
+                          scratch->h2.data(), dmean, grads_of(*block_), nullptr);
+}
+
 CentralizedActor::CentralizedActor(int n, double init_log_std)
     : Actor(n,
             std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{{kHidden, 2 * n},
@@ -198,8 +226,25 @@ torch::Tensor CentralizedActor::mean(const torch::Tensor& obs) const {
   return linear(x, p.param(4), p.param(5));
 }
 
+void CentralizedActor::forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                                    KernelScratch* scratch) const {
+  grow(scratch->h1, batch * kHidden);
+  grow(scratch->h2, batch * kHidden);
+  dense::forward(obs, stride, batch, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}},
+                 params_of(*block_), scratch->h1.data(), scratch->h2.data(), mean);
+}
+
+void CentralizedActor::backward_rows(const float* obs, int64_t stride, int64_t batch,
+                                     const float* dmean, KernelScratch* scratch) {
+  grow(scratch->work, 2 * batch * kHidden);
+  dense::backward(obs, stride, batch, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}},
+                  params_of(*block_), scratch->h1.data(), scratch->h2.data(), dmean,
+                  grads_of(*block_), scratch->work.data());
+}
+
 Critic::Critic(int n, int heads)
-    : heads_(heads),
+    : n_(n),
+      heads_(heads),
       block_(std::make_unique<ParameterBlock>(std::vector<std::vector<int64_t>>{
           {kHidden, 2 * n}, {kHidden}, {kHidden, kHidden}, {kHidden}, {heads, kHidden}, {heads}})) {
   if (heads < 1) throw Error("a critic needs at least one head");
@@ -213,6 +258,22 @@ torch::Tensor Critic::values(const torch::Tensor& obs) const {
   torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
   x = torch::tanh(linear(x, p.param(2), p.param(3)));
   return linear(x, p.param(4), p.param(5));
+}
+
+void Critic::forward_rows(const float* obs, int64_t stride, int64_t batch, float* values,
+                          KernelScratch* scratch) const {
+  grow(scratch->h1, batch * kHidden);
+  grow(scratch->h2, batch * kHidden);
+  dense::forward(obs, stride, batch, {2 * int64_t{n_}, kHidden, heads_}, params_of(*block_),
+                 scratch->h1.data(), scratch->h2.data(), values);
+}
+
+void Critic::backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dvalues,
+                           KernelScratch* scratch) {
+  grow(scratch->work, 2 * batch * kHidden);
+  dense::backward(obs, stride, batch, {2 * int64_t{n_}, kHidden, heads_}, params_of(*block_),
+                  scratch->h1.data(), scratch->h2.data(), dvalues, grads_of(*block_),
+                  scratch->work.data());
 }
 
 std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,

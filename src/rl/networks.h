@@ -58,7 +58,16 @@ class ParameterBlock {
   std::vector<int64_t> offsets_;
 };
 
-// A Gaussian policy over the 2n incremental actions.
+// What a network's closed-form forward pass keeps for its backward pass (activations) and
+// the backward pass's work memory; grown on demand, so one per network is reused by every
+// minibatch.
+struct KernelScratch {
+  std::vector<float> h1, h2, work;
+};
+
+// A Gaussian policy over the 2n incremental actions. Each kind implements the mean twice:
+// through torch ops (rollouts, autograd) and in closed form on raw float rows (the PPO
+// update's hand-written gradient, ppo_gradient.h); the tests hold the two to each other.
 class Actor {
  public:
   virtual ~Actor() = default;
@@ -66,6 +75,15 @@ class Actor {
   virtual std::string architecture() const = 0;
   // obs [B, 2n] -> mean [B, 2n].
   virtual torch::Tensor mean(const torch::Tensor& obs) const = 0;
+  // The same without autograd: `batch` observation rows of 2n floats, `stride` floats apart,
+  // -> mean [batch, 2n]. Keeps in `scratch` what backward_rows needs.
+  virtual void forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                            KernelScratch* scratch) const = 0;
+  // Accumulates the parameter gradients of sum(mean * dmean) (dmean [batch, 2n]) into
+  // block()'s gradient, for the rows and the scratch of the last forward_rows. The log-std's
+  // gradient is the caller's (it does not enter the mean).
+  virtual void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
+                             KernelScratch* scratch) = 0;
   // Learned log-std [2n] (the last parameter of the block).
   const torch::Tensor& log_std() const { return block_->param(block_->size() - 1); }
   // Weights and biases, excluding the log-std (the paper's counts: 672 / 8352 at n = 16).
@@ -90,6 +108,10 @@ class DecentralizedActor : public Actor {
   torch::Tensor mean(const torch::Tensor& obs) const override;
   // The same with three baddbmm (autograd's own backward): the tests' reference.
   torch::Tensor mean_reference(const torch::Tensor& obs) const;
+  void forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                    KernelScratch* scratch) const override;
+  void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
+                     KernelScratch* scratch) override;
 };
 
 class CentralizedActor : public Actor {
@@ -99,6 +121,10 @@ class CentralizedActor : public Actor {
   PolicyKind kind() const override { return PolicyKind::kCentralized; }
   std::string architecture() const override;
   torch::Tensor mean(const torch::Tensor& obs) const override;
+  void forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                    KernelScratch* scratch) const override;
+  void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
+                     KernelScratch* scratch) override;
 };
 
 // One value head for the global reward; with per-agent rewards one head per agent (head i
@@ -109,13 +135,20 @@ class Critic {
   explicit Critic(int n, int heads = 1);
   // obs [B, 2n] -> V [B, heads].
   torch::Tensor values(const torch::Tensor& obs) const;
+  // The same in closed form on `batch` rows `stride` floats apart -> values [batch, heads],
+  // and the backward pass: accumulates the parameter gradients of sum(values * dvalues)
+  // (as Actor::forward_rows and backward_rows).
+  void forward_rows(const float* obs, int64_t stride, int64_t batch, float* values,
+                    KernelScratch* scratch) const;
+  void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dvalues,
+                     KernelScratch* scratch);
   int heads() const { return heads_; }
   int64_t num_parameters() const { return block_->numel(); }
   ParameterBlock& block() { return *block_; }
   const ParameterBlock& block() const { return *block_; }
 
  private:
-  int heads_;
+  int n_, heads_;
   std::unique_ptr<ParameterBlock> block_;
 };
 

@@ -4,30 +4,15 @@
 #include <cmath>
 #include <cstring>
 
-#include "rl/deadband_actor.h"
-#include "rl/mlp_kernels.h"
 
 namespace gridrl::rl {
 namespace {
 
-// Parameter order of the MLP blocks: w1, b1, w2, b2, w3, b3 (then the actor's log-std); the
-// dead-band actor's: theta, log-std. The log-std is always the last.
+// The log-std is the last parameter of every actor's block.
 size_t log_std_index(const Actor& actor) { return actor.block().size() - 1; }
 
-MlpParams params_of(const ParameterBlock& b) {
-  return {b.data(0), b.data(1), b.data(2), b.data(3), b.data(4), b.data(5)};
-}
-MlpGrads grads_of(ParameterBlock& b) {
-  return {b.grad_data(0), b.grad_data(1), b.grad_data(2),
-          b.grad_data(3), b.grad_data(4), b.grad_data(5)};
-}
 void zero_grads(ParameterBlock& b) {
   std::memset(b.flat_grad().data_ptr<float>(), 0, sizeof(float) * b.numel());
-}
-
-dense::Shape critic_shape(int n, int heads) { return {2 * int64_t{n}, Critic::kHidden, heads}; }
-dense::Shape centralized_shape(int n) {
-  return {2 * int64_t{n}, CentralizedActor::kHidden, 2 * int64_t{n}};
 }
 
 void grow(std::vector<float>& v, int64_t size) {
@@ -53,91 +38,75 @@ void max_weights(double x, double y, double* wx, double* wy) {
 
 }  // namespace
 
-void PpoGradient::actor_forward(const float* obs, int64_t stride, int64_t batch,
-                                const Actor& actor) {
-  const int64_t d = 2 * int64_t{n_};
-  grow(mean_, batch * d);
-  if (actor.kind() == PolicyKind::kDeadband) {
-    deadband::forward(obs, stride, batch, n_, actor.block().data(0), mean_.data());
-  } else if (actor.kind() == PolicyKind::kDecentralized) {
-    grow(a1_, batch * n_ * decentralized::kHidden);
-    grow(a2_, batch * n_ * decentralized::kHidden);
-    decentralized::forward(obs, stride, batch, n_, params_of(actor.block()), a1_.data(), a2_.data(),
-                           mean_.data());
-  } else {
-    grow(a1_, batch * CentralizedActor::kHidden);
-    grow(a2_, batch * CentralizedActor::kHidden);
-    dense::forward(obs, stride, batch, centralized_shape(n_), params_of(actor.block()), a1_.data(),
-                   a2_.data(), mean_.data());
-  }
-}
-
-void PpoGradient::actor_backward(const float* obs, int64_t stride, int64_t batch, Actor& actor) {
-  if (actor.kind() == PolicyKind::kDeadband) {
-    deadband::backward(obs, stride, batch, n_, actor.block().data(0), dmean_.data(),
-                       actor.block().grad_data(0));
-    return;
-  }
-  const MlpParams p = params_of(actor.block());
-  const MlpGrads g = grads_of(actor.block());
-  if (actor.kind() == PolicyKind::kDecentralized) {
-    decentralized::backward(obs, stride, batch, n_, p, a1_.data(), a2_.data(), dmean_.data(), g,
-                            nullptr);
-  } else {
-    grow(scratch_, 2 * batch * CentralizedActor::kHidden);
-    dense::backward(obs, stride, batch, centralized_shape(n_), p, a1_.data(), a2_.data(),
-                    dmean_.data(), g, scratch_.data());
-  }
-}
-
 MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& actor, Critic& critic,
                                      const PpoOptions& o) {
-  const int64_t d = 2 * int64_t{n_}, h_count = heads_, stride = update_row_width(n_, heads_);
-  const int64_t per_head = d / h_count;  // action dimensions scored by one head
-  const RowLayout at(n_, heads_);
-  const double inv_count = 1.0 / static_cast<double>(batch * h_count);
+  const double inv_count = 1.0 / static_cast<double>(batch * heads_);
   zero_grads(actor.block());
   zero_grads(critic.block());
+  forward(rows, batch, actor, critic);
+  gaussian_constants(actor);
+  advantages(rows, batch, o.norm_adv);
+  MinibatchLosses out;
+  policy_loss(rows, batch, o.clip_coef, inv_count, &out);
+  policy_gradient(batch, o.ent_coef, actor);
+  value_loss(rows, batch, o, inv_count, &out);
+  critic.backward_rows(rows + at_.obs, at_.width, batch, dvalue_.data(), &critic_scratch_);
+  actor.backward_rows(rows + at_.obs, at_.width, batch, dmean_.data(), &actor_scratch_);
+  return out;
+}
 
-  actor_forward(rows, stride, batch, actor);
-  grow(value_, batch * h_count);
-  grow(c1_, batch * Critic::kHidden);
-  grow(c2_, batch * Critic::kHidden);
-  dense::forward(rows, stride, batch, critic_shape(n_, heads_), params_of(critic.block()),
-                 c1_.data(), c2_.data(), value_.data());
+// mean_ [batch, 2n] and value_ [batch, heads] of the rows' observations.
+void PpoGradient::forward(const float* rows, int64_t batch, const Actor& actor,
+                          const Critic& critic) {
+  grow(mean_, batch * 2 * n_);
+  actor.forward_rows(rows + at_.obs, at_.width, batch, mean_.data(), &actor_scratch_);
+  grow(value_, batch * heads_);
+  critic.forward_rows(rows + at_.obs, at_.width, batch, value_.data(), &critic_scratch_);
+}
 
+// 1 / std per action, and per head the log-density's constant: sum of its actions' log-std
+// + (actions per head) log(2 pi) / 2.
+void PpoGradient::gaussian_constants(const Actor& actor) {
+  const int64_t d = 2 * int64_t{n_}, per_head = d / heads_;
   const float* log_std = actor.block().data(log_std_index(actor));
-  std::vector<float>& inv_std = inv_std_;
-  inv_std.resize(d);
-  log_norm_.assign(h_count, 0.0);
+  inv_std_.resize(d);
+  log_norm_.assign(heads_, 0.0);
   for (int64_t j = 0; j < d; ++j) {
-    inv_std[j] = std::exp(-log_std[j]);
+    inv_std_[j] = std::exp(-log_std[j]);
     log_norm_[j / per_head] += log_std[j];
   }
   for (double& v : log_norm_) v += static_cast<double>(per_head) * 0.5 * std::log(2 * M_PI);
+}
 
+// adv_ [batch, heads]: the rows' advantages, normalized over the minibatch and heads.
+void PpoGradient::advantages(const float* rows, int64_t batch, bool normalize_them) {
+  const int64_t h_count = heads_;
   adv_.resize(batch * h_count);
   for (int64_t b = 0; b < batch; ++b) {
-    for (int64_t h = 0; h < h_count; ++h) adv_[b * h_count + h] = rows[b * stride + at.adv + h];
+    for (int64_t h = 0; h < h_count; ++h) adv_[b * h_count + h] = rows[b * at_.width + at_.adv + h];
   }
-  if (o.norm_adv) normalize(adv_, batch * h_count);
+  if (normalize_them) normalize(adv_, batch * h_count);
+}
 
-  // Policy, per head h (the joint action with one head, agent h's two actions with n):
-  // loss = max(-A r, -A clip(r)), r = exp(logp_h - old_logp_h); dloss/dlogp_h = dloss/dr r.
-  MinibatchLosses out;
+// Policy, per head h (the joint action with one head, agent h's two actions with n):
+// loss = max(-A r, -A clip(r)), r = exp(logp_h - old_logp_h); dloss/dlogp_h = dloss/dr r.
+// Leaves dloss/dlogp in glogp_ and z = (a - mean) / std in dmean_ (policy_gradient scales it).
+void PpoGradient::policy_loss(const float* rows, int64_t batch, double clip_coef,
+                              double inv_count, MinibatchLosses* out) {
+  const int64_t d = 2 * int64_t{n_}, h_count = heads_, per_head = d / h_count;
   glogp_.resize(batch * h_count);
-  grow(dmean_, batch * d);  // holds z = (a - mean) / std until the second pass scales it
-  const double lo = 1 - o.clip_coef, hi = 1 + o.clip_coef;
+  grow(dmean_, batch * d);
+  const double lo = 1 - clip_coef, hi = 1 + clip_coef;
   for (int64_t b = 0; b < batch; ++b) {
-    const float* row = rows + b * stride;
+    const float* row = rows + b * at_.width;
     for (int64_t h = 0; h < h_count; ++h) {
       double sumsq = 0;
       for (int64_t j = h * per_head; j < (h + 1) * per_head; ++j) {
-        const float z = (row[d + j] - mean_[b * d + j]) * inv_std[j];
+        const float z = (row[at_.action + j] - mean_[b * d + j]) * inv_std_[j];
         dmean_[b * d + j] = z;
         sumsq += static_cast<double>(z) * z;
       }
-      const double logratio = -0.5 * sumsq - log_norm_[h] - row[at.logprob + h];
+      const double logratio = -0.5 * sumsq - log_norm_[h] - row[at_.logprob + h];
       const double r = std::exp(logratio);
       const double a = adv_[b * h_count + h], clipped = std::clamp(r, lo, hi);
       const double l1 = -a * r, l2 = -a * clipped;
@@ -145,31 +114,40 @@ MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& ac
       max_weights(l1, l2, &w1, &w2);
       const double in_range = (r >= lo && r <= hi) ? 1.0 : 0.0;
       glogp_[b * h_count + h] = (w1 * -a + w2 * -a * in_range) * r * inv_count;
-      out.policy_loss += std::max(l1, l2) * inv_count;
-      out.approx_kl += ((r - 1) - logratio) * inv_count;
-      out.clip_fraction += (std::abs(r - 1) > o.clip_coef ? 1.0 : 0.0) * inv_count;
+      out->policy_loss += std::max(l1, l2) * inv_count;
+      out->approx_kl += ((r - 1) - logratio) * inv_count;
+      out->clip_fraction += (std::abs(r - 1) > clip_coef ? 1.0 : 0.0) * inv_count;
     }
   }
-  // dlogp/dmean_j = z_j / std_j; dlogp/dlog_std_j = z_j^2 - 1.
+}
+
+// dlogp/dmean_j = z_j / std_j into dmean_; dlogp/dlog_std_j = z_j^2 - 1 (less the entropy
+// bonus's ent_coef) into the actor's log-std gradient.
+void PpoGradient::policy_gradient(int64_t batch, double ent_coef, Actor& actor) {
+  const int64_t d = 2 * int64_t{n_}, h_count = heads_, per_head = d / h_count;
   float* dlog_std = actor.block().grad_data(log_std_index(actor));
-  std::vector<double>& dls = dls_;
-  dls.assign(d, 0.0);
+  dls_.assign(d, 0.0);
   for (int64_t b = 0; b < batch; ++b) {
     for (int64_t j = 0; j < d; ++j) {
       const double z = dmean_[b * d + j], g = glogp_[b * h_count + j / per_head];
-      dmean_[b * d + j] = static_cast<float>(g * z * inv_std[j]);
-      dls[j] += g * (z * z - 1);
+      dmean_[b * d + j] = static_cast<float>(g * z * inv_std_[j]);
+      dls_[j] += g * (z * z - 1);
     }
   }
-  for (int64_t j = 0; j < d; ++j) dlog_std[j] = static_cast<float>(dls[j] - o.ent_coef);
+  for (int64_t j = 0; j < d; ++j) dlog_std[j] = static_cast<float>(dls_[j] - ent_coef);
+}
 
-  // Value: 0.5 mean((V - R)^2), or with clip_vloss 0.5 mean(max((V - R)^2, (Vc - R)^2)).
+// Value: 0.5 mean((V - R)^2), or with clip_vloss 0.5 mean(max((V - R)^2, (Vc - R)^2)); its
+// gradient times vf_coef into dvalue_.
+void PpoGradient::value_loss(const float* rows, int64_t batch, const PpoOptions& o,
+                             double inv_count, MinibatchLosses* out) {
+  const int64_t h_count = heads_;
   grow(dvalue_, batch * h_count);
   const double vclip = o.clip_vloss ? o.clip_coef : 0.0;
   for (int64_t b = 0; b < batch; ++b) {
-    const float* row = rows + b * stride;
+    const float* row = rows + b * at_.width;
     for (int64_t h = 0; h < h_count; ++h) {
-      const double v = value_[b * h_count + h], ret = row[at.ret + h], old = row[at.value + h];
+      const double v = value_[b * h_count + h], ret = row[at_.ret + h], old = row[at_.value + h];
       const double lu = (v - ret) * (v - ret);
       double grad = 2 * (v - ret), loss = lu;
       if (vclip > 0) {
@@ -181,17 +159,10 @@ MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& ac
         grad = wu * 2 * (v - ret) + wc * 2 * (vc - ret) * in_range;
         loss = std::max(lu, lc);
       }
-      out.value_loss += 0.5 * loss * inv_count;
+      out->value_loss += 0.5 * loss * inv_count;
       dvalue_[b * h_count + h] = static_cast<float>(o.vf_coef * 0.5 * grad * inv_count);
     }
   }
-
-  grow(scratch_, 2 * batch * std::max<int64_t>(Critic::kHidden, CentralizedActor::kHidden));
-  dense::backward(rows, stride, batch, critic_shape(n_, heads_), params_of(critic.block()),
-                  c1_.data(), c2_.data(), dvalue_.data(), grads_of(critic.block()),
-                  scratch_.data());
-  actor_backward(rows, stride, batch, actor);
-  return out;
 }
 
 MinibatchLosses ppo_gradient_autograd(const torch::Tensor& rows, Actor& actor, Critic& critic,
@@ -199,8 +170,8 @@ MinibatchLosses ppo_gradient_autograd(const torch::Tensor& rows, Actor& actor, C
   const int n = actor.num_agents(), h_count = critic.heads();
   const RowLayout at(n, h_count);
   const int64_t d = 2 * int64_t{n};
-  const torch::Tensor obs = rows.narrow(1, 0, d);
-  const torch::Tensor act = rows.narrow(1, d, d);
+  const torch::Tensor obs = rows.narrow(1, at.obs, d);
+  const torch::Tensor act = rows.narrow(1, at.action, d);
   const torch::Tensor old_logprob = rows.narrow(1, at.logprob, h_count);
   torch::Tensor adv = rows.narrow(1, at.adv, h_count);
   const torch::Tensor returns = rows.narrow(1, at.ret, h_count);

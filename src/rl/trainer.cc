@@ -97,7 +97,7 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   dones_ = torch::zeros({t, k});
   next_value_ = torch::zeros({k, h});
   noise_ = torch::zeros({k, d});
-  rows_ = torch::zeros({t * k, update_row_width(n_, heads_)});
+  rows_ = torch::zeros({t * k, RowLayout(n_, heads_).width});
   obs_d_.assign(static_cast<size_t>(k * d), 0.0);
   act_d_.assign(static_cast<size_t>(k * d), 0.0);
   rew_d_.assign(static_cast<size_t>(k), 0.0);
@@ -257,7 +257,7 @@ UpdateStats Trainer::minibatch_step(const float* rows, int64_t batch) {
   const PpoOptions& o = settings_.ppo;
   const MinibatchLosses l =
       o.autograd_update
-          ? ppo_gradient_autograd(rows_view(rows, batch, update_row_width(n_, heads_)), *actor_,
+          ? ppo_gradient_autograd(rows_view(rows, batch, RowLayout(n_, heads_).width), *actor_,
                                   *critic_, o)
           : gradient_->compute(rows, batch, *actor_, *critic_, o);
   clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
@@ -280,8 +280,8 @@ UpdateStats Trainer::update(std::uint64_t seed_iter) {
     // Per head: with per-agent rewards every agent has its own returns and advantages.
     const Gae gae =
         compute_gae(rewards_, values_, dones_.unsqueeze(2), next_value_, o.gamma, o.gae_lambda);
-    rows_.narrow(1, 0, d).copy_(obs_.view({samples, d}));
-    rows_.narrow(1, d, d).copy_(actions_.view({samples, d}));
+    rows_.narrow(1, at.obs, d).copy_(obs_.view({samples, d}));
+    rows_.narrow(1, at.action, d).copy_(actions_.view({samples, d}));
     rows_.narrow(1, at.logprob, h).copy_(logprobs_.view({samples, h}));
     rows_.narrow(1, at.adv, h).copy_(gae.advantages.view({samples, h}));
     rows_.narrow(1, at.ret, h).copy_(gae.returns.view({samples, h}));

@@ -1,6 +1,7 @@
 // The networks: the paper's parameter counts, the decentralized actor's structure (agent j's
 // action depends on agent j's parameters and state only), the batched forward against a
-// per-agent loop, and the flat Adam against torch::optim::Adam.
+// per-agent loop, every kind's closed-form row passes against torch, and the flat Adam
+// against torch::optim::Adam.
 #include "rl/networks.h"
 
 #include <gtest/gtest.h>
@@ -134,6 +135,47 @@ TEST(Networks, GradientClippingScalesAllBlocksJointly) {
   EXPECT_NEAR(clip_grad_norm({&a, &b}, 1.0), 5.0, 1e-9);
   EXPECT_NEAR(a.flat_grad()[0].item<float>(), 0.6f, 1e-5);
   EXPECT_NEAR(b.flat_grad()[0].item<float>(), 0.8f, 1e-5);
+}
+
+// The closed-form passes every network kind implements for the PPO update (forward_rows,
+// backward_rows) against its torch forward and autograd, on rows wider than an observation
+// (the update's stride).
+TEST(Networks, ClosedFormRowPassesEqualTorchForEveryKind) {
+  torch::manual_seed(5);
+  const int n = 4, batch = 3;
+  const int64_t d = 2 * n, stride = d + 3;
+  const torch::Tensor rows = torch::randn({batch, stride});
+  const torch::Tensor obs = rows.narrow(1, 0, d).contiguous();
+  const torch::Tensor g = torch::randn({batch, d});
+  for (PolicyKind kind :
+       {PolicyKind::kDecentralized, PolicyKind::kCentralized, PolicyKind::kDeadband}) {
+    SCOPED_TRACE(policy_kind_name(kind));
+    auto actor = make_actor(kind, n, -0.5);
+    KernelScratch scratch;
+    torch::Tensor mean = torch::zeros({batch, d});
+    actor->forward_rows(rows.data_ptr<float>(), stride, batch, mean.data_ptr<float>(), &scratch);
+    const torch::Tensor ref = actor->mean(obs);
+    EXPECT_LE((mean - ref).abs().max().item<double>(), 1e-6);
+    actor->block().zero_grad();
+    (ref * g).sum().backward();
+    const torch::Tensor autograd_grad = actor->block().flat_grad().clone();
+    actor->block().zero_grad();
+    actor->backward_rows(rows.data_ptr<float>(), stride, batch, g.data_ptr<float>(), &scratch);
+    EXPECT_LE((actor->block().flat_grad() - autograd_grad).abs().max().item<double>(), 1e-5);
+  }
+  Critic critic(n, 2);
+  KernelScratch scratch;
+  torch::Tensor values = torch::zeros({batch, 2});
+  critic.forward_rows(rows.data_ptr<float>(), stride, batch, values.data_ptr<float>(), &scratch);
+  const torch::Tensor ref = critic.values(obs);
+  EXPECT_LE((values - ref).abs().max().item<double>(), 1e-6);
+  const torch::Tensor gv = torch::randn({batch, 2});
+  critic.block().zero_grad();
+  (ref * gv).sum().backward();
+  const torch::Tensor autograd_grad = critic.block().flat_grad().clone();
+  critic.block().zero_grad();
+  critic.backward_rows(rows.data_ptr<float>(), stride, batch, gv.data_ptr<float>(), &scratch);
+  EXPECT_LE((critic.block().flat_grad() - autograd_grad).abs().max().item<double>(), 1e-5);
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ void check(PolicyKind kind, const PpoOptions& o, const std::string& label, int h
   auto actor = make_actor(kind, n, -0.3);
   Critic critic(n, heads);
   const torch::Tensor rows = random_rows(*actor, 16, heads);
-  ASSERT_EQ(rows.size(1), update_row_width(n, heads));
+  ASSERT_EQ(rows.size(1), RowLayout(n, heads).width);
 
   const MinibatchLosses ref = ppo_gradient_autograd(rows, *actor, critic, o);
   const torch::Tensor actor_ref = actor->block().flat_grad().clone();
@@ -108,10 +108,10 @@ TEST(PpoGradient, PerAgentRatioIsThatOfTheAgentsOwnActions) {
   o.norm_adv = false;
   PpoGradient gradient(n, n);
   const double before = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
-  rows.narrow(1, 2 * n, 2).add_(0.3f);  // agent 0's actions
+  rows.narrow(1, at.action, 2).add_(0.3f);  // agent 0's actions
   const double after = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
   EXPECT_EQ(before, after);
-  rows.narrow(1, 2 * n + 2, 2).add_(0.3f);  // agent 1's actions
+  rows.narrow(1, at.action + 2, 2).add_(0.3f);  // agent 1's actions
   const double moved = gradient.compute(rows.data_ptr<float>(), 4, *actor, critic, o).policy_loss;
   EXPECT_NE(before, moved);
 }
