@@ -87,8 +87,10 @@ target_link_libraries(gridrl_report PUBLIC gridrl_powerflow gridrl_feeders gridr
 # warnings.
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 gridrl_module(gridrl_rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc src/rl/ppo.cc
-              src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc src/rl/trainer.cc src/rl/policy_controller.cc
-              src/rl/settings.cc)
+              src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc src/rl/rollout_collector.cc
+              src/rl/state_metrics.cc src/rl/neighbour_reward.cc src/rl/ppo_update.cc
+              src/rl/checkpoint.cc src/rl/training_log.cc src/rl/trainer.cc
+              src/rl/policy_controller.cc src/rl/settings.cc)
 target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env ${TORCH_LIBRARIES}
                       nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -42,7 +42,7 @@ struct PpoOptions {
   bool autograd_update = false;
   RewardMode reward = RewardMode::kGlobal;  // credit assignment (above)
   // local only: agent i's reward also gets this weight times the electrically weighted mean
-  // of the other agents' voltage terms (neighbour_coupling in trainer.h); 0: its own alone.
+  // of the other agents' voltage terms (neighbour_reward.h); 0: its own alone.
   double neighbor_weight = 0.0;
 
   bool IsValid(std::string* error) const;

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 
-
 namespace gridrl::rl {
 namespace {
 
@@ -91,8 +90,8 @@ void PpoGradient::advantages(const float* rows, int64_t batch, bool normalize_th
 // Policy, per head h (the joint action with one head, agent h's two actions with n):
 // loss = max(-A r, -A clip(r)), r = exp(logp_h - old_logp_h); dloss/dlogp_h = dloss/dr r.
 // Leaves dloss/dlogp in glogp_ and z = (a - mean) / std in dmean_ (policy_gradient scales it).
-void PpoGradient::policy_loss(const float* rows, int64_t batch, double clip_coef,
-                              double inv_count, MinibatchLosses* out) {
+void PpoGradient::policy_loss(const float* rows, int64_t batch, double clip_coef, double inv_count,
+                              MinibatchLosses* out) {
   const int64_t d = 2 * int64_t{n_}, h_count = heads_, per_head = d / h_count;
   glogp_.resize(batch * h_count);
   grow(dmean_, batch * d);

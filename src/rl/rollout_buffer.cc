@@ -4,8 +4,7 @@
 
 namespace gridrl::rl {
 
-RolloutBuffer::RolloutBuffer(int steps_per_env, int envs, int n, int heads)
-    : layout(n, heads) {
+RolloutBuffer::RolloutBuffer(int steps_per_env, int envs, int n, int heads) : layout(n, heads) {
   const int64_t t = steps_per_env, k = envs, d = 2 * int64_t{n}, h = heads;
   obs = torch::zeros({t, k, d});
   actions = torch::zeros({t, k, d});

@@ -36,11 +36,11 @@ struct RolloutBuffer {
   void pack_update_rows(double gamma, double gae_lambda);
 
   RowLayout layout;
-  torch::Tensor obs, actions;                // [T, K, 2n]; actions as sampled (unclipped)
-  torch::Tensor logprobs, values, rewards;   // [T, K, H]
-  torch::Tensor dones;                       // [T, K], 1 where the step ended an episode
-  torch::Tensor next_value;                  // [K, H], the bootstrap of the cut episodes
-  torch::Tensor rows;                        // [T K, layout.width]
+  torch::Tensor obs, actions;               // [T, K, 2n]; actions as sampled (unclipped)
+  torch::Tensor logprobs, values, rewards;  // [T, K, H]
+  torch::Tensor dones;                      // [T, K], 1 where the step ended an episode
+  torch::Tensor next_value;                 // [K, H], the bootstrap of the cut episodes
+  torch::Tensor rows;                       // [T K, layout.width]
 };
 
 }  // namespace gridrl::rl

@@ -1,0 +1,50 @@
+// One PPO update on a filled rollout buffer: GAE and the update's rows, then epochs x
+// shuffled minibatches, each an optimizer step (the gradient, closed-form or autograd; the
+// joint gradient-norm clip of actor and critic; Adam on each).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "rl/networks.h"
+#include "rl/ppo_gradient.h"
+#include "rl/rollout_buffer.h"
+#include "rl/settings.h"
+
+namespace gridrl::rl {
+
+// Means over the update's minibatches (the entropy: of the policy after the update).
+struct UpdateStats {
+  double policy_loss = 0, value_loss = 0, entropy = 0, approx_kl = 0, clip_fraction = 0;
+};
+
+class PpoUpdate {
+ public:
+  // Updates `actor` and `critic` (kept by pointer; they outlive this) with Adam at the
+  // options' learning rates.
+  PpoUpdate(const PpoOptions& options, Actor* actor, Critic* critic);
+
+  // Packs the buffer's rows, then runs the epochs; the minibatch order is drawn from a
+  // generator seeded from seed_iter (a stream of its own, not the action noise's).
+  UpdateStats run(RolloutBuffer* buffer, std::uint64_t seed_iter);
+  // The optimizer step on `batch` consecutive rows starting at `rows`.
+  MinibatchLosses minibatch_step(const float* rows, int64_t batch, const RowLayout& layout);
+
+  // Adam states, for checkpoints.
+  FlatAdam& actor_adam() { return *actor_adam_; }
+  FlatAdam& critic_adam() { return *critic_adam_; }
+  const FlatAdam& actor_adam() const { return *actor_adam_; }
+  const FlatAdam& critic_adam() const { return *critic_adam_; }
+
+ private:
+  // One pass over `rows` (already shuffled) in minibatches; adds their losses to `sum`.
+  int epoch(const torch::Tensor& rows, const RowLayout& layout, UpdateStats* sum);
+
+  PpoOptions options_;
+  Actor* actor_;
+  Critic* critic_;
+  std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
+  PpoGradient gradient_;
+};
+
+}  // namespace gridrl::rl
