@@ -78,13 +78,13 @@ void PpoGradient::gaussian_constants(const Actor& actor) {
 }
 
 // adv_ [batch, heads]: the rows' advantages, normalized over the minibatch and heads.
-void PpoGradient::advantages(const float* rows, int64_t batch, bool normalize_them) {
+void PpoGradient::advantages(const float* rows, int64_t batch, bool norm_adv) {
   const int64_t h_count = heads_;
   adv_.resize(batch * h_count);
   for (int64_t b = 0; b < batch; ++b) {
     for (int64_t h = 0; h < h_count; ++h) adv_[b * h_count + h] = rows[b * at_.width + at_.adv + h];
   }
-  if (normalize_them) normalize(adv_, batch * h_count);
+  if (norm_adv) normalize(adv_, batch * h_count);
 }
 
 // Policy, per head h (the joint action with one head, agent h's two actions with n):

@@ -39,7 +39,7 @@ class PpoGradient {
   // The steps of compute, in order; each leaves its results in the scratch below.
   void forward(const float* rows, int64_t batch, const Actor& actor, const Critic& critic);
   void gaussian_constants(const Actor& actor);
-  void advantages(const float* rows, int64_t batch, bool normalize);
+  void advantages(const float* rows, int64_t batch, bool norm_adv);
   void policy_loss(const float* rows, int64_t batch, double clip_coef, double inv_count,
                    MinibatchLosses* out);
   void policy_gradient(int64_t batch, double ent_coef, Actor& actor);
