@@ -113,8 +113,10 @@ option(GRIDRL_WITH_TORCH "Build the learning (needs LibTorch, Debian libtorch-de
 if(GRIDRL_WITH_TORCH)
   find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
   gridrl_module(gridrl_rl rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc
-                src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/trainer.cc
-                src/rl/policy_controller.cc src/rl/settings.cc)
+                src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc
+                src/rl/rollout_collector.cc src/rl/neighbour_reward.cc
+                src/rl/ppo_update.cc src/rl/checkpoint.cc src/rl/training_log.cc
+                src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc)
   target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
   target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env gridrl_problem
                         ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
