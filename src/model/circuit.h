@@ -65,6 +65,8 @@ enum class ElementClass {
   kLineGeometry,
   kPassive
 };
+// How many classes there are (kPassive is the last), for tables indexed by class.
+constexpr size_t kElementClassCount = static_cast<size_t>(ElementClass::kPassive) + 1;
 
 // One entry of the device order (what OpenDSS walks to number buses).
 struct DeviceRef {

@@ -11,141 +11,171 @@ using model::ElementClass;
 
 size_t class_slot(ElementClass cls) { return static_cast<size_t>(cls); }
 
+// The series-only network keeps a line's series branch and drops its shunt capacitance.
+void drop_line_capacitance(int phases, CMatrix* y) {
+  const int n = phases;
+  const CMatrix ys = -y->topRightCorner(n, n);
+  y->topLeftCorner(n, n) = ys;
+  y->bottomRightCorner(n, n) = ys;
+  // OpenDSS keeps a tiny capacitance (CAP_EPSILON) so that open line ends stay solvable.
+  for (int k = 0; k < 2 * n; ++k) (*y)(k, k) += cplx(0, 4.2e-8);
+}
+
+// Loads and PV systems: a 3-phase delta has 3 conductors, anything else one per phase plus
+// the neutral.
+template <class Shunt>
+int shunt_conductors(const Shunt& e) {
+  const bool delta3 = e.conn == model::Connection::kDelta && e.phases == 3;
+  return delta3 ? 3 : e.phases + 1;
+}
+
 }  // namespace
 
 Network::Network(const model::Circuit& circuit, bool series_only)
     : series_only_(series_only), circuit_(circuit) {
   if (circuit.vsources.size() == 0) throw Error("the circuit has no source (New Circuit.<name>)");
-  for (auto& v : element_nodes_) v.clear();
-  element_nodes_[class_slot(ElementClass::kVsource)].resize(circuit.vsources.size());
-  element_nodes_[class_slot(ElementClass::kLine)].resize(circuit.lines.size());
-  element_nodes_[class_slot(ElementClass::kTransformer)].resize(circuit.transformers.size());
-  element_nodes_[class_slot(ElementClass::kCapacitor)].resize(circuit.capacitors.size());
-  element_nodes_[class_slot(ElementClass::kReactor)].resize(circuit.reactors.size());
-  element_nodes_[class_slot(ElementClass::kLoad)].resize(circuit.loads.size());
-  element_nodes_[class_slot(ElementClass::kPVSystem)].resize(circuit.pvsystems.size());
-
-  for (const model::DeviceRef& ref : circuit.device_order) {
-    std::vector<int>& out = element_nodes_[class_slot(ref.cls)][ref.index];
-    switch (ref.cls) {
-      case ElementClass::kVsource: {
-        const model::Vsource& v = circuit.vsources.items()[ref.index];
-        if (!v.enabled) break;
-        out = connect(v.bus1, v.phases, v.phases);
-        std::vector<int> t2 = v.bus2_given ? connect(v.bus2, v.phases, v.phases)
-                                           : std::vector<int>(static_cast<size_t>(v.phases), kGround);
-        out.insert(out.end(), t2.begin(), t2.end());
-        CVector vs;
-        CMatrix y = vsource_yprim(v, &vs);
-        const int n = v.phases;
-        if (source_currents_.size() < nodes_.size()) source_currents_.resize(nodes_.size());
-        CVector full = CVector::Zero(2 * n);
-        full.head(n) = vs;
-        const CVector inj = y * full;
-        for (int k = 0; k < 2 * n; ++k) {
-          const int node = out[static_cast<size_t>(k)];
-          if (node != kGround) source_currents_[static_cast<size_t>(node)] += inj(k);
-        }
-        add_primitive(ref.cls, ref.index, n, out, std::move(y));
-        break;
-      }
-      case ElementClass::kLine: {
-        const model::Line& l = circuit.lines.items()[ref.index];
-        if (!l.enabled) break;
-        if (!l.bus2_given) throw Error(l.defined_at, "Line." + l.name + " has no bus2");
-        out = connect(l.bus1, l.nphases, l.nphases);
-        std::vector<int> t2 = connect(l.bus2, l.nphases, l.nphases);
-        out.insert(out.end(), t2.begin(), t2.end());
-        CMatrix y = line_yprim(l, circuit);
-        if (series_only_) {
-          const int n = l.nphases;
-          const CMatrix ys = -y.topRightCorner(n, n);
-          y.topLeftCorner(n, n) = ys;
-          y.bottomRightCorner(n, n) = ys;
-          for (int k = 0; k < 2 * n; ++k) y(k, k) += cplx(0, 4.2e-8);  // OpenDSS CAP_EPSILON
-        }
-        add_primitive(ref.cls, ref.index, l.nphases, out, std::move(y));
-        break;
-      }
-      case ElementClass::kTransformer: {
-        const model::Transformer& t = circuit.transformers.items()[ref.index];
-        if (!t.enabled) break;
-        for (const model::Winding& w : t.windings) {
-          if (w.bus.bus.empty()) {
-            throw Error(t.defined_at, "Transformer." + t.name + ": a winding has no bus");
-          }
-          std::vector<int> wn = connect(w.bus, t.phases + 1, t.phases);
-          out.insert(out.end(), wn.begin(), wn.end());
-        }
-        add_primitive(ref.cls, ref.index, t.phases + 1, out, transformer_yprim(t, !series_only_));
-        break;
-      }
-      case ElementClass::kCapacitor: {
-        const model::Capacitor& c = circuit.capacitors.items()[ref.index];
-        if (!c.enabled) break;
-        out = connect(c.bus1, c.phases, c.phases);
-        if (c.conn == model::Connection::kWye) {
-          std::vector<int> t2 = c.bus2_given ? connect(c.bus2, c.phases, c.phases)
-                                             : std::vector<int>(static_cast<size_t>(c.phases), kGround);
-          out.insert(out.end(), t2.begin(), t2.end());
-        }
-        const bool series_cap = c.bus2_given && c.bus2.bus != c.bus1.bus;
-        if (series_only_ && !series_cap) break;
-        add_primitive(ref.cls, ref.index, c.phases, out,
-                      capacitor_yprim(c, circuit.base_frequency_hz));
-        break;
-      }
-      case ElementClass::kReactor: {
-        const model::Reactor& r = circuit.reactors.items()[ref.index];
-        if (!r.enabled) break;
-        out = connect(r.bus1, r.phases, r.phases);
-        if (r.conn == model::Connection::kWye) {
-          std::vector<int> t2 = r.bus2_given ? connect(r.bus2, r.phases, r.phases)
-                                             : std::vector<int>(static_cast<size_t>(r.phases), kGround);
-          out.insert(out.end(), t2.begin(), t2.end());
-        }
-        const bool series_reactor = r.bus2_given && r.bus2.bus != r.bus1.bus;
-        if (series_only_ && !series_reactor) break;
-        add_primitive(ref.cls, ref.index, r.phases, out,
-                      reactor_yprim(r, circuit.base_frequency_hz));
-        break;
-      }
-      case ElementClass::kLoad: {
-        const model::Load& l = circuit.loads.items()[ref.index];
-        if (!l.enabled) break;
-        const bool delta3 = l.conn == model::Connection::kDelta && l.phases == 3;
-        out = connect(l.bus1, delta3 ? 3 : l.phases + 1, l.phases);
-        if (l.phases > 3) throw Error(l.defined_at, "Load." + l.name + ": more than 3 phases");
-        if (!series_only_) {
-          const cplx yb = load_branch_admittance(l, circuit.settings.load_mult);
-          const int nc = static_cast<int>(out.size());
-          CMatrix y = CMatrix::Zero(nc, nc);
-          for (int i = 0; i < l.phases; ++i) {
-            const int a = i;
-            const int b = l.conn == model::Connection::kWye ? l.phases : (i + 1) % nc;
-            y(a, a) += yb;
-            y(b, b) += yb;
-            y(a, b) -= yb;
-            y(b, a) -= yb;
-          }
-          add_primitive(ref.cls, ref.index, nc, out, std::move(y));
-        }
-        break;
-      }
-      case ElementClass::kPVSystem: {
-        const model::PVSystem& p = circuit.pvsystems.items()[ref.index];
-        if (!p.enabled) break;
-        const bool delta3 = p.conn == model::Connection::kDelta && p.phases == 3;
-        out = connect(p.bus1, delta3 ? 3 : p.phases + 1, p.phases);
-        break;
-      }
-      default:
-        break;
-    }
-  }
+  size_element_nodes();
+  // Device order, not class order: it decides how OpenDSS numbers buses and nodes.
+  for (const model::DeviceRef& ref : circuit.device_order) stamp(ref);
   source_currents_.resize(nodes_.size());
   if (nodes_.empty()) throw Error("the circuit has no nodes");
   build_pattern();
+}
+
+void Network::size_element_nodes() {
+  element_nodes_[class_slot(ElementClass::kVsource)].resize(circuit_.vsources.size());
+  element_nodes_[class_slot(ElementClass::kLine)].resize(circuit_.lines.size());
+  element_nodes_[class_slot(ElementClass::kTransformer)].resize(circuit_.transformers.size());
+  element_nodes_[class_slot(ElementClass::kCapacitor)].resize(circuit_.capacitors.size());
+  element_nodes_[class_slot(ElementClass::kReactor)].resize(circuit_.reactors.size());
+  element_nodes_[class_slot(ElementClass::kLoad)].resize(circuit_.loads.size());
+  element_nodes_[class_slot(ElementClass::kPVSystem)].resize(circuit_.pvsystems.size());
+}
+
+void Network::stamp(const model::DeviceRef& ref) {
+  switch (ref.cls) {
+    case ElementClass::kVsource:
+      return stamp_vsource(ref.index);
+    case ElementClass::kLine:
+      return stamp_line(ref.index);
+    case ElementClass::kTransformer:
+      return stamp_transformer(ref.index);
+    case ElementClass::kCapacitor:
+      return stamp_capacitor(ref.index);
+    case ElementClass::kReactor:
+      return stamp_reactor(ref.index);
+    case ElementClass::kLoad:
+      return stamp_load(ref.index);
+    case ElementClass::kPVSystem:
+      return connect_pvsystem(ref.index);
+    default:
+      return;  // controls and codes have no conductors of their own
+  }
+}
+
+std::vector<int>& Network::nodes_of(ElementClass cls, size_t index) {
+  return element_nodes_[class_slot(cls)][index];
+}
+
+std::vector<int> Network::connect_two_terminals(const model::BusConnection& bus1, bool bus2_given,
+                                                const model::BusConnection& bus2, int phases) {
+  std::vector<int> nodes = connect(bus1, phases, phases);
+  const std::vector<int> t2 = bus2_given ? connect(bus2, phases, phases)
+                                         : std::vector<int>(static_cast<size_t>(phases), kGround);
+  nodes.insert(nodes.end(), t2.begin(), t2.end());
+  return nodes;
+}
+
+void Network::stamp_vsource(size_t index) {
+  const model::Vsource& v = circuit_.vsources.items()[index];
+  if (!v.enabled) return;
+  std::vector<int>& nodes = nodes_of(ElementClass::kVsource, index);
+  nodes = connect_two_terminals(v.bus1, v.bus2_given, v.bus2, v.phases);
+  CVector vs;
+  CMatrix y = vsource_yprim(v, &vs);
+  add_source_currents(y, vs, nodes);
+  add_primitive(ElementClass::kVsource, index, v.phases, nodes, std::move(y));
+}
+
+void Network::add_source_currents(const CMatrix& y, const CVector& source_voltages,
+                                  const std::vector<int>& nodes) {
+  const long n = source_voltages.size();
+  if (source_currents_.size() < nodes_.size()) source_currents_.resize(nodes_.size());
+  // The source voltages drive terminal 1; terminal 2 is the (grounded or given) return.
+  CVector full = CVector::Zero(2 * n);
+  full.head(n) = source_voltages;
+  const CVector inj = y * full;
+  for (long k = 0; k < 2 * n; ++k) {
+    const int node = nodes[static_cast<size_t>(k)];
+    if (node != kGround) source_currents_[static_cast<size_t>(node)] += inj(k);
+  }
+}
+
+void Network::stamp_line(size_t index) {
+  const model::Line& l = circuit_.lines.items()[index];
+  if (!l.enabled) return;
+  if (!l.bus2_given) throw Error(l.defined_at, "Line." + l.name + " has no bus2");
+  std::vector<int>& nodes = nodes_of(ElementClass::kLine, index);
+  nodes = connect_two_terminals(l.bus1, true, l.bus2, l.nphases);
+  CMatrix y = line_yprim(l, circuit_);
+  if (series_only_) drop_line_capacitance(l.nphases, &y);
+  add_primitive(ElementClass::kLine, index, l.nphases, nodes, std::move(y));
+}
+
+void Network::stamp_transformer(size_t index) {
+  const model::Transformer& t = circuit_.transformers.items()[index];
+  if (!t.enabled) return;
+  std::vector<int>& nodes = nodes_of(ElementClass::kTransformer, index);
+  for (const model::Winding& w : t.windings) {
+    if (w.bus.bus.empty()) {
+      throw Error(t.defined_at, "Transformer." + t.name + ": a winding has no bus");
+    }
+    const std::vector<int> wn = connect(w.bus, t.phases + 1, t.phases);
+    nodes.insert(nodes.end(), wn.begin(), wn.end());
+  }
+  add_primitive(ElementClass::kTransformer, index, t.phases + 1, nodes,
+                transformer_yprim(t, !series_only_));
+}
+
+template <class Bank, class Yprim>
+void Network::stamp_bank(ElementClass cls, size_t index, const Bank& bank, Yprim yprim) {
+  if (!bank.enabled) return;
+  std::vector<int>& nodes = nodes_of(cls, index);
+  // A wye bank has a second terminal (bus2, or ground); a delta bank only bus1.
+  nodes = bank.conn == model::Connection::kWye
+              ? connect_two_terminals(bank.bus1, bank.bus2_given, bank.bus2, bank.phases)
+              : connect(bank.bus1, bank.phases, bank.phases);
+  const bool in_series = bank.bus2_given && bank.bus2.bus != bank.bus1.bus;
+  if (series_only_ && !in_series) return;
+  add_primitive(cls, index, bank.phases, nodes, yprim(bank, circuit_.base_frequency_hz));
+}
+
+void Network::stamp_capacitor(size_t index) {
+  stamp_bank(ElementClass::kCapacitor, index, circuit_.capacitors.items()[index],
+             capacitor_yprim);
+}
+
+void Network::stamp_reactor(size_t index) {
+  stamp_bank(ElementClass::kReactor, index, circuit_.reactors.items()[index], reactor_yprim);
+}
+
+void Network::stamp_load(size_t index) {
+  const model::Load& l = circuit_.loads.items()[index];
+  if (!l.enabled) return;
+  std::vector<int>& nodes = nodes_of(ElementClass::kLoad, index);
+  nodes = connect(l.bus1, shunt_conductors(l), l.phases);
+  if (l.phases > 3) throw Error(l.defined_at, "Load." + l.name + ": more than 3 phases");
+  if (series_only_) return;
+  const cplx yb = load_branch_admittance(l, circuit_.settings.load_mult);
+  const int nc = static_cast<int>(nodes.size());
+  add_primitive(ElementClass::kLoad, index, nc, nodes, load_yprim(l, yb, nc));
+}
+
+void Network::connect_pvsystem(size_t index) {
+  const model::PVSystem& p = circuit_.pvsystems.items()[index];
+  if (!p.enabled) return;
+  // Only connected: a PV system is a current injection, never part of Y.
+  nodes_of(ElementClass::kPVSystem, index) = connect(p.bus1, shunt_conductors(p), p.phases);
 }
 
 int Network::register_node(const std::string& bus, int number) {

@@ -4,6 +4,7 @@
 // the back-references kept here for reports.
 #pragma once
 
+#include <array>
 #include <complex>
 #include <string>
 #include <unordered_map>
@@ -81,7 +82,28 @@ class Network {
   void add_primitive(model::ElementClass cls, size_t index, int per_terminal,
                      std::vector<int> nodes, CMatrix y);
   void build_pattern();
-  void add_load_primitives();
+
+  // One per element class: connects the element's conductors to nodes (recorded for
+  // element_nodes) and adds its primitive. Disabled elements are skipped.
+  void size_element_nodes();
+  void stamp(const model::DeviceRef& ref);
+  void stamp_vsource(size_t index);
+  void stamp_line(size_t index);
+  void stamp_transformer(size_t index);
+  void stamp_capacitor(size_t index);
+  void stamp_reactor(size_t index);
+  void stamp_load(size_t index);
+  void connect_pvsystem(size_t index);  // no primitive: a PV system is an injection
+  // Capacitor or reactor bank; `yprim(bank, frequency_hz)` builds its Yprim.
+  template <class Bank, class Yprim>
+  void stamp_bank(model::ElementClass cls, size_t index, const Bank& bank, Yprim yprim);
+  std::vector<int>& nodes_of(model::ElementClass cls, size_t index);
+  // bus1's conductors, then bus2's (all grounded when bus2 is not given).
+  std::vector<int> connect_two_terminals(const model::BusConnection& bus1, bool bus2_given,
+                                         const model::BusConnection& bus2, int phases);
+  // Adds a source's injection Yprim * [Vs; 0] (amps) to source_currents_.
+  void add_source_currents(const CMatrix& y, const CVector& source_voltages,
+                           const std::vector<int>& nodes);
 
   bool series_only_ = false;
   const model::Circuit& circuit_;
@@ -90,7 +112,8 @@ class Network {
   std::unordered_map<std::string, int> bus_index_;
   std::vector<std::vector<std::pair<int, int>>> bus_node_lookup_;  // per bus: (number, node)
   std::vector<Primitive> primitives_;
-  std::vector<std::vector<int>> element_nodes_[16];  // per class, per element
+  // Per class, per element: the system node of each conductor.
+  std::array<std::vector<std::vector<int>>, model::kElementClassCount> element_nodes_;
   std::vector<int> col_ptr_, row_idx_;
   std::vector<std::complex<double>> source_currents_;
   std::vector<std::pair<model::ElementClass, size_t>> primitive_owner_;

@@ -378,4 +378,18 @@ CMatrix reactor_yprim(const model::Reactor& r, double frequency_hz) {
   return branch_yprim(n, 1.0 / z, wye);
 }
 
+CMatrix load_yprim(const model::Load& load, cplx branch_admittance, int conductors) {
+  const cplx yb = branch_admittance;
+  CMatrix y = CMatrix::Zero(conductors, conductors);
+  for (int i = 0; i < load.phases; ++i) {
+    const int a = i;
+    const int b = load.conn == model::Connection::kWye ? load.phases : (i + 1) % conductors;
+    y(a, a) += yb;
+    y(b, b) += yb;
+    y(a, b) -= yb;
+    y(b, a) -= yb;
+  }
+  return y;
+}
+
 }  // namespace gridrl::powerflow

@@ -33,4 +33,8 @@ CMatrix vsource_yprim(const model::Vsource& v, CVector* source_voltages);
 CMatrix capacitor_yprim(const model::Capacitor& c, double frequency_hz);
 CMatrix reactor_yprim(const model::Reactor& r, double frequency_hz);
 
+// A load's constant admittance: `branch_admittance` (siemens) from each phase to the neutral
+// (wye) or to the next phase (delta), over its `conductors` (one terminal).
+CMatrix load_yprim(const model::Load& load, cplx branch_admittance, int conductors);
+
 }  // namespace gridrl::powerflow
