@@ -163,22 +163,16 @@ int rotate_phase(int i, int dir, int nphases) {
   return j - 1;
 }
 
-}  // namespace
+int winding_count(const model::Transformer& t) { return static_cast<int>(t.windings.size()); }
 
-CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
-  const int nw = static_cast<int>(t.windings.size());
-  const int nph = t.phases;
-  const int nc = nph + 1;  // conductors per terminal: phases + neutral slot
-  const std::string label = "Transformer." + t.name;
-  const double va_per_phase = t.windings[0].kva * 1000.0 / nph;
-  if (!(va_per_phase > 0)) throw Error(t.defined_at, label + ": winding 1 kVA must be positive");
-  const double zbase = 1.0 / va_per_phase;  // ohms on a one-volt base
+// Short-circuit impedances of windings 2..n referred to winding 1, (n-1) x (n-1), in ohms on
+// a one-volt base (`zbase`): the diagonal from x1k, the off-diagonal from the other pairs.
+CMatrix short_circuit_z(const model::Transformer& t, double zbase) {
+  const int nw = winding_count(t);
   std::vector<double> r_pu(static_cast<size_t>(nw));
   for (int k = 0; k < nw; ++k)
     r_pu[static_cast<size_t>(k)] = t.windings[static_cast<size_t>(k)].pct_r / 100.0;
   auto x_pu = [&](int a, int b) { return t.xsc[xsc_index(a, b, nw)] / 100.0; };
-
-  // Short-circuit impedances referred to winding 1, (nw-1) x (nw-1).
   CMatrix zb(nw - 1, nw - 1);
   for (int i = 0; i < nw - 1; ++i) zb(i, i) = cplx(r_pu[0] + r_pu[i + 1], x_pu(0, i + 1)) * zbase;
   for (int i = 0; i < nw - 1; ++i) {
@@ -187,23 +181,49 @@ CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
       zb(i, j) = zb(j, i) = 0.5 * (zb(i, i) + zb(j, j) - zij);
     }
   }
-  const CMatrix zb_inv = invert(zb, label);
-  // Per-turn admittance: A^T Zb^-1 A with A = [-1 | I].
+  return zb;
+}
+
+// Admittance between the windings' voltages on a one-volt base, nw x nw: A^T Zb^-1 A with
+// A = [-1 | I].
+CMatrix per_turn_admittance(const CMatrix& zb_inv, int nw) {
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(nw - 1, nw);
   for (int i = 0; i < nw - 1; ++i) {
     a(i, 0) = -1;
     a(i, i + 1) = 1;
   }
-  CMatrix y1v = a.transpose().cast<cplx>() * zb_inv * a.cast<cplx>();
-  if (include_shunt && nw >= 2) {
-    // Magnetizing branch: across winding 2 (OpenDSS: "closest to the core").
-    y1v(1, 1) += cplx(t.pct_noloadloss / 100.0 / zbase, -t.pct_imag / 100.0 / zbase);
+  return a.transpose().cast<cplx>() * zb_inv * a.cast<cplx>();
+}
+
+// OpenDSS's anti-float shunt: a small susceptance at both ends of every winding (and on
+// ungrounded wye neutrals) that keeps floating windings solvable.
+struct AntiFloat {
+  bool present = false;              // ppm_antifloat is not zero
+  std::vector<double> b_per_winding;  // siemens, at each end of the winding
+};
+
+AntiFloat anti_float(const model::Transformer& t, double va_per_phase) {
+  const int nw = winding_count(t);
+  const double ppm = t.ppm_antifloat * 1e-6;
+  AntiFloat out;
+  out.present = ppm != 0;
+  out.b_per_winding.assign(static_cast<size_t>(nw), 0.0);
+  for (int k = 0; k < nw; ++k) {
+    const double vb = winding_vbase_v(t, k);
+    out.b_per_winding[static_cast<size_t>(k)] = -ppm * va_per_phase / (2.0 * vb * vb);
   }
-  // Terminal admittance of one phase: each winding has ends a (2k) and b (2k+1).
+  return out;
+}
+
+// Terminal admittance of one phase (siemens), 2nw x 2nw: winding k has ends a (2k) and
+// b (2k+1); the per-turn admittance is scaled by each winding's base voltage times its tap.
+CMatrix phase_terminal_admittance(const model::Transformer& t, const CMatrix& y1v,
+                                  const AntiFloat& anti_float) {
+  const int nw = winding_count(t);
   std::vector<double> scale(static_cast<size_t>(nw));
   for (int k = 0; k < nw; ++k) {
     double tap = t.windings[static_cast<size_t>(k)].tap;
-    if (tap == 0.0) tap = 1e-4;
+    if (tap == 0.0) tap = 1e-4;  // a zero tap would divide by zero
     scale[static_cast<size_t>(k)] = winding_vbase_v(t, k) * tap;
   }
   CMatrix yterm = CMatrix::Zero(2 * nw, 2 * nw);
@@ -216,36 +236,46 @@ CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
       yterm(2 * i + 1, 2 * j + 1) = v;
     }
   }
-  // Anti-float shunt at both ends of every winding (keeps floating windings solvable).
-  const double ppm = t.ppm_antifloat * 1e-6;
-  std::vector<double> y_ppm(static_cast<size_t>(nw), 0.0);
+  if (!anti_float.present) return yterm;
   for (int k = 0; k < nw; ++k) {
-    const double vb = winding_vbase_v(t, k);
-    y_ppm[static_cast<size_t>(k)] = -ppm * va_per_phase / (2.0 * vb * vb);
-    if (ppm != 0) {
-      yterm(2 * k, 2 * k) += kJ * y_ppm[static_cast<size_t>(k)];
-      yterm(2 * k + 1, 2 * k + 1) += kJ * y_ppm[static_cast<size_t>(k)];
+    yterm(2 * k, 2 * k) += kJ * anti_float.b_per_winding[static_cast<size_t>(k)];
+    yterm(2 * k + 1, 2 * k + 1) += kJ * anti_float.b_per_winding[static_cast<size_t>(k)];
+  }
+  return yterm;
+}
+
+// The conductor each winding end of phase `ph` connects to (OpenDSS TermRef): 2k and 2k+1
+// are winding k's ends; conductors are numbered winding-major, phases + 1 per winding.
+void winding_end_conductors(const model::Transformer& t, int ph, int dir, std::vector<int>* ref) {
+  const int nph = t.phases;
+  const int nc = nph + 1;
+  for (int k = 0; k < winding_count(t); ++k) {
+    const model::Winding& w = t.windings[static_cast<size_t>(k)];
+    const int base = k * nc;
+    int& end_a = (*ref)[static_cast<size_t>(2 * k)];
+    int& end_b = (*ref)[static_cast<size_t>(2 * k + 1)];
+    if (nph == 1) {
+      end_a = base;
+      end_b = base + 1;
+    } else if (w.conn == model::Connection::kWye) {
+      end_a = base + ph;
+      end_b = base + nph;
+    } else {
+      end_a = base + ph;
+      end_b = base + rotate_phase(ph, dir, nph);
     }
   }
-  // Stamp each phase's terminal matrix onto the conductors (OpenDSS TermRef).
+}
+
+// Each phase's terminal matrix stamped onto the transformer's conductors.
+CMatrix stamp_phases(const model::Transformer& t, const CMatrix& yterm) {
+  const int nw = winding_count(t);
+  const int nc = t.phases + 1;
   const int dir = delta_direction(t);
   CMatrix y = CMatrix::Zero(nw * nc, nw * nc);
   std::vector<int> ref(static_cast<size_t>(2 * nw));
-  for (int ph = 0; ph < nph; ++ph) {
-    for (int k = 0; k < nw; ++k) {
-      const model::Winding& w = t.windings[static_cast<size_t>(k)];
-      const int base = k * nc;
-      if (nph == 1) {
-        ref[static_cast<size_t>(2 * k)] = base;
-        ref[static_cast<size_t>(2 * k + 1)] = base + 1;
-      } else if (w.conn == model::Connection::kWye) {
-        ref[static_cast<size_t>(2 * k)] = base + ph;
-        ref[static_cast<size_t>(2 * k + 1)] = base + nph;
-      } else {
-        ref[static_cast<size_t>(2 * k)] = base + ph;
-        ref[static_cast<size_t>(2 * k + 1)] = base + rotate_phase(ph, dir, nph);
-      }
-    }
+  for (int ph = 0; ph < t.phases; ++ph) {
+    winding_end_conductors(t, ph, dir, &ref);
     for (int p = 0; p < 2 * nw; ++p) {
       for (int q = 0; q <= p; ++q) {
         const int rp = ref[static_cast<size_t>(p)], rq = ref[static_cast<size_t>(q)];
@@ -254,19 +284,46 @@ CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
       }
     }
   }
-  // Neutral impedance of wye windings.
-  for (int k = 0; k < nw; ++k) {
+  return y;
+}
+
+// Neutral impedance of wye windings (rneut, xneut); a negative rneut means an ungrounded
+// neutral, which gets the anti-float shunt instead.
+void add_neutral_admittances(const model::Transformer& t, const AntiFloat& anti_float,
+                             CMatrix* y) {
+  const int nph = t.phases;
+  const int nc = nph + 1;
+  for (int k = 0; k < winding_count(t); ++k) {
     const model::Winding& w = t.windings[static_cast<size_t>(k)];
     if (w.conn != model::Connection::kWye) continue;
     const int neutral = k * nc + nph;
     if (nph == 1 && neutral >= (k + 1) * nc) continue;
     const int nidx = nph == 1 ? k * nc + 1 : neutral;
     if (w.rneut >= 0) {
-      y(nidx, nidx) += (w.rneut == 0 && w.xneut == 0) ? cplx(1e6, 0) : 1.0 / cplx(w.rneut, w.xneut);
-    } else if (ppm != 0) {
-      y(nidx, nidx) += kJ * y_ppm[static_cast<size_t>(k)];
+      (*y)(nidx, nidx) +=
+          (w.rneut == 0 && w.xneut == 0) ? cplx(1e6, 0) : 1.0 / cplx(w.rneut, w.xneut);
+    } else if (anti_float.present) {
+      (*y)(nidx, nidx) += kJ * anti_float.b_per_winding[static_cast<size_t>(k)];
     }
   }
+}
+
+}  // namespace
+
+CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
+  const int nw = winding_count(t);
+  const std::string label = "Transformer." + t.name;
+  const double va_per_phase = t.windings[0].kva * 1000.0 / t.phases;
+  if (!(va_per_phase > 0)) throw Error(t.defined_at, label + ": winding 1 kVA must be positive");
+  const double zbase = 1.0 / va_per_phase;  // ohms on a one-volt base
+  CMatrix y1v = per_turn_admittance(invert(short_circuit_z(t, zbase), label), nw);
+  if (include_shunt && nw >= 2) {
+    // Magnetizing branch: across winding 2 (OpenDSS: "closest to the core").
+    y1v(1, 1) += cplx(t.pct_noloadloss / 100.0 / zbase, -t.pct_imag / 100.0 / zbase);
+  }
+  const AntiFloat shunts = anti_float(t, va_per_phase);
+  CMatrix y = stamp_phases(t, phase_terminal_admittance(t, y1v, shunts));
+  add_neutral_admittances(t, shunts, &y);
   return y;
 }
 
