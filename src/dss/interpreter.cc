@@ -196,6 +196,9 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
       }
       const std::string name = obj.name;
       const SourceLocation at = obj.defined_at;
+      // The copy replaces what this edit set so far, reactances named before like= included
+      // (like= naming the element itself copies nothing).
+      if (other != &obj) ctx.transformer_x_named = false;
       obj = *other;
       obj.name = name;
       obj.defined_at = at;
@@ -606,7 +609,7 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
       break;
     case ElementClass::kTransformer: {
       model::Transformer& t = edit(circuit_.transformers, transformer_properties(), true);
-      end_transformer_edit(t);
+      end_transformer_edit(t, ctx);
       break;
     }
     case ElementClass::kCapacitor:
@@ -632,7 +635,7 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
       break;
     case ElementClass::kXfmrCode: {
       model::XfmrCode& t = edit(circuit_.xfmrcodes, xfmrcode_properties(), false);
-      end_transformer_edit(t);
+      end_transformer_edit(t, ctx);
       break;
     }
     case ElementClass::kLoadShape:

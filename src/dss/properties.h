@@ -17,6 +17,9 @@ struct PropContext {
   model::Circuit* circuit = nullptr;
   std::string element;    // "Line.l1", for messages
   std::string directory;  // of the script being read, for file= references
+  // Whether this edit gave XHL/XHT/XLT (or X12/X13/X23): end_transformer_edit then copies
+  // them into XSC. Editing state, so it lives here and not in the model.
+  bool transformer_x_named = false;
 };
 
 template <class T>
@@ -94,6 +97,7 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties();
 }  // namespace gridrl::dss
 
 namespace gridrl::dss {
-// Runs after each command that edited a transformer (OpenDSS's end-of-edit recalculation).
-void end_transformer_edit(model::Transformer& t);
+// Runs after each command that edited a transformer (OpenDSS's end-of-edit recalculation);
+// `edit` is the context the command's properties were applied with.
+void end_transformer_edit(model::Transformer& t, const PropContext& edit);
 }  // namespace gridrl::dss

@@ -53,7 +53,7 @@ Property<Transformer> reactance(const char* name, double Transformer::*field) {
               v = field == &Transformer::xhl ? 7.0 : (field == &Transformer::xht ? 35.0 : 30.0);
             }
             t.*field = v;
-            t.x_named_in_edit = true;
+            c.transformer_x_named = true;
           }};
 }
 
@@ -84,6 +84,8 @@ void fetch_xfmrcode(Transformer& t, const std::string& code_name, PropContext& c
   t.bank = bank;
   t.xfmrcode = code_name;
   for (size_t k = 0; k < t.windings.size() && k < buses.size(); ++k) t.windings[k].bus = buses[k];
+  // The code replaces the reactances named earlier in this edit; its XSC already holds its own.
+  c.transformer_x_named = false;
 }
 
 PropertyTable<Transformer> make_table(bool is_code) {
@@ -212,12 +214,11 @@ const PropertyTable<model::XfmrCode>& xfmrcode_properties() {
   return table;
 }
 
-void end_transformer_edit(Transformer& t) {
-  if (t.x_named_in_edit && t.windings.size() <= 3) {
+void end_transformer_edit(Transformer& t, const PropContext& edit) {
+  if (edit.transformer_x_named && t.windings.size() <= 3) {
     const double x[3] = {t.xhl, t.xht, t.xlt};
     for (size_t k = 0; k < t.xsc.size() && k < 3; ++k) t.xsc[k] = x[k];
   }
-  t.x_named_in_edit = false;
 }
 
 }  // namespace gridrl::dss

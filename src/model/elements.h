@@ -112,7 +112,6 @@ struct Transformer : ElementCommon {
   // Short-circuit reactances of all winding pairs in percent, ordered x12 x13 .. x1n x23 ..;
   // what the model uses. XHL/XHT/XLT are copied in at the end of an edit that named one.
   std::vector<double> xsc = {7};
-  bool x_named_in_edit = false;  // transient: an XHL/XHT/XLT alias was given in this edit
   double pct_imag = 0, pct_noloadloss = 0;
   double ppm_antifloat = 1;
   std::string bank, xfmrcode;

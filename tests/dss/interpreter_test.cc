@@ -263,6 +263,21 @@ TEST(TransformerSemantics, ThreeWindingHiddenReactanceDefaults) {
   EXPECT_EQ(c.transformers.find("zero")->xsc, (std::vector<double>{7, 35, 30}));
 }
 
+TEST(TransformerSemantics, LikeAndXfmrCodeReplaceReactancesNamedBefore) {
+  const model::Circuit c = run(std::string(kCircuit) +
+                               "New Transformer.b xscarray=[9]\n"
+                               "New XfmrCode.code xscarray=[11]\n"
+                               "New Transformer.like_b xhl=5 like=b\n"
+                               "New Transformer.coded xhl=5 xfmrcode=code\n"
+                               "New Transformer.after xscarray=[9]\n"
+                               "Edit Transformer.after xhl=6\n");
+  // XHL before like=/xfmrcode= is overwritten with the copied element, XSC included.
+  EXPECT_EQ(c.transformers.find("like_b")->xsc, (std::vector<double>{9}));
+  EXPECT_EQ(c.transformers.find("coded")->xsc, (std::vector<double>{11}));
+  // An edit naming XHL copies it into XSC, whatever an earlier command set.
+  EXPECT_EQ(c.transformers.find("after")->xsc, (std::vector<double>{6}));
+}
+
 TEST(Interpreter, ClearStartsOver) {
   Interpreter in;
   run(in, std::string(kCircuit) + "New Load.a bus1=x\nClear\n");
