@@ -6,6 +6,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <type_traits>
 
 #include "common/log.h"
 #include "common/strings.h"
@@ -213,6 +214,62 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
   }
 }
 
+// Calls fn(list, table) with the circuit's element list and the property table of class
+// `cls`; passive classes have neither, fn is not called for them.
+template <class Fn>
+void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
+  switch (cls) {
+    case ElementClass::kVsource:
+      return fn(c.vsources, vsource_properties());
+    case ElementClass::kLine:
+      return fn(c.lines, line_properties());
+    case ElementClass::kTransformer:
+      return fn(c.transformers, transformer_properties());
+    case ElementClass::kCapacitor:
+      return fn(c.capacitors, capacitor_properties());
+    case ElementClass::kReactor:
+      return fn(c.reactors, reactor_properties());
+    case ElementClass::kLoad:
+      return fn(c.loads, load_properties());
+    case ElementClass::kPVSystem:
+      return fn(c.pvsystems, pvsystem_properties());
+    case ElementClass::kRegControl:
+      return fn(c.regcontrols, regcontrol_properties());
+    case ElementClass::kCapControl:
+      return fn(c.capcontrols, capcontrol_properties());
+    case ElementClass::kLineCode:
+      return fn(c.linecodes, linecode_properties());
+    case ElementClass::kXfmrCode:
+      return fn(c.xfmrcodes, xfmrcode_properties());
+    case ElementClass::kLoadShape:
+      return fn(c.loadshapes, loadshape_properties());
+    case ElementClass::kWireData:
+      return fn(c.wiredata, wiredata_properties());
+    case ElementClass::kLineGeometry:
+      return fn(c.linegeometries, linegeometry_properties());
+    case ElementClass::kPassive:
+      return;
+  }
+}
+
+// Elements with terminals, which the power flow numbers nodes for in the device order
+// (not codes, shapes or controls).
+bool in_device_order(ElementClass cls) {
+  return cls == ElementClass::kVsource || cls == ElementClass::kLine ||
+         cls == ElementClass::kTransformer || cls == ElementClass::kCapacitor ||
+         cls == ElementClass::kReactor || cls == ElementClass::kLoad ||
+         cls == ElementClass::kPVSystem;
+}
+
+// BatchEdit's name pattern: the part of "Class.regex" after the first dot.
+std::regex batchedit_pattern(const std::string& spec, size_t dot, const SourceLocation& where) {
+  try {
+    return std::regex(to_lower(spec.substr(dot + 1)), std::regex::icase);
+  } catch (const std::regex_error&) {
+    throw Error(where, "BatchEdit: bad pattern in '" + spec + "'");
+  }
+}
+
 }  // namespace
 
 bool lookup_class(const std::string& name, ElementClass* cls) {
@@ -398,16 +455,7 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
   if (params.empty()) return;
   const Param& head = params[0];
   if (!head.name.empty()) {
-    // Implicit edit: "Transformer.reg1.Taps=[...]" or an option-less "Class.name.prop=value".
-    const std::string full = head.name;
-    const size_t last_dot = full.rfind('.');
-    const size_t first_dot = full.find('.');
-    if (first_dot == std::string::npos || first_dot == last_dot) {
-      throw Error(where, "unknown command '" + full + "=" + head.value + "'");
-    }
-    std::vector<Param> rest = params;
-    rest[0].name = full.substr(last_dot + 1);
-    cmd_edit(full.substr(0, last_dot), rest, 0, where, false);
+    execute_implicit_edit(params, where);
     return;
   }
   const Verb verb = lookup_verb(head.value);
@@ -429,15 +477,9 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
       if (params.size() < 2) throw Error(where, head.value + " needs a file name");
       include(arg, verb == Verb::kCompile, where);
       break;
-    case Verb::kClear: {
-      // Keep the revision counter growing: a solver built on the old circuit must notice.
-      const int revision = circuit_.revision + 1;
-      circuit_ = model::Circuit{};
-      circuit_.revision = revision;
-      has_circuit_ = false;
-      target_ = Target{};
+    case Verb::kClear:
+      cmd_clear();
       break;
-    }
     case Verb::kSet:
       cmd_set(params, 1, where);
       break;
@@ -451,18 +493,7 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
       cmd_buscoords(arg, where);
       break;
     case Verb::kSolve:
-      require_circuit(where, "Solve");
-      for (size_t k = 1; k < params.size(); ++k) {
-        const std::string n = to_lower(params[k].name);
-        const std::string v = to_lower(params[k].value);
-        if ((n == "mode" || n == "m") && v.rfind("snap", 0) != 0) {
-          throw Error(where, "Solve mode=" + params[k].value +
-                                 " is not supported (gridrl solves snapshots)");
-        }
-      }
-      check_connected(where);
-      ++solve_count_;
-      if (on_solve) on_solve(circuit_, where);
+      cmd_solve(params, where);
       break;
     case Verb::kBatchEdit:
       cmd_batchedit(params, where);
@@ -475,20 +506,9 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
     case Verb::kClose:
       cmd_switch(params, verb == Verb::kOpen, where);
       break;
-    case Verb::kSetkVBase: {
-      require_circuit(where, "SetkVBase");
-      std::string bus;
-      double kv_ln = -1;
-      for (size_t k = 1; k < params.size(); ++k) {
-        const std::string n = to_lower(params[k].name);
-        if (n == "bus") bus = to_lower(params[k].value);
-        if (n == "kvll") kv_ln = to_double(params[k], "kVLL", where) / std::sqrt(3.0);
-        if (n == "kvln") kv_ln = to_double(params[k], "kVLN", where);
-      }
-      if (bus.empty() || kv_ln <= 0) throw Error(where, "SetkVBase needs bus= and kVLL= or kVLN=");
-      circuit_.bus_kv_base_ln[bus] = kv_ln;
+    case Verb::kSetkVBase:
+      cmd_setkvbase(params, where);
       break;
-    }
     case Verb::kIgnored:
       ignored_.push_back(where.str() + ": " + head.value);
       log::debug(where.str() + ": '" + head.value + "' has no effect in gridrl; skipped");
@@ -496,6 +516,59 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
     case Verb::kUnknown:
       throw Error(where, "unknown command '" + head.value + "'");
   }
+}
+
+void Interpreter::execute_implicit_edit(const std::vector<Param>& params,
+                                        const SourceLocation& where) {
+  // "Transformer.reg1.Taps=[...]" or an option-less "Class.name.prop=value".
+  const Param& head = params[0];
+  const std::string full = head.name;
+  const size_t last_dot = full.rfind('.');
+  const size_t first_dot = full.find('.');
+  if (first_dot == std::string::npos || first_dot == last_dot) {
+    throw Error(where, "unknown command '" + full + "=" + head.value + "'");
+  }
+  std::vector<Param> rest = params;
+  rest[0].name = full.substr(last_dot + 1);
+  cmd_edit(full.substr(0, last_dot), rest, 0, where, false);
+}
+
+void Interpreter::cmd_clear() {
+  // Keep the revision counter growing: a solver built on the old circuit must notice.
+  const int revision = circuit_.revision + 1;
+  circuit_ = model::Circuit{};
+  circuit_.revision = revision;
+  has_circuit_ = false;
+  target_ = Target{};
+}
+
+void Interpreter::cmd_solve(const std::vector<Param>& params, const SourceLocation& where) {
+  require_circuit(where, "Solve");
+  for (size_t k = 1; k < params.size(); ++k) {
+    const std::string n = to_lower(params[k].name);
+    const std::string v = to_lower(params[k].value);
+    if ((n == "mode" || n == "m") && v.rfind("snap", 0) != 0) {
+      throw Error(where, "Solve mode=" + params[k].value +
+                             " is not supported (gridrl solves snapshots)");
+    }
+  }
+  check_connected(where);
+  ++solve_count_;
+  if (on_solve) on_solve(circuit_, where);
+}
+
+void Interpreter::cmd_setkvbase(const std::vector<Param>& params, const SourceLocation& where) {
+  require_circuit(where, "SetkVBase");
+  std::string bus;
+  double kv_ln = -1;
+  for (size_t k = 1; k < params.size(); ++k) {
+    const std::string n = to_lower(params[k].name);
+    if (n == "bus") bus = to_lower(params[k].value);
+    if (n == "kvll") kv_ln = to_double(params[k], "kVLL", where) / std::sqrt(3.0);
+    if (n == "kvln") kv_ln = to_double(params[k], "kVLN", where);
+  }
+  if (bus.empty() || kv_ln <= 0) throw Error(where, "SetkVBase needs bus= and kVLL= or kVLN=");
+  circuit_.bus_kv_base_ln[bus] = kv_ln;
 }
 
 void Interpreter::cmd_new(const std::vector<Param>& params, size_t first,
@@ -580,76 +653,34 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
   target_ = Target{cls, name, true};
   ++circuit_.revision;
 
-  auto edit = [&](auto& list, const auto& table, bool in_device_order) -> auto& {
-    auto* obj = list.find(name);
-    if (obj == nullptr) {
-      if (!create) throw Error(where, "Edit: " + ctx.element + " does not exist");
-      auto added = list.add(name);
-      obj = added.first;
-      obj->defined_at = where;
-      if (in_device_order) circuit_.device_order.push_back({cls, added.second});
-    } else if (create) {
-      log::warn(where.str() + ": " + ctx.element +
-                " is defined again; the new definition "
-                "replaces it");
-      auto added = list.add(name);
-      obj = added.first;
-      obj->defined_at = where;
-    }
-    apply_props(*obj, params, first, table, list, ctx);
-    return *obj;
-  };
+  with_class(circuit_, cls, [&](auto& list, const auto& table) {
+    auto& obj = element_to_edit(list, cls, name, ctx, create);
+    apply_props(obj, params, first, table, list, ctx);
+    // Transformers and XfmrCodes finish each edit with OpenDSS's XSC recalculation.
+    using T = std::decay_t<decltype(obj)>;
+    if constexpr (std::is_base_of_v<model::Transformer, T>) end_transformer_edit(obj, ctx);
+  });
+}
 
-  switch (cls) {
-    case ElementClass::kVsource:
-      edit(circuit_.vsources, vsource_properties(), true);
-      break;
-    case ElementClass::kLine:
-      edit(circuit_.lines, line_properties(), true);
-      break;
-    case ElementClass::kTransformer: {
-      model::Transformer& t = edit(circuit_.transformers, transformer_properties(), true);
-      end_transformer_edit(t, ctx);
-      break;
-    }
-    case ElementClass::kCapacitor:
-      edit(circuit_.capacitors, capacitor_properties(), true);
-      break;
-    case ElementClass::kReactor:
-      edit(circuit_.reactors, reactor_properties(), true);
-      break;
-    case ElementClass::kLoad:
-      edit(circuit_.loads, load_properties(), true);
-      break;
-    case ElementClass::kPVSystem:
-      edit(circuit_.pvsystems, pvsystem_properties(), true);
-      break;
-    case ElementClass::kRegControl:
-      edit(circuit_.regcontrols, regcontrol_properties(), false);
-      break;
-    case ElementClass::kCapControl:
-      edit(circuit_.capcontrols, capcontrol_properties(), false);
-      break;
-    case ElementClass::kLineCode:
-      edit(circuit_.linecodes, linecode_properties(), false);
-      break;
-    case ElementClass::kXfmrCode: {
-      model::XfmrCode& t = edit(circuit_.xfmrcodes, xfmrcode_properties(), false);
-      end_transformer_edit(t, ctx);
-      break;
-    }
-    case ElementClass::kLoadShape:
-      edit(circuit_.loadshapes, loadshape_properties(), false);
-      break;
-    case ElementClass::kWireData:
-      edit(circuit_.wiredata, wiredata_properties(), false);
-      break;
-    case ElementClass::kLineGeometry:
-      edit(circuit_.linegeometries, linegeometry_properties(), false);
-      break;
-    case ElementClass::kPassive:
-      break;
+template <class T>
+T& Interpreter::element_to_edit(model::ElementList<T>& list, ElementClass cls,
+                                const std::string& name, const PropContext& ctx, bool create) {
+  const SourceLocation& where = ctx.where;
+  T* obj = list.find(name);
+  if (obj == nullptr) {
+    if (!create) throw Error(where, "Edit: " + ctx.element + " does not exist");
+    auto added = list.add(name);
+    obj = added.first;
+    obj->defined_at = where;
+    if (in_device_order(cls)) circuit_.device_order.push_back({cls, added.second});
+  } else if (create) {
+    log::warn(where.str() + ": " + ctx.element +
+              " is defined again; the new definition "
+              "replaces it");
+    obj = list.add(name).first;
+    obj->defined_at = where;
   }
+  return *obj;
 }
 
 void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
@@ -719,65 +750,14 @@ void Interpreter::cmd_batchedit(const std::vector<Param>& params, const SourceLo
   const size_t dot = spec.find('.');
   if (dot == std::string::npos) throw Error(where, "BatchEdit expects Class.regex, got " + spec);
   const std::string cls_name = to_lower(spec.substr(0, dot));
-  std::regex pattern;
-  try {
-    pattern = std::regex(to_lower(spec.substr(dot + 1)), std::regex::icase);
-  } catch (const std::regex_error&) {
-    throw Error(where, "BatchEdit: bad pattern in '" + spec + "'");
-  }
+  const std::regex pattern = batchedit_pattern(spec, dot, where);
   ElementClass cls;
   if (!lookup_class(cls_name, &cls)) throw Error(where, "BatchEdit: unknown class " + cls_name);
   std::vector<std::string> names;
-  auto collect = [&](const auto& list) {
+  with_class(circuit_, cls, [&](const auto& list, const auto&) {
     for (const auto& e : list.items())
       if (std::regex_match(e.name, pattern)) names.push_back(e.name);
-  };
-  switch (cls) {
-    case ElementClass::kVsource:
-      collect(circuit_.vsources);
-      break;
-    case ElementClass::kLine:
-      collect(circuit_.lines);
-      break;
-    case ElementClass::kTransformer:
-      collect(circuit_.transformers);
-      break;
-    case ElementClass::kCapacitor:
-      collect(circuit_.capacitors);
-      break;
-    case ElementClass::kReactor:
-      collect(circuit_.reactors);
-      break;
-    case ElementClass::kLoad:
-      collect(circuit_.loads);
-      break;
-    case ElementClass::kPVSystem:
-      collect(circuit_.pvsystems);
-      break;
-    case ElementClass::kRegControl:
-      collect(circuit_.regcontrols);
-      break;
-    case ElementClass::kCapControl:
-      collect(circuit_.capcontrols);
-      break;
-    case ElementClass::kLineCode:
-      collect(circuit_.linecodes);
-      break;
-    case ElementClass::kXfmrCode:
-      collect(circuit_.xfmrcodes);
-      break;
-    case ElementClass::kLoadShape:
-      collect(circuit_.loadshapes);
-      break;
-    case ElementClass::kWireData:
-      collect(circuit_.wiredata);
-      break;
-    case ElementClass::kLineGeometry:
-      collect(circuit_.linegeometries);
-      break;
-    case ElementClass::kPassive:
-      return;
-  }
+  });
   for (const std::string& n : names) apply(cls, n, params, 2, where, false);
 }
 

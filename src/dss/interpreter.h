@@ -13,6 +13,8 @@
 
 namespace gridrl::dss {
 
+struct PropContext;
+
 // What the reader's last-resort net throws when a foreign exception (filesystem, regex,
 // allocation ...) escaped a command: still a clean "file:line: ..." message for the user, but
 // a distinct type so that the fuzzer can count it as a finding (a check is missing).
@@ -51,6 +53,11 @@ class Interpreter {
   void run_lines(const std::vector<std::string>& lines, const std::string& file);
   void run_one(const std::string& line, const SourceLocation& where);
   void execute(const std::vector<Param>& params, const SourceLocation& where);
+  // "Class.name.prop=value" as a command of its own: an Edit of that one property.
+  void execute_implicit_edit(const std::vector<Param>& params, const SourceLocation& where);
+  void cmd_clear();
+  void cmd_solve(const std::vector<Param>& params, const SourceLocation& where);
+  void cmd_setkvbase(const std::vector<Param>& params, const SourceLocation& where);
   void include(const std::string& path_text, bool is_compile, const SourceLocation& where);
   void cmd_new(const std::vector<Param>& params, size_t first, const SourceLocation& where);
   void cmd_edit(const std::string& object, const std::vector<Param>& params, size_t first,
@@ -64,6 +71,11 @@ class Interpreter {
                    const SourceLocation& where);
   void apply(model::ElementClass cls, const std::string& name, const std::vector<Param>& params,
              size_t first, const SourceLocation& where, bool create);
+  // The element an edit applies to: the existing one, or for New a fresh one (replacing one
+  // of the same name, as OpenDSS does); fresh circuit elements join the device order.
+  template <class T>
+  T& element_to_edit(model::ElementList<T>& list, model::ElementClass cls,
+                     const std::string& name, const PropContext& ctx, bool create);
   // Throws when a load or PV system sits on a bus no enabled element connects to a source.
   void check_connected(const SourceLocation& where) const;
   void require_circuit(const SourceLocation& where, const std::string& what) const;
