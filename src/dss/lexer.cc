@@ -152,6 +152,65 @@ std::vector<Param> tokenize(std::string_view text, const SourceLocation& where) 
   return params;
 }
 
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;  // OpenDSS's RPN works in degrees
+
+bool is_binary_operator(const std::string& tok) {
+  return tok == "+" || tok == "-" || tok == "*" || tok == "/" || tok == "^" || tok == "atan2";
+}
+
+// `a tok b`, with b the value that was on top of the stack.
+double apply_binary(const std::string& tok, double a, double b) {
+  if (tok == "+") return a + b;
+  if (tok == "-") return a - b;
+  if (tok == "*") return a * b;
+  if (tok == "/") return a / b;
+  if (tok == "^") return std::pow(a, b);
+  return std::atan2(a, b) / kDegToRad;
+}
+
+// Applies the one-operand function `tok` to *x; false when `tok` is not one.
+bool apply_unary(const std::string& tok, double* x) {
+  double& v = *x;
+  if (tok == "sqrt")
+    v = std::sqrt(v);
+  else if (tok == "sqr")
+    v = v * v;
+  else if (tok == "inv")
+    v = 1.0 / v;
+  else if (tok == "chs")
+    v = -v;
+  else if (tok == "ln")
+    v = std::log(v);
+  else if (tok == "exp")
+    v = std::exp(v);
+  else if (tok == "log10" || tok == "log")
+    v = std::log10(v);
+  else if (tok == "sin")
+    v = std::sin(v * kDegToRad);
+  else if (tok == "cos")
+    v = std::cos(v * kDegToRad);
+  else if (tok == "tan")
+    v = std::tan(v * kDegToRad);
+  else if (tok == "asin")
+    v = std::asin(v) / kDegToRad;
+  else if (tok == "acos")
+    v = std::acos(v) / kDegToRad;
+  else if (tok == "atan")
+    v = std::atan(v) / kDegToRad;
+  else if (tok == "deg")
+    v = v / kDegToRad;
+  else if (tok == "rad")
+    v = v * kDegToRad;
+  else
+    return false;
+  return true;
+}
+
+}  // namespace
+
 double eval_rpn(std::string_view text, const SourceLocation& where) {
   std::vector<double> stack;
   auto need = [&](size_t n, const std::string& op) {
@@ -159,71 +218,26 @@ double eval_rpn(std::string_view text, const SourceLocation& where) {
       throw Error(where, "RPN '" + std::string(text) + "': '" + op + "' needs " +
                              std::to_string(n) + " operand(s)");
   };
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
   for (const std::string& raw : split(text, " \t\r\n,")) {
     const std::string tok = to_lower(raw);
     double number = 0;
     if (parse_double_strict(tok, &number)) {
       stack.push_back(number);
-      continue;
-    }
-    if (tok == "+" || tok == "-" || tok == "*" || tok == "/" || tok == "^" || tok == "atan2") {
+    } else if (is_binary_operator(tok)) {
       need(2, tok);
       const double b = stack.back();
       stack.pop_back();
-      double& a = stack.back();
-      if (tok == "+")
-        a += b;
-      else if (tok == "-")
-        a -= b;
-      else if (tok == "*")
-        a *= b;
-      else if (tok == "/")
-        a /= b;
-      else if (tok == "^")
-        a = std::pow(a, b);
-      else
-        a = std::atan2(a, b) / kDegToRad;
+      stack.back() = apply_binary(tok, stack.back(), b);
     } else if (tok == "pi") {
-      stack.push_back(3.14159265358979323846);
+      stack.push_back(kPi);
     } else if (tok == "swap") {
       need(2, tok);
       std::swap(stack[stack.size() - 1], stack[stack.size() - 2]);
     } else {
       need(1, tok);
-      double& x = stack.back();
-      if (tok == "sqrt")
-        x = std::sqrt(x);
-      else if (tok == "sqr")
-        x = x * x;
-      else if (tok == "inv")
-        x = 1.0 / x;
-      else if (tok == "chs")
-        x = -x;
-      else if (tok == "ln")
-        x = std::log(x);
-      else if (tok == "exp")
-        x = std::exp(x);
-      else if (tok == "log10" || tok == "log")
-        x = std::log10(x);
-      else if (tok == "sin")
-        x = std::sin(x * kDegToRad);
-      else if (tok == "cos")
-        x = std::cos(x * kDegToRad);
-      else if (tok == "tan")
-        x = std::tan(x * kDegToRad);
-      else if (tok == "asin")
-        x = std::asin(x) / kDegToRad;
-      else if (tok == "acos")
-        x = std::acos(x) / kDegToRad;
-      else if (tok == "atan")
-        x = std::atan(x) / kDegToRad;
-      else if (tok == "deg")
-        x = x / kDegToRad;
-      else if (tok == "rad")
-        x = x * kDegToRad;
-      else
+      if (!apply_unary(tok, &stack.back())) {
         throw Error(where, "RPN '" + std::string(text) + "': unknown token '" + raw + "'");
+      }
     }
   }
   if (stack.size() != 1 || !std::isfinite(stack.back())) {
