@@ -138,6 +138,58 @@ std::string apply_tap(PowerFlow* pf, const PendingAction& a) {
          " (" + std::to_string(before) + " -> " + std::to_string(w.tap) + ")";
 }
 
+// The element a CapControl monitors ("line.l1", a transformer or a capacitor).
+void monitored_element(const model::Circuit& c, const model::CapControl& cc, ElementClass* cls,
+                       size_t* index) {
+  const size_t dot = cc.element.find('.');
+  const std::string class_name = cc.element.substr(0, dot);
+  const std::string name = dot == std::string::npos ? "" : cc.element.substr(dot + 1);
+  if (class_name == "line" && c.lines.find(name)) {
+    *cls = ElementClass::kLine;
+    *index = c.lines.position(name);
+  } else if (class_name == "transformer" && c.transformers.find(name)) {
+    *cls = ElementClass::kTransformer;
+    *index = c.transformers.position(name);
+  } else if (class_name == "capacitor" && c.capacitors.find(name)) {
+    *cls = ElementClass::kCapacitor;
+    *index = c.capacitors.position(name);
+  } else {
+    throw Error(cc.defined_at,
+                "CapControl." + cc.name + ": element '" + cc.element + "' not found");
+  }
+}
+
+// What a CapControl compares with its settings: volts or amps on the PT/CT secondary, or
+// the kvar into the monitored terminal.
+double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc,
+                              ElementClass cls, size_t index, const Primitive& prim) {
+  const int per = prim.conductors_per_terminal;
+  const int base = (cc.terminal - 1) * per;
+  const std::vector<cplx> i = pf.terminal_currents(cls, index);
+  auto node_v = [&](int cond) {
+    const int node = prim.nodes[static_cast<size_t>(cond)];
+    return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
+  };
+  using T = model::CapControl::Type;
+  const int ph = std::max(1, cc.pt_phase) - 1;
+  switch (cc.type) {
+    case T::kVoltage:
+      return std::abs(node_v(base + ph)) / cc.ptratio;
+    case T::kCurrent:
+      return std::abs(i[static_cast<size_t>(std::max(1, cc.ct_phase) - 1)]) / cc.ctratio;
+    case T::kKvar: {
+      cplx s(0, 0);
+      for (int k = 0; k < per; ++k)
+        s += node_v(base + k) * std::conj(i[static_cast<size_t>(base + k)]);
+      return s.imag() / 1000.0;
+    }
+    case T::kPf:
+    case T::kTime:
+      break;
+  }
+  throw Error(cc.defined_at, "CapControl." + cc.name + ": type PF/time is not supported");
+}
+
 // CapControl measurement and one-step switching.
 bool sample_capcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
   const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
@@ -148,65 +200,22 @@ bool sample_capcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
     throw Error(cc.defined_at,
                 "CapControl." + cc.name + ": capacitor '" + cc.capacitor + "' not found");
   }
-  const size_t cap_index = c.capacitors.position(cc.capacitor);
-  std::string cls, name;
-  const size_t dot = cc.element.find('.');
-  cls = cc.element.substr(0, dot);
-  name = dot == std::string::npos ? "" : cc.element.substr(dot + 1);
-  ElementClass ecls;
-  size_t eidx = 0;
-  if (cls == "line" && c.lines.find(name)) {
-    ecls = ElementClass::kLine;
-    eidx = c.lines.position(name);
-  } else if (cls == "transformer" && c.transformers.find(name)) {
-    ecls = ElementClass::kTransformer;
-    eidx = c.transformers.position(name);
-  } else if (cls == "capacitor" && c.capacitors.find(name)) {
-    ecls = ElementClass::kCapacitor;
-    eidx = c.capacitors.position(name);
-  } else {
-    throw Error(cc.defined_at,
-                "CapControl." + cc.name + ": element '" + cc.element + "' not found");
-  }
-  const int p = pf.network().primitive_of(ecls, eidx);
+  ElementClass cls;
+  size_t index = 0;
+  monitored_element(c, cc, &cls, &index);
+  const int p = pf.network().primitive_of(cls, index);
   if (p < 0) return false;
   const Primitive& prim = pf.network().primitives()[static_cast<size_t>(p)];
-  const int per = prim.conductors_per_terminal;
-  const int base = (cc.terminal - 1) * per;
-  const std::vector<cplx> i = pf.terminal_currents(ecls, eidx);
-  auto node_v = [&](int cond) {
-    const int node = prim.nodes[static_cast<size_t>(cond)];
-    return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
-  };
+  const double x = capcontrol_measurement(pf, cc, cls, index, prim);
   const int nsteps = static_cast<int>(cap->states.size());
   int closed = 0;
   for (int s : cap->states) closed += s;
-  double x = 0;
+  // Voltage control switches on below its setting; current, kvar control above.
   using T = model::CapControl::Type;
-  const int ph = std::max(1, cc.pt_phase) - 1;
-  switch (cc.type) {
-    case T::kVoltage:
-      x = std::abs(node_v(base + ph)) / cc.ptratio;
-      break;
-    case T::kCurrent:
-      x = std::abs(i[static_cast<size_t>(std::max(1, cc.ct_phase) - 1)]) / cc.ctratio;
-      break;
-    case T::kKvar: {
-      cplx s(0, 0);
-      for (int k2 = 0; k2 < per; ++k2)
-        s += node_v(base + k2) * std::conj(i[static_cast<size_t>(base + k2)]);
-      x = s.imag() / 1000.0;
-      break;
-    }
-    case T::kPf:
-    case T::kTime:
-      throw Error(cc.defined_at, "CapControl." + cc.name + ": type PF/time is not supported");
-  }
   const bool on_test = cc.type == T::kVoltage ? x < cc.on_setting : x > cc.on_setting;
   const bool off_test = cc.type == T::kVoltage ? x > cc.off_setting : x < cc.off_setting;
   action->kind = PendingAction::Kind::kCapacitor;
   action->control = k;
-  (void)cap_index;
   if (closed > 0 && off_test) {
     action->amount = -1;
     action->delay_s = cc.delay_off_s;
