@@ -5,10 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "common/error.h"
 
 namespace gridrl::feeders {
 namespace {
@@ -843,14 +844,13 @@ std::vector<BuiltinLoadProfile> make_profiles(const BuiltinFeederOptions& option
 
 void validate(const BuiltinFeederOptions& options) {
   if (options.target_buses < 100 || options.target_buses > 300) {
-    throw std::invalid_argument("BuiltinFeederOptions.target_buses must be in 100..300");
+    throw Error("BuiltinFeederOptions.target_buses must be in 100..300");
   }
   if (options.profile_days < 1) {
-    throw std::invalid_argument("BuiltinFeederOptions.profile_days must be >= 1");
+    throw Error("BuiltinFeederOptions.profile_days must be >= 1");
   }
   if (!(options.peak_load_kw > 0.0) || !(options.trunk_length_mi > 0.0)) {
-    throw std::invalid_argument(
-        "BuiltinFeederOptions.peak_load_kw and trunk_length_mi must be positive");
+    throw Error("BuiltinFeederOptions.peak_load_kw and trunk_length_mi must be positive");
   }
 }
 

@@ -44,7 +44,7 @@ struct BuiltinFeeder {
   std::string bus_coords_csv;
 };
 
-// Throws std::invalid_argument if target_buses is outside 100..300, profile_days < 1,
+// Throws Error if target_buses is outside 100..300, profile_days < 1,
 // or peak_load_kw / trunk_length_mi is not positive.
 BuiltinFeeder make_builtin_feeder(const BuiltinFeederOptions& options);
 

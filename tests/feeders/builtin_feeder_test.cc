@@ -9,9 +9,10 @@
 #include <cstdlib>
 #include <set>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "common/error.h"
 
 namespace gridrl::feeders {
 namespace {
@@ -294,12 +295,12 @@ TEST(BuiltinFeederTest, ProfileShapesAreResidentialOrCommercial) {
 TEST(BuiltinFeederTest, RejectsOutOfRangeOptions) {
   BuiltinFeederOptions options;
   options.target_buses = 99;
-  EXPECT_THROW(make_builtin_feeder(options), std::invalid_argument);
+  EXPECT_THROW(make_builtin_feeder(options), Error);
   options.target_buses = 301;
-  EXPECT_THROW(make_builtin_feeder(options), std::invalid_argument);
+  EXPECT_THROW(make_builtin_feeder(options), Error);
   options = BuiltinFeederOptions{};
   options.profile_days = 0;
-  EXPECT_THROW(make_builtin_feeder(options), std::invalid_argument);
+  EXPECT_THROW(make_builtin_feeder(options), Error);
 }
 
 // Not a check: leaves the seed-1 script where a developer can load it into OpenDSS by hand.
