@@ -163,16 +163,20 @@ struct Vsource : ElementCommon {
 
 enum class LoadModel { kConstPQ = 1, kConstZ = 2, kMotor = 3, kCvr = 4, kConstI = 5, kZIP = 8 };
 
-struct Load : ElementCommon {
+// What loads and PV systems share: one terminal (bus1) of `phases` phases, wye or delta.
+struct ShuntDevice : ElementCommon {
   BusConnection bus1;
   int phases = 3;
-  double kv = 12.47;
+  double kv = 12.47;  // line-to-line for 2- and 3-phase devices, as OpenDSS rates them
+  Connection conn = Connection::kWye;
+};
+
+struct Load : ShuntDevice {
   double kw = 10, kvar = 5.0;
   double pf = 0.88;
   double kva = 0;
   // Which pair defines the load (the last of pf / kvar / kVA given wins, as in OpenDSS).
   enum class Spec { kKwPf, kKwKvar, kKvaPf } spec = Spec::kKwPf;
-  Connection conn = Connection::kWye;
   int model = 1;
   double vminpu = 0.95, vmaxpu = 1.05, vlowpu = 0.5;
   double cvr_watts = 1, cvr_vars = 2;
@@ -184,16 +188,12 @@ struct Load : ElementCommon {
 // The load's kW and kvar after OpenDSS's kW/kvar/pf/kVA precedence rules.
 void load_kw_kvar(const Load& load, double* kw, double* kvar);
 
-struct PVSystem : ElementCommon {
-  BusConnection bus1;
-  int phases = 3;
-  double kv = 12.47;
+struct PVSystem : ShuntDevice {
   double kva = 500, pmpp = 500;
   double irradiance = 1;
   double pf = 1.0;
   double kvar = 0;
   bool kvar_given = false;
-  Connection conn = Connection::kWye;
   double pct_cutin = 20, pct_cutout = 20;
   double vminpu = 0.9, vmaxpu = 1.1;
   int model = 1;

@@ -23,8 +23,7 @@ void drop_line_capacitance(int phases, CMatrix* y) {
 
 // Loads and PV systems: a 3-phase delta has 3 conductors, anything else one per phase plus
 // the neutral.
-template <class Shunt>
-int shunt_conductors(const Shunt& e) {
+int shunt_conductors(const model::ShuntDevice& e) {
   const bool delta3 = e.conn == model::Connection::kDelta && e.phases == 3;
   return delta3 ? 3 : e.phases + 1;
 }
