@@ -79,6 +79,7 @@ target_link_libraries(gridrl_powerflow PUBLIC gridrl_model Eigen3::Eigen
                       PRIVATE gridrl_common ${KLU_LIBRARY} ${AMD_LIBRARY} ${COLAMD_LIBRARY}
                       ${BTF_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 gridrl_module(gridrl_feeders feeders src/feeders/builtin_feeder.cc)
+target_link_libraries(gridrl_feeders PRIVATE gridrl_common)
 gridrl_module(gridrl_session session src/session/session.cc src/session/feeder.cc)
 target_link_libraries(gridrl_session PUBLIC gridrl_dss gridrl_powerflow
                       PRIVATE gridrl_common gridrl_feeders)
