@@ -21,10 +21,10 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
-#include "session/feeder.h"
 #include "common/error.h"
-#include "session/session.h"
 #include "powerflow/solver.h"
+#include "session/feeder.h"
+#include "session/session.h"
 
 // Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench
 // proves it by counting every operator new while it runs. This is the only replacement of the
@@ -280,7 +280,7 @@ void register_bench(CLI::App& app, int* exit_code) {
   auto* bench = app.add_subcommand("bench", "Time gridrl's hot paths (see docs/benchmarks.md)");
   bench->require_subcommand(1);
   register_bench_powerflow(*bench, exit_code);
-  register_bench_env(*bench, exit_code);    // src/app/cmd_bench_env.cc
+  register_bench_env(*bench, exit_code);  // src/app/cmd_bench_env.cc
 #if GRIDRL_WITH_TORCH
   register_bench_train(*bench, exit_code);  // src/app/cmd_bench_train.cc
 #endif

@@ -4,11 +4,11 @@
 #include <filesystem>
 
 #include "app/commands.h"
-#include "session/feeder.h"
 #include "common/error.h"
 #include "feeders/builtin_feeder.h"
 #include "report/feeder_map.h"
 #include "report/report.h"
+#include "session/feeder.h"
 
 namespace gridrl::app {
 namespace {

@@ -5,10 +5,10 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
-#include "session/feeder.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/controls.h"
+#include "session/feeder.h"
 #include "session/session.h"
 
 namespace gridrl::app {

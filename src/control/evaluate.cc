@@ -21,7 +21,8 @@ namespace {
 // Scratch of the controller's outputs, allocated once per evaluation.
 struct ControllerOutputs {
   explicit ControllerOutputs(int n)
-      : actions(static_cast<size_t>(2 * n)), p_kw(static_cast<size_t>(n)),
+      : actions(static_cast<size_t>(2 * n)),
+        p_kw(static_cast<size_t>(n)),
         q_kvar(static_cast<size_t>(n)) {}
   std::vector<double> actions, p_kw, q_kvar;
 };

@@ -27,7 +27,7 @@ struct IndexEntry {
   std::string column;  // column in the P and Q files
   std::string q_file;  // empty when the load has no Q data
   bool has_data = true;
-  std::string group;   // optional `feeder` column ("A"), for agent selection by feeder
+  std::string group;  // optional `feeder` column ("A"), for agent selection by feeder
 };
 
 struct IndexColumns {

@@ -548,8 +548,8 @@ void Interpreter::cmd_solve(const std::vector<Param>& params, const SourceLocati
     const std::string n = to_lower(params[k].name);
     const std::string v = to_lower(params[k].value);
     if ((n == "mode" || n == "m") && v.rfind("snap", 0) != 0) {
-      throw Error(where, "Solve mode=" + params[k].value +
-                             " is not supported (gridrl solves snapshots)");
+      throw Error(where,
+                  "Solve mode=" + params[k].value + " is not supported (gridrl solves snapshots)");
     }
   }
   check_connected(where);

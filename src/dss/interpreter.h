@@ -74,8 +74,8 @@ class Interpreter {
   // The element an edit applies to: the existing one, or for New a fresh one (replacing one
   // of the same name, as OpenDSS does); fresh circuit elements join the device order.
   template <class T>
-  T& element_to_edit(model::ElementList<T>& list, model::ElementClass cls,
-                     const std::string& name, const PropContext& ctx, bool create);
+  T& element_to_edit(model::ElementList<T>& list, model::ElementClass cls, const std::string& name,
+                     const PropContext& ctx, bool create);
   // Throws when a load or PV system sits on a bus no enabled element connects to a source.
   void check_connected(const SourceLocation& where) const;
   void require_circuit(const SourceLocation& where, const std::string& what) const;

@@ -18,12 +18,13 @@
 namespace gridrl::feeders {
 
 struct BuiltinFeederOptions {
-  std::uint64_t seed = 1;         // all randomness derives from this
-  int target_buses = 160;         // approximate number of buses (100..300)
-  double peak_load_kw = 3500.0;   // target sum of Load kW (each load's peak); less if laterals cap
-  double trunk_length_mi = 5.5;   // total length of the three-phase trunk
-  double regulator_vreg_v = 122.5;  // RegControl set point on the 120 V base: no-PV base inside 1 +- 0.03, MPPT over-voltage at k >= 2
-  int profile_days = 365;         // profile length in days; 365 gives 8760 hourly rows
+  std::uint64_t seed = 1;        // all randomness derives from this
+  int target_buses = 160;        // approximate number of buses (100..300)
+  double peak_load_kw = 3500.0;  // target sum of Load kW (each load's peak); less if laterals cap
+  double trunk_length_mi = 5.5;  // total length of the three-phase trunk
+  double regulator_vreg_v = 122.5;  // RegControl set point on the 120 V base: no-PV base inside 1
+                                    // +- 0.03, MPPT over-voltage at k >= 2
+  int profile_days = 365;           // profile length in days; 365 gives 8760 hourly rows
 };
 
 // Hourly profile of one Load; row i is hour i of a year that starts on a Monday, 1 January.

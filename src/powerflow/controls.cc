@@ -161,8 +161,8 @@ void monitored_element(const model::Circuit& c, const model::CapControl& cc, Ele
 
 // What a CapControl compares with its settings: volts or amps on the PT/CT secondary, or
 // the kvar into the monitored terminal.
-double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc,
-                              ElementClass cls, size_t index, const Primitive& prim) {
+double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc, ElementClass cls,
+                              size_t index, const Primitive& prim) {
   const int per = prim.conductors_per_terminal;
   const int base = (cc.terminal - 1) * per;
   const std::vector<cplx> i = pf.terminal_currents(cls, index);

@@ -150,8 +150,7 @@ void Network::stamp_bank(ElementClass cls, size_t index, const Bank& bank, Yprim
 }
 
 void Network::stamp_capacitor(size_t index) {
-  stamp_bank(ElementClass::kCapacitor, index, circuit_.capacitors.items()[index],
-             capacitor_yprim);
+  stamp_bank(ElementClass::kCapacitor, index, circuit_.capacitors.items()[index], capacitor_yprim);
 }
 
 void Network::stamp_reactor(size_t index) {
@@ -203,7 +202,8 @@ int Network::register_node(const std::string& bus, int number) {
 std::vector<int> Network::connect(const model::BusConnection& bus, int conductors,
                                   int default_phases) {
   std::vector<int> numbers(static_cast<size_t>(conductors), 0);
-  for (int k = 0; k < conductors && k < default_phases; ++k) numbers[static_cast<size_t>(k)] = k + 1;
+  for (int k = 0; k < conductors && k < default_phases; ++k)
+    numbers[static_cast<size_t>(k)] = k + 1;
   for (size_t k = 0; k < bus.nodes.size() && k < numbers.size(); ++k) numbers[k] = bus.nodes[k];
   std::vector<int> out(numbers.size(), kGround);
   for (size_t k = 0; k < numbers.size(); ++k) {
@@ -287,7 +287,8 @@ void Network::assemble(std::vector<std::complex<double>>* values) const {
     for (size_t i = 0; i < m; ++i)
       for (size_t j = 0; j < m; ++j) {
         const int s = p.slots[i * m + j];
-        if (s >= 0) (*values)[static_cast<size_t>(s)] += p.y(static_cast<long>(i), static_cast<long>(j));
+        if (s >= 0)
+          (*values)[static_cast<size_t>(s)] += p.y(static_cast<long>(i), static_cast<long>(j));
       }
   }
 }

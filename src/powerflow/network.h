@@ -18,8 +18,8 @@ namespace gridrl::powerflow {
 constexpr int kGround = -1;
 
 struct NodeInfo {
-  int bus = 0;       // index into Network::buses
-  int number = 0;    // OpenDSS node number (1, 2, 3, 4, ...)
+  int bus = 0;     // index into Network::buses
+  int number = 0;  // OpenDSS node number (1, 2, 3, 4, ...)
 };
 
 struct BusInfo {
@@ -31,7 +31,7 @@ struct BusInfo {
 // A linear element stamped into Y.
 struct Primitive {
   model::ElementClass cls;
-  size_t index;            // into the circuit's list of that class
+  size_t index;  // into the circuit's list of that class
   int conductors_per_terminal = 0;
   std::vector<int> nodes;  // system node per conductor (kGround for node 0)
   CMatrix y;               // Yprim, siemens

@@ -198,7 +198,7 @@ CMatrix per_turn_admittance(const CMatrix& zb_inv, int nw) {
 // OpenDSS's anti-float shunt: a small susceptance at both ends of every winding (and on
 // ungrounded wye neutrals) that keeps floating windings solvable.
 struct AntiFloat {
-  bool present = false;              // ppm_antifloat is not zero
+  bool present = false;               // ppm_antifloat is not zero
   std::vector<double> b_per_winding;  // siemens, at each end of the winding
 };
 
@@ -289,8 +289,7 @@ CMatrix stamp_phases(const model::Transformer& t, const CMatrix& yterm) {
 
 // Neutral impedance of wye windings (rneut, xneut); a negative rneut means an ungrounded
 // neutral, which gets the anti-float shunt instead.
-void add_neutral_admittances(const model::Transformer& t, const AntiFloat& anti_float,
-                             CMatrix* y) {
+void add_neutral_admittances(const model::Transformer& t, const AntiFloat& anti_float, CMatrix* y) {
   const int nph = t.phases;
   const int nc = nph + 1;
   for (int k = 0; k < winding_count(t); ++k) {

@@ -11,7 +11,9 @@ void from_json(const nlohmann::json& j, ScenarioMode& mode) {
   mode = parse_scenario(j.get<std::string>());
 }
 void to_json(nlohmann::json& j, const HourSet& set) { j = hour_set_name(set); }
-void from_json(const nlohmann::json& j, HourSet& set) { set = parse_hour_set(j.get<std::string>()); }
+void from_json(const nlohmann::json& j, HourSet& set) {
+  set = parse_hour_set(j.get<std::string>());
+}
 
 }  // namespace gridrl::env
 

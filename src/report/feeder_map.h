@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "model/circuit.h"
-#include "session/session.h"
 #include "report/gnuplot.h"
+#include "session/session.h"
 
 namespace gridrl::report {
 

@@ -184,8 +184,8 @@ torch::Tensor DecentralizedActor::mean_reference(const torch::Tensor& obs) const
   return x.transpose(0, 1).reshape({batch, 2 * n_});
 }
 
-void DecentralizedActor::forward_rows(const float* obs, int64_t stride, int64_t batch,
-                                      float* mean, KernelScratch* scratch) const {
+void DecentralizedActor::forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
+                                      KernelScratch* scratch) const {
   grow(scratch->h1, batch * n_ * kHidden);
   grow(scratch->h2, batch * n_ * kHidden);
   decentralized::forward(obs, stride, batch, n_, params_of(*block_), scratch->h1.data(),

@@ -77,8 +77,7 @@ void RolloutCollector::step_environments(int t, RolloutBuffer* buffer, RolloutSu
   extras.agent_rewards = local ? agent_rew_d_.data() : nullptr;
   extras.agent_voltage_terms = coupling_.empty() ? nullptr : agent_v_d_.data();
   extras.tallies = tallies_.data();  // the states the actions produced, before an autoreset
-  venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(),
-              extras);
+  venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(), extras);
   if (!coupling_.empty()) {
     add_neighbour_terms(coupling_, n_, envs_, neighbor_weight_, agent_v_d_.data(),
                         agent_rew_d_.data());

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "dss/interpreter.h"
-#include "session/session.h"
 #include "script_dir.h"
+#include "session/session.h"
 
 namespace gridrl::dss {
 namespace {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "session/session.h"
 #include "powerflow/sparse_lu.h"
+#include "session/session.h"
 
 namespace gridrl::powerflow {
 namespace {
