@@ -49,6 +49,30 @@ torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& w, const torch
   return torch::addmm(b, x, w.t());
 }
 
+// The two-hidden-layer tanh MLP (w1, b1, w2, b2, w3, b3) of the centralized actor and the
+// critic: through torch ops, and in closed form on float rows (mlp_kernels.h) keeping the
+// activations in the scratch for the backward pass.
+torch::Tensor dense_mlp(const ParameterBlock& p, const torch::Tensor& obs) {
+  torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
+  x = torch::tanh(linear(x, p.param(2), p.param(3)));
+  return linear(x, p.param(4), p.param(5));
+}
+
+void dense_forward_rows(const ParameterBlock& b, const dense::Shape& shape, const float* obs,
+                        int64_t stride, int64_t batch, float* out, KernelScratch* scratch) {
+  grow(scratch->h1, batch * shape.hidden);
+  grow(scratch->h2, batch * shape.hidden);
+  dense::forward(obs, stride, batch, shape, params_of(b), scratch->h1.data(), scratch->h2.data(),
+                 out);
+}
+
+void dense_backward_rows(ParameterBlock& b, const dense::Shape& shape, const float* obs,
+                         int64_t stride, int64_t batch, const float* dout, KernelScratch* scratch) {
+  grow(scratch->work, 2 * batch * shape.hidden);
+  dense::backward(obs, stride, batch, shape, params_of(b), scratch->h1.data(), scratch->h2.data(),
+                  dout, grads_of(b), scratch->work.data());
+}
+
 // All agents' 2-4-4-2 tanh networks as one autograd node with a hand-written backward
 // (mlp_kernels.h): no per-agent kernel launches (a batched matmul of n 4x4 matrices costs n
 // BLAS calls) and no autograd bookkeeping per op. The reference forward
@@ -220,26 +244,19 @@ std::string CentralizedActor::architecture() const {
 }
 
 torch::Tensor CentralizedActor::mean(const torch::Tensor& obs) const {
-  const auto& p = *block_;
-  torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
-  x = torch::tanh(linear(x, p.param(2), p.param(3)));
-  return linear(x, p.param(4), p.param(5));
+  return dense_mlp(*block_, obs);
 }
 
 void CentralizedActor::forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
                                     KernelScratch* scratch) const {
-  grow(scratch->h1, batch * kHidden);
-  grow(scratch->h2, batch * kHidden);
-  dense::forward(obs, stride, batch, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}},
-                 params_of(*block_), scratch->h1.data(), scratch->h2.data(), mean);
+  dense_forward_rows(*block_, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}}, obs, stride, batch, mean,
+                     scratch);
 }
 
 void CentralizedActor::backward_rows(const float* obs, int64_t stride, int64_t batch,
                                      const float* dmean, KernelScratch* scratch) {
-  grow(scratch->work, 2 * batch * kHidden);
-  dense::backward(obs, stride, batch, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}},
-                  params_of(*block_), scratch->h1.data(), scratch->h2.data(), dmean,
-                  grads_of(*block_), scratch->work.data());
+  dense_backward_rows(*block_, {2 * int64_t{n_}, kHidden, 2 * int64_t{n_}}, obs, stride, batch,
+                      dmean, scratch);
 }
 
 Critic::Critic(int n, int heads)
@@ -253,27 +270,18 @@ Critic::Critic(int n, int heads)
   orthogonal(block_->param(4), kValueOutGain);
 }
 
-torch::Tensor Critic::values(const torch::Tensor& obs) const {
-  const auto& p = *block_;
-  torch::Tensor x = torch::tanh(linear(obs, p.param(0), p.param(1)));
-  x = torch::tanh(linear(x, p.param(2), p.param(3)));
-  return linear(x, p.param(4), p.param(5));
-}
+torch::Tensor Critic::values(const torch::Tensor& obs) const { return dense_mlp(*block_, obs); }
 
 void Critic::forward_rows(const float* obs, int64_t stride, int64_t batch, float* values,
                           KernelScratch* scratch) const {
-  grow(scratch->h1, batch * kHidden);
-  grow(scratch->h2, batch * kHidden);
-  dense::forward(obs, stride, batch, {2 * int64_t{n_}, kHidden, heads_}, params_of(*block_),
-                 scratch->h1.data(), scratch->h2.data(), values);
+  dense_forward_rows(*block_, {2 * int64_t{n_}, kHidden, heads_}, obs, stride, batch, values,
+                     scratch);
 }
 
 void Critic::backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dvalues,
                            KernelScratch* scratch) {
-  grow(scratch->work, 2 * batch * kHidden);
-  dense::backward(obs, stride, batch, {2 * int64_t{n_}, kHidden, heads_}, params_of(*block_),
-                  scratch->h1.data(), scratch->h2.data(), dvalues, grads_of(*block_),
-                  scratch->work.data());
+  dense_backward_rows(*block_, {2 * int64_t{n_}, kHidden, heads_}, obs, stride, batch, dvalues,
+                      scratch);
 }
 
 std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
