@@ -28,19 +28,42 @@ BusConnection parse_bus_connection(const std::string& text, const SourceLocation
   return out;
 }
 
+namespace {
+
+// Every length unit OpenDSS accepts: the names it is written with (the first is the one error
+// messages list) and its length in metres. kNone counts as 1: "the same unit as the impedance
+// data".
+struct LengthUnitInfo {
+  LengthUnit unit;
+  double meters;
+  const char* names;
+};
+constexpr LengthUnitInfo kLengthUnits[] = {
+    {LengthUnit::kNone, 1.0, "none"},
+    {LengthUnit::kMile, 1609.344, "mi mile miles"},
+    {LengthUnit::kKft, 304.8, "kft"},
+    {LengthUnit::kKm, 1000.0, "km"},
+    {LengthUnit::kMeter, 1.0, "m meter meters"},
+    {LengthUnit::kFoot, 0.3048, "ft feet foot"},
+    {LengthUnit::kInch, 0.0254, "in inch inches"},
+    {LengthUnit::kCm, 0.01, "cm"},
+    {LengthUnit::kMm, 0.001, "mm"},
+};
+
+}  // namespace
+
 LengthUnit parse_length_unit(const std::string& text, const SourceLocation& where) {
   const std::string u = to_lower(trim(text));
-  if (u == "none" || u.empty()) return LengthUnit::kNone;
-  if (u == "mi" || u == "mile" || u == "miles") return LengthUnit::kMile;
-  if (u == "kft") return LengthUnit::kKft;
-  if (u == "km") return LengthUnit::kKm;
-  if (u == "m" || u == "meter" || u == "meters") return LengthUnit::kMeter;
-  if (u == "ft" || u == "feet" || u == "foot") return LengthUnit::kFoot;
-  if (u == "in" || u == "inch" || u == "inches") return LengthUnit::kInch;
-  if (u == "cm") return LengthUnit::kCm;
-  if (u == "mm") return LengthUnit::kMm;
-  throw Error(where,
-              "unknown length unit '" + text + "' (use none, mi, kft, km, m, ft, in, cm, mm)");
+  if (u.empty()) return LengthUnit::kNone;
+  std::string known;
+  for (const LengthUnitInfo& info : kLengthUnits) {
+    const std::vector<std::string> names = split(info.names, " ");
+    for (const std::string& name : names) {
+      if (u == name) return info.unit;
+    }
+    known += (known.empty() ? "" : ", ") + names.front();
+  }
+  throw Error(where, "unknown length unit '" + text + "' (use " + known + ")");
 }
 
 void load_kw_kvar(const Load& load, double* kw, double* kvar) {
@@ -65,25 +88,8 @@ void load_kw_kvar(const Load& load, double* kw, double* kvar) {
 }
 
 double meters_per_unit(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::kNone:
-      return 1.0;
-    case LengthUnit::kMile:
-      return 1609.344;
-    case LengthUnit::kKft:
-      return 304.8;
-    case LengthUnit::kKm:
-      return 1000.0;
-    case LengthUnit::kMeter:
-      return 1.0;
-    case LengthUnit::kFoot:
-      return 0.3048;
-    case LengthUnit::kInch:
-      return 0.0254;
-    case LengthUnit::kCm:
-      return 0.01;
-    case LengthUnit::kMm:
-      return 0.001;
+  for (const LengthUnitInfo& info : kLengthUnits) {
+    if (info.unit == unit) return info.meters;
   }
   return 1.0;
 }
