@@ -659,6 +659,8 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     // Transformers and XfmrCodes finish each edit with OpenDSS's XSC recalculation.
     using T = std::decay_t<decltype(obj)>;
     if constexpr (std::is_base_of_v<model::Transformer, T>) end_transformer_edit(obj, ctx);
+    // Loads finish each edit with OpenDSS's kW/kvar/pf recalculation.
+    if constexpr (std::is_same_v<model::Load, T>) model::end_load_edit(obj);
   });
 }
 

@@ -64,6 +64,24 @@ void load_kw_kvar(const Load& load, double* kw, double* kvar) {
   }
 }
 
+void end_load_edit(Load& load) {
+  double kw = 0, kvar = 0;
+  load_kw_kvar(load, &kw, &kvar);
+  load.kw = kw;
+  load.kvar = kvar;
+  if (load.spec == Load::Spec::kKvaPf) return;  // kVA and pf already define it
+  const double kva = std::hypot(kw, kvar);
+  load.kva = kva;
+  if (load.spec != Load::Spec::kKwKvar) return;
+  // OpenDSS leaves pf as it was for a zero load; with kW = 0 it would set pf = 0, which no
+  // later kW edit could use (an infinite kvar), so pf is kept then too.
+  if (kva <= 0 || kw == 0) return;
+  // OpenDSS: pf = kW/kVA times sign(kW kvar), i.e. |pf| with the sign of kvar (of kW when
+  // kvar is 0). A later kW-only edit gives kvar = kW tan(acos pf), negated for pf < 0.
+  load.pf = kw / kva;
+  if (kvar != 0) load.pf *= (kw < 0) == (kvar < 0) ? 1.0 : -1.0;
+}
+
 double meters_per_unit(LengthUnit unit) {
   switch (unit) {
     case LengthUnit::kNone:

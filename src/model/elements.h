@@ -188,6 +188,12 @@ struct Load : ShuntDevice {
 // The load's kW and kvar after OpenDSS's kW/kvar/pf/kVA precedence rules.
 void load_kw_kvar(const Load& load, double* kw, double* kvar);
 
+// Ends an edit of a load as OpenDSS's TLoadObj.RecalcElementData does: the pair that defines
+// the load fills in the other values, so that a later edit naming only one of them starts from
+// these. After kW + kvar, pf becomes kW/kVA times sign(kW kvar), which a later kW-only edit
+// then uses; after kVA + pf, kW and kvar are the products.
+void end_load_edit(Load& load);
+
 struct PVSystem : ShuntDevice {
   double kva = 500, pmpp = 500;
   double irradiance = 1;

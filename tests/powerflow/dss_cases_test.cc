@@ -234,5 +234,34 @@ TEST(DssCasesTest, ConstantCurrentLoadFollowsClosedForm) {
   EXPECT_NEAR(consumed.imag(), 480.0 * vmag / kE, 480.0 * kRelTol);
 }
 
+// (i) A kW-only edit keeps the pf of the last kW + kvar (OpenDSS, Load.pas
+// TLoadObj.RecalcElementData): kW + kvar sets pf = kW/kVA * sign(kW kvar), a later kW-only
+// edit gives kvar = kW sqrt(1/pf^2 - 1), negated for pf < 0. Constant Z (model=2), so each
+// answer is the divider of (a), V = E / (1 + Z Y), with Y from the recomputed kvar.
+//   kW=-300 kvar=200: pf = +0.832 (kvar > 0); then kW=-600: kvar = -600 * 200/300 = -400.
+//   kW=900 kvar=-436: pf = -0.900 (kvar < 0); then kW=600:  kvar = -600 * 436/900.
+// (The default pf 0.88 would give -323.8 and +323.8 kvar.)
+TEST(DssCasesTest, KwOnlyEditKeepsThePowerFactorOfKwAndKvar) {
+  const cplx z = kZs + cplx(2, 4);
+  struct Step {
+    std::vector<std::string> commands;
+    cplx s_kva;
+  };
+  const std::vector<Step> steps = {
+      {{"Edit Load.z kW=-600"}, {-600, -400}},
+      {{"Edit Load.z kW=900 kvar=-436", "Edit Load.z kW=600"}, {600, -600 * 436.0 / 900.0}},
+  };
+  for (const Step& step : steps) {
+    auto session = solve_case("kw_edit_keeps_pf.dss", step.commands);
+    const cplx v = kE / (1.0 + z * wye_admittance(step.s_kva, 12.47));
+    expect_balanced(*session, "load", v);
+    // Constant Z: it draws the rated S times (|V| / V_rated)^2.
+    const cplx want = step.s_kva * std::norm(v) / (kE * kE);
+    const cplx consumed = load_power_kva(*session);
+    EXPECT_NEAR(consumed.real(), want.real(), std::abs(want) * kRelTol);
+    EXPECT_NEAR(consumed.imag(), want.imag(), std::abs(want) * kRelTol);
+  }
+}
+
 }  // namespace
 }  // namespace gridrl::powerflow
