@@ -681,6 +681,15 @@ T& Interpreter::element_to_edit(model::ElementList<T>& list, ElementClass cls,
               "replaces it");
     obj = list.add(name).first;
     obj->defined_at = where;
+  } else {
+    return *obj;
+  }
+  // OpenDSS gives a new LineCode or Line the circuit's frequency as the frequency of its
+  // impedance data (LineCode.pas InitPropertyValues, CktElement.pas constructor:
+  // BaseFrequency := ActiveCircuit.Fundamental), not 60 Hz: on a 50 Hz circuit the
+  // reactances are taken as given, not scaled by 50/60.
+  if constexpr (std::is_base_of_v<model::ImpedanceData, T>) {
+    obj->base_frequency_hz = circuit_.base_frequency_hz;
   }
   return *obj;
 }

@@ -263,5 +263,16 @@ TEST(DssCasesTest, KwOnlyEditKeepsThePowerFactorOfKwAndKvar) {
   }
 }
 
+// (j) A 50 Hz circuit (Set DefaultBaseFrequency=50 before New Circuit) takes a LineCode's
+// reactances as 50 Hz values: OpenDSS sets a new LineCode's and Line's BaseFrequency to the
+// circuit's (LineCode.pas InitPropertyValues, CktElement.pas constructor), so the frequency
+// factor f/f_base is 1. The answer is the divider of (a), Z = Zs + 2 + j4 ohm; a 60 Hz base
+// would have made it 2 + j3.33 (plus an earth-return term on R).
+TEST(DssCasesTest, FiftyHertzLineCodeKeepsItsReactance) {
+  auto session = solve_case("fifty_hz_line.dss");
+  const cplx y = wye_admittance({900, 436}, 12.47);
+  expect_balanced(*session, "load", kE / (1.0 + (kZs + cplx(2, 4)) * y));
+}
+
 }  // namespace
 }  // namespace gridrl::powerflow
