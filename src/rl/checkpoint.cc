@@ -64,6 +64,18 @@ void read_learner(torch::serialize::InputArchive& a, const LearnerState& l,
                            read_tensor(a, "critic_exp_avg_sq", nc, path), v.toInt());
 }
 
+// Opens `path` and runs `read` on its archive; torch's errors become one Error naming the file.
+template <class Read>
+auto with_archive(const std::string& path, Read read) {
+  try {
+    torch::serialize::InputArchive a;
+    a.load_from(path);
+    return read(a);
+  } catch (const c10::Error& e) {
+    throw Error(path + ": not a readable gridrl checkpoint (" + first_line(e.what()) + ")");
+  }
+}
+
 TrainingProgress read_progress(torch::serialize::InputArchive& a) {
   TrainingProgress p;
   c10::IValue v;
@@ -107,15 +119,18 @@ void write_checkpoint(const std::string& path, const CheckpointIdentity& id,
 TrainingProgress read_checkpoint(const std::string& path, const CheckpointIdentity& id,
                                  const LearnerState& learner) {
   if (!std::filesystem::exists(path)) throw Error(path + ": no checkpoint to resume from");
-  try {
-    torch::serialize::InputArchive a;
-    a.load_from(path);
+  return with_archive(path, [&](torch::serialize::InputArchive& a) {
     check_identity(a, id, path);
     read_learner(a, learner, path);
     return read_progress(a);
-  } catch (const c10::Error& e) {
-    throw Error(path + ": not a readable gridrl checkpoint (" + first_line(e.what()) + ")");
-  }
+  });
+}
+
+void read_checkpoint_actor(const std::string& path, ParameterBlock* actor) {
+  if (!std::filesystem::exists(path)) throw Error(path + ": no such checkpoint");
+  with_archive(path, [&](torch::serialize::InputArchive& a) {
+    actor->load(read_tensor(a, "actor", actor->numel(), path));
+  });
 }
 
 }  // namespace gridrl::rl

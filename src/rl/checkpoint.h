@@ -40,5 +40,8 @@ void write_checkpoint(const std::string& path, const CheckpointIdentity& id,
 // agent count.
 TrainingProgress read_checkpoint(const std::string& path, const CheckpointIdentity& id,
                                  const LearnerState& learner);
+// Loads only the actor's parameters (what a trained policy acts with). Throws Error naming the
+// file when it is missing or unreadable or its actor is not of the actor's size.
+void read_checkpoint_actor(const std::string& path, ParameterBlock* actor);
 
 }  // namespace gridrl::rl

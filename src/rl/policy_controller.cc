@@ -1,30 +1,9 @@
 #include "rl/policy_controller.h"
 
-#include <filesystem>
-
 #include "common/error.h"
+#include "rl/checkpoint.h"
 
 namespace gridrl::rl {
-
-void load_actor(const std::string& path, Actor* actor) {
-  if (!std::filesystem::exists(path)) throw Error(path + ": no such checkpoint");
-  torch::Tensor t;
-  try {
-    torch::serialize::InputArchive a;
-    a.load_from(path);
-    a.read("actor", t);
-  } catch (const c10::Error& e) {
-    std::string what(e.what());
-    throw Error(path + ": not a readable gridrl checkpoint (" + what.substr(0, what.find('\n')) +
-                ")");
-  }
-  if (t.numel() != actor->block().numel() || t.scalar_type() != torch::kFloat32) {
-    throw Error(path + ": the checkpoint's actor has " + std::to_string(t.numel()) +
-                " values; policy.json describes one with " +
-                std::to_string(actor->block().numel()));
-  }
-  actor->block().load(t);
-}
 
 PolicyController::PolicyController(const std::string& dir) : dir_(dir) {
   const std::string json_path = dir + "/policy.json";
@@ -34,7 +13,7 @@ PolicyController::PolicyController(const std::string& dir) : dir_(dir) {
   if (load_names_.empty()) throw Error(json_path + ": the policy has no agents");
   actor_ = make_actor(settings_.policy, static_cast<int>(load_names_.size()),
                       settings_.ppo.init_log_std);
-  load_actor(dir + "/checkpoint.pt", actor_.get());
+  read_checkpoint_actor(dir + "/checkpoint.pt", &actor_->block());
   obs_f_.resize(2 * load_names_.size());
 }
 

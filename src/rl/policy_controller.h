@@ -41,8 +41,4 @@ class PolicyController : public control::Controller {
   std::vector<float> obs_f_;
 };
 
-// Loads the actor tensor of a checkpoint into `actor` (Error naming the file when it is
-// unreadable or of another shape).
-void load_actor(const std::string& checkpoint_path, Actor* actor);
-
 }  // namespace gridrl::rl
