@@ -57,9 +57,7 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
 }
 
 std::string PvEnv::hourly_controls_key(const FeederSpec& feeder) const {
-  const std::string where = feeder.script_path.empty()
-                                ? "builtin " + std::to_string(feeder.builtin_seed)
-                                : "script " + feeder.script_path;
+  const std::string where = session::feeder_origin(feeder);
   char settings[96];
   std::snprintf(settings, sizeof settings, " | tol %.17g it %d | data %p", solve_options_.tolerance,
                 solve_options_.max_iterations, static_cast<const void*>(data_.get()));
