@@ -13,6 +13,7 @@ option(GRIDRL_WERROR "Treat warnings as errors" ON)
 option(GRIDRL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRIDRL_TESTS "Build the tests" ON)
 option(GRIDRL_FUZZ "Build the libFuzzer target (needs clang)" OFF)
+option(GRIDRL_PYTHON "Build the Python module gridrl (pybind11, NumPy) into build/python" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -148,4 +149,8 @@ endif()
 
 if(GRIDRL_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+if(GRIDRL_PYTHON)
+  add_subdirectory(python)
 endif()

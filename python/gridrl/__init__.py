@@ -1,0 +1,16 @@
+"""gridrl from Python: OpenDSS-exact three-phase power flow and PV-inverter control environments.
+
+    import gridrl
+    c = gridrl.Circuit.from_dss("IEEE13Nodeckt.dss"); c.solve(); c.voltages_pu
+    env = gridrl.VectorEnv(num_envs=4, seed=1)          # the built-in feeder
+    obs, info = env.reset(seed=1)                       # obs: (4, n_agents, 2)
+    obs, reward, terminated, truncated, info = env.step(actions)
+
+See docs/python.md.
+"""
+
+from ._core import Circuit, Error, Regulator, SolveResult
+from .env import VectorEnv
+from .spaces import Box
+
+__all__ = ["Box", "Circuit", "Error", "Regulator", "SolveResult", "VectorEnv"]

@@ -1,0 +1,263 @@
+// gridrl._core.VectorEnv: K PV-control environments stepped on a thread pool with the GIL
+// released, in Gymnasium 1.x's vector conventions (autoreset "next step": an environment whose
+// episode ended is reset by the following step(), whose action for it is ignored and which
+// returns the new episode's first observation with reward 0 and both flags false).
+//
+// The C++ env::VectorEnv resets in the same step instead (the final observation is lost), so
+// this class keeps its own PvEnvs; each one still draws its episodes from its own stream
+// (env k seeded seed + k), so the episodes are those of env::VectorEnv, one step later.
+#include "env/vector_env.h"
+
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bindings.h"
+#include "common/error.h"
+#include "common/thread_pool.h"
+#include "env/pv_env.h"
+#include "problem/problem.h"
+
+namespace gridrl::python {
+namespace {
+
+// The settings as problem/problem.h maps them (the keys of policy.json's "problem").
+problem::ProblemSettings settings_from_json(const std::string& text) {
+  try {
+    problem::ProblemSettings p = problem::problem_from_json(nlohmann::json::parse(text));
+    problem::check(p);
+    return p;
+  } catch (const nlohmann::json::exception& e) {
+    throw py::value_error(std::string("bad environment settings: ") + e.what());
+  }
+}
+
+using Doubles = py::array_t<double, py::array::c_style>;
+using Bools = py::array_t<bool, py::array::c_style>;
+
+// What one step() returns, allocated (with the GIL held) before the envs run without it.
+struct StepOutput {
+  StepOutput(py::ssize_t envs, py::ssize_t agents)
+      : obs({envs, agents, py::ssize_t{2}}),
+        reward(envs),
+        terminated(envs),
+        truncated(envs),
+        agent_rewards({envs, agents}),
+        v_pu({envs, agents}),
+        p_kw({envs, agents}),
+        q_kvar({envs, agents}),
+        p_env_kw({envs, agents}),
+        violation({envs, agents}),
+        failed(envs),
+        stepped(envs),
+        present(envs),
+        hour(envs),
+        iterations(envs) {}
+
+  Doubles obs, reward;
+  Bools terminated, truncated;
+  Doubles agent_rewards, v_pu, p_kw, q_kvar, p_env_kw;
+  Bools violation, failed;
+  Bools stepped, present;  // info masks: envs that took a step / every env
+  py::array_t<std::int64_t> hour, iterations;
+
+  py::dict info() const {
+    py::dict d;
+    auto put = [&d](const char* key, const py::object& value, const py::object& mask) {
+      d[key] = value;
+      d[(std::string("_") + key).c_str()] = mask;
+    };
+    put("agent_rewards", agent_rewards, stepped);
+    put("powerflow_failed", failed, stepped);
+    put("iterations", iterations, stepped);
+    put("v_pu", v_pu, present);
+    put("p_kw", p_kw, present);
+    put("q_kvar", q_kvar, present);
+    put("p_env_kw", p_env_kw, present);
+    put("violation", violation, present);
+    put("hour", hour, present);
+    return d;
+  }
+};
+
+class VectorEnv {
+ public:
+  VectorEnv(const std::string& settings_json, int num_envs, int threads, std::uint64_t seed)
+      : settings_(settings_from_json(settings_json)),
+        seed_(seed),
+        pool_(std::max(1, std::min(threads, num_envs))) {
+    if (num_envs < 1) throw py::value_error("num_envs must be at least 1");
+    py::gil_scoped_release release;
+    auto data = problem::load_problem_data(settings_);
+    envs_.resize(static_cast<size_t>(num_envs));
+    // Each environment compiles its own copy of the feeder (they change taps independently).
+    pool_.parallel_for(num_envs, [&](int k) {
+      envs_[static_cast<size_t>(k)] =
+          std::make_unique<env::PvEnv>(settings_.feeder, data, settings_.config);
+    });
+    needs_reset_.assign(envs_.size(), 0);
+  }
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int num_agents() const { return envs_.front()->num_agents(); }
+
+  // seed given: env k restarts its stream at seed + k. None: the constructor's seed the first
+  // time, afterwards each env continues its own stream.
+  py::tuple reset(std::optional<std::uint64_t> seed) {
+    if (!seed && !reset_once_) seed = seed_;
+    StepOutput out(num_envs(), num_agents());
+    {
+      py::gil_scoped_release release;
+      pool_.parallel_for(num_envs(), [&](int k) {
+        env::PvEnv& e = *envs_[static_cast<size_t>(k)];
+        if (seed) {
+          e.reset(*seed + static_cast<std::uint64_t>(k));
+        } else {
+          e.reset();
+        }
+        write_state(k, out, false);
+      });
+    }
+    reset_once_ = true;
+    std::fill(needs_reset_.begin(), needs_reset_.end(), 0);
+    return py::make_tuple(out.obs, out.info());
+  }
+
+  py::tuple step(const py::handle& actions) {
+    if (!reset_once_) throw Error("step() before reset(): call reset() first");
+    const py::ssize_t n = num_agents();
+    Doubles a = checked_doubles(actions, "actions", {num_envs(), n, 2});
+    StepOutput out(num_envs(), n);
+    {
+      py::gil_scoped_release release;
+      pool_.parallel_for(num_envs(), [&](int k) { step_one(k, a.data() + k * 2 * n, out); });
+    }
+    return py::make_tuple(out.obs, out.reward, out.terminated, out.truncated, out.info());
+  }
+
+  std::vector<std::string> agent_names() const {
+    std::vector<std::string> names;
+    for (const env::Agent& ag : envs_.front()->agents()) names.push_back(ag.load_name);
+    return names;
+  }
+
+  Doubles s_kva() const {
+    Doubles out(num_agents());
+    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = envs_.front()->s_kva(i);
+    return out;
+  }
+
+  std::string settings_json() const { return problem::to_json(settings_).dump(); }
+
+ private:
+  // Runs on a pool thread: only raw pointers into the preallocated arrays, no Python.
+  void step_one(int k, const double* actions, StepOutput& out) {
+    env::PvEnv& e = *envs_[static_cast<size_t>(k)];
+    if (needs_reset_[static_cast<size_t>(k)]) {
+      e.reset();  // from its own stream, as env::VectorEnv does
+      needs_reset_[static_cast<size_t>(k)] = 0;
+      out.reward.mutable_data()[k] = 0;
+      out.terminated.mutable_data()[k] = false;
+      out.truncated.mutable_data()[k] = false;
+      write_state(k, out, false);
+      return;
+    }
+    const env::StepResult r = e.step(actions);
+    // A failed power flow is a terminal state (its penalty is the last reward); the end of the
+    // episode's steps is a time limit.
+    out.reward.mutable_data()[k] = r.reward;
+    out.terminated.mutable_data()[k] = r.powerflow_failed;
+    out.truncated.mutable_data()[k] = r.done && !r.powerflow_failed;
+    out.failed.mutable_data()[k] = r.powerflow_failed;
+    out.iterations.mutable_data()[k] = r.iterations;
+    needs_reset_[static_cast<size_t>(k)] = r.done ? 1 : 0;
+    write_state(k, out, true);
+  }
+
+  // Observation and per-agent state of env k into row k of `out`.
+  void write_state(int k, StepOutput& out, bool stepped) {
+    const env::PvEnv& e = *envs_[static_cast<size_t>(k)];
+    const int n = e.num_agents();
+    const std::vector<double>& obs = e.observation();
+    std::copy(obs.begin(), obs.end(), out.obs.mutable_data() + k * 2 * n);
+    double* rewards = out.agent_rewards.mutable_data() + k * n;
+    if (stepped) {
+      std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), rewards);
+    } else {
+      std::fill(rewards, rewards + n, 0.0);
+      out.failed.mutable_data()[k] = false;
+      out.iterations.mutable_data()[k] = 0;
+    }
+    for (int i = 0; i < n; ++i) {
+      out.v_pu.mutable_data()[k * n + i] = e.v_pu(i);
+      out.p_kw.mutable_data()[k * n + i] = e.p_kw(i);
+      out.q_kvar.mutable_data()[k * n + i] = e.q_kvar(i);
+      out.p_env_kw.mutable_data()[k * n + i] = e.p_env_kw(i);
+      out.violation.mutable_data()[k * n + i] = e.violates(i);
+    }
+    out.hour.mutable_data()[k] = e.hour();
+    out.stepped.mutable_data()[k] = stepped;
+    out.present.mutable_data()[k] = true;
+  }
+
+  problem::ProblemSettings settings_;
+  std::uint64_t seed_;
+  ThreadPool pool_;
+  std::vector<std::unique_ptr<env::PvEnv>> envs_;
+  std::vector<char> needs_reset_;  // per env: its last step ended the episode
+  bool reset_once_ = false;
+};
+
+// The library's own env::VectorEnv (same-step reset) run on a fixed action sequence, for the
+// tests: actions (T, K, n, 2) -> observations after each step (T, K, n, 2), rewards and done
+// flags (T, K). Observations of step t for an env done at t are its next episode's first.
+py::tuple reference_rollout(const std::string& settings_json, int num_envs, std::uint64_t seed,
+                            const py::handle& actions_in) {
+  const problem::ProblemSettings p = settings_from_json(settings_json);
+  auto data = problem::load_problem_data(p);
+  env::VectorEnv venv(p.feeder, data, p.config, num_envs, 1);
+  const py::ssize_t n = venv.num_agents();
+  py::array raw = py::array::ensure(actions_in);
+  if (!raw || raw.ndim() != 4) throw py::value_error("actions must have shape (T, K, n, 2)");
+  const py::ssize_t steps = raw.shape(0);
+  Doubles a = checked_doubles(actions_in, "actions", {steps, num_envs, n, 2});
+  Doubles first({py::ssize_t{num_envs}, n, py::ssize_t{2}});
+  Doubles obs({steps, py::ssize_t{num_envs}, n, py::ssize_t{2}});
+  Doubles rewards({steps, py::ssize_t{num_envs}});
+  Bools dones({steps, py::ssize_t{num_envs}});
+  std::unique_ptr<bool[]> failed(new bool[static_cast<size_t>(num_envs)]);
+  venv.reset(seed, first.mutable_data());
+  for (py::ssize_t t = 0; t < steps; ++t) {
+    const py::ssize_t row = t * num_envs;
+    venv.step(a.data() + row * 2 * n, obs.mutable_data() + row * 2 * n,
+              rewards.mutable_data() + row, dones.mutable_data() + row, failed.get());
+  }
+  return py::make_tuple(first, obs, rewards, dones);
+}
+
+}  // namespace
+
+void register_vector_env(py::module_& m) {
+  py::class_<VectorEnv>(m, "VectorEnv",
+                        "K PV-control environments (the low-level object behind "
+                        "gridrl.VectorEnv; settings as a JSON object of problem fields)")
+      .def(py::init<const std::string&, int, int, std::uint64_t>(), py::arg("settings_json"),
+           py::arg("num_envs") = 1, py::arg("threads") = 1, py::arg("seed") = 1)
+      .def("reset", &VectorEnv::reset, py::arg("seed") = py::none())
+      .def("step", &VectorEnv::step, py::arg("actions"))
+      .def_property_readonly("num_envs", &VectorEnv::num_envs)
+      .def_property_readonly("num_agents", &VectorEnv::num_agents)
+      .def_property_readonly("agent_names", &VectorEnv::agent_names)
+      .def_property_readonly("s_kva", &VectorEnv::s_kva)
+      .def_property_readonly("settings_json", &VectorEnv::settings_json);
+  m.def("_reference_rollout", &reference_rollout, py::arg("settings_json"), py::arg("num_envs"),
+        py::arg("seed"), py::arg("actions"));
+}
+
+}  // namespace gridrl::python
