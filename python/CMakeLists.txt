@@ -48,6 +48,6 @@ if(GRIDRL_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_tests PROPERTIES ENVIRONMENT
-                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRIDRL_BINARY_DIR=${PROJECT_BINARY_DIR}"
+                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRIDRL_BINARY_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1"
                        TIMEOUT 600)
 endif()
