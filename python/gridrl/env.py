@@ -46,8 +46,8 @@ class VectorEnv:
     first observation with reward 0 and both flags false. terminated marks a failed power flow
     (reward = failure_penalty); truncated the end of the episode's steps.
 
-    info holds arrays with a leading num_envs axis and Gymnasium's "_key" masks: agent_rewards,
-    powerflow_failed and iterations (masked off for environments that were reset this step),
+    info holds arrays with a leading num_envs axis and Gymnasium's "_key" masks: agent_rewards and
+    powerflow_failed (masked off for environments that were reset this step),
     v_pu, p_kw, q_kvar, p_env_kw, violation (|1 - V| > delta) and hour.
     """
 
@@ -89,5 +89,7 @@ class VectorEnv:
         return self
 
     def __repr__(self):
+        if not hasattr(self, "n_agents"):  # the constructor raised
+            return "gridrl.VectorEnv(<not built>)"
         return (f"gridrl.VectorEnv(num_envs={self.num_envs}, n_agents={self.n_agents}, "
                 f"model={self.settings['model'] or 'builtin'!r})")

@@ -57,15 +57,14 @@ struct StepOutput {
         failed(envs),
         stepped(envs),
         present(envs),
-        hour(envs),
-        iterations(envs) {}
+        hour(envs) {}
 
   Doubles obs, reward;
   Bools terminated, truncated;
   Doubles agent_rewards, v_pu, p_kw, q_kvar, p_env_kw;
   Bools violation, failed;
   Bools stepped, present;  // info masks: envs that took a step / every env
-  py::array_t<std::int64_t> hour, iterations;
+  py::array_t<std::int64_t> hour;
 
   py::dict info() const {
     py::dict d;
@@ -75,7 +74,6 @@ struct StepOutput {
     };
     put("agent_rewards", agent_rewards, stepped);
     put("powerflow_failed", failed, stepped);
-    put("iterations", iterations, stepped);
     put("v_pu", v_pu, present);
     put("p_kw", p_kw, present);
     put("q_kvar", q_kvar, present);
@@ -175,7 +173,6 @@ class VectorEnv {
     out.terminated.mutable_data()[k] = r.powerflow_failed;
     out.truncated.mutable_data()[k] = r.done && !r.powerflow_failed;
     out.failed.mutable_data()[k] = r.powerflow_failed;
-    out.iterations.mutable_data()[k] = r.iterations;
     needs_reset_[static_cast<size_t>(k)] = r.done ? 1 : 0;
     write_state(k, out, true);
   }
@@ -192,7 +189,6 @@ class VectorEnv {
     } else {
       std::fill(rewards, rewards + n, 0.0);
       out.failed.mutable_data()[k] = false;
-      out.iterations.mutable_data()[k] = 0;
     }
     for (int i = 0; i < n; ++i) {
       out.v_pu.mutable_data()[k * n + i] = e.v_pu(i);
