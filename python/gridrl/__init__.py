@@ -5,12 +5,15 @@
     env = gridrl.VectorEnv(num_envs=4, seed=1)          # the built-in feeder
     obs, info = env.reset(seed=1)                       # obs: (4, n_agents, 2)
     obs, reward, terminated, truncated, info = env.step(actions)
+    gridrl.evaluate({"delta": 0.03}, "voltvar-integral", episodes=5)   # gridrl evaluate --json
 
 See docs/python.md.
 """
 
-from ._core import Circuit, Error, Regulator, SolveResult
+from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .env import VectorEnv
+from .evaluation import evaluate
 from .spaces import Box
 
-__all__ = ["Box", "Circuit", "Error", "Regulator", "SolveResult", "VectorEnv"]
+__all__ = ["Box", "Circuit", "Error", "Regulator", "SolveResult", "VectorEnv", "baseline_names",
+           "evaluate"]

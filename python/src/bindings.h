@@ -14,6 +14,7 @@ namespace py = pybind11;
 
 void register_circuit(py::module_& m);
 void register_vector_env(py::module_& m);
+void register_evaluate(py::module_& m);
 
 // "(2, 193, 2)"
 std::string shape_text(const std::vector<py::ssize_t>& shape);

@@ -55,4 +55,5 @@ PYBIND11_MODULE(_core, m) {
   });
   gridrl::python::register_circuit(m);
   gridrl::python::register_vector_env(m);
+  gridrl::python::register_evaluate(m);
 }

@@ -1,0 +1,127 @@
+// gridrl._core.evaluate: control::evaluate, the figures of `gridrl evaluate`, from Python, for
+// a baseline by name or for a Python policy acting on the environment's observations.
+#include "control/evaluate.h"
+
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "bindings.h"
+#include "common/error.h"
+#include "control/baselines.h"
+#include "env/pv_env.h"
+#include "problem/problem.h"
+
+namespace gridrl::python {
+namespace {
+
+// A policy written in Python: act(obs) with obs shaped (1, n, 2) returns incremental actions
+// of the same shape, applied through the environment's integral controller as a learned
+// policy's are. Called with the GIL taken for the call only; evaluate runs without it.
+class PythonPolicy : public control::Controller {
+ public:
+  explicit PythonPolicy(py::object policy) : policy_(std::move(policy)) {
+    py::gil_scoped_acquire gil;
+    act_ = py::hasattr(policy_, "act") ? policy_.attr("act") : policy_;
+    if (!PyCallable_Check(act_.ptr())) {
+      throw py::type_error("controller must be a baseline name, or have act(obs) / be callable");
+    }
+    name_ = py::hasattr(policy_, "name") ? py::str(policy_.attr("name")).cast<std::string>()
+                                         : std::string("python");
+  }
+  ~PythonPolicy() override {
+    py::gil_scoped_acquire gil;
+    act_ = py::object();
+    policy_ = py::object();
+  }
+
+  std::string name() const override { return name_; }
+  bool incremental() const override { return true; }
+  void act(const env::PvEnv&, double*, double*) override {}
+
+  void reset(const env::PvEnv&) override {
+    py::gil_scoped_acquire gil;
+    if (py::hasattr(policy_, "reset")) policy_.attr("reset")();
+  }
+
+  void act_incremental(const env::PvEnv& env, double* actions) override {
+    py::gil_scoped_acquire gil;
+    const py::ssize_t n = env.num_agents();
+    py::array_t<double> obs({py::ssize_t{1}, n, py::ssize_t{2}});
+    std::copy(env.observation().begin(), env.observation().end(), obs.mutable_data());
+    auto a = checked_doubles(act_(obs), "the controller's actions", {1, n, 2});
+    std::copy(a.data(), a.data() + 2 * n, actions);
+  }
+
+ private:
+  py::object policy_, act_;
+  std::string name_;
+};
+
+std::unique_ptr<control::Controller> make_controller(const py::object& controller,
+                                                     const std::string& priority) {
+  if (py::isinstance<py::str>(controller)) {
+    control::BaselineOptions bo;
+    bo.priority = control::parse_priority(priority);
+    return control::make_baseline(controller.cast<std::string>(), bo);
+  }
+  return std::make_unique<PythonPolicy>(controller);
+}
+
+// The object `gridrl evaluate --json` prints (cmd_evaluate.cc's to_json), as JSON text.
+std::string result_json(const control::EvaluationResult& r, const problem::ProblemSettings& p,
+                        int episodes, std::uint64_t seed) {
+  nlohmann::json j = problem::to_json(p);
+  j["model"] = p.feeder.builtin() ? std::string("builtin") : p.feeder.script_path;
+  j["controller"] = r.controller;
+  j["agents"] = r.agents;
+  j["episodes"] = episodes;
+  j["seed"] = seed;
+  j["mean_episode_reward"] = r.mean_episode_reward;
+  j["violation_fraction"] = r.violation_fraction;
+  j["final_violation_fraction"] = r.final_violation_fraction;
+  j["v_min_pu"] = r.v_min_pu;
+  j["v_max_pu"] = r.v_max_pu;
+  j["mean_p_over_penv"] = r.mean_p_over_penv;
+  j["mean_q_over_s"] = r.mean_q_over_s;
+  j["curtailment_fraction"] = r.curtailment_fraction;
+  j["powerflow_failures"] = r.powerflow_failures;
+  j["env_steps"] = r.env_steps;
+  j["wall_s"] = r.wall_s;
+  return j.dump();
+}
+
+std::string evaluate(const std::string& settings_json, const py::object& controller, int episodes,
+                     std::uint64_t seed, const std::string& priority) {
+  if (episodes < 1) throw py::value_error("episodes must be at least 1");
+  problem::ProblemSettings p;
+  try {
+    p = problem::problem_from_json(nlohmann::json::parse(settings_json));
+  } catch (const nlohmann::json::exception& e) {
+    throw py::value_error(std::string("bad environment settings: ") + e.what());
+  }
+  std::unique_ptr<control::Controller> c = make_controller(controller, priority);
+  py::gil_scoped_release release;
+  auto data = problem::load_problem_data(p);
+  env::PvEnv env(p.feeder, data, p.config);
+  control::EvaluationOptions eo;
+  eo.episodes = episodes;
+  eo.seed = seed;
+  const control::EvaluationResult r = control::evaluate(&env, c.get(), eo);
+  std::string out = result_json(r, p, episodes, seed);
+  c.reset();  // a Python policy lets go of its objects with the GIL (its destructor takes it)
+  return out;
+}
+
+}  // namespace
+
+void register_evaluate(py::module_& m) {
+  m.def("evaluate", &evaluate, py::arg("settings_json"), py::arg("controller"),
+        py::arg("episodes") = 10, py::arg("seed") = 1, py::arg("priority") = "reactive");
+  m.def("baseline_names", &control::baseline_names);
+}
+
+}  // namespace gridrl::python

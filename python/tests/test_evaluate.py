@@ -1,0 +1,96 @@
+"""gridrl.evaluate gives `gridrl evaluate --json`'s dict; Python policies run through it."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import gridrl
+from conftest import shared_path
+
+
+def cli_evaluate(cli, *args):
+    out = subprocess.run([cli, "evaluate", "--json", *args], check=True, capture_output=True,
+                         text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def assert_same_figures(expected, got):
+    expected, got = dict(expected), dict(got)
+    expected.pop("wall_s"), got.pop("wall_s")  # the only field that is a measurement
+    assert got == expected
+
+
+@pytest.mark.parametrize("controller", gridrl.baseline_names())
+def test_baselines_match_cli(gridrl_cli, controller):
+    expected = cli_evaluate(gridrl_cli, "--controller", controller, "--episodes", "3",
+                            "--seed", "2")
+    assert_same_figures(expected, gridrl.evaluate({}, controller, episodes=3, seed=2))
+
+
+def test_settings_and_priority_match_cli(gridrl_cli):
+    expected = cli_evaluate(gridrl_cli, "--controller", "voltvar-voltwatt", "--episodes", "2",
+                            "--delta", "0.02", "--pv-scale", "4", "--mu", "0.3", "--scenario",
+                            "solar", "--priority", "active", "--agents", "16", "--hours", "test",
+                            "--episode-steps", "30")
+    got = gridrl.evaluate(dict(delta=0.02, pv_scale=4, mu=0.3, scenario="solar", agents=16,
+                               hours="test", episode_steps=30),
+                          "voltvar-voltwatt", episodes=2, priority="active")
+    assert_same_figures(expected, got)
+
+
+def test_iowa240_matches_cli(gridrl_cli):
+    model = shared_path("data/iowa240/opendss/Master.dss")
+    loads = shared_path("data/iowa240/loads/csv/load_index.csv")
+    expected = cli_evaluate(gridrl_cli, "--model", model, "--loads", loads, "--controller",
+                            "voltvar-integral", "--episodes", "2")
+    got = gridrl.evaluate(dict(model=model, loads=loads), "voltvar-integral", episodes=2)
+    assert_same_figures(expected, got)
+
+
+def test_zero_action_policy_is_mppt():
+    """Zero increments keep P at p_env and Q at 0: exactly the MPPT baseline's figures."""
+    class Hold:
+        name = "hold"
+        resets = 0
+
+        def reset(self):
+            Hold.resets += 1
+
+        def act(self, obs):
+            assert obs.shape[0] == 1 and obs.shape[2] == 2
+            return np.zeros_like(obs)
+
+    mppt = gridrl.evaluate({}, "none", episodes=3, seed=4)
+    hold = gridrl.evaluate({}, Hold(), episodes=3, seed=4)
+    assert hold.pop("controller") == "hold" and Hold.resets == 3
+    mppt.pop("controller")
+    assert_same_figures(mppt, hold)
+
+
+def test_a_policy_that_absorbs_reactive_power_lowers_voltages():
+    absorb = gridrl.evaluate({}, lambda obs: np.stack([np.zeros(obs.shape[:2]),
+                                                       -np.ones(obs.shape[:2])], axis=-1),
+                             episodes=2)
+    mppt = gridrl.evaluate({}, "none", episodes=2)
+    assert absorb["mean_q_over_s"] < 0 and absorb["v_max_pu"] < mppt["v_max_pu"]
+
+
+def test_bad_controllers_raise():
+    with pytest.raises(gridrl.Error, match="unknown controller 'voltvarr'"):
+        gridrl.evaluate({}, "voltvarr", episodes=1)
+    with pytest.raises(TypeError, match="act"):
+        gridrl.evaluate({}, 42, episodes=1)
+    with pytest.raises(ValueError, match="shape"):
+        gridrl.evaluate({}, lambda obs: np.zeros(3), episodes=1)
+    with pytest.raises(ValueError, match="non-finite"):
+        gridrl.evaluate({}, lambda obs: np.full(obs.shape, np.nan), episodes=1)
+
+    def broken(obs):
+        raise KeyError("from the policy")
+
+    with pytest.raises(KeyError, match="from the policy"):
+        gridrl.evaluate({}, broken, episodes=1)
+    with pytest.raises(ValueError, match="episodes"):
+        gridrl.evaluate({}, "none", episodes=0)
