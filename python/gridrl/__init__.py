@@ -13,7 +13,8 @@ See docs/python.md.
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .env import VectorEnv
 from .evaluation import evaluate
+from .parallel import GridParallelEnv, parallel_env
 from .spaces import Box
 
-__all__ = ["Box", "Circuit", "Error", "Regulator", "SolveResult", "VectorEnv", "baseline_names",
-           "evaluate"]
+__all__ = ["Box", "Circuit", "Error", "GridParallelEnv", "Regulator", "SolveResult", "VectorEnv",
+           "baseline_names", "evaluate", "parallel_env"]
