@@ -115,6 +115,16 @@ class Circuit {
     }
   }
 
+  // The loads' present kW and kvar, in the order of .loads.
+  py::tuple load_powers() {
+    const py::ssize_t n = static_cast<py::ssize_t>(session_.circuit().loads.size());
+    py::array_t<double> kw(n), kvar(n);
+    for (py::ssize_t k = 0; k < n; ++k) {
+      current_kw_kvar(static_cast<size_t>(k), kw.mutable_data() + k, kvar.mutable_data() + k);
+    }
+    return py::make_tuple(kw, kvar);
+  }
+
   std::complex<double> source_power_kva() { return solved_powerflow().source_power_kva(); }
 
   std::complex<double> load_power_kva() {
@@ -229,6 +239,8 @@ void register_circuit(py::module_& m) {
       .def("set_load", &Circuit::set_load, py::arg("name"), py::kw_only(),
            py::arg("kw") = py::none(), py::arg("kvar") = py::none())
       .def("set_loads", &Circuit::set_loads, py::arg("kw"), py::arg("kvar") = py::none())
+      .def_property_readonly("load_powers", &Circuit::load_powers,
+                             "(kw, kvar) arrays of the loads' present powers, in .loads order")
       .def_property_readonly("source_power_kva", &Circuit::source_power_kva)
       .def_property_readonly("load_power_kva", &Circuit::load_power_kva)
       .def_property_readonly("regulators", &Circuit::regulators)

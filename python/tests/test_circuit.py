@@ -115,6 +115,15 @@ def test_set_loads_vectorized_equals_one_by_one():
     assert np.array_equal(a.voltages, b.voltages)
 
 
+def test_load_powers_follow_set_loads():
+    c = gridrl.Circuit.builtin()
+    kw, kvar = c.load_powers
+    assert kw.shape == kvar.shape == (len(c.loads),) and kw.sum() > 0
+    c.set_loads(2 * kw)
+    kw2, kvar2 = c.load_powers
+    assert np.array_equal(kw2, 2 * kw) and np.array_equal(kvar2, kvar)
+
+
 def test_set_loads_kw_only_keeps_kvar():
     a, b = gridrl.Circuit.builtin(), gridrl.Circuit.builtin()
     a.solve()
