@@ -36,5 +36,8 @@ class CMakeBuild(build_ext):
         shutil.copyfile(built, target)
 
 
+# setuptools' metadata goes under build/ (ignored by git) rather than into the sources.
+(HERE / "build").mkdir(exist_ok=True)
 setup(packages=["gridrl"], package_dir={"gridrl": "gridrl"},
-      ext_modules=[CMakeExtension("gridrl._core")], cmdclass={"build_ext": CMakeBuild})
+      ext_modules=[CMakeExtension("gridrl._core")], cmdclass={"build_ext": CMakeBuild},
+      options={"egg_info": {"egg_base": "build"}})
