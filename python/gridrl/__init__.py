@@ -11,10 +11,11 @@ See docs/python.md.
 """
 
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
+from .controllers import Baseline
 from .env import VectorEnv
 from .evaluation import evaluate
 from .parallel import GridParallelEnv, parallel_env
 from .spaces import Box
 
-__all__ = ["Box", "Circuit", "Error", "GridParallelEnv", "Regulator", "SolveResult", "VectorEnv",
+__all__ = ["Baseline", "Box", "Circuit", "Error", "GridParallelEnv", "Regulator", "SolveResult", "VectorEnv",
            "baseline_names", "evaluate", "parallel_env"]

@@ -81,6 +81,11 @@ class VectorEnv:
     def step(self, actions):
         return self._env.step(actions)
 
+    def step_setpoints(self, p_kw, q_kvar):
+        """A step with direct setpoints (kW, kvar injected, each (num_envs, n_agents)), as the
+        baselines act (gridrl.Baseline): the same limits, delay, reward and autoreset as step()."""
+        return self._env.step_setpoints(p_kw, q_kvar)
+
     def close(self):
         self.closed = True
 

@@ -21,6 +21,7 @@
 #include "bindings.h"
 #include "common/error.h"
 #include "common/thread_pool.h"
+#include "control/baselines.h"
 #include "env/pv_env.h"
 #include "problem/problem.h"
 
@@ -131,12 +132,36 @@ class VectorEnv {
     if (!reset_once_) throw Error("step() before reset(): call reset() first");
     const py::ssize_t n = num_agents();
     Doubles a = checked_doubles(actions, "actions", {num_envs(), n, 2});
-    StepOutput out(num_envs(), n);
+    return advance([&](int k, env::PvEnv& e) { return e.step(a.data() + k * 2 * n); });
+  }
+
+  // Direct setpoints (kW, kvar injected; each (num_envs, n)), as the baselines act: the same
+  // projection onto the inverter limits, delay, reward and autoreset as step().
+  py::tuple step_setpoints(const py::handle& p_kw, const py::handle& q_kvar) {
+    if (!reset_once_) throw Error("step_setpoints() before reset(): call reset() first");
+    const py::ssize_t n = num_agents();
+    Doubles p = checked_doubles(p_kw, "p_kw", {num_envs(), n});
+    Doubles q = checked_doubles(q_kvar, "q_kvar", {num_envs(), n});
+    return advance(
+        [&](int k, env::PvEnv& e) { return e.step_setpoints(p.data() + k * n, q.data() + k * n); });
+  }
+
+  // The setpoints a baseline (control/baselines.h) chooses from each environment's present
+  // state: (p_kw, q_kvar), each (num_envs, n). The baselines keep no state between steps, so
+  // one built per call is the same controller evaluate() runs.
+  py::tuple baseline_setpoints(const std::string& name, const std::string& priority) {
+    control::BaselineOptions bo;
+    bo.priority = control::parse_priority(priority);
+    std::unique_ptr<control::Controller> c = control::make_baseline(name, bo);
+    const py::ssize_t n = num_agents();
+    Doubles p({py::ssize_t{num_envs()}, n}), q({py::ssize_t{num_envs()}, n});
     {
       py::gil_scoped_release release;
-      pool_.parallel_for(num_envs(), [&](int k) { step_one(k, a.data() + k * 2 * n, out); });
+      for (int k = 0; k < num_envs(); ++k) {
+        c->act(*envs_[static_cast<size_t>(k)], p.mutable_data() + k * n, q.mutable_data() + k * n);
+      }
     }
-    return py::make_tuple(out.obs, out.reward, out.terminated, out.truncated, out.info());
+    return py::make_tuple(p, q);
   }
 
   std::vector<std::string> agent_names() const {
@@ -154,8 +179,21 @@ class VectorEnv {
   std::string settings_json() const { return problem::to_json(settings_).dump(); }
 
  private:
+  // Steps every environment with step_env(k, env) -> StepResult (or resets it, when its last
+  // step ended an episode) without the GIL, and returns step()'s tuple.
+  template <class StepEnv>
+  py::tuple advance(const StepEnv& step_env) {
+    StepOutput out(num_envs(), num_agents());
+    {
+      py::gil_scoped_release release;
+      pool_.parallel_for(num_envs(), [&](int k) { advance_one(k, step_env, out); });
+    }
+    return py::make_tuple(out.obs, out.reward, out.terminated, out.truncated, out.info());
+  }
+
   // Runs on a pool thread: only raw pointers into the preallocated arrays, no Python.
-  void step_one(int k, const double* actions, StepOutput& out) {
+  template <class StepEnv>
+  void advance_one(int k, const StepEnv& step_env, StepOutput& out) {
     env::PvEnv& e = *envs_[static_cast<size_t>(k)];
     if (needs_reset_[static_cast<size_t>(k)]) {
       e.reset();  // from its own stream, as env::VectorEnv does
@@ -166,7 +204,7 @@ class VectorEnv {
       write_state(k, out, false);
       return;
     }
-    const env::StepResult r = e.step(actions);
+    const env::StepResult r = step_env(k, e);
     // A failed power flow is a terminal state (its penalty is the last reward); the end of the
     // episode's steps is a time limit.
     out.reward.mutable_data()[k] = r.reward;
@@ -247,6 +285,9 @@ void register_vector_env(py::module_& m) {
            py::arg("num_envs") = 1, py::arg("threads") = 1, py::arg("seed") = 1)
       .def("reset", &VectorEnv::reset, py::arg("seed") = py::none())
       .def("step", &VectorEnv::step, py::arg("actions"))
+      .def("step_setpoints", &VectorEnv::step_setpoints, py::arg("p_kw"), py::arg("q_kvar"))
+      .def("baseline_setpoints", &VectorEnv::baseline_setpoints, py::arg("name"),
+           py::arg("priority") = "reactive")
       .def_property_readonly("num_envs", &VectorEnv::num_envs)
       .def_property_readonly("num_agents", &VectorEnv::num_agents)
       .def_property_readonly("agent_names", &VectorEnv::agent_names)

@@ -94,3 +94,43 @@ def test_bad_controllers_raise():
         gridrl.evaluate({}, broken, episodes=1)
     with pytest.raises(ValueError, match="episodes"):
         gridrl.evaluate({}, "none", episodes=0)
+
+
+def run_baseline_episodes(env, baseline, episodes, seed):
+    """evaluate()'s loop on a one-env VectorEnv: episode e starts with reset(seed + e)."""
+    totals, violations = [], []
+    for e in range(episodes):
+        env.reset(seed=seed + e)
+        total, done = 0.0, False
+        while not done:
+            _, reward, terminated, truncated, info = env.step_setpoints(*baseline.act(env))
+            total += reward[0]
+            violations.append(info["violation"][0])
+            done = terminated[0] or truncated[0]
+        totals.append(total)
+    return np.mean(totals), np.mean(violations)
+
+
+@pytest.mark.parametrize("name", ["voltvar", "voltvar-integral", "voltvar-voltwatt"])
+def test_baseline_objects_on_the_vector_env_give_evaluates_figures(name):
+    settings = dict(pv_scale=4, delta=0.02, episode_steps=20)
+    env = gridrl.VectorEnv(num_envs=1, **settings)
+    reward, violations = run_baseline_episodes(env, gridrl.Baseline(name), 3, seed=5)
+    d = gridrl.evaluate(settings, name, episodes=3, seed=5)
+    assert reward == pytest.approx(d["mean_episode_reward"], rel=1e-12, abs=1e-12)
+    assert violations == pytest.approx(d["violation_fraction"], rel=1e-12, abs=1e-12)
+
+
+def test_baseline_setpoints_batched_and_checked():
+    env = gridrl.VectorEnv(num_envs=3, pv_scale=4, delta=0.02)
+    env.reset(seed=1)
+    p, q = gridrl.Baseline("voltvar-integral", priority="active").act(env)
+    assert p.shape == q.shape == (3, env.n_agents)
+    _, _, _, _, info = env.step_setpoints(p, q)
+    assert np.all(info["q_kvar"] <= 0) and np.any(info["q_kvar"] < 0)  # absorbing: V is high
+    with pytest.raises(ValueError, match="p_kw must have shape"):
+        env.step_setpoints(p[:2], q)
+    with pytest.raises(ValueError, match="unknown baseline"):
+        gridrl.Baseline("volt-var")
+    with pytest.raises(ValueError, match="priority"):
+        gridrl.Baseline("voltvar", priority="both")
