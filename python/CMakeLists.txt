@@ -23,7 +23,9 @@ set_target_properties(${GRIDRL_PY_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(GRIDRL_PY_DIR ${PROJECT_BINARY_DIR}/python/gridrl)
 file(GLOB GRIDRL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-pybind11_add_module(gridrl_python MODULE ${GRIDRL_PY_SOURCES})
+# NO_EXTRAS: no -flto, so that the warnings (-Werror) are those of a plain -O2 compile, as
+# other pybind11 versions and build types would give (with LTO they surface only at link).
+pybind11_add_module(gridrl_python MODULE NO_EXTRAS ${GRIDRL_PY_SOURCES})
 target_compile_options(gridrl_python PRIVATE ${GRIDRL_WARNINGS})
 target_include_directories(gridrl_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(gridrl_python PRIVATE ${GRIDRL_PY_LIBS})

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "problem/problem.h"
+
 namespace gridrl::python {
 
 namespace py = pybind11;
@@ -18,6 +20,10 @@ void register_evaluate(py::module_& m);
 
 // "(2, 193, 2)"
 std::string shape_text(const std::vector<py::ssize_t>& shape);
+
+// A JSON object of problem settings (problem/problem.h's mapping, the keys of policy.json's
+// "problem"), checked; malformed JSON or a bad field is a ValueError, a bad value gridrl.Error.
+problem::ProblemSettings settings_from_json(const std::string& text);
 
 // A C-contiguous float64 array `name` of exactly `shape` and every one finite, or a
 // Python exception saying which (TypeError for a non-float dtype, ValueError for the rest).

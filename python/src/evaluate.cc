@@ -97,12 +97,7 @@ std::string result_json(const control::EvaluationResult& r, const problem::Probl
 std::string evaluate(const std::string& settings_json, const py::object& controller, int episodes,
                      std::uint64_t seed, const std::string& priority) {
   if (episodes < 1) throw py::value_error("episodes must be at least 1");
-  problem::ProblemSettings p;
-  try {
-    p = problem::problem_from_json(nlohmann::json::parse(settings_json));
-  } catch (const nlohmann::json::exception& e) {
-    throw py::value_error(std::string("bad environment settings: ") + e.what());
-  }
+  const problem::ProblemSettings p = settings_from_json(settings_json);
   std::unique_ptr<control::Controller> c = make_controller(controller, priority);
   py::gil_scoped_release release;
   auto data = problem::load_problem_data(p);

@@ -1,6 +1,7 @@
 // gridrl._core: the power flow (Circuit) and the PV-control environments (VectorEnv) for
 // Python. gridrl::Error, the one exception the library throws for bad input and failed
 // computations, becomes gridrl.Error with the same message (file:line first when known).
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "bindings.h"
@@ -38,6 +39,19 @@ py::array_t<double, py::array::c_style> checked_doubles(const py::handle& value,
     }
   }
   return a;
+}
+
+problem::ProblemSettings settings_from_json(const std::string& text) {
+  // A named defaults object rather than problem_from_json's default argument: GCC 12 warns
+  // (-Wmaybe-uninitialized, a false positive) on that temporary's strings when inlined.
+  const problem::ProblemSettings defaults;
+  try {
+    problem::ProblemSettings p = problem::problem_from_json(nlohmann::json::parse(text), defaults);
+    problem::check(p);
+    return p;
+  } catch (const nlohmann::json::exception& e) {
+    throw py::value_error(std::string("bad environment settings: ") + e.what());
+  }
 }
 
 }  // namespace gridrl::python

@@ -28,17 +28,6 @@
 namespace gridrl::python {
 namespace {
 
-// The settings as problem/problem.h maps them (the keys of policy.json's "problem").
-problem::ProblemSettings settings_from_json(const std::string& text) {
-  try {
-    problem::ProblemSettings p = problem::problem_from_json(nlohmann::json::parse(text));
-    problem::check(p);
-    return p;
-  } catch (const nlohmann::json::exception& e) {
-    throw py::value_error(std::string("bad environment settings: ") + e.what());
-  }
-}
-
 using Doubles = py::array_t<double, py::array::c_style>;
 using Bools = py::array_t<bool, py::array::c_style>;
 
