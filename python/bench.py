@@ -8,6 +8,7 @@ bench env's one environment on one thread; the Python one a gridrl.VectorEnv wit
 environment on one thread, counting only the steps that stepped (Gymnasium's next-step
 autoreset spends one extra step() call per episode on the reset, as the C++ loop spends a
 reset() call). Then the vector env with two environments per thread, as bench env does.
+Last, the steadiest figure on a busy machine: the two loops in one process, alternated.
 """
 
 import argparse
@@ -50,6 +51,29 @@ def python_bench(args, steps, num_envs, threads):
     return env.n_agents, stepped / (time.perf_counter() - t0)
 
 
+def interleaved(args, steps, rounds=7):
+    """The boundary's cost alone: the same random actions through one PvEnv stepped from C++
+    (gridrl._core._CppStepper, bench env's single-thread loop) and through VectorEnv.step from
+    Python, in the same process, alternating short rounds so that a busy machine slows both
+    alike. Returns the median of the rounds' Python/C++ speed ratios."""
+    env = gridrl.VectorEnv(model=args.model, loads=args.loads, num_envs=1, seed=1)
+    cpp = gridrl._core._CppStepper(json.dumps(env.settings), 1)
+    rng = np.random.default_rng(12345)
+    actions = rng.uniform(-1, 1, size=(steps, 1, env.n_agents, 2))
+    env.reset(seed=1)
+    ratios = []
+    for _ in range(rounds):
+        cpp_s = cpp.run(actions[:, 0])
+        masks = []  # kept, counted after the clock stops
+        t0 = time.perf_counter()
+        for a in actions:
+            masks.append(env.step(a)[4]["_agent_rewards"])
+        py_s = time.perf_counter() - t0
+        stepped = int(np.count_nonzero(masks))
+        ratios.append((stepped / py_s) / (steps / cpp_s))
+    return float(np.median(ratios)), min(ratios), max(ratios)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--model")
@@ -70,6 +94,9 @@ def main():
     print(f"vector env, {args.threads} thread(s) C++ {c['vector_steps_per_s']:.0f} steps/s   "
           f"Python {py_vector:.0f} steps/s   "
           f"({100 * py_vector / c['vector_steps_per_s']:.1f}%)")
+    med, lo, hi = interleaved(args, max(200, args.steps // 10))
+    print(f"same process, rounds   Python / C++ one env: median {100 * med:.1f}% "
+          f"(rounds {100 * lo:.1f}..{100 * hi:.1f}%)")
     return 0
 
 

@@ -11,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -264,6 +265,37 @@ py::tuple reference_rollout(const std::string& settings_json, int num_envs, std:
   return py::make_tuple(first, obs, rewards, dones);
 }
 
+// One PvEnv stepped from C++ alone, timed: what `gridrl bench env` measures on one thread, in
+// the same process as a Python loop, so that python/bench.py can alternate the two in short
+// rounds (a busy machine then slows both alike) and the ratio is the boundary's cost.
+class CppStepper {
+ public:
+  CppStepper(const std::string& settings_json, std::uint64_t seed) {
+    const problem::ProblemSettings p = settings_from_json(settings_json);
+    py::gil_scoped_release release;
+    env_ = std::make_unique<env::PvEnv>(p.feeder, problem::load_problem_data(p), p.config);
+    env_->reset(seed);
+  }
+
+  // Steps through actions (T, n, 2), resetting when an episode ends; returns the seconds.
+  double run(const py::handle& actions_in) {
+    const py::ssize_t n = env_->num_agents();
+    py::array raw = py::array::ensure(actions_in);
+    if (!raw || raw.ndim() != 3) throw py::value_error("actions must have shape (T, n, 2)");
+    const py::ssize_t steps = raw.shape(0);
+    Doubles a = checked_doubles(actions_in, "actions", {steps, n, 2});
+    py::gil_scoped_release release;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (py::ssize_t t = 0; t < steps; ++t) {
+      if (env_->step(a.data() + t * 2 * n).done) env_->reset();
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+ private:
+  std::unique_ptr<env::PvEnv> env_;
+};
+
 }  // namespace
 
 void register_vector_env(py::module_& m) {
@@ -282,6 +314,10 @@ void register_vector_env(py::module_& m) {
       .def_property_readonly("agent_names", &VectorEnv::agent_names)
       .def_property_readonly("s_kva", &VectorEnv::s_kva)
       .def_property_readonly("settings_json", &VectorEnv::settings_json);
+  py::class_<CppStepper>(m, "_CppStepper")
+      .def(py::init<const std::string&, std::uint64_t>(), py::arg("settings_json"),
+           py::arg("seed") = 1)
+      .def("run", &CppStepper::run, py::arg("actions"));
   m.def("_reference_rollout", &reference_rollout, py::arg("settings_json"), py::arg("num_envs"),
         py::arg("seed"), py::arg("actions"));
 }
