@@ -70,6 +70,9 @@ class VectorEnv:
         self.observation_space = Box(-np.inf, np.inf, (self.num_envs,) + shape, np.float64)
         self.action_space = Box(-1.0, 1.0, (self.num_envs,) + shape, np.float64)
         self.closed = False
+        # The C++ method itself, not a Python frame around it: a step is tens of microseconds
+        # and every one spent at the boundary counts.
+        self.step = self._env.step
 
     def reset(self, *, seed=None, options=None):
         """seed: environment k restarts at seed + k; None continues each one's stream (the

@@ -11,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -58,19 +59,35 @@ struct StepOutput {
   py::array_t<std::int64_t> hour;
 
   py::dict info() const {
+    // The keys are made once: building 16 str objects per step was a measurable share of the
+    // boundary's cost. Leaked on purpose (never destroyed after the interpreter has gone).
+    static const auto* keys = new std::array<py::str, 16>{py::str("agent_rewards"),
+                                                          py::str("_agent_rewards"),
+                                                          py::str("powerflow_failed"),
+                                                          py::str("_powerflow_failed"),
+                                                          py::str("v_pu"),
+                                                          py::str("_v_pu"),
+                                                          py::str("p_kw"),
+                                                          py::str("_p_kw"),
+                                                          py::str("q_kvar"),
+                                                          py::str("_q_kvar"),
+                                                          py::str("p_env_kw"),
+                                                          py::str("_p_env_kw"),
+                                                          py::str("violation"),
+                                                          py::str("_violation"),
+                                                          py::str("hour"),
+                                                          py::str("_hour")};
+    const py::object* values[8] = {&agent_rewards, &failed,   &v_pu,      &p_kw,
+                                   &q_kvar,        &p_env_kw, &violation, &hour};
+    const py::object* masks[8] = {&stepped, &stepped, &present, &present,
+                                  &present, &present, &present, &present};
     py::dict d;
-    auto put = [&d](const char* key, const py::object& value, const py::object& mask) {
-      d[key] = value;
-      d[(std::string("_") + key).c_str()] = mask;
-    };
-    put("agent_rewards", agent_rewards, stepped);
-    put("powerflow_failed", failed, stepped);
-    put("v_pu", v_pu, present);
-    put("p_kw", p_kw, present);
-    put("q_kvar", q_kvar, present);
-    put("p_env_kw", p_env_kw, present);
-    put("violation", violation, present);
-    put("hour", hour, present);
+    for (size_t i = 0; i < 8; ++i) {
+      if (PyDict_SetItem(d.ptr(), (*keys)[2 * i].ptr(), values[i]->ptr()) != 0 ||
+          PyDict_SetItem(d.ptr(), (*keys)[2 * i + 1].ptr(), masks[i]->ptr()) != 0) {
+        throw py::error_already_set();
+      }
+    }
     return d;
   }
 };
