@@ -125,6 +125,12 @@ class Circuit {
     return py::make_tuple(kw, kvar);
   }
 
+  // One OpenDSS command, as `gridrl solve -c` runs it (after the script, before the solve).
+  void command(const std::string& text) {
+    py::gil_scoped_release release;
+    session_.interpreter().run_command(text, SourceLocation{"command", 0});
+  }
+
   std::complex<double> source_power_kva() { return solved_powerflow().source_power_kva(); }
 
   std::complex<double> load_power_kva() {
@@ -175,6 +181,7 @@ class Circuit {
     l.kw = kw;
     l.kvar = kvar;
     l.spec = model::Load::Spec::kKwKvar;
+    model::end_load_edit(l);  // as an OpenDSS `kW= kvar=` edit ends: pf and kVA follow
     const int inj = session_.powerflow().load_injection(index);
     if (inj >= 0) session_.powerflow().set_injection_power(inj, kw, kvar);
     dirty_ = true;
@@ -239,6 +246,9 @@ void register_circuit(py::module_& m) {
       .def("set_load", &Circuit::set_load, py::arg("name"), py::kw_only(),
            py::arg("kw") = py::none(), py::arg("kvar") = py::none())
       .def("set_loads", &Circuit::set_loads, py::arg("kw"), py::arg("kvar") = py::none())
+      .def("command", &Circuit::command, py::arg("text"),
+           "Runs one OpenDSS command, as gridrl solve -c does (e.g. \"Transformer.reg1.taps=[1 "
+           "1.05]\")")
       .def_property_readonly("load_powers", &Circuit::load_powers,
                              "(kw, kvar) arrays of the loads' present powers, in .loads order")
       .def_property_readonly("source_power_kva", &Circuit::source_power_kva)

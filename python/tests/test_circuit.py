@@ -171,3 +171,28 @@ def test_voltages_before_solve_say_so(tmp_path):
     c = gridrl.Circuit.from_dss(str(script))
     with pytest.raises(gridrl.Error, match="not solved yet"):
         c.voltages
+
+
+def test_command_matches_cli_dash_c(gridrl_cli):
+    path = shared_path("feeders/13Bus/IEEE13Nodeckt.dss")
+    taps = "Transformer.reg1.taps=[1 1.05]"
+    c = gridrl.Circuit.from_dss(path)
+    c.command(taps)
+    assert c.solve(tolerance=1e-10).converged
+    assert_same_rows(cli_csv(gridrl_cli, path, "--tolerance", "1e-10", "-c", taps),
+                     python_csv(c))
+    with pytest.raises(gridrl.Error, match="command"):
+        c.command("New Frobnicator.x")
+
+
+def test_set_load_is_an_opendss_kw_kvar_edit(gridrl_cli):
+    """set_load(kw=, kvar=) then the script's own kW-only edit: the pf the edit uses is the
+    one kW and kvar set, as in OpenDSS (and `gridrl solve -c`)."""
+    path = shared_path("feeders/13Bus/IEEE13Nodeckt.dss")
+    c = gridrl.Circuit.from_dss(path)
+    c.set_load("671", kw=900.0, kvar=-436.0)
+    c.command("Load.671.kW=600")
+    assert c.solve(tolerance=1e-10).converged
+    expected = cli_csv(gridrl_cli, path, "--tolerance", "1e-10", "-c", "Load.671.kW=900 kvar=-436",
+                       "-c", "Load.671.kW=600")
+    assert_same_rows(expected, python_csv(c))
