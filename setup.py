@@ -1,5 +1,5 @@
-"""Builds gridrl._core with the project's own CMake build (the checkout is this directory's
-parent) and packages it with the pure-Python files of gridrl/. Torch-free: the module needs
+"""Builds gridrl._core with the project's own CMake build (this directory, the checkout's root)
+and packages it with the pure-Python files of python/gridrl/. Torch-free: the module needs
 none of the learning."""
 
 import os
@@ -11,8 +11,10 @@ import sys
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
-HERE = pathlib.Path(__file__).resolve().parent
-SOURCE = HERE.parent
+SOURCE = pathlib.Path(__file__).resolve().parent
+# setuptools' own build directory and metadata go under build/pip (build*/ is ignored by git),
+# apart from a CMake build the checkout may already have in build/.
+PIP_BUILD = "build/pip"
 
 
 class CMakeExtension(Extension):
@@ -36,8 +38,7 @@ class CMakeBuild(build_ext):
         shutil.copyfile(built, target)
 
 
-# setuptools' metadata goes under build/ (ignored by git) rather than into the sources.
-(HERE / "build").mkdir(exist_ok=True)
-setup(packages=["gridrl"], package_dir={"gridrl": "gridrl"},
+(SOURCE / PIP_BUILD).mkdir(parents=True, exist_ok=True)
+setup(packages=["gridrl"], package_dir={"gridrl": "python/gridrl"},
       ext_modules=[CMakeExtension("gridrl._core")], cmdclass={"build_ext": CMakeBuild},
-      options={"egg_info": {"egg_base": "build"}})
+      options={"build": {"build_base": PIP_BUILD}, "egg_info": {"egg_base": PIP_BUILD}})
