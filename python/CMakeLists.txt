@@ -44,6 +44,21 @@ endforeach()
 add_custom_target(gridrl_python_files ALL DEPENDS ${GRIDRL_PY_COPIES})
 add_dependencies(gridrl_python gridrl_python_files)
 
+# gridrl._policy: trained policy directories as controllers (gridrl.Policy). A second module,
+# linking the learning and so Torch, so that gridrl._core stays Torch-free; without Torch the
+# package raises a clear error when a Policy is made.
+if(GRIDRL_WITH_TORCH)
+  set_target_properties(gridrl_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(gridrl_python_policy MODULE NO_EXTRAS
+                      ${CMAKE_CURRENT_SOURCE_DIR}/src/policy/policy.cc)
+  target_compile_options(gridrl_python_policy PRIVATE ${GRIDRL_WARNINGS})
+  target_link_libraries(gridrl_python_policy PRIVATE gridrl_rl gridrl_problem gridrl_common
+                        nlohmann_json::nlohmann_json)
+  set_target_properties(gridrl_python_policy PROPERTIES OUTPUT_NAME _policy
+                        LIBRARY_OUTPUT_DIRECTORY ${GRIDRL_PY_DIR})
+  add_dependencies(gridrl_python_policy gridrl_python_files)
+endif()
+
 if(GRIDRL_TESTS)
   add_test(NAME python_tests
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

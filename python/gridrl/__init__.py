@@ -6,6 +6,7 @@
     obs, info = env.reset(seed=1)                       # obs: (4, n_agents, 2)
     obs, reward, terminated, truncated, info = env.step(actions)
     gridrl.evaluate({"delta": 0.03}, "voltvar-integral", episodes=5)   # gridrl evaluate --json
+    gridrl.evaluate({}, gridrl.Policy("out/run"), episodes=5)   # --controller policy:out/run
 
 See docs/python.md.
 """
@@ -15,7 +16,8 @@ from .controllers import Baseline
 from .env import VectorEnv
 from .evaluation import evaluate
 from .parallel import GridParallelEnv, parallel_env
+from .policy import Policy
 from .spaces import Box
 
-__all__ = ["Baseline", "Box", "Circuit", "Error", "GridParallelEnv", "Regulator", "SolveResult", "VectorEnv",
+__all__ = ["Baseline", "Box", "Circuit", "Error", "GridParallelEnv", "Policy", "Regulator", "SolveResult", "VectorEnv",
            "baseline_names", "evaluate", "parallel_env"]

@@ -4,6 +4,7 @@ import json
 
 from . import _core
 from .env import problem_settings
+from .policy import Policy
 
 
 def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="reactive"):
@@ -17,7 +18,18 @@ def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="
     observations shaped (1, n_agents, 2) and returning incremental actions of that shape
     (applied through the environment's integral controller, as a learned policy's are). A
     policy's reset() is called at the start of every episode when it has one.
+
+    A gridrl.Policy (a trained policy directory) runs as `--controller policy:DIR`: the problem
+    settings it was trained with are the defaults (but for the hours: "all" unless given), and
+    env_kwargs overrides only those it names.
     """
-    settings = problem_settings(**(env_kwargs or {}))
+    env_kwargs = dict(env_kwargs or {})
+    settings = problem_settings(**env_kwargs)
+    saved = getattr(controller, "problem", None)
+    if isinstance(controller, Policy) and saved is not None:
+        # As the CLI's (app/saved_settings.cc): not the hours, which are evaluate's own
+        # ("all" unless given), since a policy trained on "train" is judged on the days asked for.
+        given = {k: v for k, v in settings.items() if k in env_kwargs or k == "hours"}
+        settings = {**saved, **given}
     text = _core.evaluate(json.dumps(settings), controller, int(episodes), int(seed), priority)
     return json.loads(text)
