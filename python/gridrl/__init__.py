@@ -1,0 +1,23 @@
+"""gridrl from Python: OpenDSS-exact three-phase power flow and PV-inverter control environments.
+
+    import gridrl
+    c = gridrl.Circuit.from_dss("IEEE13Nodeckt.dss"); c.solve(); c.voltages_pu
+    env = gridrl.VectorEnv(num_envs=4, seed=1)          # the built-in feeder
+    obs, info = env.reset(seed=1)                       # obs: (4, n_agents, 2)
+    obs, reward, terminated, truncated, info = env.step(actions)
+    gridrl.evaluate({"delta": 0.03}, "voltvar-integral", episodes=5)   # gridrl evaluate --json
+    gridrl.evaluate({}, gridrl.Policy("out/run"), episodes=5)   # --controller policy:out/run
+
+See docs/python.md.
+"""
+
+from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
+from .controllers import Baseline
+from .env import VectorEnv
+from .evaluation import evaluate
+from .parallel import GridParallelEnv, parallel_env
+from .policy import Policy
+from .spaces import Box
+
+__all__ = ["Baseline", "Box", "Circuit", "Error", "GridParallelEnv", "Policy", "Regulator", "SolveResult", "VectorEnv",
+           "baseline_names", "evaluate", "parallel_env"]
