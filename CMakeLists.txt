@@ -63,8 +63,8 @@ endfunction()
 # The layers, lowest first: common; model; dss (the OpenDSS reader) and powerflow, which know
 # nothing of each other; session (a script run with the power flow attached); feeders (the
 # built-in feeder) and data (load profiles); env (the control problem); control (the IEEE 1547
-# baselines and evaluation); problem (a problem's settings and their JSON); report (figures);
-# rl (PPO, needs LibTorch); the gridrl executable on top.
+# baselines and evaluation); oracle (the per-step optimum); problem (a problem's settings and
+# their JSON); report (figures); rl (PPO, needs LibTorch); the gridrl executable on top.
 gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
               src/common/atomic_file.cc src/common/thread_pool.cc src/common/json_file.cc)
 target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json)
@@ -96,6 +96,13 @@ target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_d
 gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines.cc
               src/control/evaluate.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
+# The oracle (the per-step optimum, docs/oracle.md): linear programs with COIN-OR CLP.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+gridrl_module(gridrl_oracle oracle src/oracle/linear_program.cc src/oracle/step_optimum.cc
+              src/oracle/oracle_controller.cc)
+target_link_libraries(gridrl_oracle PUBLIC gridrl_control gridrl_env PRIVATE gridrl_common
+                      PkgConfig::CLP)
 gridrl_module(gridrl_problem problem src/problem/problem.cc)
 target_link_libraries(gridrl_problem PUBLIC gridrl_env gridrl_data gridrl_session
                       nlohmann_json::nlohmann_json PRIVATE gridrl_feeders gridrl_common)
@@ -134,7 +141,7 @@ gridrl_include_root(gridrl app PRIVATE)
 target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
 target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}"
                            GRIDRL_WITH_TORCH=$<BOOL:${GRIDRL_WITH_TORCH}>)
-target_link_libraries(gridrl PRIVATE gridrl_control gridrl_env gridrl_problem gridrl_report
+target_link_libraries(gridrl PRIVATE gridrl_control gridrl_oracle gridrl_env gridrl_problem gridrl_report
                       gridrl_session gridrl_powerflow gridrl_feeders gridrl_dss gridrl_data
                       gridrl_common Threads::Threads nlohmann_json::nlohmann_json)
 if(GRIDRL_WITH_TORCH)

@@ -12,7 +12,7 @@ target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gridrl_tests PRIVATE
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_env gridrl_problem gridrl_report
+target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_oracle gridrl_env gridrl_problem gridrl_report
                       gridrl_session gridrl_powerflow gridrl_dss gridrl_feeders gridrl_data
                       gridrl_model gridrl_common nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)

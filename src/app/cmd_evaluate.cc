@@ -6,15 +6,12 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
+#include "app/controllers.h"
 #include "app/problem_options.h"
-#include "app/saved_settings.h"
 #include "common/atomic_file.h"
-#include "common/error.h"
 #include "common/log.h"
 #include "control/evaluate.h"
-#if GRIDRL_WITH_TORCH
-#include "rl/policy_controller.h"
-#endif
+#include "oracle/oracle_controller.h"
 
 namespace gridrl::app {
 namespace {
@@ -29,62 +26,9 @@ struct EvaluateOptions {
   std::string out;
 };
 
-// The problem's settings (the mapping of policy.json's "problem", problem/problem.h) at the
-// top level, then the run and its figures (docs/problem.md, "What is reported").
-nlohmann::json to_json(const control::EvaluationResult& r, const EvaluateOptions& o) {
-  nlohmann::json j = problem::to_json(o.problem);
-  j["model"] = o.problem.feeder.builtin() ? std::string("builtin") : o.problem.feeder.script_path;
-  j["controller"] = r.controller;
-  j["agents"] = r.agents;  // the count (the load names are in buses.csv)
-  j["episodes"] = o.episodes;
-  j["seed"] = o.seed;
-  j["mean_episode_reward"] = r.mean_episode_reward;
-  j["violation_fraction"] = r.violation_fraction;
-  j["final_violation_fraction"] = r.final_violation_fraction;
-  j["v_min_pu"] = r.v_min_pu;
-  j["v_max_pu"] = r.v_max_pu;
-  j["mean_p_over_penv"] = r.mean_p_over_penv;
-  j["mean_q_over_s"] = r.mean_q_over_s;
-  j["curtailment_fraction"] = r.curtailment_fraction;
-  j["powerflow_failures"] = r.powerflow_failures;
-  j["env_steps"] = r.env_steps;
-  j["wall_s"] = r.wall_s;
-  return j;
-}
-
-constexpr const char* kPolicyPrefix = "policy:";
-
-// policy:DIR: the policy, whose saved problem settings become the defaults of the problem
-// options; a given option that differs from them is used, with a warning.
-std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOptions* o) {
-  if (o->controller.rfind(kPolicyPrefix, 0) != 0) {
-    const std::vector<std::string> names = control::baseline_names();
-    if (std::find(names.begin(), names.end(), o->controller) == names.end()) {
-      std::string known;
-      for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-      const std::string guess = closest_name(o->controller, names);
-      throw Error("unknown controller '" + o->controller + "'" +
-                  (guess.empty() ? std::string() : " (did you mean " + guess + "?)") +
-                  "; the controllers are " + known + " and policy:DIR");
-    }
-    control::BaselineOptions bo;
-    bo.priority = control::parse_priority(o->priority);
-    return control::make_baseline(o->controller, bo);
-  }
-#if GRIDRL_WITH_TORCH
-  const std::string dir = o->controller.substr(std::string(kPolicyPrefix).size());
-  auto policy = std::make_unique<rl::PolicyController>(dir);
-  const std::vector<Difference> d =
-      adopt_saved_problem(cmd, policy->settings().problem, &o->problem);
-  if (!d.empty()) {
-    log::warn("evaluating policy " + dir +
-              " with settings other than it was trained with: " + describe(d));
-  }
-  return policy;
-#else
-  (void)cmd;
-  throw Error("policy:DIR needs LibTorch: this gridrl was built with -DGRIDRL_WITH_TORCH=OFF");
-#endif
+nlohmann::json json_of(const control::EvaluationResult& r, const EvaluateOptions& o,
+                       const control::Controller& c) {
+  return evaluation_json(r, o.problem, o.episodes, o.seed, c);
 }
 
 void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, int episodes) {
@@ -116,13 +60,15 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       "Run a controller for N episodes of the PV control problem (100 steps of 10 ms on a random\n"
       "hour of load data, p_env drawn per bus) and report reward, voltage violations,\n"
       "curtailment and reactive power. Controllers: none (MPPT, unity pf), voltvar,\n"
-      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves), or\n"
+      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves), oracle\n"
+      "(each step's optimum with full information, docs/oracle.md; slow: a yardstick), or\n"
       "policy:DIR, the policy gridrl train wrote to DIR: its saved problem settings (feeder,\n"
       "loads, agents, mu, delta, k, scenario, q-only, ...) are then the defaults, and an option\n"
       "given with another value is used with a warning.");
   add_problem_options(cmd, &o->problem);
-  cmd->add_option("--controller", o->controller,
-                  "none | voltvar | voltvar-integral | voltwatt | voltvar-voltwatt | policy:DIR")
+  cmd->add_option(
+         "--controller", o->controller,
+         "none | voltvar | voltvar-integral | voltwatt | voltvar-voltwatt | oracle | policy:DIR")
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "Episodes")
       ->capture_default_str()
@@ -137,10 +83,12 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       "--out", o->out,
       "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created)");
   cmd->callback([cmd, o, exit_code] {
-    std::unique_ptr<control::Controller> controller = make_controller(cmd, o.get());
+    std::unique_ptr<control::Controller> controller = make_controller(
+        o->controller, control::parse_priority(o->priority), cmd, true, &o->problem);
     auto data = problem::load_problem_data(o->problem);
     const env::EnvConfig& config = o->problem.config;
     env::PvEnv env(o->problem.feeder, data, config);
+    if (!controller) controller = make_oracle(&env);
     log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents");
     control::EvaluationOptions eo;
@@ -152,10 +100,13 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       control::write_episode_csv(r, o->out + "/episodes.csv");
       control::write_bus_csv(r, o->out + "/buses.csv");
       control::write_final_state_csv(r, env, o->out + "/final_states.csv");
-      write_file_atomic(o->out + "/summary.json", to_json(r, *o).dump(2) + "\n");
+      write_file_atomic(o->out + "/summary.json", json_of(r, *o, *controller).dump(2) + "\n");
     }
     print_table(r, config, o->episodes);
-    if (o->json) std::printf("%s\n", to_json(r, *o).dump().c_str());
+    if (const auto* oc = dynamic_cast<const oracle::OracleController*>(controller.get())) {
+      std::printf("oracle cost              %s\n", oracle::describe(oc->stats()).c_str());
+    }
+    if (o->json) std::printf("%s\n", json_of(r, *o, *controller).dump().c_str());
     *exit_code = 0;
   });
 }

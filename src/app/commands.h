@@ -10,6 +10,7 @@ namespace gridrl::app {
 void register_solve(CLI::App& app, int* exit_code);
 void register_bench(CLI::App& app, int* exit_code);
 void register_evaluate(CLI::App& app, int* exit_code);
+void register_compare(CLI::App& app, int* exit_code);
 void register_train(CLI::App& app, int* exit_code);
 void register_report(CLI::App& app, int* exit_code);
 // Subcommands of `gridrl bench` (each in its own file).

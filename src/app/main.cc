@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   gridrl::app::register_solve(app, &exit_code);
   gridrl::app::register_evaluate(app, &exit_code);
+  gridrl::app::register_compare(app, &exit_code);
 #if GRIDRL_WITH_TORCH
   gridrl::app::register_train(app, &exit_code);
 #endif

@@ -272,9 +272,16 @@ bool PvEnv::violates(int i) const {
   return std::fabs(1.0 - v_pu_[static_cast<size_t>(i)]) > config_.delta;
 }
 
-double PvEnv::voltage_term(size_t i) const {
-  return std::min(config_.delta - std::fabs(1.0 - v_pu_[i]), 0.0) / 0.05;
+double PvEnv::voltage_term_at(double v_pu) const {
+  return std::min(config_.delta - std::fabs(1.0 - v_pu), 0.0) / 0.05;
 }
+
+double PvEnv::solar_term_per_kw(int i) const {
+  const Agent& a = agents_[static_cast<size_t>(i)];
+  return a.mu / (0.9 * a.s_kva);
+}
+
+double PvEnv::voltage_term(size_t i) const { return voltage_term_at(v_pu_[i]); }
 
 double PvEnv::solar_term(size_t i) const {
   return agents_[i].mu * (p_kw_[i] / (0.9 * agents_[i].s_kva));
@@ -289,6 +296,33 @@ double PvEnv::reward_now() const {
   double sum = 0;
   for (int i = 0; i < num_agents(); ++i) sum += agent_reward_now(i);
   return sum / static_cast<double>(agents_.size());
+}
+
+bool PvEnv::probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
+                  double* reward) {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  probe_voltages_ = pf.voltages();  // restored below: the next step starts where it would have
+  powerflow::SolveOptions options = solve_options_;
+  options.tolerance = tolerance;
+  options.max_iterations = std::max(solve_options_.max_iterations, kProbeMaxIterations);
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    pf.set_injection_power(agents_[i].pv_injection, -p_kw[i], -q_kvar[i]);
+  }
+  bool ok = pf.solve(options).converged();
+  double sum = 0;
+  for (size_t i = 0; ok && i < agents_.size(); ++i) {
+    const double v = measure_voltage_pu(pf, agents_[i]);
+    ok = std::isfinite(v);
+    v_pu[i] = v;
+    // The same terms as voltage_term() and solar_term(), at the probe's state.
+    sum += voltage_term_at(v) + agents_[i].mu * (p_kw[i] / (0.9 * agents_[i].s_kva));
+  }
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
+  }
+  pf.mutable_voltages() = probe_voltages_;
+  if (ok) *reward = sum / static_cast<double>(agents_.size());
+  return ok;
 }
 
 std::vector<double> PvEnv::voltage_sensitivity() {

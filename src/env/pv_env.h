@@ -80,6 +80,18 @@ class PvEnv {
   // power flow per agent). The state, setpoints and observation are left as they were.
   // Throws Error when a probe's power flow fails.
   std::vector<double> voltage_sensitivity();
+  // A what-if power flow, for a controller with full information (the oracle, src/oracle):
+  // the agents' voltages (pu, into v_pu) and the global reward the state would have with these
+  // setpoints in place of the present ones, solved to `tolerance` (pu). The setpoints are used
+  // as given: the caller keeps them within the inverter limits. Everything is left exactly as
+  // it was, the power flow's voltages included, so what follows does not depend on a probe.
+  // False when the power flow does not converge (v_pu and reward are then not written).
+  bool probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
+             double* reward);
+  // The reward's parts as functions, for a controller that optimizes it: agent i's voltage
+  // term R_V at voltage v_pu, and its solar term's weight per kW (mu_i R_P,i = weight x P_i).
+  double voltage_term_at(double v_pu) const;
+  double solar_term_per_kw(int i) const;
   bool violates(int i) const;  // |1 - V_i| > delta
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
@@ -119,6 +131,8 @@ class PvEnv {
   std::vector<double> agent_voltage_terms_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
+  std::vector<powerflow::cplx> probe_voltages_;    // probe(): the voltages to restore
+  static constexpr int kProbeMaxIterations = 100;  // a tight probe may need more than a step
   // Regulator and capacitor states: the script's own (settle_regulators off, or nothing to
   // control) or, per hour, those of the pass through the year (hourly_controls.h).
   ControlledElements controlled_;

@@ -1,0 +1,213 @@
+// gridrl compare: several controllers on the same episodes, each judged against the oracle
+// (the per-step optimum, docs/oracle.md): the optimality gap and the energy delivered.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "app/cli_support.h"
+#include "app/commands.h"
+#include "app/controllers.h"
+#include "app/problem_options.h"
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "common/log.h"
+#include "common/strings.h"
+#include "control/evaluate.h"
+
+namespace gridrl::app {
+namespace {
+
+struct CompareOptions {
+  problem::ProblemSettings problem;
+  std::string controllers = "none,voltvar,voltvar-integral,voltwatt,voltvar-voltwatt,oracle";
+  int episodes = 10;
+  std::uint64_t seed = 1;
+  bool json = false;
+  std::string out;
+};
+
+// One entry of --controllers: a controller name, for the curves optionally "/reactive" or
+// "/active" (who yields at the inverter limit; reactive by default).
+struct Entry {
+  std::string label, name;
+  control::Priority priority = control::Priority::kReactive;
+};
+
+std::vector<Entry> parse_entries(const std::string& list) {
+  std::vector<Entry> out;
+  for (const std::string& item : split(list, ",")) {
+    Entry e;
+    e.label = e.name = trim(item);
+    if (e.name.empty()) continue;
+    const size_t slash = e.name.rfind('/');
+    if (e.name.rfind("policy:", 0) != 0 && slash != std::string::npos) {
+      e.priority = control::parse_priority(e.name.substr(slash + 1));
+      e.name = e.name.substr(0, slash);
+    }
+    out.push_back(e);
+  }
+  if (out.empty()) throw Error("--controllers: no controller named");
+  return out;
+}
+
+struct Row {
+  Entry entry;
+  control::EvaluationResult result;
+  nlohmann::json json;  // evaluate --json's object, with the two figures below
+  std::optional<double> gap, energy;
+};
+
+// (R_oracle - R) / (R_oracle - R_MPPT): 0 at the optimum, 1 where MPPT is. None without both
+// references, or when MPPT is already optimal (nothing to close).
+std::optional<double> optimality_gap(double r, const Row* oracle, const Row* mppt) {
+  if (oracle == nullptr || mppt == nullptr) return std::nullopt;
+  const double ro = oracle->result.mean_episode_reward, rm = mppt->result.mean_episode_reward;
+  const double margin = ro - rm;
+  if (!(margin > 1e-9 * std::max(1.0, std::fabs(ro)))) return std::nullopt;
+  return (ro - r) / margin;
+}
+
+// Energy delivered over the oracle's: every controller has the same p_env on the same episodes.
+std::optional<double> energy_vs_oracle(const control::EvaluationResult& r, const Row* oracle) {
+  if (oracle == nullptr) return std::nullopt;
+  const double delivered = 1.0 - oracle->result.curtailment_fraction;
+  if (!(delivered > 0)) return std::nullopt;
+  return (1.0 - r.curtailment_fraction) / delivered;
+}
+
+nlohmann::json or_null(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+const Row* find_row(const std::vector<Row>& rows, const std::string& name) {
+  for (const Row& r : rows) {
+    if (r.entry.label == name) return &r;
+  }
+  return nullptr;
+}
+
+std::string percent(const std::optional<double>& v) {
+  if (!v) return "-";
+  char s[32];
+  std::snprintf(s, sizeof s, "%.2f%%", 100 * *v);
+  return s;
+}
+
+void print_table(const std::vector<Row>& rows, const CompareOptions& o) {
+  const env::EnvConfig& c = o.problem.config;
+  std::printf("%d episodes of %d steps (seed %llu), scenario %s, k %.3g, delta %.3g, mu %.3g%s\n",
+              o.episodes, c.episode_steps, static_cast<unsigned long long>(o.seed),
+              env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu,
+              c.q_only ? ", Q only" : "");
+  std::printf("%-26s %12s %8s %11s %12s %9s %8s\n", "controller", "reward", "gap", "violations",
+              "curtailment", "energy", "Q/S");
+  for (const Row& r : rows) {
+    const control::EvaluationResult& e = r.result;
+    std::printf("%-26s %12.4f %8s %10.2f%% %11.2f%% %9s %+8.4f\n", r.entry.label.c_str(),
+                e.mean_episode_reward, percent(r.gap).c_str(), 100 * e.violation_fraction,
+                100 * e.curtailment_fraction, percent(r.energy).c_str(), e.mean_q_over_s);
+  }
+  std::printf("gap: (R_oracle - R) / (R_oracle - R_MPPT); energy: delivered / the oracle's\n");
+}
+
+void write_csv(const std::vector<Row>& rows, const std::string& path) {
+  std::string out =
+      "controller,mean_episode_reward,optimality_gap,violation_fraction,curtailment_fraction,"
+      "energy_vs_oracle,mean_q_over_s,v_min_pu,v_max_pu,powerflow_failures\n";
+  for (const Row& r : rows) {
+    auto cell = [](const std::optional<double>& v) {
+      return v ? nlohmann::json(*v).dump() : std::string();
+    };
+    const control::EvaluationResult& e = r.result;
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%.10g,%s,%.10g,%.10g,%s,%.10g,%.10g,%.10g,%lld\n",
+                  r.entry.label.c_str(), e.mean_episode_reward,
+                  cell(r.gap).c_str(), e.violation_fraction,
+                  e.curtailment_fraction, cell(r.energy).c_str(),
+                  e.mean_q_over_s, e.v_min_pu, e.v_max_pu, e.powerflow_failures);
+    out += line;
+  }
+  write_file_atomic(path, out);
+}
+
+std::vector<Row> run_all(CLI::App* cmd, CompareOptions* o) {
+  const std::vector<Entry> entries = parse_entries(o->controllers);
+  // Made first: the first policy's saved settings are the defaults of the options not given.
+  std::vector<std::unique_ptr<control::Controller>> made;
+  bool adopted = false;
+  for (const Entry& e : entries) {
+    const bool policy = e.name.rfind("policy:", 0) == 0;
+    made.push_back(make_controller(e.name, e.priority, cmd, policy && !adopted, &o->problem));
+    adopted = adopted || policy;
+  }
+  auto data = problem::load_problem_data(o->problem);
+  env::PvEnv env(o->problem.feeder, data, o->problem.config);
+  control::EvaluationOptions eo;
+  eo.episodes = o->episodes;
+  eo.seed = o->seed;
+  std::vector<Row> rows;
+  for (size_t k = 0; k < entries.size(); ++k) {
+    if (!made[k]) made[k] = make_oracle(&env);
+    log::info("comparing: " + entries[k].label + " on " + std::to_string(env.num_agents()) +
+              " agents");
+    Row row{entries[k], control::evaluate(&env, made[k].get(), eo), {}, {}, {}};
+    row.result.controller = entries[k].label;
+    row.json = evaluation_json(row.result, o->problem, o->episodes, o->seed, *made[k]);
+    rows.push_back(std::move(row));
+  }
+  const Row* oracle = find_row(rows, kOracleName);
+  const Row* mppt = find_row(rows, "none");
+  for (Row& r : rows) {
+    r.gap = optimality_gap(r.result.mean_episode_reward, oracle, mppt);
+    r.energy = energy_vs_oracle(r.result, oracle);
+    r.json["optimality_gap"] = or_null(r.gap);
+    r.json["energy_vs_oracle"] = or_null(r.energy);
+  }
+  if (oracle && mppt && !optimality_gap(0, oracle, mppt)) {
+    log::warn("MPPT is already optimal on these episodes: no optimality gap to report");
+  }
+  return rows;
+}
+
+}  // namespace
+
+void register_compare(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<CompareOptions>();
+  auto* cmd = app.add_subcommand(
+      "compare",
+      "Run several controllers on the same episodes and judge each against the oracle, each\n"
+      "step's optimum with full information (docs/oracle.md): the optimality gap\n"
+      "(R_oracle - R) / (R_oracle - R_MPPT), 0 at the optimum and 1 at MPPT, and the energy\n"
+      "delivered as a share of the oracle's. The gap needs `none` and `oracle` in the list.");
+  add_problem_options(cmd, &o->problem);
+  cmd->add_option("--controllers", o->controllers,
+                  "Comma-separated: none, voltvar, voltvar-integral, voltwatt, voltvar-voltwatt "
+                  "(add /active for active priority), oracle, policy:DIR")
+      ->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "Episodes (the same for every controller)")
+      ->capture_default_str()
+      ->check(whole_at_least(1, "episodes to run"));
+  cmd->add_option("--seed", o->seed, "Episode e uses seed + e")->capture_default_str();
+  cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
+  cmd->add_option("--out", o->out, "Directory for compare.csv and summary.json (created)");
+  cmd->callback([cmd, o, exit_code] {
+    const std::vector<Row> rows = run_all(cmd, o.get());
+    nlohmann::json j = problem::to_json(o->problem);
+    j["episodes"] = o->episodes;
+    j["seed"] = o->seed;
+    j["controllers"] = nlohmann::json::array();
+    for (const Row& r : rows) j["controllers"].push_back(r.json);
+    if (!o->out.empty()) {
+      std::filesystem::create_directories(o->out);
+      write_csv(rows, o->out + "/compare.csv");
+      write_file_atomic(o->out + "/summary.json", j.dump(2) + "\n");
+    }
+    print_table(rows, *o);
+    if (o->json) std::printf("%s\n", j.dump().c_str());
+    *exit_code = 0;
+  });
+}
+
+}  // namespace gridrl::app

@@ -1,0 +1,118 @@
+#include "app/controllers.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "app/cli_support.h"
+#include "app/saved_settings.h"
+#include "common/error.h"
+#include "common/log.h"
+#include "oracle/oracle_controller.h"
+#if GRIDRL_WITH_TORCH
+#include "rl/policy_controller.h"
+#endif
+
+namespace gridrl::app {
+namespace {
+
+constexpr const char* kPolicyPrefix = "policy:";
+
+void check_known(const std::string& name, std::vector<std::string> names) {
+  names.push_back(kOracleName);
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  const std::string guess = closest_name(name, names);
+  throw Error("unknown controller '" + name + "'" +
+              (guess.empty() ? std::string() : " (did you mean " + guess + "?)") +
+              "; the controllers are " + known + " and policy:DIR");
+}
+
+#if GRIDRL_WITH_TORCH
+// The keys of the problem mapping whose values differ ("pv_scale 4 (saved: 2)").
+std::string json_differences(const nlohmann::json& given, const nlohmann::json& saved) {
+  std::string out;
+  for (auto it = saved.begin(); it != saved.end(); ++it) {
+    if (!given.contains(it.key()) || given[it.key()] == it.value()) continue;
+    out += (out.empty() ? "" : ", ") + it.key() + " " + given[it.key()].dump() +
+           " (saved: " + it.value().dump() + ")";
+  }
+  return out;
+}
+#endif
+
+}  // namespace
+
+std::unique_ptr<control::Controller> make_controller(const std::string& name,
+                                                     control::Priority priority, CLI::App* cmd,
+                                                     bool adopt,
+                                                     problem::ProblemSettings* problem) {
+  if (name.rfind(kPolicyPrefix, 0) != 0) {
+    check_known(name, control::baseline_names());
+    if (name == kOracleName) return nullptr;
+    control::BaselineOptions bo;
+    bo.priority = priority;
+    return control::make_baseline(name, bo);
+  }
+#if GRIDRL_WITH_TORCH
+  const std::string dir = name.substr(std::string(kPolicyPrefix).size());
+  auto policy = std::make_unique<rl::PolicyController>(dir);
+  if (adopt) {
+    const std::vector<Difference> d = adopt_saved_problem(cmd, policy->settings().problem, problem);
+    if (!d.empty()) {
+      log::warn("evaluating policy " + dir +
+                " with settings other than it was trained with: " + describe(d));
+    }
+  } else {
+    const std::string d =
+        json_differences(problem::to_json(*problem), problem::to_json(policy->settings().problem));
+    if (!d.empty()) {
+      log::warn("evaluating policy " + dir + " with settings other than it was trained with: " +
+                d);
+    }
+  }
+  return policy;
+#else
+  (void)cmd;
+  (void)adopt;
+  (void)problem;
+  throw Error("policy:DIR needs LibTorch: this gridrl was built with -DGRIDRL_WITH_TORCH=OFF");
+#endif
+}
+
+std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env) {
+  return std::make_unique<oracle::OracleController>(env);
+}
+
+nlohmann::json evaluation_json(const control::EvaluationResult& r,
+                               const problem::ProblemSettings& problem, int episodes,
+                               std::uint64_t seed, const control::Controller& controller) {
+  nlohmann::json j = problem::to_json(problem);
+  j["model"] = problem.feeder.builtin() ? std::string("builtin") : problem.feeder.script_path;
+  j["controller"] = r.controller;
+  j["agents"] = r.agents;  // the count (the load names are in buses.csv)
+  j["episodes"] = episodes;
+  j["seed"] = seed;
+  j["mean_episode_reward"] = r.mean_episode_reward;
+  j["violation_fraction"] = r.violation_fraction;
+  j["final_violation_fraction"] = r.final_violation_fraction;
+  j["v_min_pu"] = r.v_min_pu;
+  j["v_max_pu"] = r.v_max_pu;
+  j["mean_p_over_penv"] = r.mean_p_over_penv;
+  j["mean_q_over_s"] = r.mean_q_over_s;
+  j["curtailment_fraction"] = r.curtailment_fraction;
+  j["powerflow_failures"] = r.powerflow_failures;
+  j["env_steps"] = r.env_steps;
+  j["wall_s"] = r.wall_s;
+  if (const auto* oc = dynamic_cast<const oracle::OracleController*>(&controller)) {
+    const oracle::OracleStats& s = oc->stats();
+    const double e = std::max(1, s.episodes);
+    j["oracle"] = {{"stationary_episodes", s.stationary},
+                   {"lp_steps_per_episode", s.iterations / e},
+                   {"power_flows_per_episode", s.power_flows / e},
+                   {"seconds_per_episode", s.seconds / e}};
+  }
+  return j;
+}
+
+}  // namespace gridrl::app

@@ -1,0 +1,71 @@
+#include "oracle/linear_program.h"
+
+#include <coin/ClpSimplex.hpp>
+#include <limits>
+
+namespace gridrl::oracle {
+
+struct LinearProgram::Clp {
+  ClpSimplex model;
+  std::vector<double> objective;  // ours, so the value's sign never depends on CLP's sense
+};
+
+namespace {
+// CLP's infinity is COIN_DBL_MAX; ours is the IEEE one.
+double to_clp(double bound) {
+  if (bound == std::numeric_limits<double>::infinity()) return COIN_DBL_MAX;
+  if (bound == -std::numeric_limits<double>::infinity()) return -COIN_DBL_MAX;
+  return bound;
+}
+std::vector<double> to_clp(const std::vector<double>& bounds) {
+  std::vector<double> out(bounds.size());
+  for (size_t k = 0; k < bounds.size(); ++k) out[k] = to_clp(bounds[k]);
+  return out;
+}
+}  // namespace
+
+LinearProgram::LinearProgram() : clp_(std::make_unique<Clp>()) {
+  clp_->model.setLogLevel(0);
+  clp_->model.setOptimizationDirection(-1);  // maximize
+}
+
+LinearProgram::~LinearProgram() = default;
+
+void LinearProgram::load(const SparseColumns& a, const LpBounds& bounds,
+                         const std::vector<double>& objective) {
+  const std::vector<CoinBigIndex> starts(a.starts.begin(), a.starts.end());
+  clp_->model.loadProblem(a.columns(), a.rows, starts.data(), a.row_index.data(), a.value.data(),
+                          to_clp(bounds.col_lo).data(), to_clp(bounds.col_hi).data(),
+                          objective.data(), to_clp(bounds.row_lo).data(),
+                          to_clp(bounds.row_hi).data());
+  clp_->model.setOptimizationDirection(-1);
+  clp_->objective = objective;
+}
+
+void LinearProgram::set_column_bounds(int column, double lo, double hi) {
+  clp_->model.setColumnBounds(column, to_clp(lo), to_clp(hi));
+}
+
+void LinearProgram::add_row(const std::vector<int>& column, const std::vector<double>& value,
+                            double lo, double hi) {
+  clp_->model.addRow(static_cast<int>(column.size()), column.data(), value.data(), to_clp(lo),
+                     to_clp(hi));
+}
+
+bool LinearProgram::solve() {
+  clp_->model.dual();
+  return clp_->model.isProvenOptimal();
+}
+
+const double* LinearProgram::solution() const { return clp_->model.primalColumnSolution(); }
+
+double LinearProgram::objective_value() const {
+  const double* x = solution();
+  double sum = 0;
+  for (size_t k = 0; k < clp_->objective.size(); ++k) sum += clp_->objective[k] * x[k];
+  return sum;
+}
+
+int LinearProgram::rows() const { return clp_->model.numberRows(); }
+
+}  // namespace gridrl::oracle

@@ -1,0 +1,58 @@
+// A linear program solved with COIN-OR CLP's simplex (Debian coinor-libclp-dev), for the
+// oracle's sequential linear programming (step_optimum.h):
+//
+//   maximize  c'x   subject to  row_lo <= A x <= row_hi,  col_lo <= x <= col_hi
+//
+// Built column by column, solved, then changed in place (column bounds, rows added as cuts)
+// and solved again from the last basis. CLP's headers stay out of this one.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+namespace gridrl::oracle {
+
+// A sparse matrix by columns, as CLP loads it.
+struct SparseColumns {
+  int rows = 0;
+  std::vector<int> starts{0};  // column c is entries starts[c] .. starts[c+1]-1
+  std::vector<int> row_index;
+  std::vector<double> value;
+
+  int columns() const { return static_cast<int>(starts.size()) - 1; }
+  void add_entry(int row, double v) {
+    row_index.push_back(row);
+    value.push_back(v);
+  }
+  void end_column() { starts.push_back(static_cast<int>(row_index.size())); }
+};
+
+struct LpBounds {
+  std::vector<double> col_lo, col_hi, row_lo, row_hi;
+};
+
+class LinearProgram {
+ public:
+  LinearProgram();
+  ~LinearProgram();
+  LinearProgram(const LinearProgram&) = delete;
+  LinearProgram& operator=(const LinearProgram&) = delete;
+
+  // Replaces the whole program. Infinite bounds are +-infinity (std::numeric_limits).
+  void load(const SparseColumns& a, const LpBounds& bounds, const std::vector<double>& objective);
+  void set_column_bounds(int column, double lo, double hi);
+  // Adds the row lo <= sum_k value[k] x[column[k]] <= hi.
+  void add_row(const std::vector<int>& column, const std::vector<double>& value, double lo,
+               double hi);
+  // Solves (dual simplex, warm-started after a change). True when CLP proves it optimal.
+  bool solve();
+  const double* solution() const;  // one value per column, after an optimal solve
+  double objective_value() const;  // c'x at the solution
+  int rows() const;
+
+ private:
+  struct Clp;
+  std::unique_ptr<Clp> clp_;
+};
+
+}  // namespace gridrl::oracle

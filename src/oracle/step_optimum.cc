@@ -1,0 +1,279 @@
+#include "oracle/step_optimum.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+#include "oracle/linear_program.h"
+
+namespace gridrl::oracle {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kVoltageScale = 0.05;  // R_V = min(delta - |1 - V|, 0) / 0.05
+
+// The problem of one episode, fixed while the oracle works: limits and reward weights.
+struct Limits {
+  int n = 0;
+  std::vector<double> s_kva, p_env_kw, solar_per_kw;
+  bool q_only = false;
+  double delta = 0;
+};
+
+Limits limits_of(const env::PvEnv& env) {
+  Limits l;
+  l.n = env.num_agents();
+  l.q_only = env.config().q_only;
+  l.delta = env.config().delta;
+  for (int i = 0; i < l.n; ++i) {
+    l.s_kva.push_back(env.s_kva(i));
+    l.p_env_kw.push_back(env.p_env_kw(i));
+    l.solar_per_kw.push_back(env.solar_term_per_kw(i));
+  }
+  return l;
+}
+
+// A point of the search: setpoints, and the exact power flow's voltages and reward there.
+// The search maximizes `merit`: the reward with the band narrowed by the margin
+// (OracleOptions::band_margin_pu); `reward` is the environment's own.
+struct Point {
+  std::vector<double> p_kw, q_kvar, v_pu;
+  double reward = 0, merit = 0;
+};
+
+class Search {
+ public:
+  Search(env::PvEnv* env, const OracleOptions& o) : env_(env), o_(o), l_(limits_of(*env)) {}
+
+  StepOptimum run();
+
+ private:
+  bool evaluate(Point* x) {
+    ++power_flows_;
+    x->v_pu.resize(static_cast<size_t>(l_.n));
+    if (!env_->probe(x->p_kw.data(), x->q_kvar.data(), o_.probe_tolerance_pu, x->v_pu.data(),
+                     &x->reward)) {
+      return false;
+    }
+    const double band = l_.delta - o_.band_margin_pu;
+    double sum = 0;
+    for (size_t i = 0; i < x->v_pu.size(); ++i) {
+      sum += std::min(band - std::fabs(1.0 - x->v_pu[i]), 0.0) / kVoltageScale +
+             l_.solar_per_kw[i] * x->p_kw[i];
+    }
+    x->merit = sum / l_.n;
+    return true;
+  }
+  // dV_i / d(P_j / S_j) and dV_i / d(Q_j / S_j), by forward differences of the power flow.
+  void sensitivities(const Point& x);
+  void build_lp(const Point& x);
+  void set_radius(const Point& x, double radius);
+  // Solves the LP, adding tangent cuts of the circles its answer leaves. False if CLP fails.
+  bool solve_lp(const Point& x);
+  Point candidate(const Point& x) const;  // the LP's step, projected onto the limits
+  double predicted_merit(const Point& x) const;
+  double step_length() const;  // max |dx_i| / S_i of the LP's step
+
+  env::PvEnv* env_;
+  OracleOptions o_;
+  Limits l_;
+  std::vector<double> dv_dp_, dv_dq_;  // [i * n + j]
+  LinearProgram lp_;
+  long long power_flows_ = 0;
+  // LP columns: u_j = dP_j / S_j (0 .. n-1), w_j = dQ_j / S_j (n .. 2n-1), t_i >= the voltage
+  // band excess of agent i (2n .. 3n-1).
+  int u(int j) const { return j; }
+  int w(int j) const { return l_.n + j; }
+  int t(int i) const { return 2 * l_.n + i; }
+};
+
+void Search::sensitivities(const Point& x) {
+  const size_t n = static_cast<size_t>(l_.n);
+  dv_dp_.assign(n * n, 0.0);
+  dv_dq_.assign(n * n, 0.0);
+  Point probe = x;
+  for (size_t j = 0; j < n; ++j) {
+    const double h = o_.sensitivity_step;
+    for (int axis = 0; axis < 2; ++axis) {
+      if (axis == 0 && (l_.q_only || l_.p_env_kw[j] <= 0)) continue;  // P is fixed
+      double& value = axis == 0 ? probe.p_kw[j] : probe.q_kvar[j];
+      const double saved = value;
+      value += h * l_.s_kva[j];
+      if (!evaluate(&probe)) throw Error("oracle: a sensitivity power flow did not converge");
+      value = saved;
+      std::vector<double>& m = axis == 0 ? dv_dp_ : dv_dq_;
+      for (size_t i = 0; i < n; ++i) m[i * n + j] = (probe.v_pu[i] - x.v_pu[i]) / h;
+    }
+  }
+}
+
+void Search::build_lp(const Point& x) {
+  const int n = l_.n;
+  const size_t nn = static_cast<size_t>(n);
+  // Rows 2i: t_i - dV_i >= V_i - 1 - delta (over); 2i + 1: t_i + dV_i >= 1 - delta - V_i.
+  SparseColumns a;
+  a.rows = 2 * n;
+  LpBounds b;
+  std::vector<double> objective;
+  for (int axis = 0; axis < 2; ++axis) {
+    const std::vector<double>& m = axis == 0 ? dv_dp_ : dv_dq_;
+    for (size_t j = 0; j < nn; ++j) {
+      for (size_t i = 0; i < nn; ++i) {
+        const double d = m[i * nn + j];
+        if (d == 0) continue;
+        a.add_entry(static_cast<int>(2 * i), -d);
+        a.add_entry(static_cast<int>(2 * i + 1), d);
+      }
+      a.end_column();
+      objective.push_back(axis == 0 ? l_.solar_per_kw[j] * l_.s_kva[j] / n : 0.0);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    a.add_entry(2 * i, 1.0);
+    a.add_entry(2 * i + 1, 1.0);
+    a.end_column();
+    objective.push_back(-1.0 / (kVoltageScale * n));
+  }
+  b.col_lo.assign(static_cast<size_t>(3 * n), 0.0);
+  b.col_hi.assign(static_cast<size_t>(3 * n), kInf);
+  const double band = l_.delta - o_.band_margin_pu;
+  for (size_t i = 0; i < nn; ++i) {
+    b.row_lo.push_back(x.v_pu[i] - 1.0 - band);
+    b.row_hi.push_back(kInf);
+    b.row_lo.push_back(1.0 - band - x.v_pu[i]);
+    b.row_hi.push_back(kInf);
+  }
+  lp_.load(a, b, objective);
+}
+
+// The box |dx_j| <= radius S_j, intersected with 0 <= P <= p_env and |Q| <= S.
+void Search::set_radius(const Point& x, double radius) {
+  for (size_t j = 0; j < static_cast<size_t>(l_.n); ++j) {
+    const int jj = static_cast<int>(j);
+    const double s = l_.s_kva[j];
+    if (l_.q_only || l_.p_env_kw[j] <= 0) {
+      lp_.set_column_bounds(u(jj), 0.0, 0.0);
+    } else {
+      lp_.set_column_bounds(u(jj), std::max(-radius, -x.p_kw[j] / s),
+                            std::min(radius, (l_.p_env_kw[j] - x.p_kw[j]) / s));
+    }
+    lp_.set_column_bounds(w(jj), std::max(-radius, -1.0 - x.q_kvar[j] / s),
+                          std::min(radius, 1.0 - x.q_kvar[j] / s));
+  }
+}
+
+bool Search::solve_lp(const Point& x) {
+  for (int round = 0; round < o_.max_cut_rounds; ++round) {
+    if (!lp_.solve()) return false;
+    const double* z = lp_.solution();
+    bool cut = false;
+    for (int j = 0; j < l_.n; ++j) {
+      const size_t k = static_cast<size_t>(j);
+      const double s = l_.s_kva[k];
+      // Where this step puts the inverter, as a fraction of S. The cut is the circle's
+      // tangent at the same angle: cos a p + sin a q <= 1.
+      const double p = x.p_kw[k] / s + z[u(j)], q = x.q_kvar[k] / s + z[w(j)];
+      if (p * p + q * q <= 1.0 + 1e-12) continue;
+      const double angle = std::atan2(q, p), c = std::cos(angle), sn = std::sin(angle);
+      lp_.add_row({u(j), w(j)}, {c, sn}, -kInf, 1.0 - c * x.p_kw[k] / s - sn * x.q_kvar[k] / s);
+      cut = true;
+    }
+    if (!cut) return true;
+  }
+  return true;  // what is left outside the circle, the projection takes in
+}
+
+Point Search::candidate(const Point& x) const {
+  const double* z = lp_.solution();
+  Point y;
+  y.p_kw.resize(static_cast<size_t>(l_.n));
+  y.q_kvar.resize(static_cast<size_t>(l_.n));
+  for (int j = 0; j < l_.n; ++j) {
+    const size_t k = static_cast<size_t>(j);
+    const double s = l_.s_kva[k];
+    // The environment's projection (pv_env.cc apply_setpoints): P first, then Q.
+    const double p = std::clamp(x.p_kw[k] + s * z[u(j)], 0.0, l_.p_env_kw[k]);
+    const double q_max = std::sqrt(std::max(0.0, s * s - p * p));
+    y.p_kw[k] = l_.q_only ? l_.p_env_kw[k] : p;
+    y.q_kvar[k] = std::clamp(x.q_kvar[k] + s * z[w(j)], -q_max, q_max);
+  }
+  return y;
+}
+
+// The merit the linearized problem gives the LP's step: its objective is the change of the
+// solar terms and the whole voltage terms, so the solar terms at x are added back.
+double Search::predicted_merit(const Point& x) const {
+  double solar = 0;
+  for (size_t j = 0; j < static_cast<size_t>(l_.n); ++j) solar += l_.solar_per_kw[j] * x.p_kw[j];
+  return lp_.objective_value() + solar / l_.n;
+}
+
+double Search::step_length() const {
+  const double* z = lp_.solution();
+  double m = 0;
+  for (int c = 0; c < 2 * l_.n; ++c) m = std::max(m, std::fabs(z[c]));
+  return m;
+}
+
+StepOptimum Search::run() {
+  StepOptimum out;
+  Point x;  // MPPT at unity power factor: where every episode starts
+  x.p_kw = l_.p_env_kw;
+  x.q_kvar.assign(static_cast<size_t>(l_.n), 0.0);
+  if (!evaluate(&x)) throw Error("oracle: the power flow at MPPT did not converge");
+  out.start_reward = x.reward;
+  double radius = o_.initial_radius;
+  bool fresh = false;  // sensitivities and LP of the present x
+  out.stop_reason = "iteration limit";
+  while (out.iterations < o_.max_iterations) {
+    if (!fresh) {
+      sensitivities(x);
+      build_lp(x);
+      fresh = true;
+    }
+    set_radius(x, radius);
+    ++out.iterations;
+    if (!solve_lp(x)) {
+      out.stop_reason = "the linear program failed";
+      break;
+    }
+    const double gain = predicted_merit(x) - x.merit;
+    if (gain <= o_.stationarity_gain) {
+      out.stationary = true;
+      out.stop_reason = "stationary";
+      break;
+    }
+    const double length = step_length();
+    Point y = candidate(x);
+    const bool solved = evaluate(&y);
+    const double ratio = solved ? (y.merit - x.merit) / gain : -1.0;
+    if (ratio >= 0.1) {
+      x = std::move(y);
+      fresh = false;
+      ++out.accepted;
+      if (ratio > 0.75 && length >= 0.9 * radius) radius = std::min(2 * radius, o_.max_radius);
+      if (ratio < 0.25) radius = 0.5 * length;
+    } else {
+      radius = 0.25 * length;
+      if (radius < o_.min_radius) {
+        out.stop_reason = "trust region below its minimum";
+        break;
+      }
+    }
+  }
+  out.p_kw = x.p_kw;
+  out.q_kvar = x.q_kvar;
+  out.v_pu = x.v_pu;
+  out.reward = x.reward;
+  out.power_flows = power_flows_;
+  return out;
+}
+
+}  // namespace
+
+StepOptimum optimize_step(env::PvEnv* env, const OracleOptions& options) {
+  return Search(env, options).run();
+}
+
+}  // namespace gridrl::oracle

@@ -1,0 +1,187 @@
+// The oracle (src/oracle): on a two-bus circuit against the optimum found by hand from the
+// problem's structure; its voltages and reward re-checked by the environment's own step; never
+// below a baseline on the same episodes; the environment left as it was by its probes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "builtin_data.h"
+#include "control/baselines.h"
+#include "control/evaluate.h"
+#include "data/load_data.h"
+#include "dss/script_dir.h"
+#include "env/pv_env.h"
+#include "oracle/oracle_controller.h"
+#include "oracle/step_optimum.h"
+
+namespace gridrl::oracle {
+namespace {
+
+using env::EnvConfig;
+using env::PvEnv;
+
+// A source, a long resistive line (R/X 4, as a low-voltage cable's) and one load with a PV
+// inverter behind it.
+constexpr const char* kTwoBus = R"(Clear
+New Circuit.twobus basekV=12.47 pu=1.0 phases=3 bus1=src MVAsc3=200000 MVAsc1=200000
+New Line.cable bus1=src bus2=house phases=3 R1=8 X1=2 R0=8 X0=2 length=1 units=none
+New Load.house bus1=house phases=3 kV=12.47 kW=300 kvar=60 model=1
+Set VoltageBases=[12.47]
+CalcVoltageBases
+Solve
+)";
+
+std::shared_ptr<const data::LoadData> constant_load_data() {
+  feeders::BuiltinLoadProfile p;
+  p.load_name = "house";
+  p.p_kw.assign(28 * 24, 300.0);
+  p.q_kvar.assign(28 * 24, 60.0);
+  return std::make_shared<data::LoadData>(data::from_builtin_profiles({p}));
+}
+
+EnvConfig two_bus_config(double pv_scale) {
+  EnvConfig c;
+  c.agents = "all";
+  c.pv_scale = pv_scale;
+  c.episode_steps = 5;
+  c.delta = 0.03;
+  return c;
+}
+
+// The one-agent optimum by hand. For a given P the best Q is the one that brings V to the
+// band's edge (V falls as Q is absorbed), or all the absorption the circle leaves; the reward
+// is then a function of P alone, maximized by a fine scan refined by golden sections.
+struct HandOptimum {
+  double p_kw, q_kvar, merit;
+};
+
+HandOptimum hand_optimum(PvEnv* env, double band_pu) {
+  const double s = env->s_kva(0), p_env = env->p_env_kw(0);
+  auto voltage = [&](double p, double q) {
+    double v = 0, r = 0;
+    EXPECT_TRUE(env->probe(&p, &q, 1e-11, &v, &r));
+    return v;
+  };
+  auto best_q = [&](double p) {
+    const double q_room = std::sqrt(std::max(0.0, s * s - p * p));
+    if (voltage(p, -q_room) > 1 + band_pu) return -q_room;  // every kvar absorbed
+    if (voltage(p, 0.0) <= 1 + band_pu) return 0.0;
+    double lo = -q_room, hi = 0.0;  // V(lo) <= edge < V(hi)
+    for (int k = 0; k < 80; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (voltage(p, mid) > 1 + band_pu ? hi : lo) = mid;
+    }
+    return lo;
+  };
+  auto merit = [&](double p) {
+    const double v = voltage(p, best_q(p));
+    return std::min(band_pu - std::fabs(1 - v), 0.0) / 0.05 + env->solar_term_per_kw(0) * p;
+  };
+  double best_p = 0, best = -1e300;
+  for (int k = 0; k <= 200; ++k) {
+    const double p = p_env * k / 200.0;
+    if (merit(p) > best) best = merit(p), best_p = p;
+  }
+  double lo = std::max(0.0, best_p - p_env / 200), hi = std::min(p_env, best_p + p_env / 200);
+  for (int k = 0; k < 60; ++k) {
+    const double a = hi - 0.618 * (hi - lo), b = lo + 0.618 * (hi - lo);
+    (merit(a) >= merit(b) ? hi : lo) = merit(a) >= merit(b) ? b : a;
+  }
+  const double p = 0.5 * (lo + hi);
+  return {p, best_q(p), merit(p)};
+}
+
+TEST(Oracle, TwoBusOptimumMatchesTheHandSolvedOne) {
+  testing::ScriptDir d;
+  const std::string script = d.write("twobus.dss", kTwoBus);
+  // k 2: Q alone holds V at the edge; k 6: it cannot, and P is curtailed on the circle.
+  for (double k : {2.0, 6.0}) {
+    SCOPED_TRACE("pv scale " + std::to_string(k));
+    PvEnv env(env::FeederSpec{script}, constant_load_data(), two_bus_config(k));
+    ASSERT_EQ(env.num_agents(), 1);
+    env.reset(3);
+    OracleOptions o;
+    const StepOptimum opt = optimize_step(&env, o);
+    EXPECT_TRUE(opt.stationary) << opt.stop_reason;
+    const double band = env.config().delta - o.band_margin_pu;
+    const HandOptimum hand = hand_optimum(&env, band);
+    const double s = env.s_kva(0);
+    EXPECT_NEAR(opt.p_kw[0], hand.p_kw, 1e-6 * s);
+    EXPECT_NEAR(opt.v_pu[0], 1 + band, 1e-7);
+    EXPECT_LE(opt.p_kw[0] * opt.p_kw[0] + opt.q_kvar[0] * opt.q_kvar[0], s * s * (1 + 1e-12));
+    if (k == 6.0) {
+      EXPECT_LT(opt.p_kw[0], 0.99 * env.p_env_kw(0)) << "this case needs curtailment";
+      EXPECT_NEAR(std::hypot(opt.p_kw[0], opt.q_kvar[0]), s, 1e-6 * s) << "on the circle";
+    } else {
+      EXPECT_EQ(opt.p_kw[0], env.p_env_kw(0)) << "no curtailment where Q suffices";
+    }
+  }
+}
+
+TEST(Oracle, ItsVoltagesAndRewardAreTheEnvironmentsOwn) {
+  testing::ScriptDir d;
+  PvEnv env(env::FeederSpec{d.write("twobus.dss", kTwoBus)}, constant_load_data(),
+            two_bus_config(6.0));
+  env.reset(5);
+  OracleController oracle(&env);
+  oracle.reset(env);
+  const StepOptimum& opt = oracle.last_optimum();
+  double p = 0, q = 0;
+  oracle.act(env, &p, &q);
+  for (int t = 0; t < 3; ++t) {
+    const env::StepResult r = env.step_setpoints(&p, &q);
+    ASSERT_FALSE(r.powerflow_failed);
+    EXPECT_NEAR(env.v_pu(0), opt.v_pu[0], 1e-6);
+    EXPECT_NEAR(r.reward, opt.reward, 1e-6);
+    EXPECT_FALSE(env.violates(0));
+  }
+}
+
+TEST(Oracle, ProbesLeaveTheEnvironmentAsItWas) {
+  EnvConfig c;
+  c.agents = "6";
+  c.episode_steps = 10;
+  c.pv_scale = 4;
+  PvEnv probed(env::FeederSpec{}, testing::builtin_load_data(28), c);
+  PvEnv plain(env::FeederSpec{}, testing::builtin_load_data(28), c);
+  probed.reset(11);
+  plain.reset(11);
+  (void)optimize_step(&probed);
+  std::vector<double> actions(12, 0.3);
+  for (int t = 0; t < 4; ++t) {
+    const env::StepResult a = probed.step(actions.data()), b = plain.step(actions.data());
+    EXPECT_EQ(a.reward, b.reward);
+    EXPECT_EQ(probed.observation(), plain.observation());
+  }
+}
+
+TEST(Oracle, NoBaselineBeatsItOnTheSameEpisodes) {
+  EnvConfig c;
+  c.agents = "12";
+  c.episode_steps = 30;
+  c.pv_scale = 4;
+  c.delta = 0.02;
+  PvEnv env(env::FeederSpec{}, testing::builtin_load_data(28), c);
+  control::EvaluationOptions eo;
+  eo.episodes = 3;
+  eo.seed = 7;
+  OracleController oracle(&env);
+  const control::EvaluationResult best = control::evaluate(&env, &oracle, eo);
+  EXPECT_EQ(best.violation_fraction, 0.0);
+  EXPECT_EQ(oracle.stats().stationary, eo.episodes);
+  for (const std::string& name : control::baseline_names()) {
+    for (control::Priority pr : {control::Priority::kReactive, control::Priority::kActive}) {
+      control::BaselineOptions bo;
+      bo.priority = pr;
+      auto baseline = control::make_baseline(name, bo);
+      const control::EvaluationResult r = control::evaluate(&env, baseline.get(), eo);
+      EXPECT_GE(best.mean_episode_reward, r.mean_episode_reward - 1e-9) << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace gridrl::oracle
