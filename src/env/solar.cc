@@ -1,5 +1,6 @@
 #include "env/solar.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace gridrl::env {
@@ -24,12 +25,29 @@ double elevation(double day_of_year, double solar_hour, double latitude_deg) {
                    std::cos(lat) * std::cos(declination) * std::cos(hour_angle));
 }
 
+// The year's highest intensity: solar noon on the day the sun stands highest. North of the
+// tropics that is the June solstice (day 172); in the tropics and the south it is not, and
+// normalising by June's noon there gave irradiance above 1 (p_env above the PV's rating).
+// A year of noons is ~365 x 0.2 us: kept per thread for the latitude last asked (one per run).
+double yearly_peak_intensity(double latitude_deg) {
+  thread_local double cached_latitude_deg = std::nan("");
+  thread_local double cached_peak = 0;
+  if (latitude_deg == cached_latitude_deg) return cached_peak;
+  double peak = 0;
+  for (int day = 1; day <= 365; ++day) {
+    peak = std::max(peak, intensity(elevation(day, 12.0, latitude_deg)));
+  }
+  cached_latitude_deg = latitude_deg;
+  cached_peak = peak;
+  return peak;
+}
+
 }  // namespace
 
 double clear_sky_irradiance(int hour_of_year, double latitude_deg) {
   const double day = std::floor(hour_of_year / 24.0) + 1.0;
   const double solar_hour = (hour_of_year % 24) + 0.5;  // middle of the hour
-  const double peak = intensity(elevation(172.0, 12.0, latitude_deg));
+  const double peak = yearly_peak_intensity(latitude_deg);
   if (peak <= 0) return 0.0;
   return intensity(elevation(day, solar_hour, latitude_deg)) / peak;
 }

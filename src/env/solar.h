@@ -1,6 +1,6 @@
 // A clear-sky irradiance shape for the `solar` scenario mode: the sun's elevation from the
 // day of year and hour at a latitude, and a simple air-mass attenuation (Meinel), normalised
-// so that solar noon at the June solstice gives 1.
+// so that the year's highest sun (solar noon at the June solstice north of the tropics) gives 1.
 #pragma once
 
 namespace gridrl::env {
