@@ -90,8 +90,8 @@ std::unique_ptr<control::Controller> make_controller(CLI::App* cmd, EvaluateOpti
 void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, int episodes) {
   std::printf("controller               %s (%d agents, %d episodes of %d steps)\n",
               r.controller.c_str(), r.agents, episodes, c.episode_steps);
-  std::printf("settings                 scenario %s, k %.3g, delta %.3g, mu %.3g%s\n",
-              env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu,
+  std::printf("settings                 scenario %s, k %.3g, R %.4g, delta %.3g, mu %.3g%s\n",
+              env::scenario_name(c.scenario), c.pv_scale, c.inverter_ratio, c.delta, c.mu,
               c.q_only ? ", Q only (P at MPPT)" : "");
   std::printf("mean episode reward      %.4f\n", r.mean_episode_reward);
   std::printf(

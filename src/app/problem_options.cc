@@ -26,9 +26,15 @@ void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p) {
       ->capture_default_str()
       ->check(real_between(0, 0.5, "the half-width of the voltage band 1 +- delta, pu"));
   cmd->add_option("--pv-scale", c->pv_scale,
-                  "k: p_env ~ U[0, k x load]; inverters sized S = k Pmax / 0.9")
+                  "k: p_env ~ U[0, k x load]; the PV's rated power p_rated = k Pmax (Pmax: the "
+                  "load's peak)")
       ->capture_default_str()
       ->check(real_between(0, HUGE_VAL, "k, PV size as a multiple of the load"));
+  cmd->add_option("--inverter-ratio", c->inverter_ratio,
+                  "R: inverters sized S = R p_rated (default 1/0.9: S = k Pmax / 0.9); R >= 1 "
+                  "so that S covers the largest p_env")
+      ->default_str("1/0.9")
+      ->check(real_at_least(1, "R = S / p_rated: S must cover the largest p_env, p_rated"));
   cmd->add_option_function<std::string>(
          "--scenario", [c](const std::string& v) { c->scenario = env::parse_scenario(v); },
          "paper: p_env ~ U[0, k x]; solar: rating x clear-sky irradiance x clouds")

@@ -42,7 +42,7 @@ class Curves : public Controller {
       const double s = env.s_kva(i);
       const double v = env.v_pu(i);
       double p = env.p_env_kw(i);
-      if (vw_) p = std::min(p, volt_watt_p_pu(o_.volt_watt, v) * 0.9 * s);  // rated P = 0.9 S
+      if (vw_) p = std::min(p, volt_watt_p_pu(o_.volt_watt, v) * env.p_rated_kw(i));
       double q = vv_ ? volt_var_q_pu(o_.volt_var, v) * s : 0.0;
       limit(o_.priority, s, &p, &q);
       p_kw[i] = p;

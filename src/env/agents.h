@@ -24,7 +24,8 @@ struct Agent {
   int load_injection = -1;  // the load's injection in the power flow
   int pv_injection = -1;    // the inverter's injection (same nodes as the load)
   double peak_load_kw = 0;  // annual peak of the load's data
-  double s_kva = 0;         // inverter rating S = k Pmax / 0.9
+  double p_rated_kw = 0;    // the PV's rated power k Pmax: the largest p_env
+  double s_kva = 0;         // inverter rating S = R p_rated (R: --inverter-ratio)
   double mu = 0.1;
   VoltageMeasure measure = VoltageMeasure::kMeanPhase;
   int phases = 1;

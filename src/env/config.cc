@@ -1,5 +1,8 @@
 #include "env/config.h"
 
+#include <cmath>
+#include <sstream>
+
 #include "common/error.h"
 #include "common/strings.h"
 
@@ -12,6 +15,13 @@ bool EnvConfig::IsValid(std::string* error) const {
   };
   if (!(delta > 0 && delta < 0.5)) return fail("delta must be in (0, 0.5) pu");
   if (!(pv_scale > 0)) return fail("pv-scale (k) must be positive");
+  if (!(inverter_ratio >= 1 && std::isfinite(inverter_ratio))) {
+    std::ostringstream why;
+    why << "inverter-ratio (R = S / p_rated) must be a finite number >= 1 so that the "
+           "inverter's S covers the largest p_env (the PV's rated power), not "
+        << inverter_ratio;
+    return fail(why.str());
+  }
   if (!(mu >= 0)) return fail("mu must be >= 0");
   for (const auto& [name, m] : mu_per_load) {
     if (!(m >= 0)) return fail("mu for " + name + " must be >= 0");

@@ -11,7 +11,7 @@ namespace gridrl::env {
 
 enum class ScenarioMode {
   kPaper,  // p_env ~ U[0, k x] with x the bus's load that hour (the paper)
-  kSolar,  // p_env = 0.9 S x clear-sky irradiance(hour, day) x cloud factor (beyond the paper)
+  kSolar,  // p_env = p_rated x clear-sky irradiance(hour, day) x cloud factor (beyond the paper)
 };
 
 // Which hours of the load data episodes are drawn from. The year's days (day d = hours
@@ -20,12 +20,17 @@ enum class ScenarioMode {
 // and weekday is in both; a policy judged on test hours never saw them in training.
 enum class HourSet { kAll, kTrain, kTest };
 
+// S / p_rated before --inverter-ratio existed (S = k Pmax / 0.9): the default.
+constexpr double kDefaultInverterRatio = 1.0 / 0.9;
+
 struct EnvConfig {
   std::string agents = "all";  // "all", a count ("16": see agents.h), or "load_a,load_b,..."
   double mu = 0.1;             // weight of the solar-power reward R_P
   std::map<std::string, double> mu_per_load;  // overrides of mu by load name (lower case)
   double delta = 0.03;                        // voltages inside 1 +- delta earn no penalty, pu
-  double pv_scale = 2.0;  // k: p_env ~ U[0, k x]; inverters sized S = k Pmax / 0.9
+  double pv_scale = 2.0;  // k: p_env ~ U[0, k x]; the PV's rated power p_rated = k Pmax
+  // R: inverters sized S = R p_rated; R >= 1 so that S covers the largest p_env (= p_rated).
+  double inverter_ratio = kDefaultInverterRatio;
   ScenarioMode scenario = ScenarioMode::kPaper;
   int episode_steps = 100;         // 10 ms steps: one second per episode
   double dp_max_frac = 0.09;       // largest P setpoint change per step, fraction of S

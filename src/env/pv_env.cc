@@ -20,6 +20,21 @@ std::unique_ptr<session::Session> load_session(const FeederSpec& feeder) {
   return session;
 }
 
+// The PV's rated power p_rated = k Pmax and the inverter's S = R p_rated. The default R keeps
+// the arithmetic from before R was an option (S = k Pmax / 0.9, rated P = 0.9 S): R x k Pmax
+// and k Pmax round differently from those in the last bit for many loads, and default runs
+// must reproduce earlier results bit for bit.
+void size_inverter(const EnvConfig& config, Agent* agent) {
+  const double largest_p_env_kw = config.pv_scale * agent->peak_load_kw;
+  if (config.inverter_ratio == kDefaultInverterRatio) {
+    agent->s_kva = largest_p_env_kw / 0.9;
+    agent->p_rated_kw = 0.9 * agent->s_kva;
+  } else {
+    agent->p_rated_kw = largest_p_env_kw;
+    agent->s_kva = config.inverter_ratio * agent->p_rated_kw;
+  }
+}
+
 }  // namespace
 
 PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
@@ -97,7 +112,7 @@ void PvEnv::build_agents() {
     a.load_index = k;
     a.load_injection = load_injection_[k];
     a.peak_load_kw = series_[k]->peak_p_kw();
-    a.s_kva = config_.pv_scale * a.peak_load_kw / 0.9;
+    size_inverter(config_, &a);
     a.mu = config_.mu_for(a.load_name);
     a.pv_injection = pf.add_injection_like_load(k);
     setup_measure(pf, &a);
@@ -141,7 +156,7 @@ void PvEnv::sample_p_env() {
       const double x = std::max(0.0, load_p_kw(static_cast<int>(i)));
       p_env_kw_[i] = rng_.uniform(0.0, config_.pv_scale * x);
     } else {
-      p_env_kw_[i] = 0.9 * agents_[i].s_kva * irradiance;
+      p_env_kw_[i] = agents_[i].p_rated_kw * irradiance;
     }
   }
 }
@@ -160,7 +175,7 @@ bool PvEnv::solve_state() {
 
 void PvEnv::update_observation() {
   for (size_t i = 0; i < agents_.size(); ++i) {
-    observation_[2 * i] = p_kw_[i] / (0.9 * agents_[i].s_kva) - 1.0;
+    observation_[2 * i] = p_kw_[i] / agents_[i].p_rated_kw - 1.0;
     observation_[2 * i + 1] = (1.0 - v_pu_[i]) / 0.05;
   }
 }
@@ -277,7 +292,7 @@ double PvEnv::voltage_term(size_t i) const {
 }
 
 double PvEnv::solar_term(size_t i) const {
-  return agents_[i].mu * (p_kw_[i] / (0.9 * agents_[i].s_kva));
+  return agents_[i].mu * (p_kw_[i] / agents_[i].p_rated_kw);
 }
 
 double PvEnv::agent_reward_now(int i) const {

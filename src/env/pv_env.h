@@ -62,6 +62,7 @@ class PvEnv {
   double q_kvar(int i) const { return q_kvar_[static_cast<size_t>(i)]; }
   double p_env_kw(int i) const { return p_env_kw_[static_cast<size_t>(i)]; }
   double s_kva(int i) const { return agents_[static_cast<size_t>(i)].s_kva; }
+  double p_rated_kw(int i) const { return agents_[static_cast<size_t>(i)].p_rated_kw; }
   double load_p_kw(int i) const;
   int hour() const { return hour_; }
   int steps_taken() const { return t_; }

@@ -32,6 +32,7 @@ void visit_problem(ProblemSettings& p, Field field) {
   field("mu_per_load", c.mu_per_load);
   field("delta", c.delta);
   field("pv_scale", c.pv_scale);
+  field("inverter_ratio", c.inverter_ratio);  // absent before it was an option: the default
   field("scenario", c.scenario);
   field("q_only", c.q_only);
   field("episode_steps", c.episode_steps);

@@ -117,6 +117,25 @@ TEST_F(CliPolicy, EvaluateTakesThePolicysSettings) {
   EXPECT_EQ(r.err, "");
 }
 
+TEST(CliInverterRatio, ReachesPolicyJsonAndEvaluateAndBadValuesAreErrors) {
+  ScriptDir d;
+  CliRun r = run_cli(d, "train --inverter-ratio 1.05 --iterations 1 --quiet --out run" + kTiny);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file(d.path("run/policy.json"))["problem"]["inverter_ratio"], 1.05);
+  r = run_cli(d, "evaluate --controller policy:run --episodes 1 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(last_json_line(r.out)["inverter_ratio"], 1.05);
+  r = run_cli(d, "evaluate --episodes 1 --inverter-ratio 1 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(last_json_line(r.out)["inverter_ratio"], 1.0);
+  for (const char* bad : {"0.9", "nan", "inf"}) {
+    r = run_cli(d, std::string("evaluate --episodes 1 --inverter-ratio ") + bad);
+    EXPECT_TRUE(one_line_error(r)) << bad;
+    EXPECT_TRUE(has(r.err, "inverter-ratio")) << r.err;
+    EXPECT_TRUE(has(r.err, "largest p_env")) << r.err;
+  }
+}
+
 TEST_F(CliPolicy, ResumeKeepsTheRunsSettingsAndContinuesToItsTarget) {
   // Resume to 2 iterations: the run's k, delta, q-only and steps per update are kept.
   CliRun r = run_cli(d_, "train --resume run --iterations 2 --quiet");

@@ -35,14 +35,16 @@ TEST(PvEnv, ObservationAndRewardMatchTheirDefinitions) {
     // Inverters start at MPPT, unity power factor.
     EXPECT_DOUBLE_EQ(env.p_kw(i), env.p_env_kw(i));
     EXPECT_DOUBLE_EQ(env.q_kvar(i), 0.0);
-    // Sizing: S = k Pmax / 0.9 and p_env <= k x <= 0.9 S.
+    // Default sizing: S = k Pmax / 0.9, rated P = 0.9 S, and p_env <= k x <= 0.9 S.
+    const double p_rated = env.p_rated_kw(i);
     EXPECT_NEAR(s, 2.0 * env.agents()[static_cast<size_t>(i)].peak_load_kw / 0.9, 1e-9);
-    EXPECT_LE(env.p_env_kw(i), 0.9 * s + 1e-9);
+    EXPECT_NEAR(p_rated, 0.9 * s, 1e-9);
+    EXPECT_LE(env.p_env_kw(i), p_rated + 1e-9);
     EXPECT_LE(env.p_env_kw(i), 2.0 * env.load_p_kw(i) + 1e-9);
-    EXPECT_NEAR(env.observation()[2 * i], env.p_kw(i) / (0.9 * s) - 1.0, 1e-12);
+    EXPECT_NEAR(env.observation()[2 * i], env.p_kw(i) / p_rated - 1.0, 1e-12);
     EXPECT_NEAR(env.observation()[2 * i + 1], (1.0 - env.v_pu(i)) / 0.05, 1e-12);
     const double r_v = std::min(0.03 - std::fabs(1.0 - env.v_pu(i)), 0.0) / 0.05;
-    expected_reward += r_v + 0.1 * env.p_kw(i) / (0.9 * s);
+    expected_reward += r_v + 0.1 * env.p_kw(i) / p_rated;
   }
   EXPECT_NEAR(env.reward_now(), expected_reward / env.num_agents(), 1e-12);
 }

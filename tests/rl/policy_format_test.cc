@@ -24,6 +24,7 @@ TEST(PolicyFormat, PolicySavedInVersion1LoadsAndActsAsWhenSaved) {
   EXPECT_EQ(s.ppo.reward, RewardMode::kLocal);
   EXPECT_EQ(s.problem.config.hours, env::HourSet::kTrain);
   EXPECT_EQ(s.problem.config.pv_scale, 6);
+  EXPECT_EQ(s.problem.config.inverter_ratio, env::kDefaultInverterRatio);  // no key: S = k Pmax/0.9
   EXPECT_EQ(s.problem.config.episode_steps, 8);
   EXPECT_TRUE(s.problem.feeder.builtin());
   ASSERT_EQ(policy.load_names().size(), 6u);
@@ -46,15 +47,18 @@ TEST(PolicyFormat, FieldsAbsentFromOlderFilesReadAsTheyWereThen) {
   s.ppo.neighbor_weight = 0.5;
   s.ppo.autograd_update = true;
   s.problem.config.hours = env::HourSet::kTrain;
+  s.problem.config.inverter_ratio = 1.05;
   s.target_iterations = 40;
   nlohmann::json j = to_json(s, PolicyFacts{});
   // The fields added after the first policies were written.
   j.erase("target_iterations");
   j["problem"].erase("hours");
+  j["problem"].erase("inverter_ratio");
   for (const char* key : {"reward", "neighbor_weight", "autograd_update"}) j["ppo"].erase(key);
   const TrainSettings old = settings_from_json(j, "old/policy.json");
   EXPECT_EQ(old.target_iterations, 0);
   EXPECT_EQ(old.problem.config.hours, env::HourSet::kAll);
+  EXPECT_EQ(old.problem.config.inverter_ratio, 1.0 / 0.9);
   EXPECT_EQ(old.ppo.reward, RewardMode::kGlobal);  // the only reward there was
   EXPECT_EQ(old.ppo.neighbor_weight, 0.0);
   EXPECT_FALSE(old.ppo.autograd_update);
