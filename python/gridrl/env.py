@@ -26,7 +26,7 @@ def problem_settings(model=None, loads=None, agents="all", delta=0.03, pv_scale=
                 "agents": str(agents), "delta": float(delta), "pv_scale": float(pv_scale),
                 "mu": float(mu), "scenario": scenario, "q_only": bool(q_only),
                 "episode_steps": int(episode_steps), "hours": hours}
-    known = {"mu_per_load", "dp_max_frac", "dq_max_frac", "failure_penalty",
+    known = {"inverter_ratio", "mu_per_load", "dp_max_frac", "dq_max_frac", "failure_penalty",
              "settle_regulators", "latitude_deg", "cloud_min", "tolerance_pu", "max_iterations"}
     unknown = sorted(set(more) - known)
     if unknown:
@@ -64,6 +64,7 @@ class VectorEnv:
         self.n_agents = self._env.num_agents
         self.agent_names = list(self._env.agent_names)
         self.s_kva = self._env.s_kva
+        self.p_rated_kw = self._env.p_rated_kw  # the PV's rated power k Pmax, the largest p_env
         shape = (self.n_agents, 2)
         self.single_observation_space = Box(-np.inf, np.inf, shape, np.float64)
         self.single_action_space = Box(-1.0, 1.0, shape, np.float64)

@@ -183,6 +183,12 @@ class VectorEnv {
     return out;
   }
 
+  Doubles p_rated_kw() const {
+    Doubles out(num_agents());
+    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = envs_.front()->p_rated_kw(i);
+    return out;
+  }
+
   std::string settings_json() const { return problem::to_json(settings_).dump(); }
 
  private:
@@ -330,6 +336,7 @@ void register_vector_env(py::module_& m) {
       .def_property_readonly("num_agents", &VectorEnv::num_agents)
       .def_property_readonly("agent_names", &VectorEnv::agent_names)
       .def_property_readonly("s_kva", &VectorEnv::s_kva)
+      .def_property_readonly("p_rated_kw", &VectorEnv::p_rated_kw)
       .def_property_readonly("settings_json", &VectorEnv::settings_json);
   py::class_<CppStepper>(m, "_CppStepper")
       .def(py::init<const std::string&, std::uint64_t>(), py::arg("settings_json"),

@@ -177,6 +177,17 @@ def test_bad_settings_raise(tmp_path):
         gridrl.VectorEnv(num_envs=0)
     with pytest.raises(TypeError, match="unknown environment setting"):
         gridrl.VectorEnv(pv_sacle=3)
+    with pytest.raises(gridrl.Error, match="inverter-ratio"):
+        gridrl.VectorEnv(inverter_ratio=0.9)
+
+
+def test_inverter_ratio_sizes_s_from_the_rated_power():
+    default = gridrl.VectorEnv(**SMALL)
+    sized = gridrl.VectorEnv(inverter_ratio=1.05, **SMALL)
+    assert json.loads(sized._env.settings_json)["inverter_ratio"] == 1.05
+    assert np.allclose(sized.p_rated_kw, default.p_rated_kw, rtol=1e-15)
+    assert np.array_equal(sized.s_kva, 1.05 * sized.p_rated_kw)
+    assert np.allclose(default.s_kva, default.p_rated_kw / 0.9, rtol=1e-15)
 
 
 def test_iowa240_all_agents():
