@@ -65,14 +65,19 @@ Property<T> vsource_z(const char* name, double Vsource::*field, Vsource::ZSpec s
           }};
 }
 
-// Reads numbers from `file=name` (one or more per line, commas or spaces); relative to the
-// script's directory.
-std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
+// The file `file=name` names, relative to the script's directory.
+std::string number_file_path(const std::string& spec, const PropContext& c) {
   std::string path = trim(spec.substr(spec.find('=') + 1));
   for (char& ch : path) {
     if (ch == '\\') ch = '/';
   }
   if (!path.empty() && path[0] != '/') path = c.directory + "/" + path;
+  return path;
+}
+
+// Reads numbers from `file=name` (one or more per line, commas or spaces).
+std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
+  const std::string path = number_file_path(spec, c);
   std::error_code ec;
   // Only regular files: /dev/zero or a FIFO would never end.
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -106,6 +111,13 @@ std::vector<double> shape_values(const Param& p, const char* what, PropContext& 
     return read_number_file(v, c);
   }
   return to_doubles(p, what, c.where);
+}
+
+// mult (pmult, csvfile): the values and where they came from, for the load data's messages.
+void set_mult(LoadShape& o, const Param& p, const char* what, PropContext& c) {
+  o.mult = shape_values(p, what, c);
+  const std::string v = trim(p.value);
+  o.mult_source = istarts_with(v, "file") ? number_file_path(v, c) : std::string();
 }
 
 }  // namespace
@@ -300,6 +312,7 @@ const PropertyTable<Load>& load_properties() {
          const double pf = to_double(p, "pf", c.where);
          if (pf == 0 || std::fabs(pf) > 1) throw Error(c.where, "pf must be in [-1, 1], not 0");
          o.pf = pf;  // does not change which pair defines the load
+         o.pf_given = true;
        }},
       {"model",
        [](Load& o, const Param& p, PropContext& c) {
@@ -320,6 +333,7 @@ const PropertyTable<Load>& load_properties() {
        [](Load& o, const Param& p, PropContext& c) {
          o.kvar = to_double(p, "kvar", c.where);
          o.spec = Load::Spec::kKwKvar;
+         o.pf_given = false;  // as OpenDSS's kvar clears PFSpecified
        }},
       no_effect<Load>("rneut"),
       no_effect<Load>("xneut"),
@@ -520,14 +534,17 @@ const PropertyTable<LoadShape>& loadshape_properties() {
   static const PropertyTable<LoadShape> table = {
       int_prop<LoadShape>("npts", &LoadShape::npts),
       real_prop<LoadShape>("interval", &LoadShape::interval_h),
-      {"mult",
-       [](LoadShape& o, const Param& p, PropContext& c) { o.mult = shape_values(p, "mult", c); }},
+      {"mult", [](LoadShape& o, const Param& p, PropContext& c) { set_mult(o, p, "mult", c); }},
       {"hour",
        [](LoadShape& o, const Param& p, PropContext& c) { o.hours = shape_values(p, "hour", c); }},
       no_effect<LoadShape>("mean"),
       no_effect<LoadShape>("stddev"),
-      {"csvfile", [](LoadShape& o, const Param& p,
-                     PropContext& c) { o.mult = read_number_file("file=" + p.value, c); }},
+      {"csvfile",
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         Param file = p;
+         file.value = "file=" + p.value;
+         set_mult(o, file, "csvfile", c);
+       }},
       {"sngfile",
        [](LoadShape&, const Param&, PropContext& c) {
          throw Error(c.where, "LoadShape sngfile (binary) is not supported");
@@ -552,8 +569,7 @@ const PropertyTable<LoadShape>& loadshape_properties() {
        }},
       no_effect<LoadShape>("pbase"),
       no_effect<LoadShape>("qbase"),
-      {"pmult",
-       [](LoadShape& o, const Param& p, PropContext& c) { o.mult = shape_values(p, "pmult", c); }},
+      {"pmult", [](LoadShape& o, const Param& p, PropContext& c) { set_mult(o, p, "pmult", c); }},
       no_effect<LoadShape>("pqcsvfile"),
       no_effect<LoadShape>("memorymapping"),
   };

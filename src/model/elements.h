@@ -174,6 +174,7 @@ struct ShuntDevice : ElementCommon {
 struct Load : ShuntDevice {
   double kw = 10, kvar = 5.0;
   double pf = 0.88;
+  bool pf_given = false;  // pf set after any kvar: OpenDSS's PFSpecified (useactual shapes' Q)
   double kva = 0;
   // Which pair defines the load (the last of pf / kvar / kVA given wins, as in OpenDSS).
   enum class Spec { kKwPf, kKwKvar, kKvaPf } spec = Spec::kKwPf;
@@ -233,10 +234,11 @@ struct CapControl : ElementCommon {
 };
 
 struct LoadShape : ElementCommon {
-  int npts = 0;
-  double interval_h = 1.0;
+  int npts = 0;             // 0: not given
+  double interval_h = 1.0;  // 0: variable interval (`hour` gives each point's time)
   std::vector<double> mult, qmult, hours;
-  bool use_actual = false;
+  std::string mult_source;  // the data file mult was read from; empty for inline values
+  bool use_actual = false;  // mult (and qmult) are kW (kvar), not multipliers of the load's
 };
 
 // Classes parsed for completeness that do not change a snapshot power flow.
