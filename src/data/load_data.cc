@@ -360,7 +360,7 @@ void check_options(const LoadDataOptions& options) {
 void log_summary(const LoadData& data, const LoadDataOptions& options) {
   char note[320];
   std::snprintf(note, sizeof note, "load data %s: %zu loads x %d h from %zu files",
-                data.source.c_str(), data.loads.size(), data.hours, data.files_read.size());
+                data.source.c_str(), data.loads.size(), data.rows, data.files_read.size());
   std::string message = note;
   if (data.synthesized_loads() > 0) {
     std::snprintf(note, sizeof note,
@@ -413,7 +413,7 @@ LoadData read_load_index(const std::string& index_csv_path, const LoadDataOption
   for (const IndexEntry& entry : entries) {
     data.loads.push_back(read_series(entry, options, index_csv_path, &cache));
   }
-  data.hours = cache.hours();
+  data.rows = cache.hours();
   data.files_read = cache.files_read();
   log_summary(data, options);
   return data;
@@ -424,14 +424,14 @@ LoadData from_builtin_profiles(const std::vector<feeders::BuiltinLoadProfile>& p
   if (profiles.empty()) throw Error(where, "no load profiles");
   LoadData data;
   data.source = where.file;
-  data.hours = static_cast<int>(profiles.front().p_kw.size());
+  data.rows = static_cast<int>(profiles.front().p_kw.size());
   for (const feeders::BuiltinLoadProfile& profile : profiles) {
-    if (static_cast<int>(profile.p_kw.size()) != data.hours ||
+    if (static_cast<int>(profile.p_kw.size()) != data.rows ||
         profile.q_kvar.size() != profile.p_kw.size()) {
       throw Error(where, "profile of " + in_quotes(profile.load_name) + " has " +
                              std::to_string(profile.p_kw.size()) + " P and " +
                              std::to_string(profile.q_kvar.size()) + " Q hours, expected " +
-                             std::to_string(data.hours));
+                             std::to_string(data.rows));
     }
     if (data.find(profile.load_name)) {
       throw Error(where, "load " + in_quotes(profile.load_name) + " is listed twice");
@@ -442,7 +442,7 @@ LoadData from_builtin_profiles(const std::vector<feeders::BuiltinLoadProfile>& p
     series.q_kvar = profile.q_kvar;
     data.loads.push_back(std::move(series));
   }
-  if (data.hours == 0) throw Error(where, "load profiles are empty");
+  if (data.rows == 0) throw Error(where, "load profiles are empty");
   return data;
 }
 

@@ -1,5 +1,6 @@
-// Hourly load data of a feeder's OpenDSS Loads: the ISU 240-node year of 2017, or the built-in
-// feeder's synthetic profiles.
+// Load data of a feeder's OpenDSS Loads, one row per time step: the ISU 240-node year of 2017
+// (hourly), the built-in feeder's synthetic profiles (hourly), or a script's own LoadShapes
+// (load_shapes.h; any fixed interval, e.g. the European LV case's 1-minute day).
 //
 // read_load_index() reads an index CSV (columns by header name, any order, extra columns
 // ignored):
@@ -27,10 +28,10 @@
 
 namespace gridrl::data {
 
-// One OpenDSS Load's hourly demand.
+// One OpenDSS Load's demand, one value per row of its LoadData.
 struct LoadSeries {
   std::string load_name;        // lower-case, as the Load is named in the feeder ("load_1003")
-  std::vector<double> p_kw;     // hour h = row h (0-based); >= 0
+  std::vector<double> p_kw;     // row r (0-based) covers minutes [r, r + 1) x minutes_per_row
   std::vector<double> q_kvar;   // same length
   bool q_synthesized = false;   // true where Q came from the ISU rule (any hour)
   int q_synthesized_hours = 0;  // how many hours of q_kvar were synthesized
@@ -39,8 +40,10 @@ struct LoadSeries {
 };
 
 struct LoadData {
-  std::vector<LoadSeries> loads;        // in the index's order
-  int hours = 0;                        // rows per series (8760 for the Iowa data)
+  std::vector<LoadSeries> loads;  // in the index's order
+  int rows = 0;                   // rows per series (8760 for the Iowa data)
+  double minutes_per_row = 60;    // time step of a row: 60 for ISU and built-in data
+  // Row 0 starts at midnight, January 1st (the solar scenario's clock and the day split).
   std::string source;                   // file it came from, for messages and reports
   std::vector<std::string> files_read;  // data files read (each once), in first-use order
 

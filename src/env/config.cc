@@ -1,5 +1,7 @@
 #include "env/config.h"
 
+#include <cmath>
+
 #include "common/error.h"
 #include "common/strings.h"
 
@@ -55,12 +57,16 @@ const char* hour_set_name(HourSet set) {
   return "?";
 }
 
-std::vector<int> hours_in_set(HourSet set, int hours) {
+std::vector<int> hours_in_set(HourSet set, int rows, double minutes_per_row) {
+  constexpr double kMinutesPerDay = 24 * 60;
+  // Short data have no fifth day; their hours are the units split instead.
+  const bool by_day = rows * minutes_per_row >= kTestDayPeriod * kMinutesPerDay;
+  const double unit_minutes = by_day ? kMinutesPerDay : 60.0;
   std::vector<int> out;
-  for (int h = 0; h < hours; ++h) {
-    const int day = h / 24;
-    const bool test = day % kTestDayPeriod == kTestDayPeriod - 1;
-    if (set == HourSet::kAll || (set == HourSet::kTest) == test) out.push_back(h);
+  for (int r = 0; r < rows; ++r) {
+    const long long unit = static_cast<long long>(std::floor(r * minutes_per_row / unit_minutes));
+    const bool test = unit % kTestDayPeriod == kTestDayPeriod - 1;
+    if (set == HourSet::kAll || (set == HourSet::kTest) == test) out.push_back(r);
   }
   return out;
 }

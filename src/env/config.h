@@ -14,10 +14,12 @@ enum class ScenarioMode {
   kSolar,  // p_env = 0.9 S x clear-sky irradiance(hour, day) x cloud factor (beyond the paper)
 };
 
-// Which hours of the load data episodes are drawn from. The year's days (day d = hours
-// 24d .. 24d + 23, d from 0) are split once and for all: every fifth day (d % 5 == 4: the
-// 5th, 10th, ... day of the data) is a test day, the others are training days. Every season
-// and weekday is in both; a policy judged on test hours never saw them in training.
+// Which rows of the load data episodes are drawn from (a row is an hour of the ISU data, a
+// minute of the European LV case's). The data's days (day d = hours 24d .. 24d + 23, d from 0)
+// are split once and for all: every fifth day (d % 5 == 4: the 5th, 10th, ... day of the
+// data) is a test day, the others are training days. Every season and weekday is in both; a
+// policy judged on test hours never saw them in training. Data spanning fewer than five days
+// are split by their hours the same way instead: hour h is a test hour when h % 5 == 4.
 enum class HourSet { kAll, kTrain, kTest };
 
 struct EnvConfig {
@@ -46,9 +48,9 @@ struct EnvConfig {
 ScenarioMode parse_scenario(const std::string& text);
 HourSet parse_hour_set(const std::string& text);  // all | train | test; throws Error
 const char* hour_set_name(HourSet set);
-// The hours of `set` among `hours` hours of data, ascending. kAll: every hour. Data shorter
-// than five days have no test day: kTrain is then every hour and kTest is empty.
-std::vector<int> hours_in_set(HourSet set, int hours);
+// The rows of `set` among `rows` rows of `minutes_per_row` minutes each, ascending. kAll:
+// every row. A row belongs to the day (hour) its first minute is in.
+std::vector<int> hours_in_set(HourSet set, int rows, double minutes_per_row = 60);
 constexpr int kTestDayPeriod = 5;  // day d is a test day when d % 5 == 4
 const char* scenario_name(ScenarioMode mode);
 

@@ -10,6 +10,9 @@
 // loop. The pass starts from the script's own solved state. It is deterministic, and an
 // episode depends only on its hour, never on the episodes before it.
 //
+// The "hours" are the data's rows: with 1-minute data (the European LV case) the pass settles
+// 1440 rows in order, each from the row before, which costs one controls solve per row.
+//
 // Only the elements a RegControl or CapControl can move are recorded.
 #pragma once
 

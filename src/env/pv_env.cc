@@ -27,13 +27,15 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
     : config_(config), data_(std::move(data)) {
   std::string why;
   if (!config_.IsValid(&why)) throw Error("environment settings: " + why);
-  if (!data_ || data_->hours <= 0) throw Error("environment: no load data");
-  episode_hours_ = hours_in_set(config_.hours, data_->hours);
+  if (!data_ || data_->rows <= 0) throw Error("environment: no load data");
+  episode_hours_ = hours_in_set(config_.hours, data_->rows, data_->minutes_per_row);
   if (episode_hours_.empty()) {
-    throw Error("environment: the load data " + data_->source + " have " +
-                std::to_string(data_->hours) + " hours, too few for a " +
-                hour_set_name(config_.hours) + " set (test days are every " +
-                std::to_string(kTestDayPeriod) + "th day; use --hours all)");
+    char rows[64];
+    std::snprintf(rows, sizeof rows, "%d rows of %g min", data_->rows, data_->minutes_per_row);
+    throw Error("environment: the load data " + data_->source + " have " + rows +
+                ", too few for a " + hour_set_name(config_.hours) +
+                " set (test days, or test hours of data shorter than 5 days, are every " +
+                std::to_string(kTestDayPeriod) + "th; use --hours all)");
   }
   session_ = load_session(feeder);
   solve_options_.tolerance = config_.tolerance_pu;
@@ -48,7 +50,7 @@ PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> dat
       powerflow::PowerFlow& pf = session_->powerflow();
       for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);
       HourlyControls h = settle_hours_in_order(
-          &pf, &circuit, controlled_, data_->hours, [&](int hour) { set_hour_loads(hour); },
+          &pf, &circuit, controlled_, data_->rows, [&](int hour) { set_hour_loads(hour); },
           solve_options_);
       apply_control_state(initial_state_, controlled_, &circuit, &pf);
       return h;
@@ -131,11 +133,16 @@ void PvEnv::set_hour_loads(int hour) {
   }
 }
 
+double PvEnv::row_middle_hours() const {
+  return (hour_ + 0.5) * data_->minutes_per_row / 60.0;  // exactly hour_ + 0.5 for hourly data
+}
+
 void PvEnv::sample_p_env() {
-  const double irradiance = config_.scenario == ScenarioMode::kSolar
-                                ? clear_sky_irradiance(hour_ % 8760, config_.latitude_deg) *
-                                      rng_.uniform(config_.cloud_min, 1.0)
-                                : 0.0;
+  const double irradiance =
+      config_.scenario == ScenarioMode::kSolar
+          ? clear_sky_irradiance_at(row_middle_hours(), config_.latitude_deg) *
+                rng_.uniform(config_.cloud_min, 1.0)
+          : 0.0;
   for (size_t i = 0; i < agents_.size(); ++i) {
     if (config_.scenario == ScenarioMode::kPaper) {
       const double x = std::max(0.0, load_p_kw(static_cast<int>(i)));

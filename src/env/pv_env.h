@@ -1,6 +1,7 @@
 // The control problem (docs/problem.md) on a real feeder: one PV inverter per agent bus,
 // local state, incremental (integral-controller) actions, one-step setpoint delay, the
-// system-wide reward, 100-step episodes on a randomly drawn hour of load data.
+// system-wide reward, 100-step episodes on a randomly drawn row of load data (an hour of the
+// hourly data).
 //
 //   PvEnv env(feeder, data, config);
 //   env.reset(seed);                   // draws an hour and p_env, settles regulators
@@ -63,7 +64,7 @@ class PvEnv {
   double p_env_kw(int i) const { return p_env_kw_[static_cast<size_t>(i)]; }
   double s_kva(int i) const { return agents_[static_cast<size_t>(i)].s_kva; }
   double load_p_kw(int i) const;
-  int hour() const { return hour_; }
+  int hour() const { return hour_; }  // the episode's row of the load data (an hour if hourly)
   int steps_taken() const { return t_; }
   long long powerflow_failures() const { return failures_; }
   bool last_step_failed() const { return last_failed_; }
@@ -85,8 +86,10 @@ class PvEnv {
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
   // The per-hour regulator states resets use (null: the script's own, settle_regulators off).
   const HourlyControls* hourly_controls() const { return hourly_.get(); }
-  // Sets every load with data to hour `hour` of the data (PV untouched).
+  // Sets every load with data to row `hour` of the data (PV untouched).
   void set_hour_loads(int hour);
+  // The middle of the episode's row, hours since midnight, January 1st (the solar clock).
+  double row_middle_hours() const;
   const data::LoadData& data() const { return *data_; }
 
  private:

@@ -27,8 +27,14 @@ double elevation(double day_of_year, double solar_hour, double latitude_deg) {
 }  // namespace
 
 double clear_sky_irradiance(int hour_of_year, double latitude_deg) {
+  return clear_sky_irradiance_at(hour_of_year + 0.5, latitude_deg);  // middle of the hour
+}
+
+double clear_sky_irradiance_at(double hours, double latitude_deg) {
+  constexpr double kHoursPerYear = 8760;
+  const double hour_of_year = std::fmod(hours, kHoursPerYear);
   const double day = std::floor(hour_of_year / 24.0) + 1.0;
-  const double solar_hour = (hour_of_year % 24) + 0.5;  // middle of the hour
+  const double solar_hour = std::fmod(hour_of_year, 24.0);
   const double peak = intensity(elevation(172.0, 12.0, latitude_deg));
   if (peak <= 0) return 0.0;
   return intensity(elevation(day, solar_hour, latitude_deg)) / peak;

@@ -5,8 +5,10 @@
 
 namespace gridrl::env {
 
-// hour_of_year: 0-based hour of a non-leap year (hour h covers [h, h+1), local solar time).
-// Returns irradiance in [0, 1].
+// hour_of_year: 0-based hour of a non-leap year (hour h covers [h, h+1), local solar time);
+// the irradiance of its middle. Returns irradiance in [0, 1].
 double clear_sky_irradiance(int hour_of_year, double latitude_deg);
+// The irradiance at an instant: `hours` since midnight, January 1st (wrapped to the year).
+double clear_sky_irradiance_at(double hours, double latitude_deg);
 
 }  // namespace gridrl::env

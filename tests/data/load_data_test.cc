@@ -80,7 +80,7 @@ TEST_F(LoadDataTest, ReadsPAndQByHeaderName) {
                                   "Bus3,x,q.csv,Load_3,p.csv,yes\n"
                                   "Bus1,y,q.csv,LOAD_1,p.csv,yes\n");
   const LoadData data = read_load_index(index);
-  EXPECT_EQ(data.hours, 3);
+  EXPECT_EQ(data.rows, 3);
   EXPECT_EQ(data.source, index);
   ASSERT_EQ(data.loads.size(), 2u);
   EXPECT_EQ(data.loads[0].load_name, "load_3");
@@ -359,7 +359,7 @@ TEST(LoadDataBuiltin, WrapsBuiltinProfiles) {
   profiles[0] = {"Load_001", {1, 2, 3}, {0.1, 0.2, 0.3}};
   profiles[1] = {"load_002", {4, 5, 6}, {0.4, 0.5, 0.6}};
   const LoadData data = from_builtin_profiles(profiles);
-  EXPECT_EQ(data.hours, 3);
+  EXPECT_EQ(data.rows, 3);
   EXPECT_EQ(data.loads[0].load_name, "load_001");
   EXPECT_EQ(data.loads[1].q_kvar, profiles[1].q_kvar);
   EXPECT_DOUBLE_EQ(data.find("LOAD_002")->peak_p_kw(), 6.0);
@@ -375,7 +375,7 @@ TEST(LoadDataBuiltin, MatchesTheBuiltinFeeder) {
   const feeders::BuiltinFeeder feeder = feeders::make_builtin_feeder(options);
   const LoadData data = from_builtin_profiles(feeder.profiles);
   ASSERT_EQ(data.loads.size(), feeder.profiles.size());
-  EXPECT_EQ(data.hours, 48);
+  EXPECT_EQ(data.rows, 48);
   for (const LoadSeries& s : data.loads) EXPECT_GT(s.peak_p_kw(), 0.0);
 }
 
@@ -396,14 +396,14 @@ TEST(LoadDataIowa, ReadsTheIsuYear) {
   std::printf(
       "[ iowa240 ] read %zu loads x %d h from %zu files in %.3f s; Q synthesized for "
       "%d loads, %lld load-hours\n",
-      data.loads.size(), data.hours, data.files_read.size(), seconds, data.synthesized_loads(),
+      data.loads.size(), data.rows, data.files_read.size(), seconds, data.synthesized_loads(),
       data.synthesized_hours());
   // The time is printed, not asserted: a timed unit test fails on a busy machine (it did, 6.5 s
   // under the sanitizers with two builds beside it); speed is measured in benchmarks.
   RecordProperty("read_seconds", std::to_string(seconds));
 
   EXPECT_EQ(data.loads.size(), 194u);
-  EXPECT_EQ(data.hours, 8760);
+  EXPECT_EQ(data.rows, 8760);
   EXPECT_EQ(data.files_read.size(), 5u);  // A, B, C P files and A, B Q files, once each
   int feeder_c = 0;
   for (const LoadSeries& s : data.loads) {

@@ -240,9 +240,34 @@ TEST(HourSets, TrainAndTestAreDisjointAndCoverTheData) {
     EXPECT_EQ((h / 24) % 5, 4) << "hour " << h;
   }
   for (int h = 0; h < hours; ++h) EXPECT_EQ(seen[static_cast<size_t>(h)], 1) << "hour " << h;
-  // Too short for a test day.
-  EXPECT_TRUE(hours_in_set(HourSet::kTest, 24 * 4).empty());
-  EXPECT_EQ(hours_in_set(HourSet::kTrain, 24 * 4).size(), 96u);
+  // Too short for a test day: every fifth hour is a test hour instead.
+  const std::vector<int> short_test = hours_in_set(HourSet::kTest, 24 * 4);
+  ASSERT_EQ(short_test.size(), 19u);  // hours 4, 9, ..., 94
+  EXPECT_EQ(short_test.front(), 4);
+  EXPECT_EQ(short_test.back(), 94);
+  EXPECT_EQ(hours_in_set(HourSet::kTrain, 24 * 4).size(), 96u - 19u);
+}
+
+// One day of 1-minute rows (the European LV case): test rows are the minutes of hours 4, 9,
+// 14 and 19; train and test partition the day.
+TEST(HourSets, SubHourlyDataSplitByHours) {
+  const int rows = 1440;
+  const std::vector<int> train = hours_in_set(HourSet::kTrain, rows, 1.0);
+  const std::vector<int> test = hours_in_set(HourSet::kTest, rows, 1.0);
+  ASSERT_EQ(test.size(), 4u * 60u);
+  ASSERT_FALSE(train.empty());
+  EXPECT_EQ(train.size() + test.size(), static_cast<size_t>(rows));
+  std::vector<int> seen(rows, 0);
+  for (int r : train) ++seen[static_cast<size_t>(r)];
+  for (int r : test) {
+    ++seen[static_cast<size_t>(r)];
+    EXPECT_EQ((r / 60) % 5, 4) << "minute " << r;
+  }
+  for (int r = 0; r < rows; ++r) EXPECT_EQ(seen[static_cast<size_t>(r)], 1) << "minute " << r;
+  // Five days of 15-minute rows are split by days again: day 4 is rows 384..479.
+  const std::vector<int> quarter_test = hours_in_set(HourSet::kTest, 5 * 96, 15.0);
+  ASSERT_EQ(quarter_test.size(), 96u);
+  EXPECT_EQ(quarter_test.front(), 384);
 }
 
 TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {

@@ -51,7 +51,7 @@ TEST(HourlyControls, EveryHourIsThePreviousHourSettledOnItsOwnLoad) {
   PvEnv env(compensated_feeder(), week_of_data(), config());
   const HourlyControls* hourly = env.hourly_controls();
   ASSERT_NE(hourly, nullptr);
-  ASSERT_EQ(static_cast<int>(hourly->states.size()), week_of_data()->hours);
+  ASSERT_EQ(static_cast<int>(hourly->states.size()), week_of_data()->rows);
   EXPECT_EQ(hourly->failures, 0);
   std::set<std::vector<double>> distinct;
   for (const ControlState& s : hourly->states) distinct.insert(s.taps);
@@ -62,7 +62,7 @@ TEST(HourlyControls, EveryHourIsThePreviousHourSettledOnItsOwnLoad) {
   const ControlledElements controlled = controlled_elements(circuit);
   ASSERT_FALSE(controlled.transformers.empty());
   for (const Agent& a : env.agents()) pf.set_injection_power(a.pv_injection, 0, 0);
-  for (int h : {1, 9, 30, week_of_data()->hours - 1}) {
+  for (int h : {1, 9, 30, week_of_data()->rows - 1}) {
     apply_control_state(hourly->states[static_cast<size_t>(h - 1)], controlled, &circuit, &pf);
     pf.reinitialize();
     env.set_hour_loads(h);
