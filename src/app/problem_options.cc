@@ -12,7 +12,9 @@ void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p) {
                   "OpenDSS feeder script (default: the built-in synthetic feeder)");
   cmd->add_option("--loads", p->loads,
                   "Load-index CSV mapping each Load to hourly P (kW) and Q (kvar) files "
-                  "(columns load,P_file,column,Q_file); required with --model");
+                  "(columns load,P_file,column,Q_file), or `shapes`: each Load's own yearly "
+                  "(else daily) LoadShape of the script, one row per point (./shapes names a "
+                  "file); required with --model");
   cmd->add_option("--feeder-seed", p->feeder.builtin_seed, "Seed of the built-in feeder")
       ->capture_default_str();
   cmd->add_option("--agents", c->agents,
@@ -36,8 +38,9 @@ void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p) {
       ->default_str(env::scenario_name(c->scenario));
   cmd->add_option_function<std::string>(
          "--hours", [c](const std::string& v) { c->hours = env::parse_hour_set(v); },
-         "Hours episodes are drawn from: train (4 of every 5 days), test (every 5th "
-         "day: days 5, 10, ... of the data) or all")
+         "Rows of load data episodes are drawn from: train (4 of every 5 days), test (every "
+         "5th day: days 5, 10, ... of the data; data shorter than 5 days: every 5th hour) "
+         "or all")
       ->check(CLI::IsMember({"train", "test", "all"}))
       ->default_str(env::hour_set_name(c->hours));
   cmd->add_option("--episode-steps", c->episode_steps, "Steps (10 ms) per episode")

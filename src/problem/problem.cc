@@ -1,6 +1,7 @@
 #include "problem/problem.h"
 
 #include "common/error.h"
+#include "data/load_shapes.h"
 #include "feeders/builtin_feeder.h"
 #include "problem/json_fields.h"
 
@@ -64,7 +65,9 @@ void check(const ProblemSettings& p) {
     throw Error("--loads needs --model (the built-in feeder has its own)");
   }
   if (!p.feeder.builtin() && p.loads.empty()) {
-    throw Error("--model needs --loads INDEX.csv (the feeder's load data)");
+    throw Error("--model needs --loads INDEX.csv, or --loads " +
+                std::string(data::kLoadShapesKeyword) +
+                " for the script's own LoadShapes (the feeder's load data)");
   }
   std::string why;
   if (!p.config.IsValid(&why)) throw Error(why);
@@ -77,6 +80,12 @@ std::shared_ptr<const data::LoadData> load_problem_data(const ProblemSettings& p
     fo.seed = p.feeder.builtin_seed;
     return std::make_shared<data::LoadData>(
         data::from_builtin_profiles(feeders::make_builtin_feeder(fo).profiles));
+  }
+  if (p.loads == data::kLoadShapesKeyword) {
+    session::Session session;  // the script run once more, for its LoadShapes
+    session::load_feeder(&session, p.feeder);
+    return std::make_shared<data::LoadData>(
+        data::from_load_shapes(session.circuit(), p.feeder.script_path));
   }
   return std::make_shared<data::LoadData>(data::read_load_index(p.loads));
 }

@@ -24,8 +24,8 @@ namespace gridrl::problem {
 
 struct ProblemSettings {
   session::FeederSpec feeder;  // the OpenDSS script (empty: the built-in feeder and its seed)
-  std::string loads;           // load-index CSV (empty with the built-in feeder)
-  env::EnvConfig config;       // agents, mu, delta, k, scenario, hours, ...
+  std::string loads;      // load-index CSV, "shapes" (the script's LoadShapes), empty (built-in)
+  env::EnvConfig config;  // agents, mu, delta, k, scenario, hours, ...
 };
 
 // {"model", "loads", "feeder_seed", "agents", "mu", ..., "hours"}.
@@ -37,7 +37,8 @@ ProblemSettings problem_from_json(const nlohmann::json& j, ProblemSettings defau
 // Checks the settings (Error saying what is wrong): the config's ranges, and that the built-in
 // feeder comes without --loads and a script with them.
 void check(const ProblemSettings& p);
-// The load data: the index's files, or the built-in feeder's profiles.
+// The load data: the index's files, the script's LoadShapes (loads == "shapes"), or the
+// built-in feeder's profiles.
 std::shared_ptr<const data::LoadData> load_problem_data(const ProblemSettings& p);
 
 }  // namespace gridrl::problem
