@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "builtin_data.h"
+#include "common/error.h"
 #include "control/baselines.h"
 #include "data/load_data.h"
 #include "env/pv_env.h"
@@ -293,11 +295,28 @@ TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {
   EXPECT_EQ(env.hour(), static_cast<int>(rng.below(28 * 24)));
 }
 
-TEST(HourSets, DataWithoutATestDayIsAClearError) {
+// Three days have test hours (every fifth hour); four hours have none, a clear error.
+TEST(HourSets, DataWithoutATestHourIsAClearError) {
   EnvConfig c;
   c.agents = "4";
   c.hours = HourSet::kTest;
-  EXPECT_ANY_THROW(PvEnv(FeederSpec{}, testing::builtin_load_data(3), c));
+  PvEnv three_days(FeederSpec{}, testing::builtin_load_data(3), c);
+  three_days.reset(1);
+  EXPECT_EQ(three_days.hour() % 5, 4);
+  auto four_hours = std::make_shared<data::LoadData>(*testing::builtin_load_data(1));
+  four_hours->rows = 4;
+  for (data::LoadSeries& s : four_hours->loads) {
+    s.p_kw.resize(4);
+    s.q_kvar.resize(4);
+  }
+  try {
+    PvEnv env(FeederSpec{}, four_hours, c);
+    ADD_FAILURE() << "no error for four hours of data";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("4 rows of 60 min, too few for a test set"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
