@@ -114,7 +114,8 @@ void register_evaluate(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand(
       "evaluate",
       "Run a controller for N episodes of the PV control problem (100 steps of 10 ms on a random\n"
-      "hour of load data, p_env drawn per bus) and report reward, voltage violations,\n"
+      "row of load data -- an hour, or a minute of 1-minute LoadShapes -- p_env drawn per\n"
+      "bus) and report reward, voltage violations,\n"
       "curtailment and reactive power. Controllers: none (MPPT, unity pf), voltvar,\n"
       "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves), or\n"
       "policy:DIR, the policy gridrl train wrote to DIR: its saved problem settings (feeder,\n"

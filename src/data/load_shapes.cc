@@ -40,8 +40,9 @@ void check_shape(const LoadShape& shape) {
   const std::string label = shape_label(shape);
   if (shape.mult.empty()) throw Error(where, label + " has no mult values");
   if (!(shape.interval_h > 0)) {
-    throw Error(where, label + " has a variable interval (interval=0 with hour=); load data "
-                               "need a fixed minterval, sinterval or interval");
+    throw Error(where, label +
+                           " has a variable interval (interval=0 with hour=); load data "
+                           "need a fixed minterval, sinterval or interval");
   }
   if (shape.npts > 0 && static_cast<size_t>(shape.npts) != shape.mult.size()) {
     throw Error(where, label + ": npts=" + std::to_string(shape.npts) + " but mult has " +
@@ -99,8 +100,8 @@ LoadSeries shaped_series(const Load& load, const LoadShape& shape, double load_m
     }
     if (s.p_kw[k] < 0) {
       throw Error(shape.defined_at, shape_label(shape) + ": point " + std::to_string(k + 1) +
-                                        " gives Load." + load.name + " P = " +
-                                        std::to_string(s.p_kw[k]) +
+                                        " gives Load." + load.name +
+                                        " P = " + std::to_string(s.p_kw[k]) +
                                         " kW; negative load data are not supported");
     }
   }
