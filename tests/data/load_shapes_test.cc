@@ -140,6 +140,15 @@ TEST_F(LoadShapesInput, ShapesOnDifferentGridsAreRefused) {
   EXPECT_NE(e.find("5 min"), std::string::npos) << e;
 }
 
+TEST_F(LoadShapesInput, NegativeLoadNamesShapeAndPoint) {
+  const std::string path = script(
+      "New Loadshape.s npts=3 minterval=1 mult=[1 -0.5 1]\n"
+      "New Load.l phases=1 bus1=src.1 kV=0.23 kW=1 yearly=s\n");
+  const std::string e = error_of(path);
+  EXPECT_NE(e.find(path + ":3"), std::string::npos) << e;
+  EXPECT_NE(e.find("LoadShape.s: point 2 gives Load.l P = -0.5"), std::string::npos) << e;
+}
+
 TEST_F(LoadShapesInput, NoShapeAtAllIsAnError) {
   const std::string path = script("New Load.l phases=1 bus1=src.1 kV=0.23 kW=1\n");
   EXPECT_NE(error_of(path).find("no enabled Load has a yearly or daily LoadShape"),
