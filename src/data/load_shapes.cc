@@ -118,17 +118,17 @@ LoadSeries constant_series(const Load& load, int rows, double load_mult) {
   return s;
 }
 
-void log_summary(const LoadData& data, int shaped, int constant) {
+void log_summary(const LoadData& data, const std::string& script, int shaped, int constant) {
   char note[320];
   std::snprintf(note, sizeof note, "load data %s: %d loads x %d rows of %g min from %zu files",
                 data.source.c_str(), shaped, data.rows, data.minutes_per_row,
                 data.files_read.size());
   log::info(note);
   if (constant > 0) {
-    log::warn(std::to_string(constant) + " of " + std::to_string(shaped + constant) +
-              " enabled loads of " + data.source +
-              " have no yearly or daily LoadShape; they draw their own kW and kvar in every "
-              "row, as OpenDSS does");
+    log::warn(script + ": " + std::to_string(constant) + " of " +
+              std::to_string(shaped + constant) +
+              " enabled loads have no yearly or daily LoadShape; they draw their own kW and "
+              "kvar in every row, as OpenDSS does");
   }
 }
 
@@ -173,7 +173,7 @@ LoadData from_load_shapes(const model::Circuit& circuit, const std::string& sour
   for (const Load* load : unshaped) {
     data.loads.push_back(constant_series(*load, data.rows, load_mult));
   }
-  log_summary(data, shaped, static_cast<int>(unshaped.size()));
+  log_summary(data, source, shaped, static_cast<int>(unshaped.size()));
   return data;
 }
 
