@@ -123,9 +123,8 @@ void write_csv(const std::vector<Row>& rows, const std::string& path) {
     const control::EvaluationResult& e = r.result;
     char line[512];
     std::snprintf(line, sizeof line, "%s,%.10g,%s,%.10g,%.10g,%s,%.10g,%.10g,%.10g,%lld\n",
-                  r.entry.label.c_str(), e.mean_episode_reward,
-                  cell(r.gap).c_str(), e.violation_fraction,
-                  e.curtailment_fraction, cell(r.energy).c_str(),
+                  r.entry.label.c_str(), e.mean_episode_reward, cell(r.gap).c_str(),
+                  e.violation_fraction, e.curtailment_fraction, cell(r.energy).c_str(),
                   e.mean_q_over_s, e.v_min_pu, e.v_max_pu, e.powerflow_failures);
     out += line;
   }

@@ -67,8 +67,7 @@ std::unique_ptr<control::Controller> make_controller(const std::string& name,
     const std::string d =
         json_differences(problem::to_json(*problem), problem::to_json(policy->settings().problem));
     if (!d.empty()) {
-      log::warn("evaluating policy " + dir + " with settings other than it was trained with: " +
-                d);
+      log::warn("evaluating policy " + dir + " with settings other than it was trained with: " + d);
     }
   }
   return policy;

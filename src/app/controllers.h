@@ -23,8 +23,7 @@ inline constexpr const char* kOracleName = "oracle";
 // environment exists. Throws Error for an unknown name (suggesting the closest).
 std::unique_ptr<control::Controller> make_controller(const std::string& name,
                                                      control::Priority priority, CLI::App* cmd,
-                                                     bool adopt,
-                                                     problem::ProblemSettings* problem);
+                                                     bool adopt, problem::ProblemSettings* problem);
 std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env);
 
 // evaluate --json's object: the problem's settings at the top level (problem/problem.h), then

@@ -300,7 +300,7 @@ double PvEnv::voltage_term_at(double v_pu) const {
 
 double PvEnv::solar_term_per_kw(int i) const {
   const Agent& a = agents_[static_cast<size_t>(i)];
-  return a.mu / (0.9 * a.s_kva);
+  return a.mu / a.p_rated_kw;
 }
 
 double PvEnv::voltage_term(size_t i) const { return voltage_term_at(v_pu_[i]); }
@@ -337,7 +337,7 @@ bool PvEnv::probe(const double* p_kw, const double* q_kvar, double tolerance, do
     ok = std::isfinite(v);
     v_pu[i] = v;
     // The same terms as voltage_term() and solar_term(), at the probe's state.
-    sum += voltage_term_at(v) + agents_[i].mu * (p_kw[i] / (0.9 * agents_[i].s_kva));
+    sum += voltage_term_at(v) + agents_[i].mu * (p_kw[i] / agents_[i].p_rated_kw);
   }
   for (size_t i = 0; i < agents_.size(); ++i) {
     pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);

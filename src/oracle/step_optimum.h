@@ -29,13 +29,13 @@ struct OracleOptions {
   // to its tolerance (1e-4 pu by default), and a voltage on the band's edge would read as
   // outside about half the time. The reward the margin costs is reported in docs/oracle.md.
   double band_margin_pu = 1e-4;
-  double sensitivity_step = 1e-4;     // finite-difference step, fraction of S_i
-  double initial_radius = 0.25;       // trust region, fraction of S_i
+  double sensitivity_step = 1e-4;  // finite-difference step, fraction of S_i
+  double initial_radius = 0.25;    // trust region, fraction of S_i
   double max_radius = 2.0;
-  double min_radius = 1e-8;           // stops when rejected steps shrink it below this
-  double stationarity_gain = 1e-10;   // stops when the LP predicts less reward gain than this
-  int max_iterations = 200;           // LP steps (kept or not)
-  int max_cut_rounds = 50;            // LP re-solves per step while adding circle cuts
+  double min_radius = 1e-8;          // stops when rejected steps shrink it below this
+  double stationarity_gain = 1e-10;  // stops when the LP predicts less reward gain than this
+  int max_iterations = 200;          // LP steps (kept or not)
+  int max_cut_rounds = 50;           // LP re-solves per step while adding circle cuts
 };
 
 struct StepOptimum {

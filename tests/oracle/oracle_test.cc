@@ -23,22 +23,28 @@ namespace {
 using env::EnvConfig;
 using env::PvEnv;
 
-// A source, a long resistive line (R/X 4, as a low-voltage cable's) and one load with a PV
-// inverter behind it.
-constexpr const char* kTwoBus = R"(Clear
-New Circuit.twobus basekV=12.47 pu=1.0 phases=3 bus1=src MVAsc3=200000 MVAsc1=200000
-New Line.cable bus1=src bus2=house phases=3 R1=8 X1=2 R0=8 X0=2 length=1 units=none
-New Load.house bus1=house phases=3 kV=12.47 kW=300 kvar=60 model=1
-Set VoltageBases=[12.47]
-CalcVoltageBases
-Solve
-)";
+// A source, a line and one load with a PV inverter behind it.
+std::string two_bus_script(double source_pu, double r_ohm, double x_ohm) {
+  const std::string r = std::to_string(r_ohm), x = std::to_string(x_ohm);
+  return "Clear\nNew Circuit.twobus basekV=12.47 pu=" + std::to_string(source_pu) +
+         " phases=3 bus1=src MVAsc3=200000 MVAsc1=200000\n"
+         "New Line.cable bus1=src bus2=house phases=3 R1=" +
+         r + " X1=" + x + " R0=" + r + " X0=" + x +
+         " length=1 units=none\n"
+         "New Load.house bus1=house phases=3 kV=12.47 kW=100 kvar=20 model=1\n"
+         "Set VoltageBases=[12.47]\nCalcVoltageBases\nSolve\n";
+}
+
+// Where reactive power alone holds the voltage (R/X 1, source at 1.03 pu, k 3), and where it
+// cannot (a cable of R/X 4, k 6): P must be curtailed, on the circle.
+const std::string kQSuffices = two_bus_script(1.03, 10, 10);
+const std::string kCurtails = two_bus_script(1.0, 30, 7.5);
 
 std::shared_ptr<const data::LoadData> constant_load_data() {
   feeders::BuiltinLoadProfile p;
   p.load_name = "house";
-  p.p_kw.assign(28 * 24, 300.0);
-  p.q_kvar.assign(28 * 24, 60.0);
+  p.p_kw.assign(28 * 24, 100.0);
+  p.q_kvar.assign(28 * 24, 20.0);
   return std::make_shared<data::LoadData>(data::from_builtin_profiles({p}));
 }
 
@@ -96,13 +102,14 @@ HandOptimum hand_optimum(PvEnv* env, double band_pu) {
 
 TEST(Oracle, TwoBusOptimumMatchesTheHandSolvedOne) {
   testing::ScriptDir d;
-  const std::string script = d.write("twobus.dss", kTwoBus);
-  // k 2: Q alone holds V at the edge; k 6: it cannot, and P is curtailed on the circle.
-  for (double k : {2.0, 6.0}) {
-    SCOPED_TRACE("pv scale " + std::to_string(k));
-    PvEnv env(env::FeederSpec{script}, constant_load_data(), two_bus_config(k));
+  for (bool curtails : {false, true}) {
+    SCOPED_TRACE(curtails ? "P curtailed" : "Q suffices");
+    const std::string script = d.write("twobus.dss", curtails ? kCurtails : kQSuffices);
+    PvEnv env(env::FeederSpec{script}, constant_load_data(), two_bus_config(curtails ? 6 : 3));
     ASSERT_EQ(env.num_agents(), 1);
-    env.reset(3);
+    std::uint64_t seed = 3;  // an episode of strong sun (p_env ~ U[0, k x])
+    env.reset(seed);
+    while (env.p_env_kw(0) < 0.9 * env.p_rated_kw(0)) env.reset(++seed);
     OracleOptions o;
     const StepOptimum opt = optimize_step(&env, o);
     EXPECT_TRUE(opt.stationary) << opt.stop_reason;
@@ -110,11 +117,15 @@ TEST(Oracle, TwoBusOptimumMatchesTheHandSolvedOne) {
     const HandOptimum hand = hand_optimum(&env, band);
     const double s = env.s_kva(0);
     EXPECT_NEAR(opt.p_kw[0], hand.p_kw, 1e-6 * s);
-    EXPECT_NEAR(opt.v_pu[0], 1 + band, 1e-7);
+    // Inside the band the reward and the search's merit agree.
+    EXPECT_NEAR(opt.reward, hand.merit, 1e-9);
+    EXPECT_LE(opt.v_pu[0], 1 + band + 1e-9);
+    EXPECT_LT(opt.start_reward, 0.0) << "MPPT is outside the band";
     EXPECT_LE(opt.p_kw[0] * opt.p_kw[0] + opt.q_kvar[0] * opt.q_kvar[0], s * s * (1 + 1e-12));
-    if (k == 6.0) {
+    if (curtails) {
       EXPECT_LT(opt.p_kw[0], 0.99 * env.p_env_kw(0)) << "this case needs curtailment";
       EXPECT_NEAR(std::hypot(opt.p_kw[0], opt.q_kvar[0]), s, 1e-6 * s) << "on the circle";
+      EXPECT_NEAR(opt.v_pu[0], 1 + band, 1e-7) << "at the band's edge";
     } else {
       EXPECT_EQ(opt.p_kw[0], env.p_env_kw(0)) << "no curtailment where Q suffices";
     }
@@ -123,7 +134,7 @@ TEST(Oracle, TwoBusOptimumMatchesTheHandSolvedOne) {
 
 TEST(Oracle, ItsVoltagesAndRewardAreTheEnvironmentsOwn) {
   testing::ScriptDir d;
-  PvEnv env(env::FeederSpec{d.write("twobus.dss", kTwoBus)}, constant_load_data(),
+  PvEnv env(env::FeederSpec{d.write("twobus.dss", kCurtails)}, constant_load_data(),
             two_bus_config(6.0));
   env.reset(5);
   OracleController oracle(&env);
