@@ -28,25 +28,39 @@ struct CompareOptions {
   std::string out;
 };
 
-// One entry of --controllers: a controller name, for the curves optionally "/reactive" or
-// "/active" (who yields at the inverter limit; reactive by default).
+// One entry of --controllers: a controller name with optional suffixes: "/active" or
+// "/reactive" (who yields at the inverter limit, for the curves; reactive by default) and
+// "/q-only" (P held at MPPT: the same episodes with --q-only). A policy trained with --q-only
+// is evaluated so without the suffix.
 struct Entry {
   std::string label, name;
   control::Priority priority = control::Priority::kReactive;
+  bool q_only = false;
 };
+
+Entry parse_entry(const std::string& item) {
+  Entry e;
+  e.label = e.name = trim(item);
+  if (e.name.rfind("policy:", 0) == 0) return e;  // a directory may hold a '/'
+  std::vector<std::string> parts = split(e.name, "/");
+  e.name = parts.empty() ? std::string() : parts[0];
+  for (size_t k = 1; k < parts.size(); ++k) {
+    if (parts[k] == "q-only") {
+      e.q_only = true;
+    } else if (parts[k] == "active" || parts[k] == "reactive") {
+      e.priority = control::parse_priority(parts[k]);
+    } else {
+      throw Error("--controllers: '" + e.label + "': unknown suffix '/" + parts[k] +
+                  "' (/active, /reactive, /q-only)");
+    }
+  }
+  return e;
+}
 
 std::vector<Entry> parse_entries(const std::string& list) {
   std::vector<Entry> out;
   for (const std::string& item : split(list, ",")) {
-    Entry e;
-    e.label = e.name = trim(item);
-    if (e.name.empty()) continue;
-    const size_t slash = e.name.rfind('/');
-    if (e.name.rfind("policy:", 0) != 0 && slash != std::string::npos) {
-      e.priority = control::parse_priority(e.name.substr(slash + 1));
-      e.name = e.name.substr(0, slash);
-    }
-    out.push_back(e);
+    if (!trim(item).empty()) out.push_back(parse_entry(item));
   }
   if (out.empty()) throw Error("--controllers: no controller named");
   return out;
@@ -131,29 +145,55 @@ void write_csv(const std::vector<Row>& rows, const std::string& path) {
   write_file_atomic(path, out);
 }
 
+// The environments the entries run on: the problem's, and the same with --q-only for the
+// entries that hold P at MPPT. Episode e draws the same hour and p_env in both (the draws do not
+// depend on q_only), so every controller meets the same episodes.
+class Environments {
+ public:
+  explicit Environments(const problem::ProblemSettings& p)
+      : problem_(p), data_(problem::load_problem_data(p)) {}
+  env::PvEnv* get(bool q_only) {
+    auto& slot = q_only ? q_only_ : joint_;
+    if (!slot) {
+      env::EnvConfig c = problem_.config;
+      c.q_only = c.q_only || q_only;
+      slot = std::make_unique<env::PvEnv>(problem_.feeder, data_, c);
+    }
+    return slot.get();
+  }
+
+ private:
+  problem::ProblemSettings problem_;
+  std::shared_ptr<const data::LoadData> data_;
+  std::unique_ptr<env::PvEnv> joint_, q_only_;
+};
+
 std::vector<Row> run_all(CLI::App* cmd, CompareOptions* o) {
-  const std::vector<Entry> entries = parse_entries(o->controllers);
+  std::vector<Entry> entries = parse_entries(o->controllers);
   // Made first: the first policy's saved settings are the defaults of the options not given.
   std::vector<std::unique_ptr<control::Controller>> made;
   bool adopted = false;
-  for (const Entry& e : entries) {
+  for (Entry& e : entries) {
     const bool policy = e.name.rfind("policy:", 0) == 0;
     made.push_back(make_controller(e.name, e.priority, cmd, policy && !adopted, &o->problem));
     adopted = adopted || policy;
+    if (policy) e.q_only = e.q_only || policy_q_only(*made.back());
   }
-  auto data = problem::load_problem_data(o->problem);
-  env::PvEnv env(o->problem.feeder, data, o->problem.config);
+  Environments envs(o->problem);
   control::EvaluationOptions eo;
   eo.episodes = o->episodes;
   eo.seed = o->seed;
   std::vector<Row> rows;
   for (size_t k = 0; k < entries.size(); ++k) {
-    if (!made[k]) made[k] = make_oracle(&env);
-    log::info("comparing: " + entries[k].label + " on " + std::to_string(env.num_agents()) +
+    env::PvEnv* env = envs.get(entries[k].q_only);
+    if (!made[k]) made[k] = make_oracle(env);
+    log::info("comparing: " + entries[k].label + " on " + std::to_string(env->num_agents()) +
               " agents");
-    Row row{entries[k], control::evaluate(&env, made[k].get(), eo), {}, {}, {}};
+    Row row{entries[k], control::evaluate(env, made[k].get(), eo), {}, {}, {}};
     row.result.controller = entries[k].label;
-    row.json = evaluation_json(row.result, o->problem, o->episodes, o->seed, *made[k]);
+    problem::ProblemSettings run = o->problem;
+    run.config.q_only = run.config.q_only || entries[k].q_only;
+    row.json = evaluation_json(row.result, run, o->episodes, o->seed, *made[k]);
     rows.push_back(std::move(row));
   }
   const Row* oracle = find_row(rows, kOracleName);
@@ -183,7 +223,7 @@ void register_compare(CLI::App& app, int* exit_code) {
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--controllers", o->controllers,
                   "Comma-separated: none, voltvar, voltvar-integral, voltwatt, voltvar-voltwatt "
-                  "(add /active for active priority), oracle, policy:DIR")
+                  "(add /active for active priority), oracle, policy:DIR; /q-only holds P at MPPT")
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "Episodes (the same for every controller)")
       ->capture_default_str()

@@ -34,6 +34,7 @@ std::string json_differences(const nlohmann::json& given, const nlohmann::json& 
   std::string out;
   for (auto it = saved.begin(); it != saved.end(); ++it) {
     if (!given.contains(it.key()) || given[it.key()] == it.value()) continue;
+    if (it.key() == "q_only") continue;  // compare runs a Q-only policy with P held at MPPT
     out += (out.empty() ? "" : ", ") + it.key() + " " + given[it.key()].dump() +
            " (saved: " + it.value().dump() + ")";
   }
@@ -76,6 +77,16 @@ std::unique_ptr<control::Controller> make_controller(const std::string& name,
   (void)adopt;
   (void)problem;
   throw Error("policy:DIR needs LibTorch: this gridrl was built with -DGRIDRL_WITH_TORCH=OFF");
+#endif
+}
+
+bool policy_q_only(const control::Controller& controller) {
+#if GRIDRL_WITH_TORCH
+  const auto* p = dynamic_cast<const rl::PolicyController*>(&controller);
+  return p != nullptr && p->settings().problem.config.q_only;
+#else
+  (void)controller;
+  return false;
 #endif
 }
 

@@ -25,6 +25,8 @@ std::unique_ptr<control::Controller> make_controller(const std::string& name,
                                                      control::Priority priority, CLI::App* cmd,
                                                      bool adopt, problem::ProblemSettings* problem);
 std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env);
+// True for a policy:DIR trained with --q-only (P held at MPPT).
+bool policy_q_only(const control::Controller& controller);
 
 // evaluate --json's object: the problem's settings at the top level (problem/problem.h), then
 // the run and its figures (docs/problem.md, "What is reported"), and the oracle's cost when
