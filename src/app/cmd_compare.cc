@@ -187,9 +187,12 @@ std::vector<Row> run_all(CLI::App* cmd, CompareOptions* o) {
   for (size_t k = 0; k < entries.size(); ++k) {
     env::PvEnv* env = envs.get(entries[k].q_only);
     if (!made[k]) made[k] = make_oracle(env);
-    log::info("comparing: " + entries[k].label + " on " + std::to_string(env->num_agents()) +
-              " agents");
     Row row{entries[k], control::evaluate(env, made[k].get(), eo), {}, {}, {}};
+    if (log::level() <= log::Level::kWarn) {  // progress (stderr; -q hides it)
+      std::fprintf(stderr, "compare: %zu/%zu %s on %d agents: reward %.4f (%.1f s)\n", k + 1,
+                   entries.size(), entries[k].label.c_str(), env->num_agents(),
+                   row.result.mean_episode_reward, row.result.wall_s);
+    }
     row.result.controller = entries[k].label;
     problem::ProblemSettings run = o->problem;
     run.config.q_only = run.config.q_only || entries[k].q_only;

@@ -105,6 +105,8 @@ std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
   const int viol = require_column(t, "violation_fraction", needs);
   const int curt = require_column(t, "curtailment_fraction", needs);
   const int model = t.find_column("model");
+  const int ratio = t.find_column("inverter_ratio");
+  const int gap = t.find_column("optimality_gap");
   require_rows(t);
   std::vector<SensitivityRow> rows;
   for (int r = 0; r < t.rows(); ++r) {
@@ -117,6 +119,8 @@ std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path) {
     row.violation_fraction = t.required_number(r, viol);
     row.curtailment_fraction = t.required_number(r, curt);
     if (model >= 0) row.model = std::string(t.cell(r, model));
+    if (ratio >= 0) row.inverter_ratio = std::string(t.cell(r, ratio));
+    if (gap >= 0 && !t.cell(r, gap).empty()) row.optimality_gap = t.required_number(r, gap);
     rows.push_back(row);
   }
   return rows;

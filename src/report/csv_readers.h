@@ -3,6 +3,7 @@
 // a missing column, a non-number or a ragged row is an Error naming the file and line.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,12 +33,16 @@ std::vector<FinalStateRow> read_final_states_csv(const std::string& path);
 // One row of the joint-vs-Q study's sensitivity.csv: one controller on one case.
 struct SensitivityRow {
   std::string scenario, delta, k, controller;  // as written (they label the figure)
-  std::string model;  // the feeder script, when the file has a model column (else empty)
+  std::string model;           // the feeder script, when the file has a model column (else empty)
+  std::string inverter_ratio;  // R, when the file has the column (the sizing study)
   double mean_episode_reward = 0, violation_fraction = 0, curtailment_fraction = 0;
+  // Against the oracle (gridrl compare), when the file has the column; NaN in an empty cell.
+  double optimality_gap = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Requires columns scenario, delta, k, controller, mean_episode_reward, violation_fraction,
-// curtailment_fraction and at least one data row; reads model when present.
+// curtailment_fraction and at least one data row; reads model, inverter_ratio and
+// optimality_gap when present.
 std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path);
 
 // The number under `key` in a JSON object file (summary.json), or `fallback` when the file

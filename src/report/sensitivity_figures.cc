@@ -1,6 +1,7 @@
 // A study's sensitivity.csv (the joint-vs-Q and learning studies) as figures: per case (scenario,
 // delta, k), the share of bus-steps outside 1 +- delta and the curtailed share of available energy,
 // one bar per controller. Two figures, not one multiplot, because each figure is replotted to SVG.
+#include <algorithm>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -19,8 +20,11 @@ struct Table {
   std::vector<std::string> cases, controllers;  // in the order they first appear
   std::string feeder;  // ", on iowa240/Master.dss" when every row names the same, else ""
   // value[case][controller], NaN where the CSV has no such row.
-  std::vector<std::vector<double>> violation, curtailment;
+  std::vector<std::vector<double>> violation, curtailment, gap;
+  bool has_gap = false;  // some row has an optimality gap (a study run with gridrl compare)
 };
+
+constexpr double kGapCeilingPercent = 150;
 
 size_t index_of(std::vector<std::string>* names, const std::string& name) {
   for (size_t i = 0; i < names->size(); ++i) {
@@ -31,7 +35,8 @@ size_t index_of(std::vector<std::string>* names, const std::string& name) {
 }
 
 std::string case_label(const SensitivityRow& r) {
-  return r.scenario + " d=" + r.delta + " k=" + r.k;
+  return r.scenario + " d=" + r.delta + " k=" + r.k +
+         (r.inverter_ratio.empty() ? "" : " R=" + r.inverter_ratio);
 }
 
 Table tabulate(const std::vector<SensitivityRow>& rows) {
@@ -46,11 +51,15 @@ Table tabulate(const std::vector<SensitivityRow>& rows) {
   if (same_model) t.feeder = ", on " + feeder_text(rows[0].model);
   t.violation.assign(t.cases.size(), std::vector<double>(t.controllers.size(), nan));
   t.curtailment = t.violation;
+  t.gap = t.violation;
   for (const SensitivityRow& r : rows) {
     const size_t c = index_of(&t.cases, case_label(r));
     const size_t m = index_of(&t.controllers, r.controller);
     t.violation[c][m] = 100 * r.violation_fraction;
     t.curtailment[c][m] = 100 * r.curtailment_fraction;
+    // Gaps beyond 150% (a rule far worse than MPPT) are drawn at 150 so the rest stay legible.
+    t.gap[c][m] = std::min(100 * r.optimality_gap, kGapCeilingPercent);
+    t.has_gap = t.has_gap || r.optimality_gap == r.optimality_gap;
   }
   return t;
 }
@@ -104,14 +113,28 @@ std::vector<Figure> plot_sensitivity(const std::string& csv, const std::string& 
       joint_vs_q ? "\n(scenario, d = delta, k = PV scale; joint = learned joint P/Q, q_only = "
                    "learned Q only)"
                  : "\n(scenario, d = delta, k = PV scale; same test episodes for every controller)";
-  return {gp.render(figures_dir, "sensitivity_violations",
-                    bars_script(t, "sensitivity_violations.dat",
-                                study + "Voltage violations per case" + t.feeder + legend,
-                                "bus-steps outside 1 ± delta (%)")),
-          gp.render(figures_dir, "sensitivity_curtailment",
-                    bars_script(t, "sensitivity_curtailment.dat",
-                                study + "Curtailment per case" + t.feeder + legend,
-                                "curtailed share of available PV energy (%)"))};
+  std::vector<Figure> figures;
+  if (t.has_gap) {
+    write_file_atomic(figures_dir + "/sensitivity_gap.dat",
+                      data_file(t, t.gap, "optimality gap (R_oracle - R) / (R_oracle - R_MPPT)"));
+    figures.push_back(
+        gp.render(figures_dir, "sensitivity_gap",
+                  bars_script(t, "sensitivity_gap.dat",
+                              "How far from the optimum" + t.feeder +
+                                  "\n(0 = the oracle, 100% = MPPT; bars above 150% drawn at 150%)",
+                              "optimality gap (%)")));
+  }
+  std::vector<Figure> bars = {
+      gp.render(figures_dir, "sensitivity_violations",
+                bars_script(t, "sensitivity_violations.dat",
+                            study + "Voltage violations per case" + t.feeder + legend,
+                            "bus-steps outside 1 ± delta (%)")),
+      gp.render(figures_dir, "sensitivity_curtailment",
+                bars_script(t, "sensitivity_curtailment.dat",
+                            study + "Curtailment per case" + t.feeder + legend,
+                            "curtailed share of available PV energy (%)"))};
+  figures.insert(figures.end(), bars.begin(), bars.end());
+  return figures;
 }
 
 }  // namespace gridrl::report

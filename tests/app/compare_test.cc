@@ -48,8 +48,9 @@ TEST(CompareCli, GapIsZeroAtTheOracleAndOneAtMppt) {
 
 TEST(CompareCli, WithoutMpptOrOracleTheGapIsNull) {
   ScriptDir d;
-  const CliRun r = run_cli(d, "compare --agents 5 --episodes 1 --episode-steps 5 "
-                              "--controllers voltvar,voltwatt --json");
+  const CliRun r = run_cli(d,
+                           "compare --agents 5 --episodes 1 --episode-steps 5 "
+                           "--controllers voltvar,voltwatt --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = last_line_json(r.out);
   EXPECT_TRUE(j.at("controllers")[0].at("optimality_gap").is_null());
