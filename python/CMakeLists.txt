@@ -18,7 +18,7 @@ find_package(pybind11 CONFIG REQUIRED)
 
 # The static libraries end up inside a shared object, so they must be position independent.
 set(GRIDRL_PY_LIBS gridrl_common gridrl_model gridrl_dss gridrl_powerflow gridrl_feeders
-    gridrl_session gridrl_data gridrl_env gridrl_control gridrl_problem)
+    gridrl_session gridrl_data gridrl_env gridrl_control gridrl_oracle gridrl_problem)
 set_target_properties(${GRIDRL_PY_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(GRIDRL_PY_DIR ${PROJECT_BINARY_DIR}/python/gridrl)

@@ -14,7 +14,8 @@ def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="
 
     controller: a baseline name (gridrl.baseline_names(): none, voltvar, voltvar-integral,
     voltwatt, voltvar-voltwatt; `priority` reactive or active decides who yields at the
-    inverter limit), or a policy: an object with act(obs) -> actions, or a callable, taking
+    inverter limit), "oracle" (each step's optimum with full information, docs/oracle.md; the
+    dict then has its cost under "oracle"), or a policy: an object with act(obs) -> actions, or a callable, taking
     observations shaped (1, n_agents, 2) and returning incremental actions of that shape
     (applied through the environment's integral controller, as a learned policy's are). A
     policy's reset() is called at the start of every episode when it has one.

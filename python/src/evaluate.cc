@@ -13,6 +13,8 @@
 #include "common/error.h"
 #include "control/baselines.h"
 #include "env/pv_env.h"
+#include "oracle/oracle_controller.h"
+#include "problem/evaluation_json.h"
 #include "problem/problem.h"
 
 namespace gridrl::python {
@@ -64,34 +66,12 @@ class PythonPolicy : public control::Controller {
 std::unique_ptr<control::Controller> make_controller(const py::object& controller,
                                                      const std::string& priority) {
   if (py::isinstance<py::str>(controller)) {
+    if (controller.cast<std::string>() == "oracle") return nullptr;  // made with the env
     control::BaselineOptions bo;
     bo.priority = control::parse_priority(priority);
     return control::make_baseline(controller.cast<std::string>(), bo);
   }
   return std::make_unique<PythonPolicy>(controller);
-}
-
-// The object `gridrl evaluate --json` prints (cmd_evaluate.cc's to_json), as JSON text.
-std::string result_json(const control::EvaluationResult& r, const problem::ProblemSettings& p,
-                        int episodes, std::uint64_t seed) {
-  nlohmann::json j = problem::to_json(p);
-  j["model"] = p.feeder.builtin() ? std::string("builtin") : p.feeder.script_path;
-  j["controller"] = r.controller;
-  j["agents"] = r.agents;
-  j["episodes"] = episodes;
-  j["seed"] = seed;
-  j["mean_episode_reward"] = r.mean_episode_reward;
-  j["violation_fraction"] = r.violation_fraction;
-  j["final_violation_fraction"] = r.final_violation_fraction;
-  j["v_min_pu"] = r.v_min_pu;
-  j["v_max_pu"] = r.v_max_pu;
-  j["mean_p_over_penv"] = r.mean_p_over_penv;
-  j["mean_q_over_s"] = r.mean_q_over_s;
-  j["curtailment_fraction"] = r.curtailment_fraction;
-  j["powerflow_failures"] = r.powerflow_failures;
-  j["env_steps"] = r.env_steps;
-  j["wall_s"] = r.wall_s;
-  return j.dump();
 }
 
 std::string evaluate(const std::string& settings_json, const py::object& controller, int episodes,
@@ -102,11 +82,16 @@ std::string evaluate(const std::string& settings_json, const py::object& control
   py::gil_scoped_release release;
   auto data = problem::load_problem_data(p);
   env::PvEnv env(p.feeder, data, p.config);
+  if (!c) c = std::make_unique<oracle::OracleController>(&env);
   control::EvaluationOptions eo;
   eo.episodes = episodes;
   eo.seed = seed;
   const control::EvaluationResult r = control::evaluate(&env, c.get(), eo);
-  std::string out = result_json(r, p, episodes, seed);
+  nlohmann::json j = problem::evaluation_json(r, p, episodes, seed);
+  if (const auto* oc = dynamic_cast<const oracle::OracleController*>(c.get())) {
+    j["oracle"] = oracle::to_json(oc->stats());
+  }
+  std::string out = j.dump();
   c.reset();  // a Python policy lets go of its objects with the GIL (its destructor takes it)
   return out;
 }

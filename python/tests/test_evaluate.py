@@ -29,6 +29,17 @@ def test_baselines_match_cli(gridrl_cli, controller):
     assert_same_figures(expected, gridrl.evaluate({}, controller, episodes=3, seed=2))
 
 
+def test_the_oracle_matches_cli(gridrl_cli):
+    args = dict(pv_scale=4, delta=0.02, agents=12, episode_steps=20)
+    expected = cli_evaluate(gridrl_cli, "--controller", "oracle", "--episodes", "2",
+                            "--pv-scale", "4", "--delta", "0.02", "--agents", "12",
+                            "--episode-steps", "20")
+    got = gridrl.evaluate(args, "oracle", episodes=2)
+    # Its cost is a measurement too; the rest, its figures and its search, must agree.
+    assert got.pop("oracle")["lp_steps_per_episode"] == expected.pop("oracle")["lp_steps_per_episode"]
+    assert_same_figures(expected, got)
+
+
 def test_settings_and_priority_match_cli(gridrl_cli):
     expected = cli_evaluate(gridrl_cli, "--controller", "voltvar-voltwatt", "--episodes", "2",
                             "--delta", "0.02", "--pv-scale", "4", "--mu", "0.3", "--scenario",

@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "oracle/oracle_controller.h"
+#include "problem/evaluation_json.h"
 #if GRIDRL_WITH_TORCH
 #include "rl/policy_controller.h"
 #endif
@@ -97,30 +98,9 @@ std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env) {
 nlohmann::json evaluation_json(const control::EvaluationResult& r,
                                const problem::ProblemSettings& problem, int episodes,
                                std::uint64_t seed, const control::Controller& controller) {
-  nlohmann::json j = problem::to_json(problem);
-  j["model"] = problem.feeder.builtin() ? std::string("builtin") : problem.feeder.script_path;
-  j["controller"] = r.controller;
-  j["agents"] = r.agents;  // the count (the load names are in buses.csv)
-  j["episodes"] = episodes;
-  j["seed"] = seed;
-  j["mean_episode_reward"] = r.mean_episode_reward;
-  j["violation_fraction"] = r.violation_fraction;
-  j["final_violation_fraction"] = r.final_violation_fraction;
-  j["v_min_pu"] = r.v_min_pu;
-  j["v_max_pu"] = r.v_max_pu;
-  j["mean_p_over_penv"] = r.mean_p_over_penv;
-  j["mean_q_over_s"] = r.mean_q_over_s;
-  j["curtailment_fraction"] = r.curtailment_fraction;
-  j["powerflow_failures"] = r.powerflow_failures;
-  j["env_steps"] = r.env_steps;
-  j["wall_s"] = r.wall_s;
+  nlohmann::json j = problem::evaluation_json(r, problem, episodes, seed);
   if (const auto* oc = dynamic_cast<const oracle::OracleController*>(&controller)) {
-    const oracle::OracleStats& s = oc->stats();
-    const double e = std::max(1, s.episodes);
-    j["oracle"] = {{"stationary_episodes", s.stationary},
-                   {"lp_steps_per_episode", s.iterations / e},
-                   {"power_flows_per_episode", s.power_flows / e},
-                   {"seconds_per_episode", s.seconds / e}};
+    j["oracle"] = oracle::to_json(oc->stats());
   }
   return j;
 }

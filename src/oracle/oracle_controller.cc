@@ -18,6 +18,14 @@ std::string describe(const OracleStats& s) {
   return line;
 }
 
+nlohmann::json to_json(const OracleStats& s) {
+  const double e = std::max(1, s.episodes);
+  return {{"stationary_episodes", s.stationary},
+          {"lp_steps_per_episode", s.iterations / e},
+          {"power_flows_per_episode", s.power_flows / e},
+          {"seconds_per_episode", s.seconds / e}};
+}
+
 OracleController::OracleController(env::PvEnv* env, const OracleOptions& options)
     : env_(env), options_(options) {}
 

@@ -4,6 +4,7 @@
 // when the episode starts, and its answer applied at every step.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct OracleStats {
 
 // One line: episodes, how many ended stationary, LP steps, power flows and seconds per episode.
 std::string describe(const OracleStats& stats);
+// The same per episode as the "oracle" object of evaluate --json.
+nlohmann::json to_json(const OracleStats& stats);
 
 class OracleController : public control::Controller {
  public:
