@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "common/log.h"
 
 namespace gridrl::oracle {
 
@@ -36,6 +37,10 @@ void OracleController::reset(const env::PvEnv& env) {
   stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.episodes;
   stats_.stationary += optimum_.stationary ? 1 : 0;
+  if (!optimum_.stationary) {
+    log::info("oracle: hour " + std::to_string(env.hour()) + ": stopped (" + optimum_.stop_reason +
+              ") before the stationarity test, at the best point found");
+  }
   stats_.iterations += optimum_.iterations;
   stats_.power_flows += optimum_.power_flows;
 }

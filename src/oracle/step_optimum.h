@@ -32,10 +32,10 @@ struct OracleOptions {
   double sensitivity_step = 1e-4;  // finite-difference step, fraction of S_i
   double initial_radius = 0.25;    // trust region, fraction of S_i
   double max_radius = 2.0;
-  double min_radius = 1e-8;          // stops when rejected steps shrink it below this
-  double stationarity_gain = 1e-10;  // stops when the LP predicts less reward gain than this
-  int max_iterations = 200;          // LP steps (kept or not)
-  int max_cut_rounds = 50;           // LP re-solves per step while adding circle cuts
+  double min_radius = 1e-8;         // stops when rejected steps shrink it below this
+  double stationarity_gain = 1e-8;  // stops when the LP predicts less reward gain than this
+  int max_iterations = 200;         // LP steps (kept or not)
+  int max_cut_rounds = 50;          // LP re-solves per step while adding circle cuts
 };
 
 struct StepOptimum {
