@@ -11,6 +11,7 @@
 #include "common/atomic_file.h"
 #include "common/log.h"
 #include "control/evaluate.h"
+#include "data/load_profiles.h"
 #include "oracle/oracle_controller.h"
 
 namespace gridrl::app {
@@ -82,11 +83,13 @@ void register_evaluate(CLI::App& app, int* exit_code) {
   cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
   cmd->add_option(
       "--out", o->out,
-      "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created)");
+      "Directory for episodes.csv, buses.csv, final_states.csv and summary.json (created), "
+      "and profile_map.csv with synthesized load data (--load-profiles)");
   cmd->callback([cmd, o, exit_code] {
     std::unique_ptr<control::Controller> controller = make_controller(
         o->controller, control::parse_priority(o->priority), cmd, true, &o->problem);
-    auto data = problem::load_problem_data(o->problem);
+    std::vector<data::ProfileAssignment> profile_map;
+    auto data = problem::load_problem_data(o->problem, &profile_map);
     const env::EnvConfig& config = o->problem.config;
     env::PvEnv env(o->problem.feeder, data, config);
     if (!controller) controller = make_oracle(&env);
@@ -102,6 +105,9 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       control::write_bus_csv(r, o->out + "/buses.csv");
       control::write_final_state_csv(r, env, o->out + "/final_states.csv");
       write_file_atomic(o->out + "/summary.json", json_of(r, *o, *controller).dump(2) + "\n");
+      if (!profile_map.empty()) {
+        data::write_profile_map(profile_map, o->out + "/profile_map.csv");
+      }
     }
     print_table(r, config, o->episodes);
     if (const auto* oc = dynamic_cast<const oracle::OracleController*>(controller.get())) {

@@ -16,6 +16,7 @@
 #include "app/saved_settings.h"
 #include "common/error.h"
 #include "common/log.h"
+#include "data/load_profiles.h"
 #include "rl/settings.h"
 #include "rl/trainer.h"
 
@@ -171,7 +172,12 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
     throw Error(out + " already holds a training run; use --resume " + out +
                 " to continue it or choose another --out");
   }
-  auto data = problem::load_problem_data(problem);
+  std::vector<data::ProfileAssignment> profile_map;
+  auto data = problem::load_problem_data(problem, &profile_map);
+  if (!profile_map.empty()) {  // a record: policy.json's source and seed rebuild the data
+    std::filesystem::create_directories(out);
+    data::write_profile_map(profile_map, out + "/profile_map.csv");
+  }
   rl::Trainer trainer(settings, data, problem.feeder, o.threads);
   if (!o.resume.empty()) {
     trainer.load_checkpoint(out + "/checkpoint.pt");

@@ -14,8 +14,19 @@ void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p) {
                   "Load-index CSV mapping each Load to hourly P (kW) and Q (kvar) files "
                   "(columns load,P_file,column,Q_file), or `shapes`: each Load's own yearly "
                   "(else daily) LoadShape of the script, one row per point (./shapes names a "
-                  "file); required with --model");
-  cmd->add_option("--feeder-seed", p->feeder.builtin_seed, "Seed of the built-in feeder")
+                  "file); without it, --model's load data are synthesized (--load-profiles)");
+  cmd->add_option("--load-profiles", p->load_profiles,
+                  "Synthesized load data for --model (without --loads): each enabled Load "
+                  "draws one profile of SOURCE, scaled so that its peak is the Load's kW (Q at "
+                  "its kvar/kW): iowa:INDEX.csv (the index's hourly P series), lv:DIR (DIR's "
+                  "*.txt files, one value per minute) or builtin (the built-in feeder's hourly "
+                  "profiles, of --feeder-seed); default builtin. The mapping is written to "
+                  "profile_map.csv in train's DIR and evaluate's --out DIR");
+  cmd->add_option("--profile-seed", p->profile_seed,
+                  "Seed of the loads' profile draw (--load-profiles)")
+      ->capture_default_str();
+  cmd->add_option("--feeder-seed", p->feeder.builtin_seed,
+                  "Seed of the built-in feeder (and of --load-profiles builtin's profiles)")
       ->capture_default_str();
   cmd->add_option("--agents", c->agents,
                   "Inverter buses: all | N (N loads evenly spread over the feeder's loads with "

@@ -9,7 +9,8 @@
 
 namespace gridrl::app {
 
-// Binds --model, --loads, --feeder-seed, --agents, --mu, --delta, --pv-scale, --scenario,
+// Binds --model, --loads, --load-profiles, --profile-seed, --feeder-seed, --agents, --mu, --delta,
+// --pv-scale, --scenario,
 // --hours, --episode-steps and --q-only to `p`; its present values are the defaults shown.
 void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p);
 

@@ -1,6 +1,7 @@
 #include "problem/problem.h"
 
 #include "common/error.h"
+#include "data/load_profiles.h"
 #include "data/load_shapes.h"
 #include "feeders/builtin_feeder.h"
 #include "problem/json_fields.h"
@@ -28,6 +29,8 @@ void visit_problem(ProblemSettings& p, Field field) {
   field("model", p.feeder.script_path);
   field("loads", p.loads);
   field("feeder_seed", p.feeder.builtin_seed);
+  field("load_profiles", p.load_profiles);  // absent before synthesized data: read data
+  field("profile_seed", p.profile_seed);
   field("agents", c.agents);
   field("mu", c.mu);
   field("mu_per_load", c.mu_per_load);
@@ -50,9 +53,20 @@ void visit_problem(ProblemSettings& p, Field field) {
 
 }  // namespace
 
+std::string profile_source(const ProblemSettings& p) {
+  if (!p.load_profiles.empty()) return p.load_profiles;
+  return !p.feeder.builtin() && p.loads.empty() ? data::kBuiltinProfiles : "";
+}
+
 nlohmann::json to_json(const ProblemSettings& p) {
+  ProblemSettings resolved = p;
+  resolved.load_profiles = profile_source(p);
   nlohmann::json j = nlohmann::json::object();
-  write_fields(&j, p, [](ProblemSettings& s, auto f) { visit_problem(s, f); });
+  write_fields(&j, resolved, [](ProblemSettings& s, auto f) { visit_problem(s, f); });
+  if (resolved.load_profiles.empty()) {
+    j.erase("load_profiles");
+    j.erase("profile_seed");
+  }
   return j;
 }
 
@@ -65,22 +79,34 @@ void check(const ProblemSettings& p) {
   if (p.feeder.builtin() && !p.loads.empty()) {
     throw Error("--loads needs --model (the built-in feeder has its own)");
   }
-  if (!p.feeder.builtin() && p.loads.empty()) {
-    throw Error("--model needs --loads INDEX.csv, or --loads " +
-                std::string(data::kLoadShapesKeyword) +
-                " for the script's own LoadShapes (the feeder's load data)");
+  if (p.feeder.builtin() && !p.load_profiles.empty()) {
+    throw Error("--load-profiles needs --model (the built-in feeder has its own profiles)");
+  }
+  if (!p.loads.empty() && !p.load_profiles.empty()) {
+    throw Error("--loads " + p.loads + " and --load-profiles " + p.load_profiles +
+                " both give the load data; choose one");
   }
   std::string why;
   if (!p.config.IsValid(&why)) throw Error(why);
 }
 
-std::shared_ptr<const data::LoadData> load_problem_data(const ProblemSettings& p) {
+std::shared_ptr<const data::LoadData> load_problem_data(
+    const ProblemSettings& p, std::vector<data::ProfileAssignment>* profile_map) {
   check(p);
   if (p.feeder.builtin()) {
     feeders::BuiltinFeederOptions fo;
     fo.seed = p.feeder.builtin_seed;
     return std::make_shared<data::LoadData>(
         data::from_builtin_profiles(feeders::make_builtin_feeder(fo).profiles));
+  }
+  const std::string profiles = profile_source(p);
+  if (!profiles.empty()) {
+    // The pool first: a bad source is reported before the script is read.
+    const data::ProfilePool pool = data::read_profile_pool(profiles, p.feeder.builtin_seed);
+    session::Session session;
+    session::load_feeder(&session, p.feeder);
+    return std::make_shared<data::LoadData>(data::synthesize_load_data(
+        session.circuit(), pool, p.profile_seed, p.feeder.script_path, profile_map));
   }
   if (p.loads == data::kLoadShapesKeyword) {
     session::Session session;  // the script run once more, for its LoadShapes

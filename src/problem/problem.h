@@ -4,11 +4,13 @@
 // through the one JSON mapping here.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "data/load_data.h"
+#include "data/load_profiles.h"
 #include "env/config.h"
 #include "session/feeder.h"
 
@@ -24,21 +26,33 @@ namespace gridrl::problem {
 
 struct ProblemSettings {
   session::FeederSpec feeder;  // the OpenDSS script (empty: the built-in feeder and its seed)
-  std::string loads;      // load-index CSV, "shapes" (the script's LoadShapes), empty (built-in)
-  env::EnvConfig config;  // agents, mu, delta, k, scenario, hours, ...
+  std::string loads;  // load-index CSV, "shapes" (the script's LoadShapes), empty (built-in)
+  // Synthesized load data (data/load_profiles.h): "iowa:INDEX.csv", "lv:DIR" or "builtin";
+  // empty with a script and no `loads` means "builtin" (profile_source() resolves it).
+  std::string load_profiles;
+  std::uint64_t profile_seed = 1;  // draws each load's profile
+  env::EnvConfig config;           // agents, mu, delta, k, scenario, hours, ...
 };
 
-// {"model", "loads", "feeder_seed", "agents", "mu", ..., "hours"}.
+// The profile source the data come from: load_profiles, "builtin" for a script without
+// --loads, or empty when the data are read (--loads, or the built-in feeder's own).
+std::string profile_source(const ProblemSettings& p);
+
+// {"model", "loads", "feeder_seed", "agents", "mu", ..., "hours"}, plus "load_profiles" (the
+// resolved source) and "profile_seed" only when the data are synthesized, so the JSON of the
+// other cases is what it was before they existed (and a file without them reads as before).
 nlohmann::json to_json(const ProblemSettings& p);
 // The fields `j` has, over `defaults` (a file from before a field existed keeps the default's
 // value). Throws nlohmann::json::exception or Error on a bad value.
 ProblemSettings problem_from_json(const nlohmann::json& j, ProblemSettings defaults = {});
 
-// Checks the settings (Error saying what is wrong): the config's ranges, and that the built-in
-// feeder comes without --loads and a script with them.
+// Checks the settings (Error saying what is wrong): the config's ranges, that the built-in
+// feeder comes without --loads and --load-profiles, and a script with at most one of them.
 void check(const ProblemSettings& p);
-// The load data: the index's files, the script's LoadShapes (loads == "shapes"), or the
-// built-in feeder's profiles.
-std::shared_ptr<const data::LoadData> load_problem_data(const ProblemSettings& p);
+// The load data: the index's files, the script's LoadShapes (loads == "shapes"), profiles
+// synthesized for the script's loads (profile_source() not empty; how each load got its series
+// into `profile_map` when not null, else left empty), or the built-in feeder's profiles.
+std::shared_ptr<const data::LoadData> load_problem_data(
+    const ProblemSettings& p, std::vector<data::ProfileAssignment>* profile_map = nullptr);
 
 }  // namespace gridrl::problem
