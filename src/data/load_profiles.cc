@@ -89,8 +89,8 @@ ProfilePool lv_pool(const std::string& dir) {
     std::vector<double> values = read_value_file(file);
     if (!pool.values.empty() && values.size() != pool.values[0].size()) {
       throw Error(SourceLocation{file.string(), 0},
-                  std::to_string(values.size()) + " values, but " + pool.files_read[0] +
-                      " has " + std::to_string(pool.values[0].size()) +
+                  std::to_string(values.size()) + " values, but " + pool.files_read[0] + " has " +
+                      std::to_string(pool.values[0].size()) +
                       "; every profile must share one time grid");
     }
     pool.files_read.push_back(file.string());
@@ -243,8 +243,8 @@ void write_profile_map(const std::vector<ProfileAssignment>& map, const std::str
   std::string text = "load,profile,profile_peak,peak_kw,peak_kvar,scale\n";
   for (const ProfileAssignment& a : map) {
     text += a.load + "," + a.profile + "," + number_text(a.profile_peak) + "," +
-            number_text(a.peak_kw) + "," + number_text(a.peak_kvar) + "," +
-            number_text(a.scale()) + "\n";
+            number_text(a.peak_kw) + "," + number_text(a.peak_kvar) + "," + number_text(a.scale()) +
+            "\n";
   }
   write_file_atomic(path, text);
 }

@@ -39,24 +39,22 @@ class LoadProfiles : public ::testing::Test {
     std::ofstream(path) << text;
     return path.string();
   }
-  // Eight 4-minute profiles lv/p1.txt .. lv/p8.txt, profile i = (i, 2i, 4i, i) / 4i x i: peak 4i.
+  // Eight 4-minute profiles lv/p1.txt .. lv/p8.txt: profile i is (i, 2i, 4i, i), its peak 4i.
   std::string lv_folder() const {
     for (int i = 1; i <= 8; ++i) {
-      write("lv/p" + std::to_string(i) + ".txt", std::to_string(i) + "\n" +
-                                                    std::to_string(2 * i) + "\n" +
-                                                    std::to_string(4 * i) + "\n" +
-                                                    std::to_string(i) + "\n\n");
+      write("lv/p" + std::to_string(i) + ".txt", std::to_string(i) + "\n" + std::to_string(2 * i) +
+                                                     "\n" + std::to_string(4 * i) + "\n" +
+                                                     std::to_string(i) + "\n\n");
     }
     return (dir_ / "lv").string();
   }
   // A one-bus circuit with six loads of 1..6 kW (pf 0.9 for even ones, kvar for odd ones), one
   // disabled and one of 0 kW.
   std::string script() const {
-    std::string text =
-        "Clear\nNew Circuit.c basekv=0.4 pu=1 phases=3 bus1=src\n";
+    std::string text = "Clear\nNew Circuit.c basekv=0.4 pu=1 phases=3 bus1=src\n";
     for (int i = 1; i <= 6; ++i) {
-      const std::string name = "New Load.l" + std::to_string(i) +
-                               " phases=1 bus1=src.1 kV=0.23 kW=" + std::to_string(i);
+      const std::string name =
+          "New Load.l" + std::to_string(i) + " phases=1 bus1=src.1 kV=0.23 kW=" + std::to_string(i);
       text += name + (i % 2 == 0 ? " pf=0.9\n" : " kvar=" + std::to_string(0.5 * i) + "\n");
     }
     text += "New Load.off phases=1 bus1=src.2 kV=0.23 kW=3 enabled=no\n";
