@@ -27,7 +27,8 @@ def problem_settings(model=None, loads=None, agents="all", delta=0.03, pv_scale=
                 "mu": float(mu), "scenario": scenario, "q_only": bool(q_only),
                 "episode_steps": int(episode_steps), "hours": hours}
     known = {"inverter_ratio", "mu_per_load", "dp_max_frac", "dq_max_frac", "failure_penalty",
-             "settle_regulators", "latitude_deg", "cloud_min", "tolerance_pu", "max_iterations"}
+             "settle_regulators", "latitude_deg", "cloud_min", "tolerance_pu", "max_iterations",
+             "load_profiles", "profile_seed"}
     unknown = sorted(set(more) - known)
     if unknown:
         raise TypeError(f"unknown environment setting(s) {unknown}; known: "
