@@ -109,4 +109,38 @@ TEST(CliMessages, ImplausibleVoltageWarnsInBothOutputModes) {
   }
 }
 
+// A --model without --loads runs on synthesized profiles and writes their mapping; a bad source,
+// a bad value (named by file and line) and a feeder without loads are one-line errors.
+TEST(CliMessages, LoadProfilesRunWithoutLoadsAndBadInputIsNamed) {
+  ScriptDir d;
+  const std::string head =
+      "Clear\nNew Circuit.c basekv=12.47 pu=1 phases=3 bus1=src\n"
+      "New Line.l1 bus1=src bus2=b phases=3 r1=0.1 x1=0.2 length=1\n";
+  const std::string tail = "Set VoltageBases=[12.47]\nCalcVoltageBases\n";
+  d.write("case.dss", head +
+                          "New Load.a bus1=b phases=3 kV=12.47 kW=100 kvar=30\n"
+                          "New Load.b bus1=b phases=3 kV=12.47 kW=50 pf=0.95\n" +
+                          tail);
+  d.write("lv/p1.txt", "1\n2\n");
+  d.write("lv/p2.txt", "2\n1\n");
+  CliRun r = run_cli(d,
+                     "evaluate --model case.dss --load-profiles lv:lv --episodes 1 "
+                     "--episode-steps 2 --out o");
+  EXPECT_EQ(r.status, 0) << r.err;
+  const std::string map = gridrl::testing::slurp(d.path("o/profile_map.csv"));
+  EXPECT_EQ(map.rfind("load,profile,profile_peak,peak_kw,peak_kvar,scale\n", 0), 0u) << map;
+  EXPECT_TRUE(has(map, "\na,p")) << map;
+  r = run_cli(d, "evaluate --model case.dss --load-profiles csv:x");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "--load-profiles csv:x: unknown source")) << r.err;
+  d.write("lv/p2.txt", "2\nabc\n");
+  r = run_cli(d, "evaluate --model case.dss --load-profiles lv:lv");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "lv/p2.txt:2: 'abc' is not a finite number")) << r.err;
+  d.write("empty.dss", head + tail);
+  r = run_cli(d, "evaluate --model empty.dss");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "empty.dss: the feeder has no enabled Load")) << r.err;
+}
+
 }  // namespace
