@@ -31,7 +31,9 @@ import gridrl  # noqa: E402
 def cpp_bench(cli, args, steps, threads):
     cmd = [cli, "bench", "env", "--steps", str(steps), "--threads", str(threads), "--json"]
     if args.model:
-        cmd += ["--model", args.model, "--loads", args.loads]
+        cmd += ["--model", args.model]
+    if args.loads:  # without it a --model runs on synthesized profiles (--load-profiles builtin)
+        cmd += ["--loads", args.loads]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -82,8 +84,8 @@ def main():
     p.add_argument("--threads", type=int, default=1, help="threads of the vector-env figures")
     p.add_argument("--gridrl", default=str(ROOT / "build" / "gridrl"), help="the CLI")
     args = p.parse_args()
-    if bool(args.model) != bool(args.loads):
-        p.error("--model and --loads go together")
+    if args.loads and not args.model:
+        p.error("--loads needs --model")
 
     c = cpp_bench(args.gridrl, args, args.steps, args.threads)
     n, py_single = python_bench(args, args.steps, 1, 1)
