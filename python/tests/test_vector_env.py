@@ -165,8 +165,11 @@ def test_bad_actions_raise():
 def test_bad_settings_raise(tmp_path):
     with pytest.raises(gridrl.Error, match="i.csv: load index not found"):
         gridrl.VectorEnv(model=str(tmp_path / "missing.dss"), loads=str(tmp_path / "i.csv"))
-    with pytest.raises(gridrl.Error, match="--loads"):
+    # A model alone is fine (its load data are synthesized); a missing one is named.
+    with pytest.raises(gridrl.Error, match="x.dss"):
         gridrl.VectorEnv(model=str(tmp_path / "x.dss"))
+    with pytest.raises(gridrl.Error, match="load-profiles needs --model"):
+        gridrl.VectorEnv(load_profiles="nowhere:x")
     with pytest.raises(gridrl.Error, match="no_such_load"):
         gridrl.VectorEnv(agents="no_such_load")
     with pytest.raises(gridrl.Error, match="scenario"):
