@@ -37,6 +37,10 @@ void size_inverter(const EnvConfig& config, Agent* agent) {
 
 }  // namespace
 
+double voltage_term(double v_pu, double band_pu) {
+  return std::min(band_pu - std::fabs(1.0 - v_pu), 0.0) / kVoltageTermScalePu;
+}
+
 PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
              const EnvConfig& config)
     : config_(config), data_(std::move(data)) {
@@ -294,19 +298,17 @@ bool PvEnv::violates(int i) const {
   return std::fabs(1.0 - v_pu_[static_cast<size_t>(i)]) > config_.delta;
 }
 
-double PvEnv::voltage_term_at(double v_pu) const {
-  return std::min(config_.delta - std::fabs(1.0 - v_pu), 0.0) / 0.05;
-}
-
 double PvEnv::solar_term_per_kw(int i) const {
   const Agent& a = agents_[static_cast<size_t>(i)];
   return a.mu / a.p_rated_kw;
 }
 
-double PvEnv::voltage_term(size_t i) const { return voltage_term_at(v_pu_[i]); }
+double PvEnv::voltage_term(size_t i) const { return env::voltage_term(v_pu_[i], config_.delta); }
 
-double PvEnv::solar_term(size_t i) const {
-  return agents_[i].mu * (p_kw_[i] / agents_[i].p_rated_kw);
+double PvEnv::solar_term(size_t i) const { return solar_term(i, p_kw_[i]); }
+
+double PvEnv::solar_term(size_t i, double p_kw) const {
+  return agents_[i].mu * (p_kw / agents_[i].p_rated_kw);
 }
 
 double PvEnv::agent_reward_now(int i) const {
@@ -336,8 +338,7 @@ bool PvEnv::probe(const double* p_kw, const double* q_kvar, double tolerance, do
     const double v = measure_voltage_pu(pf, agents_[i]);
     ok = std::isfinite(v);
     v_pu[i] = v;
-    // The same terms as voltage_term() and solar_term(), at the probe's state.
-    sum += voltage_term_at(v) + agents_[i].mu * (p_kw[i] / agents_[i].p_rated_kw);
+    sum += env::voltage_term(v, config_.delta) + solar_term(i, p_kw[i]);
   }
   for (size_t i = 0; i < agents_.size(); ++i) {
     pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);

@@ -29,6 +29,11 @@ namespace gridrl::env {
 
 using session::FeederSpec;  // the script, or the built-in feeder (session/feeder.h)
 
+// An agent's voltage term of the reward, R_V = min(band - |1 - V|, 0) / kVoltageTermScalePu
+// (docs/problem.md): the environment's band is delta; the oracle narrows it by its margin.
+inline constexpr double kVoltageTermScalePu = 0.05;
+double voltage_term(double v_pu, double band_pu);
+
 struct StepResult {
   double reward = 0;
   bool done = false;
@@ -90,9 +95,8 @@ class PvEnv {
   // False when the power flow does not converge (v_pu and reward are then not written).
   bool probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
              double* reward);
-  // The reward's parts as functions, for a controller that optimizes it: agent i's voltage
-  // term R_V at voltage v_pu, and its solar term's weight per kW (mu_i R_P,i = weight x P_i).
-  double voltage_term_at(double v_pu) const;
+  // Agent i's solar term's weight per kW (mu_i R_P,i = weight x P_i), for a controller that
+  // optimizes the reward.
   double solar_term_per_kw(int i) const;
   bool violates(int i) const;  // |1 - V_i| > delta
 
@@ -117,6 +121,7 @@ class PvEnv {
   // Agent i's reward terms R_V,i and mu_i R_P,i of the present state.
   double voltage_term(size_t i) const;
   double solar_term(size_t i) const;
+  double solar_term(size_t i, double p_kw) const;  // ... had it produced p_kw
 
   EnvConfig config_;
   std::shared_ptr<const data::LoadData> data_;

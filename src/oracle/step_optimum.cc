@@ -11,7 +11,6 @@ namespace gridrl::oracle {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kVoltageScale = 0.05;  // R_V = min(delta - |1 - V|, 0) / 0.05
 
 // The problem of one episode, fixed while the oracle works: limits and reward weights.
 struct Limits {
@@ -59,8 +58,7 @@ class Search {
     const double band = l_.delta - o_.band_margin_pu;
     double sum = 0;
     for (size_t i = 0; i < x->v_pu.size(); ++i) {
-      sum += std::min(band - std::fabs(1.0 - x->v_pu[i]), 0.0) / kVoltageScale +
-             l_.solar_per_kw[i] * x->p_kw[i];
+      sum += env::voltage_term(x->v_pu[i], band) + l_.solar_per_kw[i] * x->p_kw[i];
     }
     x->merit = sum / l_.n;
     return true;
@@ -133,7 +131,7 @@ void Search::build_lp(const Point& x) {
     a.add_entry(2 * i, 1.0);
     a.add_entry(2 * i + 1, 1.0);
     a.end_column();
-    objective.push_back(-1.0 / (kVoltageScale * n));
+    objective.push_back(-1.0 / (env::kVoltageTermScalePu * n));  // the slope of R_V in t_i
   }
   b.col_lo.assign(static_cast<size_t>(3 * n), 0.0);
   b.col_hi.assign(static_cast<size_t>(3 * n), kInf);
