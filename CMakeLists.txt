@@ -68,6 +68,16 @@ endfunction()
 gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
               src/common/atomic_file.cc src/common/thread_pool.cc src/common/json_file.cc)
 target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json)
+# Distributed training (docs/distributed.md): the processes of a run, MPI's world when built
+# with it and launched by mpirun or srun; without it gridrl runs in one process.
+option(GRIDRL_MPI "Build MPI-distributed training (needs Open MPI: Debian libopenmpi-dev)" OFF)
+gridrl_module(gridrl_dist dist src/dist/world.cc)
+target_link_libraries(gridrl_dist PUBLIC gridrl_common)
+if(GRIDRL_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(gridrl_dist PRIVATE MPI::MPI_CXX)
+endif()
+target_compile_definitions(gridrl_dist PRIVATE GRIDRL_MPI=$<BOOL:${GRIDRL_MPI}>)
 gridrl_module(gridrl_model model src/model/elements.cc)
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
 gridrl_module(gridrl_dss dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
@@ -124,7 +134,7 @@ if(GRIDRL_WITH_TORCH)
   find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
   gridrl_module(gridrl_rl rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc
                 src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc
-                src/rl/rollout_collector.cc src/rl/neighbour_reward.cc
+                src/rl/rollout_collector.cc src/rl/rollout_gather.cc src/rl/neighbour_reward.cc
                 src/rl/ppo_update.cc src/rl/checkpoint.cc src/rl/training_log.cc
                 src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc)
   target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
@@ -143,7 +153,7 @@ target_compile_options(gridrl PRIVATE ${GRIDRL_WARNINGS})
 target_compile_definitions(gridrl PRIVATE GRIDRL_VERSION="${PROJECT_VERSION}"
                            GRIDRL_WITH_TORCH=$<BOOL:${GRIDRL_WITH_TORCH}>)
 target_link_libraries(gridrl PRIVATE gridrl_control gridrl_oracle gridrl_env gridrl_problem gridrl_report
-                      gridrl_session gridrl_powerflow gridrl_feeders gridrl_dss gridrl_data
+                      gridrl_dist gridrl_session gridrl_powerflow gridrl_feeders gridrl_dss gridrl_data
                       gridrl_common Threads::Threads nlohmann_json::nlohmann_json)
 if(GRIDRL_WITH_TORCH)
   target_link_libraries(gridrl PRIVATE gridrl_rl)

@@ -20,3 +20,7 @@ if(GRIDRL_WITH_TORCH)
   target_link_libraries(gridrl_tests PRIVATE gridrl_rl)
 endif()
 gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60)
+# The distributed-training tests start `mpirun -np 2 gridrl train` (docs/distributed.md).
+if(GRIDRL_MPI)
+  target_compile_definitions(gridrl_tests PRIVATE GRIDRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

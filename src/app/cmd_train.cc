@@ -17,6 +17,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "data/load_profiles.h"
+#include "dist/world.h"
 #include "rl/settings.h"
 #include "rl/trainer.h"
 
@@ -46,7 +47,8 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
                   "Environment steps per PPO update (paper: 512-2048)")
       ->capture_default_str();
   cmd->add_option("--num-envs", p->num_envs,
-                  "Parallel environments sharing those steps (must divide them)")
+                  "Parallel environments sharing those steps (must divide them; under mpirun, "
+                  "divisible by the number of processes)")
       ->capture_default_str();
   cmd->add_option("--minibatch-size", p->minibatch_size, "Samples per minibatch (paper: 16)")
       ->capture_default_str();
@@ -165,6 +167,12 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   // One intra-op thread: the same seed then gives the same numbers (and tiny tensors do not
   // gain from more).
   at::set_num_threads(1);
+  // Under mpirun / srun: this process's place in the run (docs/distributed.md). Process 0
+  // speaks and writes; the others only report errors.
+  const Communicator& comm = dist::world();
+  const bool writer = comm.rank() == 0;
+  if (!writer) log::set_level(log::Level::kError);
+  const bool quiet = o.quiet || !writer;
   problem::ProblemSettings problem = o.problem;
   const rl::TrainSettings settings =
       o.resume.empty() ? fresh_settings(o) : resumed_settings(cmd, o, &problem);
@@ -174,17 +182,21 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   }
   std::vector<data::ProfileAssignment> profile_map;
   auto data = problem::load_problem_data(problem, &profile_map);
-  if (!profile_map.empty()) {  // a record: policy.json's source and seed rebuild the data
+  if (writer && !profile_map.empty()) {  // a record: policy.json's source and seed rebuild it
     std::filesystem::create_directories(out);
     data::write_profile_map(profile_map, out + "/profile_map.csv");
   }
-  rl::Trainer trainer(settings, data, problem.feeder, o.threads);
+  rl::Trainer trainer(settings, data, problem.feeder, o.threads, comm);
   if (!o.resume.empty()) {
     trainer.load_checkpoint(out + "/checkpoint.pt");
     if (given(cmd, "--agents")) check_resumed_agents(o, problem, data, trainer.facts().load_names);
   }
   const rl::PolicyFacts f = trainer.facts();
-  if (!o.quiet) {
+  if (!quiet && comm.size() > 1) {
+    std::fprintf(stderr, "train: %d processes, %d environments each\n", comm.size(),
+                 settings.ppo.num_envs / comm.size());
+  }
+  if (!quiet) {
     std::fprintf(stderr, "train: settings %s\n", settings_text(settings).c_str());
     std::fprintf(stderr,
                  "train: %s policy, %d agents, %lld actor parameters (%s), critic %lld; "
@@ -195,8 +207,8 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
                  settings.ppo.num_envs, settings.ppo.minibatch_size, settings.ppo.epochs,
                  trainer.iteration(), settings.target_iterations);
   }
-  trainer.train(settings.target_iterations, out, o.quiet);
-  if (!o.quiet) {
+  trainer.train(settings.target_iterations, out, quiet);
+  if (!quiet) {
     std::fprintf(stderr, "train: wrote %s/metrics.csv, %s/policy.json, %s/checkpoint.pt\n",
                  out.c_str(), out.c_str(), out.c_str());
   }
@@ -215,7 +227,9 @@ void register_train(CLI::App& app, int* exit_code) {
       "agent on its own (s_P, s_V), the system-wide reward); centralized = one 2n-64-64-2n\n"
       "network. Episodes are drawn from the training hours (--hours train). Writes\n"
       "DIR/metrics.csv (one row per iteration), DIR/policy.json and DIR/checkpoint.pt after\n"
-      "every iteration. Same seed, same numbers.");
+      "every iteration. Same seed, same numbers. Under mpirun -np P or srun (a build with\n"
+      "MPI) the --num-envs environments are split over the P processes and every rollout is\n"
+      "gathered, so the numbers are bitwise those of one process (docs/distributed.md).");
   o->problem.config.hours = env::HourSet::kTrain;  // judged on hours it never trained on
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--policy", o->policy,

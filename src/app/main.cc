@@ -6,6 +6,7 @@
 #include "app/commands.h"
 #include "common/error.h"
 #include "common/log.h"
+#include "dist/world.h"
 
 #ifndef GRIDRL_VERSION
 #define GRIDRL_VERSION "unknown"
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
   gridrl::app::register_train(app, &exit_code);
 #endif
   gridrl::app::register_report(app, &exit_code);
+  gridrl::app::register_sweep(app, &exit_code);
   gridrl::app::register_bench(app, &exit_code);
   app.parse_complete_callback([&] {
     gridrl::log::set_level(verbose
@@ -44,9 +46,11 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const gridrl::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
+    gridrl::dist::abort_run_if_distributed(2);
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
+    gridrl::dist::abort_run_if_distributed(3);
     return 3;
   }
   return exit_code;

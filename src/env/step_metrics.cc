@@ -45,6 +45,35 @@ void AgentStepTally::merge(const AgentStepTally& o) {
   v_max_ = std::max(v_max_, o.v_max_);
 }
 
+void AgentStepTally::pack(double* out) const {
+  const double fields[kPackedSize] = {static_cast<double>(agent_steps_),
+                                      static_cast<double>(violations_),
+                                      static_cast<double>(sunlit_steps_),
+                                      p_over_penv_sum_,
+                                      q_over_s_sum_,
+                                      p_kw_sum_,
+                                      p_env_kw_sum_,
+                                      v_sum_,
+                                      v_min_,
+                                      v_max_};
+  std::copy(fields, fields + kPackedSize, out);
+}
+
+AgentStepTally AgentStepTally::unpack(const double* in) {
+  AgentStepTally t;
+  t.agent_steps_ = static_cast<long long>(in[0]);
+  t.violations_ = static_cast<long long>(in[1]);
+  t.sunlit_steps_ = static_cast<long long>(in[2]);
+  t.p_over_penv_sum_ = in[3];
+  t.q_over_s_sum_ = in[4];
+  t.p_kw_sum_ = in[5];
+  t.p_env_kw_sum_ = in[6];
+  t.v_sum_ = in[7];
+  t.v_min_ = in[8];
+  t.v_max_ = in[9];
+  return t;
+}
+
 double AgentStepTally::violation_fraction() const {
   return ratio(static_cast<double>(violations_), agent_steps_);
 }

@@ -29,6 +29,11 @@ class AgentStepTally {
   // Adds every agent's present state (one step of the environment).
   void add_step(const PvEnv& env);
   void merge(const AgentStepTally& other);
+  // Its counts and sums as kPackedSize numbers, and back (to gather tallies across the
+  // processes of a distributed run; counts stay exact below 2^53).
+  static constexpr int kPackedSize = 10;
+  void pack(double* out) const;
+  static AgentStepTally unpack(const double* in);
 
   long long agent_steps() const { return agent_steps_; }
   double violation_fraction() const;

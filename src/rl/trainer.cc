@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "rl/deadband_actor.h"
+#include "rl/rollout_gather.h"
 
 namespace gridrl::rl {
 namespace {
@@ -33,10 +34,11 @@ const TrainSettings& checked(const TrainSettings& settings) {
 }  // namespace
 
 Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::LoadData> data,
-                 const env::FeederSpec& feeder, int num_threads)
+                 const env::FeederSpec& feeder, int num_threads, const Communicator& comm)
     : settings_(checked(settings)),
-      collector_(
-          std::make_unique<RolloutCollector>(settings_, std::move(data), feeder, num_threads)),
+      comm_(comm),
+      collector_(std::make_unique<RolloutCollector>(settings_, std::move(data), feeder, num_threads,
+                                                    env_share(comm, settings_.ppo.num_envs))),
       n_(collector_->num_agents()),
       heads_(collector_->heads()) {
   for (const env::Agent& a : collector_->agents()) load_names_.push_back(a.load_name);
@@ -49,8 +51,11 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   actor_ = make_actor(settings_.policy, n_, settings_.ppo.init_log_std, &deadband);
   critic_ = std::make_unique<Critic>(n_, heads_);
   update_ = std::make_unique<PpoUpdate>(settings_.ppo, actor_.get(), critic_.get());
-  buffer_ = std::make_unique<RolloutBuffer>(collector_->steps_per_env(), collector_->num_envs(), n_,
-                                            heads_);
+  const int steps = collector_->steps_per_env();
+  buffer_ = std::make_unique<RolloutBuffer>(steps, settings_.ppo.num_envs, n_, heads_);
+  if (comm_.size() > 1) {
+    part_buffer_ = std::make_unique<RolloutBuffer>(steps, collector_->num_envs(), n_, heads_);
+  }
 }
 
 std::uint64_t Trainer::iteration_seed(int iteration) const {
@@ -70,11 +75,19 @@ PolicyFacts Trainer::facts() const {
 }
 
 void Trainer::collect_rollout(std::uint64_t seed_iter) {
-  last_rollout_ = collector_->collect(seed_iter, *actor_, *critic_, buffer_.get());
+  RolloutBuffer* part = part_buffer_ ? part_buffer_.get() : buffer_.get();
+  std::vector<EnvRolloutStats> stats = collector_->collect(seed_iter, *actor_, *critic_, part);
+  if (part_buffer_) {
+    gather_rollout(comm_, *part, buffer_.get());
+    stats = gather_stats(comm_, stats);
+  }
+  last_rollout_ = summarize(stats, settings_.problem.config.episode_steps);
 }
 
 UpdateStats Trainer::update(std::uint64_t seed_iter) {
-  return update_->run(buffer_.get(), seed_iter);
+  const UpdateStats stats = update_->run(buffer_.get(), seed_iter);
+  check_networks_agree(comm_, *actor_, *critic_);
+  return stats;
 }
 
 IterationMetrics Trainer::run_iteration() {
@@ -87,7 +100,7 @@ IterationMetrics Trainer::run_iteration() {
   const Clock::time_point t2 = Clock::now();
 
   IterationTiming timing;
-  timing.samples = static_cast<long long>(collector_->steps_per_env()) * collector_->num_envs();
+  timing.samples = static_cast<long long>(collector_->steps_per_env()) * settings_.ppo.num_envs;
   progress_.iteration = i;
   progress_.env_steps += timing.samples;
   progress_.wall_s += seconds(t0, t2);
@@ -130,19 +143,20 @@ void Trainer::write_outputs(const std::string& out_dir) const {
 }
 
 void Trainer::train(int iterations, const std::string& out_dir, bool quiet) {
-  std::filesystem::create_directories(out_dir);
+  const bool writer = comm_.rank() == 0;  // one process writes the run's files and progress
+  if (writer) std::filesystem::create_directories(out_dir);
   if (progress_.iteration >= iterations) {
     log::warn("already trained " + std::to_string(progress_.iteration) + " iterations (asked for " +
               std::to_string(iterations) + "); nothing to do");
-    write_outputs(out_dir);
+    if (writer) write_outputs(out_dir);
     return;
   }
   const int first = progress_.iteration;
   const Clock::time_point start = Clock::now();
   while (progress_.iteration < iterations) {
     const IterationMetrics m = run_iteration();
-    write_outputs(out_dir);
-    if (quiet) continue;
+    if (writer) write_outputs(out_dir);
+    if (quiet || !writer) continue;
     print_progress(m, iterations, seconds(start, Clock::now()) / (progress_.iteration - first));
   }
 }

@@ -14,6 +14,11 @@
 // networks and optimizer state it starts from, and a checkpoint at an iteration boundary
 // makes --resume reproduce the uninterrupted run exactly.
 //
+// Distributed (docs/distributed.md): with a communicator of P processes, each steps K / P of
+// the K environments, every rollout is gathered to all, and all run the same update; only
+// process 0 writes DIR's files. Environment k's reset seed and action noise do not depend on
+// P, so the metrics and networks are bitwise those of one process with the same K.
+//
 // Output in DIR, all written atomically after every iteration:
 //   checkpoint.pt  networks, Adam states, iteration, env steps, the metrics so far
 //   policy.json    the settings trained with (problem, policy, PPO, seed), parameter counts
@@ -27,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "common/communicator.h"
 #include "data/load_data.h"
 #include "env/vector_env.h"
 #include "rl/checkpoint.h"
@@ -42,10 +48,12 @@ namespace gridrl::rl {
 
 class Trainer {
  public:
-  // Builds the environments (num_threads threads step them; results do not depend on it) and
-  // the networks (initialized from torch::manual_seed(seed)). Writes nothing yet.
+  // Builds this process's environments (num_threads threads step them; results do not depend
+  // on it) and the networks (initialized from torch::manual_seed(seed)). `comm` (kept by
+  // reference; it outlives this) is the run's processes. Writes nothing yet.
   Trainer(const TrainSettings& settings, std::shared_ptr<const data::LoadData> data,
-          const env::FeederSpec& feeder, int num_threads);
+          const env::FeederSpec& feeder, int num_threads,
+          const Communicator& comm = single_process());
 
   // Restores networks, optimizers, iteration and metrics from DIR/checkpoint.pt. Throws Error
   // naming the file when it is unreadable or was made for other settings.
@@ -53,11 +61,11 @@ class Trainer {
   void save_checkpoint(const std::string& path) const;
   // One iteration: rollout, GAE, update; returns its metrics (and keeps them).
   IterationMetrics run_iteration();
-  // Runs until `iterations` are done, writing DIR's files after each; progress on stderr
-  // unless quiet.
+  // Runs until `iterations` are done, process 0 writing DIR's files after each and, unless
+  // quiet, progress on stderr.
   void train(int iterations, const std::string& out_dir, bool quiet);
 
-  // The parts, for `bench train`.
+  // The parts, for `bench train`; a distributed run's collection ends with the gather.
   void collect_rollout(std::uint64_t seed_iter);
   UpdateStats update(std::uint64_t seed_iter);
 
@@ -78,6 +86,7 @@ class Trainer {
   void write_outputs(const std::string& out_dir) const;
 
   TrainSettings settings_;
+  const Communicator& comm_;
   std::unique_ptr<RolloutCollector> collector_;
   int n_ = 0;
   int heads_ = 1;  // critic heads: 1 (global reward) or n (per-agent rewards)
@@ -85,7 +94,8 @@ class Trainer {
   std::unique_ptr<Actor> actor_;
   std::unique_ptr<Critic> critic_;
   std::unique_ptr<PpoUpdate> update_;
-  std::unique_ptr<RolloutBuffer> buffer_;
+  std::unique_ptr<RolloutBuffer> buffer_;       // the whole rollout, every process's copy
+  std::unique_ptr<RolloutBuffer> part_buffer_;  // this process's share (distributed runs only)
   RolloutSummary last_rollout_;
   TrainingProgress progress_;  // iteration, env steps, wall time, metrics rows: checkpointed
   std::vector<IterationMetrics> history_;  // this process's iterations

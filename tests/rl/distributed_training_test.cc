@@ -1,0 +1,148 @@
+// `mpirun -np 2 gridrl train` against one process with the same number of environments: the
+// metrics and the networks are bitwise the same, a run resumes with another number of
+// processes, and a split that does not divide is a clear error (docs/distributed.md).
+// Trainings are tiny (the built-in feeder, 4 environments, 12-step episodes cut by the
+// 32-step rollouts, so completed and cut episodes both count).
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "app/cli_run.h"
+
+namespace {
+
+using gridrl::testing::CliRun;
+using gridrl::testing::run_cli;
+using gridrl::testing::ScriptDir;
+using gridrl::testing::slurp;
+
+const std::string kTiny =
+    " --minibatch-size 16 --epochs 2 --episode-steps 12 --seed 7 --threads 1 --quiet ";
+const std::string kFourEnvs = " --steps-per-update 128 --num-envs 4 ";
+
+#ifdef GRIDRL_MPIEXEC
+// Open MPI refuses root unless told; CI's containers run as root. --oversubscribe: 2 ranks
+// even where fewer cores are counted.
+const std::string kMpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '" +
+                            std::string(GRIDRL_MPIEXEC) + "' --oversubscribe -np 2 ";
+#endif
+
+// `gridrl ARGS` in `processes` processes (mpirun for 2).
+CliRun train(const ScriptDir& d, int processes, const std::string& args) {
+  if (processes == 1) return run_cli(d, "train " + args + kTiny);
+#ifdef GRIDRL_MPIEXEC
+  // run_cli runs "'<gridrl>' ARGS": the launcher goes in front through the shell's env.
+  const std::string cmd = "cd '" + d.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR "/gridrl' train " +
+                          args + kTiny + " >'" + d.path("stdout.txt") + "' 2>'" +
+                          d.path("stderr.txt") + "'";
+  const int raw = std::system(cmd.c_str());
+  CliRun r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(d.path("stdout.txt"));
+  r.err = slurp(d.path("stderr.txt"));
+  return r;
+#else
+  return {};
+#endif
+}
+
+// metrics.csv without its two timing columns (steps_per_s, wall_s).
+std::vector<std::string> metrics_without_timing(const std::string& csv) {
+  std::vector<std::string> rows;
+  size_t begin = 0;
+  while (begin < csv.size()) {
+    const size_t end = csv.find('\n', begin);
+    std::string row = csv.substr(begin, end - begin);
+    for (int cut = 0; cut < 2; ++cut) row = row.substr(0, row.rfind(','));
+    rows.push_back(row);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  return rows;
+}
+
+torch::Tensor checkpoint_tensor(const std::string& path, const std::string& key) {
+  torch::serialize::InputArchive a;
+  a.load_from(path);
+  torch::Tensor t;
+  a.read(key, t);
+  return t;
+}
+
+void expect_same_run(const ScriptDir& d, const std::string& a, const std::string& b) {
+  const std::vector<std::string> ma = metrics_without_timing(slurp(d.path(a + "/metrics.csv")));
+  ASSERT_GT(ma.size(), 1u);
+  EXPECT_EQ(ma, metrics_without_timing(slurp(d.path(b + "/metrics.csv"))));
+  for (const char* key : {"actor", "critic"}) {
+    EXPECT_TRUE(torch::equal(checkpoint_tensor(d.path(a + "/checkpoint.pt"), key),
+                             checkpoint_tensor(d.path(b + "/checkpoint.pt"), key)))
+        << key << " of " << a << " and " << b;
+  }
+}
+
+class DistributedTraining : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifndef GRIDRL_MPIEXEC
+    GTEST_SKIP() << "built without MPI (-DGRIDRL_MPI=ON, Debian libopenmpi-dev): no mpirun test";
+#endif
+  }
+  ScriptDir d_;
+};
+
+TEST_F(DistributedTraining, TwoProcessesEqualOneBitwise) {
+  CliRun r = train(d_, 1, "--iterations 3 --out one" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = train(d_, 2, "--iterations 3 --out two" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_same_run(d_, "one", "two");
+}
+
+TEST_F(DistributedTraining, ResumesWithAnotherNumberOfProcesses) {
+  CliRun r = train(d_, 1, "--iterations 3 --out whole" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  // 2 processes to iteration 2, then 1 process to 3; and the other way round.
+  r = train(d_, 2, "--iterations 2 --out a" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_cli(d_, "train --resume a --iterations 3 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_same_run(d_, "whole", "a");
+  r = train(d_, 1, "--iterations 2 --out b" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+#ifdef GRIDRL_MPIEXEC
+  const std::string resume = "cd '" + d_.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR
+                             "/gridrl' train --resume b --iterations 3 --quiet 2>'" +
+                             d_.path("stderr.txt") + "'";
+  ASSERT_EQ(std::system(resume.c_str()), 0) << slurp(d_.path("stderr.txt"));
+#endif
+  expect_same_run(d_, "whole", "b");
+}
+
+TEST_F(DistributedTraining, EnvironmentsThatDoNotSplitAreAnError) {
+  const CliRun r = train(d_, 2, "--iterations 1 --out odd --steps-per-update 126 --num-envs 3");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--num-envs 3 must be divisible by the 2 processes"), std::string::npos)
+      << r.err;
+}
+
+TEST_F(DistributedTraining, SweepSpreadsIndependentJobsOverProcesses) {
+  d_.write("jobs.txt", "train --iterations 2 --out s1" + kFourEnvs + kTiny + "\n" +
+                           "train --iterations 2 --out s2 --seed 8" + kFourEnvs +
+                           " --minibatch-size 16 --epochs 2 --episode-steps 12 --quiet\n");
+#ifdef GRIDRL_MPIEXEC
+  const std::string cmd = "cd '" + d_.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR
+                          "/gridrl' sweep jobs.txt --logs logs 2>'" + d_.path("stderr.txt") + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(d_.path("stderr.txt"));
+#endif
+  const std::string err = slurp(d_.path("stderr.txt"));
+  EXPECT_NE(err.find("sweep[0]: job 1/2 done"), std::string::npos) << err;
+  EXPECT_NE(err.find("sweep[1]: job 2/2 done"), std::string::npos) << err;
+  // Each job was a run of its own: the same as started alone.
+  const CliRun r = train(d_, 1, "--iterations 2 --out alone" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_same_run(d_, "alone", "s1");
+}
+
+}  // namespace
