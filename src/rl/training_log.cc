@@ -50,10 +50,10 @@ std::string metrics_csv_row(const IterationMetrics& m) {
 void print_progress(const IterationMetrics& m, int target, double s_per_iteration) {
   std::fprintf(stderr,
                "iter %d/%d  reward %8.3f%s  violations %5.2f%%  P/p_env %.3f  Q/S %+.3f  "
-               "%6.0f steps/s  %.2f s/iter  left %.0f s\n",
+               "%6.0f steps/s  %.2f s/iter (rollout %.2f, update %.2f)  left %.0f s\n",
                m.iteration, target, m.mean_episode_reward, m.episodes_completed > 0 ? "" : "*",
                100 * m.violation_fraction, m.mean_p_over_penv, m.mean_q_over_s, m.steps_per_s,
-               s_per_iteration, s_per_iteration * (target - m.iteration));
+               s_per_iteration, m.rollout_s, m.update_s, s_per_iteration * (target - m.iteration));
 }
 
 }  // namespace gridrl::rl
