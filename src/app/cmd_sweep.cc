@@ -124,14 +124,15 @@ pid_t start(const Job& job, const std::string& log, std::vector<std::string>& en
   argv.insert(argv.end(), job.args.begin(), job.args.end());
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
   pid_t pid = 0;
   std::vector<char*> a = c_strings(argv), e = c_strings(env);
   const int rc = posix_spawn(&pid, a[0], &files, nullptr, a.data(), e.data());
   posix_spawn_file_actions_destroy(&files);
-  if (rc != 0) throw Error("cannot start job " + std::to_string(job.number) + ": " + std::strerror(rc));
+  if (rc != 0)
+    throw Error("cannot start job " + std::to_string(job.number) + ": " + std::strerror(rc));
   return pid;
 }
 
@@ -202,7 +203,8 @@ void register_sweep(CLI::App& app, int* exit_code) {
       "is a run of its own (a train job is not distributed). Its output goes to\n"
       "LOGS/job-I.log. Exit 0 when every job of this process succeeded.");
   cmd->add_option("jobs", o->jobs_file, "File of jobs, one gridrl command per line")->required();
-  cmd->add_option("--logs", o->logs, "Directory of the jobs' logs (created)")->capture_default_str();
+  cmd->add_option("--logs", o->logs, "Directory of the jobs' logs (created)")
+      ->capture_default_str();
   cmd->add_option("--parallel", o->parallel, "Jobs at a time in each process")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));

@@ -67,7 +67,8 @@ std::vector<EnvRolloutStats> gather_stats(const Communicator& comm,
 
 void check_networks_agree(const Communicator& comm, const Actor& actor, const Critic& critic) {
   if (comm.size() == 1) return;
-  const std::uint64_t h = fnv1a(critic.block().flat(), fnv1a(actor.block().flat(), 0xCBF29CE484222325ULL));
+  const std::uint64_t h =
+      fnv1a(critic.block().flat(), fnv1a(actor.block().flat(), 0xCBF29CE484222325ULL));
   // Two exact 32-bit halves (a double holds integers to 2^53).
   const double mine[2] = {static_cast<double>(h >> 32), static_cast<double>(h & 0xFFFFFFFFULL)};
   std::vector<double> all(2 * static_cast<size_t>(comm.size()));

@@ -30,7 +30,8 @@ TEST(CliSweep, RunsEveryJobAndNamesTheFailedOnes) {
   const CliRun r = run_cli(d, "sweep jobs.txt --logs logs --parallel 2");
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_TRUE(has(r.err, "1 of 3 jobs failed: 3")) << r.err;
-  EXPECT_TRUE(has(slurp(d.path("logs/job-1.log")), "\"violation")) << slurp(d.path("logs/job-1.log"));
+  EXPECT_TRUE(has(slurp(d.path("logs/job-1.log")), "\"violation"))
+      << slurp(d.path("logs/job-1.log"));
   EXPECT_TRUE(has(slurp(d.path("logs/job-2.log")), "voltvar-integral"));
   EXPECT_TRUE(has(slurp(d.path("logs/job-3.log")), "error: "));
 }

@@ -34,9 +34,9 @@ CliRun train(const ScriptDir& d, int processes, const std::string& args) {
   if (processes == 1) return run_cli(d, "train " + args + kTiny);
 #ifdef GRIDRL_MPIEXEC
   // run_cli runs "'<gridrl>' ARGS": the launcher goes in front through the shell's env.
-  const std::string cmd = "cd '" + d.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR "/gridrl' train " +
-                          args + kTiny + " >'" + d.path("stdout.txt") + "' 2>'" +
-                          d.path("stderr.txt") + "'";
+  const std::string cmd = "cd '" + d.str() + "' && " + kMpirun +
+                          "'" GRIDRL_BINARY_DIR "/gridrl' train " + args + kTiny + " >'" +
+                          d.path("stdout.txt") + "' 2>'" + d.path("stderr.txt") + "'";
   const int raw = std::system(cmd.c_str());
   CliRun r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -112,7 +112,8 @@ TEST_F(DistributedTraining, ResumesWithAnotherNumberOfProcesses) {
   r = train(d_, 1, "--iterations 2 --out b" + kFourEnvs);
   ASSERT_EQ(r.status, 0) << r.err;
 #ifdef GRIDRL_MPIEXEC
-  const std::string resume = "cd '" + d_.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR
+  const std::string resume = "cd '" + d_.str() + "' && " + kMpirun +
+                             "'" GRIDRL_BINARY_DIR
                              "/gridrl' train --resume b --iterations 3 --quiet 2>'" +
                              d_.path("stderr.txt") + "'";
   ASSERT_EQ(std::system(resume.c_str()), 0) << slurp(d_.path("stderr.txt"));
@@ -132,8 +133,9 @@ TEST_F(DistributedTraining, SweepSpreadsIndependentJobsOverProcesses) {
                            "train --iterations 2 --out s2 --seed 8" + kFourEnvs +
                            " --minibatch-size 16 --epochs 2 --episode-steps 12 --quiet\n");
 #ifdef GRIDRL_MPIEXEC
-  const std::string cmd = "cd '" + d_.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR
-                          "/gridrl' sweep jobs.txt --logs logs 2>'" + d_.path("stderr.txt") + "'";
+  const std::string cmd = "cd '" + d_.str() + "' && " + kMpirun +
+                          "'" GRIDRL_BINARY_DIR "/gridrl' sweep jobs.txt --logs logs 2>'" +
+                          d_.path("stderr.txt") + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(d_.path("stderr.txt"));
 #endif
   const std::string err = slurp(d_.path("stderr.txt"));
