@@ -149,7 +149,7 @@ int run_sweep(const SweepOptions& o) {
   const std::string who =
       comm.size() > 1 ? "sweep[" + std::to_string(comm.rank()) + "]" : std::string("sweep");
   const int total = static_cast<int>(jobs.size());
-  std::vector<const Job*> mine;  // job i goes to process i mod P
+  std::vector<const Job*> mine;  // job i (from 1) goes to process (i - 1) mod P
   for (const Job& j : jobs) {
     if ((j.number - 1) % comm.size() == comm.rank()) mine.push_back(&j);
   }
@@ -199,9 +199,9 @@ void register_sweep(CLI::App& app, int* exit_code) {
       "sweep",
       "Run many gridrl commands as independent jobs: JOBS holds one per line (its arguments,\n"
       "\"gridrl\" optional; # starts a comment; quotes as in a shell). Started by mpirun -np P\n"
-      "or srun, job i runs in process i mod P, so the jobs spread over a cluster's nodes; each\n"
-      "is a run of its own (a train job is not distributed). Its output goes to\n"
-      "LOGS/job-I.log. Exit 0 when every job of this process succeeded.");
+      "or srun, job i (from 1) runs in process (i - 1) mod P, so the jobs spread over a\n"
+      "cluster's nodes; each is a run of its own (a train job is not distributed). Its output\n"
+      "goes to LOGS/job-I.log. Exit 0 when every job of this process succeeded.");
   cmd->add_option("jobs", o->jobs_file, "File of jobs, one gridrl command per line")->required();
   cmd->add_option("--logs", o->logs, "Directory of the jobs' logs (created)")
       ->capture_default_str();
