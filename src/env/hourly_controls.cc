@@ -1,9 +1,11 @@
 #include "env/hourly_controls.h"
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <mutex>
 
+#include "common/log.h"
 #include "powerflow/controls.h"
 
 namespace gridrl::env {
@@ -72,6 +74,8 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
                                      const ControlledElements& controlled, int hours,
                                      const std::function<void(int)>& set_hour_loads,
                                      const powerflow::SolveOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const long long factorizations_before = pf->factorizations();
   HourlyControls out;
   out.states.reserve(static_cast<size_t>(hours));
   out.failed.assign(static_cast<size_t>(hours), 0);
@@ -87,6 +91,11 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
     }
     out.states.push_back(capture_control_state(*circuit, controlled));
   }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  log::info("regulator pass: " + std::to_string(hours) + " rows in " + std::to_string(seconds) +
+            " s, " + std::to_string(pf->factorizations() - factorizations_before) +
+            " factorizations of Y, " + std::to_string(out.failures) + " failed");
   return out;
 }
 

@@ -239,7 +239,9 @@ void Network::add_primitive(model::ElementClass cls, size_t index, int per_termi
     throw Error("internal: Yprim size does not match the conductor count");
   }
   primitives_.push_back(std::move(p));
-  primitive_owner_.push_back({cls, index});
+  std::vector<int>& by_element = primitive_by_element_[class_slot(cls)];
+  if (by_element.size() <= index) by_element.resize(index + 1, -1);
+  if (by_element[index] < 0) by_element[index] = static_cast<int>(primitives_.size()) - 1;
 }
 
 void Network::build_pattern() {
@@ -293,18 +295,64 @@ void Network::assemble(std::vector<std::complex<double>>* values) const {
   }
 }
 
+void Network::build_contributions() const {
+  contribution_ptr_.assign(row_idx_.size() + 1, 0);
+  for (const Primitive& p : primitives_) {
+    for (int s : p.slots)
+      if (s >= 0) ++contribution_ptr_[static_cast<size_t>(s) + 1];
+  }
+  for (size_t s = 1; s < contribution_ptr_.size(); ++s)
+    contribution_ptr_[s] += contribution_ptr_[s - 1];
+  contributions_.resize(static_cast<size_t>(contribution_ptr_.back()));
+  std::vector<int> next(contribution_ptr_.begin(), contribution_ptr_.end() - 1);
+  for (size_t k = 0; k < primitives_.size(); ++k) {  // the order assemble() adds them in
+    const std::vector<int>& slots = primitives_[k].slots;
+    for (size_t e = 0; e < slots.size(); ++e) {
+      if (slots[e] < 0) continue;
+      contributions_[static_cast<size_t>(next[static_cast<size_t>(slots[e])]++)] = {
+          static_cast<int>(k), static_cast<int>(e)};
+    }
+  }
+  slot_mark_.assign(row_idx_.size(), 0);
+}
+
+void Network::reassemble(const std::vector<size_t>& primitives,
+                         std::vector<std::complex<double>>* values) const {
+  if (values->size() != row_idx_.size()) {
+    assemble(values);
+    return;
+  }
+  if (contribution_ptr_.empty()) build_contributions();
+  marked_slots_.clear();
+  for (size_t k : primitives) {
+    for (int s : primitives_[k].slots) {
+      if (s < 0 || slot_mark_[static_cast<size_t>(s)]) continue;
+      slot_mark_[static_cast<size_t>(s)] = 1;
+      marked_slots_.push_back(s);
+    }
+  }
+  for (int s : marked_slots_) {
+    std::complex<double> sum(0.0, 0.0);  // as assemble(): from zero, in primitive order
+    for (int c = contribution_ptr_[static_cast<size_t>(s)];
+         c < contribution_ptr_[static_cast<size_t>(s) + 1]; ++c) {
+      const auto [k, e] = contributions_[static_cast<size_t>(c)];
+      const Primitive& p = primitives_[static_cast<size_t>(k)];
+      const long m = static_cast<long>(p.nodes.size());
+      sum += p.y(e / m, e % m);
+    }
+    (*values)[static_cast<size_t>(s)] = sum;
+    slot_mark_[static_cast<size_t>(s)] = 0;
+  }
+}
+
 void Network::update_primitive(size_t primitive, CMatrix y) {
   if (y.rows() != primitives_[primitive].y.rows()) throw Error("internal: Yprim size changed");
   primitives_[primitive].y = std::move(y);
 }
 
 int Network::primitive_of(model::ElementClass cls, size_t index) const {
-  for (size_t k = 0; k < primitive_owner_.size(); ++k) {
-    if (primitive_owner_[k].first == cls && primitive_owner_[k].second == index) {
-      return static_cast<int>(k);
-    }
-  }
-  return -1;
+  const std::vector<int>& by_element = primitive_by_element_[class_slot(cls)];
+  return index < by_element.size() ? by_element[index] : -1;
 }
 
 int Network::find_bus(const std::string& name) const {

@@ -63,6 +63,12 @@ class Network {
   const std::vector<int>& row_idx() const { return row_idx_; }
   // Assembles Y's values from the primitives (and optional extra diagonal), pattern order.
   void assemble(std::vector<std::complex<double>>* values) const;
+  // Recomputes the entries of *values (assembled before) that the given primitives stamp,
+  // each from all its contributions in assemble()'s order, so that *values is bitwise what
+  // assemble() would give. A tap change touches a handful of Y's ~47,000 entries on 8500-Node;
+  // the full assembly was ~8% of its regulator pass.
+  void reassemble(const std::vector<size_t>& primitives,
+                  std::vector<std::complex<double>>* values) const;
   // Recomputes one primitive's Yprim (after a tap or capacitor step change).
   void update_primitive(size_t primitive, CMatrix y);
   // Index of the primitive of a given element, -1 if it has none (disabled).
@@ -115,8 +121,17 @@ class Network {
   // Per class, per element: the system node of each conductor.
   std::array<std::vector<std::vector<int>>, model::kElementClassCount> element_nodes_;
   std::vector<int> col_ptr_, row_idx_;
+  // Per value slot, its contributions (primitive, entry i * m + j) in assemble()'s order;
+  // built on reassemble()'s first call.
+  mutable std::vector<int> contribution_ptr_;
+  mutable std::vector<std::pair<int, int>> contributions_;
+  mutable std::vector<char> slot_mark_;
+  mutable std::vector<int> marked_slots_;
+  void build_contributions() const;
   std::vector<std::complex<double>> source_currents_;
-  std::vector<std::pair<model::ElementClass, size_t>> primitive_owner_;
+  // Per class, per element: its (first) primitive or -1. primitive_of was a scan of every
+  // primitive, called per control and tap change (~1% of the 8500-Node regulator pass).
+  std::array<std::vector<int>, model::kElementClassCount> primitive_by_element_;
 };
 
 }  // namespace gridrl::powerflow

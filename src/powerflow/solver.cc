@@ -326,7 +326,13 @@ double PowerFlow::vmag_pu(int node) const {
 
 void PowerFlow::refactor_if_needed() {
   if (!needs_factor_) return;
-  network_.assemble(&y_values_);
+  if (factor_reuse_) {
+    network_.reassemble(changed_primitives_, &y_values_);  // the first time: all of Y
+  } else {
+    network_.assemble(&y_values_);
+  }
+  changed_primitives_.clear();
+  ++factorizations_;
   if (!lu_.factor(y_values_)) {
     throw Error(
         "the admittance matrix is singular: some node is isolated or floating (check "
@@ -351,7 +357,13 @@ void PowerFlow::refresh_primitive(model::ElementClass cls, size_t index) {
     default:
       throw Error("internal: refresh_primitive supports transformers and capacitors");
   }
+  changed_primitives_.push_back(static_cast<size_t>(p));
   needs_factor_ = true;
+}
+
+void PowerFlow::set_factor_reuse(bool on) {
+  factor_reuse_ = on;
+  lu_.set_reuse_structure(on);
 }
 
 // Adds every branch's compensation current  y_in_Y * V - I(V)  to `current`.

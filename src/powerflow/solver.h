@@ -105,6 +105,12 @@ class PowerFlow {
   // Recomputes an element's Yprim from the circuit (after a tap or capacitor change) and
   // refactors Y before the next solve.
   void refresh_primitive(model::ElementClass cls, size_t index);
+  // On (default): a refactorization after refresh_primitive re-adds only the Y entries the
+  // changed primitives stamp and writes its factors into the solve's existing row schedule.
+  // Off: Y is assembled and the factors converted from scratch (the reference: the tests hold
+  // the two to bitwise-equal voltages and regulator states).
+  void set_factor_reuse(bool on);
+  long long factorizations() const { return factorizations_; }  // of Y, since construction
   // Forgets the last solution: the next solve starts from the sources-only direct solve, as
   // the first one did (so that what follows does not depend on what was solved before).
   void reinitialize();
@@ -142,6 +148,9 @@ class PowerFlow {
   SparseLU lu_;
   std::vector<cplx> y_values_;
   bool needs_factor_ = true;
+  bool factor_reuse_ = true;
+  long long factorizations_ = 0;
+  std::vector<size_t> changed_primitives_;  // refreshed since the last factorization
   std::vector<Injection> injections_;
   std::vector<BranchKernel> kernels_;
   std::vector<int> first_kernel_;  // per injection: index of its first branch in kernels_

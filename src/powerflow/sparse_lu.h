@@ -26,6 +26,10 @@ class SparseLU {
   // Uses klu_z_solve instead of gridrl's own triangular solves on the extracted factors (for
   // tests that compare the two, and for timing comparisons).
   void set_use_klu_solve(bool use_klu);
+  // On (default): a refactorization writes its values into the solve's existing row schedule
+  // (same pivots, same patterns) instead of rebuilding it. Off: every factorization is
+  // converted from scratch, as before; the two give bitwise the same factors (tested).
+  void set_reuse_structure(bool reuse);
   bool factored() const;
   // Reciprocal condition estimate of the last factorization (cheap, KLU rcond).
   double rcond() const;

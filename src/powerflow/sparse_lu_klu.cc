@@ -124,6 +124,51 @@ ScheduledRows schedule(const Triangle& t, const std::vector<int>& order) {
   return s;
 }
 
+// klu_z_extract's output (it fills L and U only when given split real and imaginary arrays).
+struct ExtractBuffers {
+  std::vector<int> lp, li, up, ui, fp, p, q, r;
+  std::vector<double> lx, lz, ux, uz, rs;
+  void size(size_t n, size_t lnz, size_t unz) {
+    lp.resize(n + 1);
+    li.resize(lnz);
+    up.resize(n + 1);
+    ui.resize(unz);
+    lx.resize(lnz);
+    lz.resize(lnz);
+    ux.resize(unz);
+    uz.resize(unz);
+    rs.resize(n);
+    fp.resize(n + 1);
+    p.resize(n);
+    q.resize(n);
+    r.resize(n + 1);
+  }
+};
+
+// Destination of each column-order entry of a factor in its scheduled (row, level order)
+// arrays, as schedule(to_rows(...), order) lays them out; diagonal entries map to
+// -1 - (scheduled row) so that U's can reach upper.coef.
+std::vector<int> scheduled_positions(int n, const std::vector<int>& cp, const std::vector<int>& ri,
+                                     const ScheduledRows& s) {
+  std::vector<int> scheduled_row(static_cast<size_t>(n));
+  for (size_t r = 0; r < s.row.size(); ++r)
+    scheduled_row[static_cast<size_t>(s.row[r])] = static_cast<int>(r);
+  // to_rows keeps each row's entries in column order; schedule copies rows whole.
+  std::vector<int> next(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k)
+    next[static_cast<size_t>(k)] =
+        s.row_ptr[static_cast<size_t>(scheduled_row[static_cast<size_t>(k)])];
+  std::vector<int> dest(ri.size());
+  for (int j = 0; j < n; ++j) {
+    for (int p = cp[static_cast<size_t>(j)]; p < cp[static_cast<size_t>(j) + 1]; ++p) {
+      const int i = ri[static_cast<size_t>(p)];
+      dest[static_cast<size_t>(p)] =
+          i == j ? -1 - scheduled_row[static_cast<size_t>(j)] : next[static_cast<size_t>(i)]++;
+    }
+  }
+  return dest;
+}
+
 }  // namespace
 
 struct SparseLU::Impl {
@@ -139,50 +184,83 @@ struct SparseLU::Impl {
   ScheduledRows lower, upper;        // L (unit diagonal) and U, rows in level order
   mutable std::vector<double> work;  // permuted right-hand side, interleaved
 
+  // A refactorization keeps KLU's pivot order and the patterns of L and U, so the schedule
+  // above stays valid and only its values change. These map klu_z_extract's output (column
+  // order) straight into the scheduled arrays: entry p of L goes to lower.val entry
+  // l_dest[p] (-1: the unit diagonal); entry p of U to upper.val entry u_dest[p], or, for a
+  // diagonal entry, to upper.coef row -1 - u_dest[p]. lower_row_of[k] is the scheduled row of
+  // pivot row k (its scale factor). Filled by extract(), used by refresh_values().
+  bool reuse_structure = true;
+  std::vector<int> l_dest, u_dest, lower_row_of;
+  ExtractBuffers buffers;  // klu_z_extract's output arrays, kept between calls
+
   ~Impl() {
     if (numeric) klu_z_free_numeric(&numeric, &common);
     if (symbolic) klu_free_symbolic(&symbolic, &common);
   }
 
+  bool run_extract();
   void extract();
+  void refresh_values();
   void solve_extracted(std::complex<double>* b) const;
 };
+
+// klu_z_extract into `buffers`; false when KLU refuses.
+bool SparseLU::Impl::run_extract() {
+  ExtractBuffers& b = buffers;
+  b.size(static_cast<size_t>(n), static_cast<size_t>(numeric->lnz),
+         static_cast<size_t>(numeric->unz));
+  return klu_z_extract(numeric, symbolic, b.lp.data(), b.li.data(), b.lx.data(), b.lz.data(),
+                       b.up.data(), b.ui.data(), b.ux.data(), b.uz.data(), b.fp.data(), nullptr,
+                       nullptr, nullptr, b.p.data(), b.q.data(), b.rs.data(), b.r.data(),
+                       &common) != 0;
+}
+
+namespace {
+
+// The row scale of forward row k and 1 / U_kk of backward row k, from the extracted arrays.
+// KLU divides the k-th pivot row by rs[k] as extracted here (common.scale > 0; verified
+// against klu_z_solve in solver_test.cc).
+double row_scale(const klu_common& common, const std::vector<double>& rs, int k) {
+  return common.scale > 0 ? 1.0 / rs[static_cast<size_t>(k)] : 1.0;
+}
+std::complex<double> inverse_pivot(double re, double im) {
+  return 1.0 / std::complex<double>(re, im);
+}
+
+}  // namespace
 
 void SparseLU::Impl::extract() {
   extracted = false;
   // One diagonal block only (btf off, see SparseLU()); otherwise keep KLU's own solve.
   if (symbolic->nblocks != 1 || numeric->nzoff != 0) return;
+  if (!run_extract()) return;
   const size_t nn = static_cast<size_t>(n);
-  std::vector<int> lp(nn + 1), li(static_cast<size_t>(numeric->lnz));
-  std::vector<int> up(nn + 1), ui(static_cast<size_t>(numeric->unz));
-  // klu_z_extract fills L and U only when given split real and imaginary arrays.
-  std::vector<double> lx(li.size()), lz(li.size()), ux(ui.size()), uz(ui.size()), rs(nn);
-  std::vector<int> fp(nn + 1), p(nn), q(nn), r(nn + 1);
-  if (!klu_z_extract(numeric, symbolic, lp.data(), li.data(), lx.data(), lz.data(), up.data(),
-                     ui.data(), ux.data(), uz.data(), fp.data(), nullptr, nullptr, nullptr,
-                     p.data(), q.data(), rs.data(), r.data(), &common)) {
-    return;
-  }
+  const ExtractBuffers& b = buffers;
   std::vector<double> diag(2 * nn);
-  const Triangle l_rows = to_rows(n, lp, li, lx, lz, nullptr);
-  const Triangle u_rows = to_rows(n, up, ui, ux, uz, &diag);
+  const Triangle l_rows = to_rows(n, b.lp, b.li, b.lx, b.lz, nullptr);
+  const Triangle u_rows = to_rows(n, b.up, b.ui, b.ux, b.uz, &diag);
   int l_levels = 0, u_levels = 0;
   lower = schedule(l_rows, level_order(l_rows, true, &l_levels));
   upper = schedule(u_rows, level_order(u_rows, false, &u_levels));
-  // Forward row k reads original row p[k], scaled: KLU divides the k-th pivot row by rs[k] as
-  // extracted here (common.scale > 0; verified against klu_z_solve in solver_test.cc).
+  // Forward row k reads original row p[k], scaled.
   for (int k : lower.row) {
-    lower.ext.push_back(p[static_cast<size_t>(k)]);
-    lower.coef.push_back(common.scale > 0 ? 1.0 / rs[static_cast<size_t>(k)] : 1.0);
+    lower.ext.push_back(b.p[static_cast<size_t>(k)]);
+    lower.coef.push_back(row_scale(common, b.rs, k));
   }
   // Backward row k is unknown q[k]; 1/U_kk precomputed (no complex division per solve).
   for (int k : upper.row) {
-    upper.ext.push_back(q[static_cast<size_t>(k)]);
-    const std::complex<double> d = 1.0 / std::complex<double>(diag[2 * static_cast<size_t>(k)],
-                                                              diag[2 * static_cast<size_t>(k) + 1]);
+    upper.ext.push_back(b.q[static_cast<size_t>(k)]);
+    const std::complex<double> d =
+        inverse_pivot(diag[2 * static_cast<size_t>(k)], diag[2 * static_cast<size_t>(k) + 1]);
     upper.coef.push_back(d.real());
     upper.coef.push_back(d.imag());
   }
+  l_dest = scheduled_positions(n, b.lp, b.li, lower);
+  u_dest = scheduled_positions(n, b.up, b.ui, upper);
+  lower_row_of.assign(nn, 0);
+  for (size_t r = 0; r < nn; ++r)
+    lower_row_of[static_cast<size_t>(lower.row[r])] = static_cast<int>(r);
   work.assign(2 * nn, 0.0);
   extracted = true;
   log::info("sparse LU: n " + std::to_string(n) + ", nnz(A) " + std::to_string(col_ptr.back()) +
@@ -190,6 +268,42 @@ void SparseLU::Impl::extract() {
             std::to_string(lower.col.size() + nn) + " (" + std::to_string(l_levels) +
             " levels), nnz(U) " + std::to_string(upper.col.size() + nn) + " (" +
             std::to_string(u_levels) + " levels)");
+}
+
+// After klu_z_refactor: the same pivot order and patterns, so only the values are written into
+// the existing schedule, bitwise what extract() would store (the same arithmetic on the same
+// numbers). This skipped the row conversion, the level orders and the allocations that made
+// up ~20% of the 8500-Node regulator pass (docs/benchmarks.md).
+void SparseLU::Impl::refresh_values() {
+  const size_t lnz = buffers.li.size(), unz = buffers.ui.size();
+  if (!extracted || static_cast<size_t>(numeric->lnz) != lnz ||
+      static_cast<size_t>(numeric->unz) != unz || !run_extract()) {
+    extract();
+    return;
+  }
+  const ExtractBuffers& b = buffers;
+  for (size_t p = 0; p < lnz; ++p) {
+    const int q = l_dest[p];
+    if (q < 0) continue;  // L's unit diagonal
+    lower.val[2 * static_cast<size_t>(q)] = b.lx[p];
+    lower.val[2 * static_cast<size_t>(q) + 1] = b.lz[p];
+  }
+  for (size_t p = 0; p < unz; ++p) {
+    const int q = u_dest[p];
+    if (q >= 0) {
+      upper.val[2 * static_cast<size_t>(q)] = b.ux[p];
+      upper.val[2 * static_cast<size_t>(q) + 1] = b.uz[p];
+    } else {
+      const size_t r = static_cast<size_t>(-1 - q);
+      const std::complex<double> d = inverse_pivot(b.ux[p], b.uz[p]);
+      upper.coef[2 * r] = d.real();
+      upper.coef[2 * r + 1] = d.imag();
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    lower.coef[static_cast<size_t>(lower_row_of[static_cast<size_t>(k)])] =
+        row_scale(common, b.rs, k);
+  }
 }
 
 // x = Q U^-1 L^-1 P R^-1 b with plain real arithmetic (no std::complex operator*, which
@@ -263,19 +377,23 @@ void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector
 
 bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
   Impl& m = *impl_;
-  m.extracted = false;
   auto* ax = const_cast<double*>(reinterpret_cast<const double*>(values.data()));
   if (m.numeric) {
     // Same pattern: refactor reuses the pivot order, then check it stayed well conditioned.
     if (klu_z_refactor(m.col_ptr.data(), m.row_idx.data(), ax, m.symbolic, m.numeric, &m.common)) {
       klu_z_rcond(m.symbolic, m.numeric, &m.common);
       if (m.common.rcond > 1e-14) {
-        m.extract();
+        if (m.reuse_structure) {
+          m.refresh_values();
+        } else {
+          m.extract();
+        }
         return true;
       }
     }
     klu_z_free_numeric(&m.numeric, &m.common);
   }
+  m.extracted = false;
   m.numeric = klu_z_factor(m.col_ptr.data(), m.row_idx.data(), ax, m.symbolic, &m.common);
   if (m.numeric == nullptr || m.common.status == KLU_SINGULAR) {
     if (m.numeric) klu_z_free_numeric(&m.numeric, &m.common);
@@ -296,6 +414,7 @@ void SparseLU::solve(std::complex<double>* b) const {
 }
 
 void SparseLU::set_use_klu_solve(bool use_klu) { impl_->use_klu_solve = use_klu; }
+void SparseLU::set_reuse_structure(bool reuse) { impl_->reuse_structure = reuse; }
 bool SparseLU::factored() const { return impl_->numeric != nullptr; }
 double SparseLU::rcond() const { return impl_->common.rcond; }
 

@@ -16,6 +16,8 @@
 #include "env/pv_env.h"
 #include "feeders/builtin_feeder.h"
 #include "powerflow/controls.h"
+#include "problem/problem.h"
+#include "test_support.h"
 
 namespace gridrl::env {
 namespace {
@@ -99,6 +101,81 @@ TEST(HourlyControls, SettlingOffKeepsTheScriptsOwnState) {
   const ControlState before = capture_control_state(env.powerflow().circuit(), controlled);
   env.reset(8);
   EXPECT_EQ(capture_control_state(env.powerflow().circuit(), controlled), before);
+}
+
+// The pass over `hours` hours in two identical environments, one with PowerFlow's factor reuse
+// (the default: incremental assembly of Y, refactorizations written into the existing solve
+// schedule) and one without (every change assembled and converted from scratch, as before):
+// the same regulator and capacitor states hour by hour, the same failures, the same number of
+// factorizations and bitwise the same voltages at the end.
+void expect_factor_reuse_changes_nothing(const FeederSpec& feeder,
+                                         const std::shared_ptr<const data::LoadData>& data,
+                                         int hours) {
+  EnvConfig c = config();
+  c.settle_regulators = false;  // the pass is run below, twice
+  PvEnv reuse(feeder, data, c), plain(feeder, data, c);
+  plain.powerflow().set_factor_reuse(false);
+  struct Pass {
+    HourlyControls controls;
+    long long factorizations = 0;
+    std::vector<std::complex<double>> voltages;
+  };
+  auto run = [&](PvEnv& env) {
+    powerflow::PowerFlow& pf = env.powerflow();
+    model::Circuit& circuit = pf.circuit();
+    for (const Agent& a : env.agents()) pf.set_injection_power(a.pv_injection, 0, 0);
+    powerflow::SolveOptions options;
+    options.tolerance = c.tolerance_pu;
+    options.max_iterations = c.max_iterations;
+    const long long before = pf.factorizations();
+    Pass p;
+    p.controls = settle_hours_in_order(
+        &pf, &circuit, controlled_elements(circuit), hours, [&](int h) { env.set_hour_loads(h); },
+        options);
+    p.factorizations = pf.factorizations() - before;
+    p.voltages = pf.voltages();
+    return p;
+  };
+  const Pass a = run(reuse), b = run(plain);
+  ASSERT_EQ(a.controls.states.size(), b.controls.states.size());
+  for (size_t h = 0; h < a.controls.states.size(); ++h) {
+    ASSERT_EQ(a.controls.states[h], b.controls.states[h]) << "hour " << h;
+  }
+  EXPECT_EQ(a.controls.failed, b.controls.failed);
+  EXPECT_EQ(a.factorizations, b.factorizations);
+  EXPECT_GT(a.factorizations, hours / 10) << "the taps should move, or nothing was tested";
+  EXPECT_TRUE(a.voltages == b.voltages) << "voltages differ (bitwise) after the pass";
+}
+
+TEST(HourlyControls, FactorReuseGivesTheSameStatesOnTheBuiltinFeeder) {
+  expect_factor_reuse_changes_nothing(compensated_feeder(), week_of_data(), week_of_data()->rows);
+}
+
+// A feeder whose regulators and switched capacitors both move: shared data, hence skipped
+// without it. Synthesized (builtin) load data, a month of hours.
+TEST(HourlyControls, FactorReuseGivesTheSameStatesOnIeee13) {
+  const std::string script = test_support::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
+  if (script.empty()) {
+    GTEST_SKIP() << "../shared/feeders/13Bus/IEEE13Nodeckt.dss not found: the IEEE 13 feeder "
+                    "is shared data outside the repository";
+  }
+  problem::ProblemSettings p;
+  p.feeder.script_path = script;
+  expect_factor_reuse_changes_nothing(p.feeder, problem::load_problem_data(p, nullptr), 30 * 24);
+}
+
+// The feeder the optimization is for (12 single-phase regulators and 9 switched capacitors
+// under control, ~3 factorizations an hour);
+// a day of hours keeps the test short.
+TEST(HourlyControls, FactorReuseGivesTheSameStatesOn8500Node) {
+  const std::string script = test_support::shared_path("feeders/8500-Node/Master.dss");
+  if (script.empty()) {
+    GTEST_SKIP() << "../shared/feeders/8500-Node/Master.dss not found: the IEEE 8500-Node "
+                    "feeder is shared data outside the repository";
+  }
+  problem::ProblemSettings p;
+  p.feeder.script_path = script;
+  expect_factor_reuse_changes_nothing(p.feeder, problem::load_problem_data(p, nullptr), 24);
 }
 
 }  // namespace
