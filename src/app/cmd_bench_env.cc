@@ -22,6 +22,7 @@ struct EnvBench {
   long long vector_steps = 0;
   double vector_s = 0;
   long long failures = 0;
+  long long single_iterations = 0;  // power-flow iterations over the single env's timed steps
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -43,6 +44,7 @@ EnvBench run(const problem::ProblemSettings& o, int steps, int threads) {
     for (int t = 0; t < steps; ++t) {
       for (double& x : a) x = rng.uniform(-1, 1);
       const env::StepResult r = e.step(a.data());
+      b.single_iterations += r.iterations;
       if (r.done) e.reset();
     }
     b.single_s = seconds_since(t0);
@@ -101,6 +103,7 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
       j["steps"] = b.single_steps;
       j["steps_per_s"] = sps;
       j["step_us"] = 1e6 / sps;
+      j["iterations_per_step"] = static_cast<double>(b.single_iterations) / b.single_steps;
       j["threads"] = b.threads;
       j["envs"] = b.envs;
       j["vector_steps_per_s"] = vsps;
@@ -111,6 +114,8 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
       std::printf("agents                 %d\n", b.agents);
       std::printf("one thread             %.0f steps/s (%.1f us per step, %lld steps)\n", sps,
                   1e6 / sps, b.single_steps);
+      std::printf("iterations per step    %.3f (power flow, one thread)\n",
+                  static_cast<double>(b.single_iterations) / b.single_steps);
       std::printf("vector env             %.0f steps/s on %d threads (%d envs), %.0f per thread\n",
                   vsps, b.threads, b.envs, vsps / b.threads);
       std::printf("power-flow failures    %lld\n", b.failures);

@@ -175,6 +175,7 @@ void PvEnv::sample_p_env() {
 bool PvEnv::solve_state() {
   powerflow::PowerFlow& pf = session_->powerflow();
   const powerflow::SolveSummary s = pf.solve(solve_options_);
+  last_iterations_ = s.iterations;
   if (!s.converged()) return false;
   for (size_t i = 0; i < agents_.size(); ++i) {
     const double v = measure_voltage_pu(pf, agents_[i]);
@@ -247,7 +248,9 @@ void PvEnv::apply_setpoints(const double* p_kw, const double* q_kvar) {
 StepResult PvEnv::finish_step() {
   StepResult r;
   ++t_;
-  if (!solve_state()) {
+  const bool solved = solve_state();
+  r.iterations = last_iterations_;
+  if (!solved) {
     ++failures_;
     last_failed_ = true;
     r.powerflow_failed = true;

@@ -135,6 +135,7 @@ class PvEnv {
   int hour_ = 0;
   int t_ = 0;
   bool last_failed_ = false;
+  int last_iterations_ = 0;  // of the last solve_state()
   long long failures_ = 0;
   std::vector<double> p_kw_, q_kvar_, p_env_kw_, v_pu_, observation_, agent_rewards_;
   std::vector<double> agent_voltage_terms_;
