@@ -103,6 +103,9 @@ struct StepStats {
 struct PowerflowBench {
   int nodes = 0, loads = 0, steps = 0;
   double solve_us = 0;
+  // One pair of triangular solves with Y's factors, per right-hand side: alone, and carried
+  // 2 and 4 at a time (SparseLU::solve_many, what environments sharing Y could use).
+  double lu_solve_us = 0, lu_solve_x2_us = 0, lu_solve_x4_us = 0;
   int solve_iterations = 0;
   StepStats loose, tight;
 };
@@ -130,6 +133,27 @@ double time_resolve_us(powerflow::PowerFlow& pf, const powerflow::SolveOptions& 
     const powerflow::SolveSummary s = pf.solve(options);
     us[static_cast<size_t>(r)] = elapsed_us(t0, Clock::now());
     *iterations = s.iterations;
+  }
+  return median(std::move(us));
+}
+
+// Median time of solving k right-hand sides (the present voltages) with Y's factors, per side.
+// The sides are restored before each timed solve, outside the clock.
+double time_lu_solve_us(const powerflow::PowerFlow& pf, int k, int repeats) {
+  const std::vector<powerflow::cplx>& v = pf.voltages();
+  std::vector<std::vector<powerflow::cplx>> sides(static_cast<size_t>(k), v);
+  std::vector<powerflow::cplx*> ptrs;
+  for (auto& side : sides) ptrs.push_back(side.data());
+  std::vector<double> us(static_cast<size_t>(repeats));
+  for (int r = 0; r < repeats; ++r) {
+    for (auto& side : sides) std::copy(v.begin(), v.end(), side.begin());
+    const Clock::time_point t0 = Clock::now();
+    if (k == 1) {
+      pf.factors().solve(ptrs[0]);
+    } else {
+      pf.factors().solve_many(ptrs.data(), k);
+    }
+    us[static_cast<size_t>(r)] = elapsed_us(t0, Clock::now()) / k;
   }
   return median(std::move(us));
 }
@@ -186,6 +210,9 @@ PowerflowBench run_powerflow_bench(const std::string& script, std::uint64_t seed
   b.loads = static_cast<int>(loads.size());
   b.steps = steps;
   b.solve_us = time_resolve_us(pf, options, std::max(steps, 100), &b.solve_iterations);
+  b.lu_solve_us = time_lu_solve_us(pf, 1, std::max(steps, 100));
+  b.lu_solve_x2_us = time_lu_solve_us(pf, 2, std::max(steps, 100));
+  b.lu_solve_x4_us = time_lu_solve_us(pf, 4, std::max(steps, 100));
   b.loose = time_steps(pf, loads, options, 1e-4, steps, seed);
   restore_base(pf, loads);
   (void)pf.solve(options);
@@ -199,6 +226,12 @@ void print_table(const PowerflowBench& b, const std::string& model) {
   std::printf("nodes, loads       %d, %d\n", b.nodes, b.loads);
   std::printf("solve_us           %10.2f   warm re-solve, unchanged case (%d iterations)\n",
               b.solve_us, b.solve_iterations);
+  std::printf("lu_solve_us        %10.2f   triangular solves of one right-hand side\n",
+              b.lu_solve_us);
+  std::printf("lu_solve_x2_us     %10.2f   the same, 2 sides at a time, per side\n",
+              b.lu_solve_x2_us);
+  std::printf("lu_solve_x4_us     %10.2f   the same, 4 sides at a time, per side\n",
+              b.lu_solve_x4_us);
   std::printf("step_us            %10.2f   set all loads' P/Q, solve to 1e-4 (median of %d)\n",
               b.loose.step_us, b.steps);
   std::printf("iterations_mean    %10.2f\n", b.loose.iterations_mean);
@@ -223,6 +256,9 @@ nlohmann::json to_json(const PowerflowBench& b, const std::string& model, std::u
   j["loads"] = b.loads;
   j["solve_us"] = b.solve_us;
   j["solve_iterations"] = b.solve_iterations;
+  j["lu_solve_us"] = b.lu_solve_us;
+  j["lu_solve_x2_us"] = b.lu_solve_x2_us;
+  j["lu_solve_x4_us"] = b.lu_solve_x4_us;
   j["step_us"] = b.loose.step_us;
   j["iterations_mean"] = b.loose.iterations_mean;
   j["failures"] = b.loose.failures;

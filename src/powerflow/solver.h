@@ -83,6 +83,8 @@ class PowerFlow {
   [[nodiscard]] SolveSummary solve(const SolveOptions& options);
 
   const Network& network() const { return network_; }
+  // The present factorization of Y (refactored by solve() when a primitive changed).
+  const SparseLU& factors() const { return lu_; }
   model::Circuit& circuit() { return circuit_; }
   const std::vector<cplx>& voltages() const { return v_; }  // volts, per system node
   std::vector<cplx>& mutable_voltages() { return v_; }

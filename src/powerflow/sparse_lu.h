@@ -23,6 +23,11 @@ class SparseLU {
   bool factor(const std::vector<std::complex<double>>& values);
   // Solves A x = b in place (b has n entries).
   void solve(std::complex<double>* b) const;
+  // Solves A x_r = b_r in place for k right-hand sides b[0..k) with these factors, each x_r
+  // bitwise what solve(b[r]) gives: one pass over the factors carries up to 4 of them, whose
+  // sums are independent chains the core overlaps (the single solve waits on one chain per
+  // row). For environments that share a factorization (docs/benchmarks.md).
+  void solve_many(std::complex<double>* const* b, int k) const;
   // Uses klu_z_solve instead of gridrl's own triangular solves on the extracted factors (for
   // tests that compare the two, and for timing comparisons).
   void set_use_klu_solve(bool use_klu);

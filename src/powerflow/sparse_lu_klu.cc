@@ -136,8 +136,9 @@ struct SparseLU::Impl {
 
   // Extracted factors: P (R \ A) Q = L U.
   bool extracted = false;
-  ScheduledRows lower, upper;        // L (unit diagonal) and U, rows in level order
-  mutable std::vector<double> work;  // permuted right-hand side, interleaved
+  ScheduledRows lower, upper;             // L (unit diagonal) and U, rows in level order
+  mutable std::vector<double> work;       // permuted right-hand side, interleaved
+  mutable std::vector<double> work_many;  // solve_many: K of them, entry j's K side by side
 
   ~Impl() {
     if (numeric) klu_z_free_numeric(&numeric, &common);
@@ -146,6 +147,8 @@ struct SparseLU::Impl {
 
   void extract();
   void solve_extracted(std::complex<double>* b) const;
+  template <int K>
+  void solve_extracted_many(std::complex<double>* const* b) const;
 };
 
 void SparseLU::Impl::extract() {
@@ -241,6 +244,62 @@ void SparseLU::Impl::solve_extracted(std::complex<double>* b) const {
   }
 }
 
+// solve_extracted for K right-hand sides at once: the same operations on each, in the same
+// order (so each result is bitwise solve_extracted's), with the factors' indices and values
+// loaded once for all K. Entry j of the K permuted vectors sits at work_many[2 K j ...].
+template <int K>
+void SparseLU::Impl::solve_extracted_many(std::complex<double>* const* b) const {
+  const size_t nn = static_cast<size_t>(n);
+  if (work_many.size() < 2 * nn * K) work_many.assign(2 * nn * K, 0.0);
+  double* y = work_many.data();
+  double* bd[K];
+  for (int q = 0; q < K; ++q) bd[q] = reinterpret_cast<double*>(b[q]);
+  double re[K], im[K];
+  // re, im -= a y_j for the row's entries [p0, p1), on all K vectors.
+  auto row_sum = [&](const ScheduledRows& t, int p0, int p1) {
+    for (int p = p0; p < p1; ++p) {
+      const double* yj = y + 2 * K * static_cast<size_t>(t.col[static_cast<size_t>(p)]);
+      const double ar = t.val[2 * static_cast<size_t>(p)];
+      const double ai = t.val[2 * static_cast<size_t>(p) + 1];
+      for (int q = 0; q < K; ++q) {
+        re[q] -= ar * yj[2 * q] - ai * yj[2 * q + 1];
+        im[q] -= ar * yj[2 * q + 1] + ai * yj[2 * q];
+      }
+    }
+  };
+  for (size_t r = 0; r < nn; ++r) {  // forward: L has a unit diagonal
+    const size_t i = static_cast<size_t>(lower.ext[r]);
+    const double s = lower.coef[r];
+    for (int q = 0; q < K; ++q) {
+      re[q] = bd[q][2 * i] * s;
+      im[q] = bd[q][2 * i + 1] * s;
+    }
+    row_sum(lower, lower.row_ptr[r], lower.row_ptr[r + 1]);
+    double* yk = y + 2 * K * static_cast<size_t>(lower.row[r]);
+    for (int q = 0; q < K; ++q) {
+      yk[2 * q] = re[q];
+      yk[2 * q + 1] = im[q];
+    }
+  }
+  for (size_t r = 0; r < nn; ++r) {  // backward
+    double* yk = y + 2 * K * static_cast<size_t>(upper.row[r]);
+    for (int q = 0; q < K; ++q) {
+      re[q] = yk[2 * q];
+      im[q] = yk[2 * q + 1];
+    }
+    row_sum(upper, upper.row_ptr[r], upper.row_ptr[r + 1]);
+    const double dr = upper.coef[2 * r], di = upper.coef[2 * r + 1];
+    const size_t i = static_cast<size_t>(upper.ext[r]);
+    for (int q = 0; q < K; ++q) {
+      const double xr = re[q] * dr - im[q] * di, xi = re[q] * di + im[q] * dr;
+      yk[2 * q] = xr;
+      yk[2 * q + 1] = xi;
+      bd[q][2 * i] = xr;
+      bd[q][2 * i + 1] = xi;
+    }
+  }
+}
+
 SparseLU::SparseLU() : impl_(std::make_unique<Impl>()) {
   klu_defaults(&impl_->common);
   // No block triangular form: a connected network's Y is one irreducible block anyway, and a
@@ -293,6 +352,30 @@ void SparseLU::solve(std::complex<double>* b) const {
     return;
   }
   klu_z_solve(m.symbolic, m.numeric, m.n, 1, reinterpret_cast<double*>(b), &m.common);
+}
+
+void SparseLU::solve_many(std::complex<double>* const* b, int k) const {
+  const Impl& m = *impl_;
+  if (!m.extracted || m.use_klu_solve) {  // KLU's own solve, one side after the other
+    for (int q = 0; q < k; ++q) solve(b[q]);
+    return;
+  }
+  // Blocks of at most 4 (a vector env has 2 environments per thread; wider is untried).
+  int q = 0;
+  for (; q + 4 <= k; q += 4) m.solve_extracted_many<4>(b + q);
+  switch (k - q) {
+    case 3:
+      m.solve_extracted_many<3>(b + q);
+      break;
+    case 2:
+      m.solve_extracted_many<2>(b + q);
+      break;
+    case 1:
+      m.solve_extracted(b[q]);
+      break;
+    default:
+      break;
+  }
 }
 
 void SparseLU::set_use_klu_solve(bool use_klu) { impl_->use_klu_solve = use_klu; }

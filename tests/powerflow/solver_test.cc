@@ -48,6 +48,43 @@ TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
   EXPECT_LE(diff, 1e-12 * scale);
 }
 
+// Several right-hand sides at once give, side by side, bitwise the single solve's answers,
+// for every block size solve_many splits into (4, 3, 2, 1) and on KLU's own solve.
+TEST(SparseLU, SolveManyIsBitwiseTheSingleSolve) {
+  Session session;
+  session.run_file(kIowa);
+  const Network& net = session.powerflow().network();
+  std::vector<std::complex<double>> y;
+  net.assemble(&y);
+  SparseLU lu;
+  lu.analyze(net.num_nodes(), net.col_ptr(), net.row_idx());
+  ASSERT_TRUE(lu.factor(y));
+  const size_t n = static_cast<size_t>(net.num_nodes());
+  for (bool klu : {false, true}) {
+    lu.set_use_klu_solve(klu);
+    for (int k = 1; k <= 7; ++k) {
+      std::vector<std::vector<std::complex<double>>> many(static_cast<size_t>(k));
+      std::vector<std::complex<double>*> ptrs;
+      for (int q = 0; q < k; ++q) {
+        auto& b = many[static_cast<size_t>(q)];
+        for (size_t i = 0; i < n; ++i) {
+          const double x = static_cast<double>(i) + 0.37 * q;
+          b.emplace_back(std::sin(1.0 + x), std::cos(3.0 * x) * (q + 1));
+        }
+        ptrs.push_back(b.data());
+      }
+      std::vector<std::vector<std::complex<double>>> single = many;
+      for (auto& b : single) lu.solve(b.data());
+      lu.solve_many(ptrs.data(), k);
+      for (int q = 0; q < k; ++q) {
+        // Exact equality on purpose: the same operations in the same order.
+        EXPECT_TRUE(many[static_cast<size_t>(q)] == single[static_cast<size_t>(q)])
+            << "klu " << klu << ", k " << k << ", side " << q;
+      }
+    }
+  }
+}
+
 TEST(PowerFlow, RandomLoadStepsConvergeAndRestore) {
   Session session;
   session.run_file(kIowa);
