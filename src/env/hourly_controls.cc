@@ -1,9 +1,11 @@
 #include "env/hourly_controls.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <mutex>
 
+#include "common/log.h"
 #include "powerflow/controls.h"
 
 namespace gridrl::env {
@@ -15,6 +17,27 @@ void add_index(const List& list, const std::string& name, std::vector<size_t>* o
   if (element == nullptr) return;  // the control's own check reports it when it samples
   const size_t index = static_cast<size_t>(element - list.items().data());
   if (std::find(out->begin(), out->end(), index) == out->end()) out->push_back(index);
+}
+
+// Logs how many distinct states the hours have and how likely two random hours are to share
+// one (the sum of squared state shares): environments share a factorization of Y only when
+// they are in the same state, which is what a solve batched across environments needs.
+void log_state_sharing(const HourlyControls& h) {
+  std::map<std::pair<std::vector<double>, std::vector<int>>, int> count;
+  for (const ControlState& s : h.states) ++count[{s.taps, s.capacitor_steps}];
+  double share2 = 0;
+  int most = 0;
+  for (const auto& [state, c] : count) {
+    const double f = static_cast<double>(c) / static_cast<double>(h.states.size());
+    share2 += f * f;
+    most = std::max(most, c);
+  }
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "hourly controls: %zu rows, %zu distinct states (the most common in %d rows); two "
+                "random rows share their state with probability %.3f",
+                h.states.size(), count.size(), most, share2);
+  log::info(line);
 }
 
 }  // namespace
@@ -87,6 +110,7 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
     }
     out.states.push_back(capture_control_state(*circuit, controlled));
   }
+  if (hours > 0) log_state_sharing(out);
   return out;
 }
 
