@@ -22,16 +22,21 @@ using session::Session;
 const std::string kIowa =
     std::string(GRIDRL_SOURCE_DIR) + "/../shared/data/iowa240/opendss/Master.dss";
 
-TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
-  Session session;
-  session.run_file(kIowa);
-  const Network& net = session.powerflow().network();
+// Iowa's Y, analyzed and factored; returns its size.
+size_t factor_iowa(Session* session, SparseLU* lu) {
+  session->run_file(kIowa);
+  const Network& net = session->powerflow().network();
   std::vector<std::complex<double>> y;
   net.assemble(&y);
+  lu->analyze(net.num_nodes(), net.col_ptr(), net.row_idx());
+  EXPECT_TRUE(lu->factor(y));
+  return static_cast<size_t>(net.num_nodes());
+}
+
+TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
+  Session session;
   SparseLU lu;
-  lu.analyze(net.num_nodes(), net.col_ptr(), net.row_idx());
-  ASSERT_TRUE(lu.factor(y));
-  const size_t n = static_cast<size_t>(net.num_nodes());
+  const size_t n = factor_iowa(&session, &lu);
   std::vector<std::complex<double>> a(n), b(n);
   for (size_t k = 0; k < n; ++k) {
     a[k] = b[k] = std::complex<double>(std::sin(1.0 + static_cast<double>(k)),
@@ -52,14 +57,8 @@ TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
 // for every block size solve_many splits into (4, 3, 2, 1) and on KLU's own solve.
 TEST(SparseLU, SolveManyIsBitwiseTheSingleSolve) {
   Session session;
-  session.run_file(kIowa);
-  const Network& net = session.powerflow().network();
-  std::vector<std::complex<double>> y;
-  net.assemble(&y);
   SparseLU lu;
-  lu.analyze(net.num_nodes(), net.col_ptr(), net.row_idx());
-  ASSERT_TRUE(lu.factor(y));
-  const size_t n = static_cast<size_t>(net.num_nodes());
+  const size_t n = factor_iowa(&session, &lu);
   for (bool klu : {false, true}) {
     lu.set_use_klu_solve(klu);
     for (int k = 1; k <= 7; ++k) {

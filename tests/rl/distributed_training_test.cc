@@ -29,23 +29,28 @@ const std::string kMpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CON
                             std::string(GRIDRL_MPIEXEC) + "' --oversubscribe -np 2 ";
 #endif
 
-// `gridrl ARGS` in `processes` processes (mpirun for 2).
-CliRun train(const ScriptDir& d, int processes, const std::string& args) {
-  if (processes == 1) return run_cli(d, "train " + args + kTiny);
-#ifdef GRIDRL_MPIEXEC
-  // run_cli runs "'<gridrl>' ARGS": the launcher goes in front through the shell's env.
-  const std::string cmd = "cd '" + d.str() + "' && " + kMpirun +
-                          "'" GRIDRL_BINARY_DIR "/gridrl' train " + args + kTiny + " >'" +
-                          d.path("stdout.txt") + "' 2>'" + d.path("stderr.txt") + "'";
-  const int raw = std::system(cmd.c_str());
+// `gridrl ARGS` in 2 processes (mpirun), as run_cli does it in one.
+CliRun run_two_processes(const ScriptDir& d, const std::string& args) {
   CliRun r;
+#ifdef GRIDRL_MPIEXEC
+  const std::string cmd = "cd '" + d.str() + "' && " + kMpirun + "'" GRIDRL_BINARY_DIR "/gridrl' " +
+                          args + " >'" + d.path("stdout.txt") + "' 2>'" + d.path("stderr.txt") +
+                          "'";
+  const int raw = std::system(cmd.c_str());
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   r.out = slurp(d.path("stdout.txt"));
   r.err = slurp(d.path("stderr.txt"));
-  return r;
 #else
-  return {};
+  (void)d;
+  (void)args;
 #endif
+  return r;
+}
+
+// `gridrl train ARGS` (tiny) in `processes` processes.
+CliRun train(const ScriptDir& d, int processes, const std::string& args) {
+  const std::string all = "train " + args + kTiny;
+  return processes == 1 ? run_cli(d, all) : run_two_processes(d, all);
 }
 
 // metrics.csv without its two timing columns (steps_per_s, wall_s).
@@ -111,13 +116,8 @@ TEST_F(DistributedTraining, ResumesWithAnotherNumberOfProcesses) {
   expect_same_run(d_, "whole", "a");
   r = train(d_, 1, "--iterations 2 --out b" + kFourEnvs);
   ASSERT_EQ(r.status, 0) << r.err;
-#ifdef GRIDRL_MPIEXEC
-  const std::string resume = "cd '" + d_.str() + "' && " + kMpirun +
-                             "'" GRIDRL_BINARY_DIR
-                             "/gridrl' train --resume b --iterations 3 --quiet 2>'" +
-                             d_.path("stderr.txt") + "'";
-  ASSERT_EQ(std::system(resume.c_str()), 0) << slurp(d_.path("stderr.txt"));
-#endif
+  r = run_two_processes(d_, "train --resume b --iterations 3 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
   expect_same_run(d_, "whole", "b");
 }
 
@@ -132,17 +132,12 @@ TEST_F(DistributedTraining, SweepSpreadsIndependentJobsOverProcesses) {
   d_.write("jobs.txt", "train --iterations 2 --out s1" + kFourEnvs + kTiny + "\n" +
                            "train --iterations 2 --out s2 --seed 8" + kFourEnvs +
                            " --minibatch-size 16 --epochs 2 --episode-steps 12 --quiet\n");
-#ifdef GRIDRL_MPIEXEC
-  const std::string cmd = "cd '" + d_.str() + "' && " + kMpirun +
-                          "'" GRIDRL_BINARY_DIR "/gridrl' sweep jobs.txt --logs logs 2>'" +
-                          d_.path("stderr.txt") + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(d_.path("stderr.txt"));
-#endif
-  const std::string err = slurp(d_.path("stderr.txt"));
-  EXPECT_NE(err.find("sweep[0]: job 1/2 done"), std::string::npos) << err;
-  EXPECT_NE(err.find("sweep[1]: job 2/2 done"), std::string::npos) << err;
+  CliRun r = run_two_processes(d_, "sweep jobs.txt --logs logs");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("sweep[0]: job 1/2 done"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sweep[1]: job 2/2 done"), std::string::npos) << r.err;
   // Each job was a run of its own: the same as started alone.
-  const CliRun r = train(d_, 1, "--iterations 2 --out alone" + kFourEnvs);
+  r = train(d_, 1, "--iterations 2 --out alone" + kFourEnvs);
   ASSERT_EQ(r.status, 0) << r.err;
   expect_same_run(d_, "alone", "s1");
 }
