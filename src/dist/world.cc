@@ -14,14 +14,17 @@
 namespace gridrl::dist {
 namespace {
 
-// The number of processes a launcher started, from its environment (0: not launched by one):
-// Open MPI's mpirun, PMIx (srun --mpi=pmix), PMI (srun --mpi=pmi2, MPICH's mpiexec).
+constexpr int kUnknownSize = -1;
+
+// The number of processes a launcher started, from its environment (0: not launched by one;
+// kUnknownSize: launched, size not exported): Open MPI's mpirun, PMIx (srun --mpi=pmix), PMI
+// (srun --mpi=pmi2, MPICH's mpiexec).
 int launched_processes() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"}) {
     if (const char* v = std::getenv(name)) return std::atoi(v);
   }
   // PMIx does not always export a size; its rank says a launcher is there.
-  if (std::getenv("PMIX_RANK") != nullptr) return 2;
+  if (std::getenv("PMIX_RANK") != nullptr) return kUnknownSize;
   return 0;
 }
 
@@ -84,7 +87,8 @@ const Communicator& world() {
   return *w;
 #else
   if (launched == 1) return single_process();
-  throw Error("started as one of " + std::to_string(launched) +
+  const std::string count = launched == kUnknownSize ? "several" : std::to_string(launched);
+  throw Error("started as one of " + count +
               " processes by an MPI launcher, but this gridrl was built without MPI: each " +
               "process would train alone and all would write the same files. Build with " +
               "-DGRIDRL_MPI=ON (Debian libopenmpi-dev; scripts/setup does it when installed)");
