@@ -131,4 +131,49 @@ double measure_voltage_pu(const powerflow::PowerFlow& pf, const Agent& a) {
   return 0.0;
 }
 
+namespace {
+
+// Adds the gradient of |sum_k c_k V_k| / vbase (nodes k, kGround skipped) to g: with
+// u = conj(z) / |z|, d|z| = Re(u c dV), so d/dRe V = Re(u c) and d/dIm V = -Im(u c).
+void add_magnitude_gradient(const powerflow::PowerFlow& pf, const int* nodes, const cplx* c,
+                            int count, double vbase_v, double weight, double* g) {
+  cplx z(0, 0);
+  for (int k = 0; k < count; ++k) z += c[k] * node_v(pf, nodes[k]);
+  const double mag = std::abs(z);
+  if (mag == 0) return;
+  const cplx u = std::conj(z) / mag;
+  for (int k = 0; k < count; ++k) {
+    if (nodes[k] < 0) continue;
+    const cplx uc = u * c[k] * (weight / vbase_v);
+    g[2 * nodes[k]] += uc.real();
+    g[2 * nodes[k] + 1] -= uc.imag();
+  }
+}
+
+}  // namespace
+
+void add_measure_gradient(const powerflow::PowerFlow& pf, const Agent& a, double* g) {
+  switch (a.measure) {
+    case VoltageMeasure::kPositiveSequence: {
+      const int nodes[4] = {a.nodes[0], a.nodes[1], a.nodes[2], a.reference};
+      const cplx c[4] = {1.0 / 3.0, kA / 3.0, kA * kA / 3.0, -(1.0 + kA + kA * kA) / 3.0};
+      add_magnitude_gradient(pf, nodes, c, 4, a.vbase_v, 1.0, g);
+      return;
+    }
+    case VoltageMeasure::kLineToLine: {
+      const int nodes[2] = {a.nodes[0], a.nodes[1]};
+      const cplx c[2] = {1.0, -1.0};
+      add_magnitude_gradient(pf, nodes, c, 2, a.vbase_v, 1.0, g);
+      return;
+    }
+    case VoltageMeasure::kMeanPhase:
+      for (int i = 0; i < a.phases; ++i) {
+        const int nodes[2] = {a.nodes[static_cast<size_t>(i)], a.reference};
+        const cplx c[2] = {1.0, -1.0};
+        add_magnitude_gradient(pf, nodes, c, 2, a.vbase_v, 1.0 / a.phases, g);
+      }
+      return;
+  }
+}
+
 }  // namespace gridrl::env

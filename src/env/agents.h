@@ -50,5 +50,8 @@ void setup_measure(const powerflow::PowerFlow& pf, Agent* agent);
 
 // V_i in pu as defined by the agent's measure.
 double measure_voltage_pu(const powerflow::PowerFlow& pf, const Agent& agent);
+// Adds the gradient of measure_voltage_pu with respect to the node voltages (2 per system
+// node: d/dRe V, d/dIm V, pu per volt) to g (2 x the system nodes).
+void add_measure_gradient(const powerflow::PowerFlow& pf, const Agent& agent, double* g);
 
 }  // namespace gridrl::env

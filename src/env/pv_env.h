@@ -34,6 +34,15 @@ using session::FeederSpec;  // the script, or the built-in feeder (session/feede
 inline constexpr double kVoltageTermScalePu = 0.05;
 double voltage_term(double v_pu, double band_pu);
 
+// The agents' voltage sensitivities at one state, from the power flow's exact linearization
+// (powerflow/linearization.h): dv_dp[i * n + j] = dV_i / d(P_j / S_j) and dv_dq likewise for
+// Q_j, in pu per pu of agent j's rating (P and Q injected).
+struct VoltageSensitivities {
+  int n = 0;
+  std::vector<double> dv_dp, dv_dq;
+  double dv_dq_at(int i, int j) const { return dv_dq[static_cast<size_t>(i * n + j)]; }
+};
+
 struct StepResult {
   double reward = 0;
   bool done = false;
@@ -93,8 +102,13 @@ class PvEnv {
   // as given: the caller keeps them within the inverter limits. Everything is left exactly as
   // it was, the power flow's voltages included, so what follows does not depend on a probe.
   // False when the power flow does not converge (v_pu and reward are then not written).
+  // With `sensitivities`, also the exact voltage sensitivities at that state (one
+  // factorization and one transpose solve per agent; throws Error if the Jacobian is singular).
   bool probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
-             double* reward);
+             double* reward, VoltageSensitivities* sensitivities = nullptr);
+  // The exact sensitivities at the present setpoints (solved to 1e-10 pu; the state is left
+  // as it was). Throws Error when that power flow fails.
+  VoltageSensitivities sensitivities_now();
   // Agent i's solar term's weight per kW (mu_i R_P,i = weight x P_i), for a controller that
   // optimizes the reward.
   double solar_term_per_kw(int i) const;
@@ -117,6 +131,7 @@ class PvEnv {
   void sample_p_env();
   void apply_setpoints(const double* p_kw, const double* q_kvar);
   void update_observation();
+  void linearize(VoltageSensitivities* out) const;  // at the power flow's present voltages
   StepResult finish_step();
   // Agent i's reward terms R_V,i and mu_i R_P,i of the present state.
   double voltage_term(size_t i) const;

@@ -85,6 +85,8 @@ class PowerFlow {
   const Network& network() const { return network_; }
   // The present factorization of Y (refactored by solve() when a primitive changed).
   const SparseLU& factors() const { return lu_; }
+  // Y's values in the network's pattern (network().col_ptr/row_idx), as last factored.
+  const std::vector<cplx>& admittance_values() const { return y_values_; }
   model::Circuit& circuit() { return circuit_; }
   const std::vector<cplx>& voltages() const { return v_; }  // volts, per system node
   std::vector<cplx>& mutable_voltages() { return v_; }

@@ -44,4 +44,28 @@ class SparseLU {
   std::unique_ptr<Impl> impl_;
 };
 
+// Real sparse LU (KLU), for the power flow's exact linearization (linearization.h): a matrix
+// given once as triplets, factored, then solved or transpose-solved for any number of
+// right-hand sides.
+class RealSparseLU {
+ public:
+  RealSparseLU();
+  ~RealSparseLU();
+  RealSparseLU(const RealSparseLU&) = delete;
+  RealSparseLU& operator=(const RealSparseLU&) = delete;
+
+  // Analyzes and factors the n x n matrix of the compressed-column arrays (duplicates not
+  // allowed). False when KLU finds it singular.
+  bool factor(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_idx,
+              const std::vector<double>& values);
+  // Solves A x = b (transpose: A^T x = b) in place for k right-hand sides stored one after
+  // the other (k x n values).
+  void solve(double* b, int k) const;
+  void solve_transpose(double* b, int k) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 }  // namespace gridrl::powerflow
