@@ -65,6 +65,7 @@ class Search {
   }
   // dV_i / d(P_j / S_j) and dV_i / d(Q_j / S_j), by forward differences of the power flow.
   void sensitivities(const Point& x);
+  void exact_sensitivities(const Point& x);
   void build_lp(const Point& x);
   void set_radius(const Point& x, double radius);
   // Solves the LP, adding tangent cuts of the circles its answer leaves. False if CLP fails.
@@ -88,6 +89,10 @@ class Search {
 
 void Search::sensitivities(const Point& x) {
   const size_t n = static_cast<size_t>(l_.n);
+  if (o_.exact_sensitivities) {
+    exact_sensitivities(x);
+    return;
+  }
   dv_dp_.assign(n * n, 0.0);
   dv_dq_.assign(n * n, 0.0);
   Point probe = x;
@@ -103,6 +108,23 @@ void Search::sensitivities(const Point& x) {
       std::vector<double>& m = axis == 0 ? dv_dp_ : dv_dq_;
       for (size_t i = 0; i < n; ++i) m[i * n + j] = (probe.v_pu[i] - x.v_pu[i]) / h;
     }
+  }
+}
+
+void Search::exact_sensitivities(const Point& x) {
+  const size_t n = static_cast<size_t>(l_.n);
+  env::VoltageSensitivities s;
+  std::vector<double> v(n);
+  double reward = 0;
+  ++power_flows_;
+  if (!env_->probe(x.p_kw.data(), x.q_kvar.data(), o_.probe_tolerance_pu, v.data(), &reward, &s)) {
+    throw Error("oracle: the power flow of a linearization did not converge");
+  }
+  dv_dp_ = std::move(s.dv_dp);
+  dv_dq_ = std::move(s.dv_dq);
+  for (size_t j = 0; j < n; ++j) {
+    if (!l_.q_only && l_.p_env_kw[j] > 0) continue;
+    for (size_t i = 0; i < n; ++i) dv_dp_[i * n + j] = 0.0;  // P is fixed
   }
 }
 

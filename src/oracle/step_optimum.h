@@ -5,13 +5,14 @@
 // to deploy.
 //
 // Method: sequential linear programming with a trust region. At the present setpoints x the
-// engine's power flow gives the agents' voltages V(x) and, by finite differences of the same
-// power flow (one solve per setpoint), their sensitivities dV/dx. The step's reward is
-// piecewise linear in V and P, so with V linearized the best step within a box |dx_i| <= r S_i
-// is a linear program (solved with CLP, linear_program.h); the circle P^2 + Q^2 <= S^2 enters
-// as tangent cuts added where the LP's answer leaves it. The step is kept when the exact power
-// flow at the new (projected) setpoints gains at least a tenth of the LP's predicted gain, and
-// the radius follows the agreement. It stops when the predicted gain is below
+// engine's power flow gives the agents' voltages V(x) and, from its exact linearization at x
+// (powerflow/linearization.h: one factorization and a transpose solve per agent), their
+// sensitivities dV/dx (finite differences, one solve per setpoint, as the tests' reference). The
+// step's reward is piecewise linear in V and P, so with V linearized the best step within a box
+// |dx_i| <= r S_i is a linear program (solved with CLP, linear_program.h); the circle P^2 + Q^2 <=
+// S^2 enters as tangent cuts added where the LP's answer leaves it. The step is kept when the exact
+// power flow at the new (projected) setpoints gains at least a tenth of the LP's predicted gain,
+// and the radius follows the agreement. It stops when the predicted gain is below
 // `stationarity_gain`: no step of the linearized problem improves the reward, a stationary
 // point of the exact one. Every reward and voltage it reports is the exact power flow's.
 #pragma once
@@ -29,6 +30,9 @@ struct OracleOptions {
   // to its tolerance (1e-4 pu by default), and a voltage on the band's edge would read as
   // outside about half the time. The reward the margin costs is reported in docs/oracle.md.
   double band_margin_pu = 1e-4;
+  // Sensitivities from the power flow's exact linearization (one solve per LP step); off:
+  // forward differences, one power flow per setpoint (the reference the tests hold it to).
+  bool exact_sensitivities = true;
   double sensitivity_step = 1e-4;  // finite-difference step, fraction of S_i
   double initial_radius = 0.25;    // trust region, fraction of S_i
   double max_radius = 2.0;

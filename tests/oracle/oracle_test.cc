@@ -16,6 +16,7 @@
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
 #include "oracle/step_optimum.h"
+#include "test_support.h"
 
 namespace gridrl::oracle {
 namespace {
@@ -192,6 +193,38 @@ TEST(Oracle, NoBaselineBeatsItOnTheSameEpisodes) {
       EXPECT_GE(best.mean_episode_reward, r.mean_episode_reward - 1e-9) << name;
     }
   }
+}
+
+// The exact sensitivities (the default) and the finite-difference reference lead the search to
+// the same optimum: the same reward to 1e-6 relative, episode by episode.
+void expect_exact_equals_finite_differences(PvEnv* env, int episodes) {
+  for (int e = 0; e < episodes; ++e) {
+    env->reset(static_cast<std::uint64_t>(11 + e));
+    OracleOptions exact, fd;
+    fd.exact_sensitivities = false;
+    const StepOptimum a = optimize_step(env, exact);
+    const StepOptimum b = optimize_step(env, fd);
+    EXPECT_NEAR(a.reward, b.reward, 1e-6 * std::max(1.0, std::fabs(b.reward))) << "episode " << e;
+    EXPECT_LT(a.power_flows, b.power_flows) << "one solve per linearization";
+  }
+}
+
+TEST(Oracle, ExactSensitivitiesReachTheFiniteDifferenceOptimum) {
+  EnvConfig c;
+  c.pv_scale = 4;
+  PvEnv env(env::FeederSpec{}, testing::builtin_load_data(), c);
+  expect_exact_equals_finite_differences(&env, 2);
+}
+
+TEST(Oracle, ExactSensitivitiesReachTheFiniteDifferenceOptimumOnIowa) {
+  const std::string model = test_support::shared_path("data/iowa240/opendss/Master.dss");
+  const std::string index = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
+  if (model.empty() || index.empty()) GTEST_SKIP() << "../shared/data/iowa240 is absent";
+  EnvConfig c;
+  c.pv_scale = 4;
+  PvEnv env(env::FeederSpec{model}, std::make_shared<data::LoadData>(data::read_load_index(index)),
+            c);
+  expect_exact_equals_finite_differences(&env, 2);
 }
 
 }  // namespace
