@@ -159,6 +159,11 @@ class VectorEnv {
   py::tuple baseline_setpoints(const std::string& name, const std::string& priority) {
     control::BaselineOptions bo;
     bo.priority = control::parse_priority(priority);
+    if (name == "voltvar-stable") {
+      throw Error(
+          "voltvar-stable designs its gains on the feeder before its first episode; "
+          "run it with gridrl.evaluate(settings, \"voltvar-stable\")");
+    }
     std::unique_ptr<control::Controller> c = control::make_baseline(name, bo);
     const py::ssize_t n = num_agents();
     Doubles p({py::ssize_t{num_envs()}, n}), q({py::ssize_t{num_envs()}, n});

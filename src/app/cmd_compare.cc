@@ -21,8 +21,10 @@ namespace {
 
 struct CompareOptions {
   problem::ProblemSettings problem;
-  std::string controllers = "none,voltvar,voltvar-integral,voltwatt,voltvar-voltwatt,oracle";
+  std::string controllers =
+      "none,voltvar,voltvar-integral,voltvar-stable,voltwatt,voltvar-voltwatt,oracle";
   int episodes = 10;
+  int certificate_episodes = -1;
   std::uint64_t seed = 1;
   bool json = false;
   std::string out;
@@ -109,37 +111,51 @@ std::string percent(const std::optional<double>& v) {
   return s;
 }
 
+std::string rho_cell(const control::CertificateSummary& c) {
+  if (c.episodes == 0) return "-";
+  char s[32];
+  std::snprintf(s, sizeof s, "%.3f%s", c.worst, c.stable() ? "" : "!");
+  return s;
+}
+
 void print_table(const std::vector<Row>& rows, const CompareOptions& o) {
   const env::EnvConfig& c = o.problem.config;
   std::printf("%d episodes of %d steps (seed %llu), scenario %s, k %.3g, delta %.3g, mu %.3g%s\n",
               o.episodes, c.episode_steps, static_cast<unsigned long long>(o.seed),
               env::scenario_name(c.scenario), c.pv_scale, c.delta, c.mu,
               c.q_only ? ", Q only" : "");
-  std::printf("%-26s %12s %8s %11s %12s %9s %8s\n", "controller", "reward", "gap", "violations",
-              "curtailment", "energy", "Q/S");
+  std::printf("%-26s %12s %8s %11s %12s %9s %8s %9s\n", "controller", "reward", "gap", "violations",
+              "curtailment", "energy", "Q/S", "loop rho");
   for (const Row& r : rows) {
     const control::EvaluationResult& e = r.result;
-    std::printf("%-26s %12.4f %8s %10.2f%% %11.2f%% %9s %+8.4f\n", r.entry.label.c_str(),
+    std::printf("%-26s %12.4f %8s %10.2f%% %11.2f%% %9s %+8.4f %9s\n", r.entry.label.c_str(),
                 e.mean_episode_reward, percent(r.gap).c_str(), 100 * e.violation_fraction,
-                100 * e.curtailment_fraction, percent(r.energy).c_str(), e.mean_q_over_s);
+                100 * e.curtailment_fraction, percent(r.energy).c_str(), e.mean_q_over_s,
+                rho_cell(e.certificate).c_str());
   }
-  std::printf("gap: (R_oracle - R) / (R_oracle - R_MPPT); energy: delivered / the oracle's\n");
+  std::printf(
+      "gap: (R_oracle - R) / (R_oracle - R_MPPT); energy: delivered / the oracle's;\n"
+      "loop rho: the stability certificate's worst spectral radius (! unstable: >= 1)\n");
 }
 
 void write_csv(const std::vector<Row>& rows, const std::string& path) {
   std::string out =
       "controller,mean_episode_reward,optimality_gap,violation_fraction,curtailment_fraction,"
-      "energy_vs_oracle,mean_q_over_s,v_min_pu,v_max_pu,powerflow_failures\n";
+      "energy_vs_oracle,mean_q_over_s,v_min_pu,v_max_pu,powerflow_failures,"
+      "loop_spectral_radius_worst,loop_spectral_radius_median\n";
   for (const Row& r : rows) {
     auto cell = [](const std::optional<double>& v) {
       return v ? nlohmann::json(*v).dump() : std::string();
     };
     const control::EvaluationResult& e = r.result;
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%.10g,%s,%.10g,%.10g,%s,%.10g,%.10g,%.10g,%lld\n",
+    const bool certified = e.certificate.episodes > 0;
+    std::snprintf(line, sizeof line, "%s,%.10g,%s,%.10g,%.10g,%s,%.10g,%.10g,%.10g,%lld,%s,%s\n",
                   r.entry.label.c_str(), e.mean_episode_reward, cell(r.gap).c_str(),
                   e.violation_fraction, e.curtailment_fraction, cell(r.energy).c_str(),
-                  e.mean_q_over_s, e.v_min_pu, e.v_max_pu, e.powerflow_failures);
+                  e.mean_q_over_s, e.v_min_pu, e.v_max_pu, e.powerflow_failures,
+                  certified ? cell(e.certificate.worst).c_str() : "",
+                  certified ? cell(e.certificate.median).c_str() : "");
     out += line;
   }
   write_file_atomic(path, out);
@@ -183,6 +199,7 @@ std::vector<Row> run_all(CLI::App* cmd, CompareOptions* o) {
   control::EvaluationOptions eo;
   eo.episodes = o->episodes;
   eo.seed = o->seed;
+  eo.certificate_episodes = o->certificate_episodes;
   std::vector<Row> rows;
   for (size_t k = 0; k < entries.size(); ++k) {
     env::PvEnv* env = envs.get(entries[k].q_only);
@@ -194,6 +211,7 @@ std::vector<Row> run_all(CLI::App* cmd, CompareOptions* o) {
                    row.result.mean_episode_reward, row.result.wall_s);
     }
     row.result.controller = entries[k].label;
+    warn_if_unstable(row.result);
     problem::ProblemSettings run = o->problem;
     run.config.q_only = run.config.q_only || entries[k].q_only;
     row.json = evaluation_json(row.result, run, o->episodes, o->seed, *made[k]);
@@ -225,13 +243,19 @@ void register_compare(CLI::App& app, int* exit_code) {
       "delivered as a share of the oracle's. The gap needs `none` and `oracle` in the list.");
   add_problem_options(cmd, &o->problem);
   cmd->add_option("--controllers", o->controllers,
-                  "Comma-separated: none, voltvar, voltvar-integral, voltwatt, voltvar-voltwatt "
+                  "Comma-separated: none, voltvar, voltvar-integral, voltvar-stable, voltwatt, "
+                  "voltvar-voltwatt "
                   "(add /active for active priority), oracle, policy:DIR; /q-only holds P at MPPT")
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "Episodes (the same for every controller)")
       ->capture_default_str()
       ->check(whole_at_least(1, "episodes to run"));
   cmd->add_option("--seed", o->seed, "Episode e uses seed + e")->capture_default_str();
+  cmd->add_option("--certificate-episodes", o->certificate_episodes,
+                  "Episodes whose start gets the stability certificate: the first N (-1: all, "
+                  "0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 1000000));
   cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
   cmd->add_option("--out", o->out, "Directory for compare.csv and summary.json (created)");
   cmd->callback([cmd, o, exit_code] {

@@ -25,6 +25,7 @@ struct EvaluateOptions {
   std::string priority = "reactive";
   bool json = false;
   std::string out;
+  int certificate_episodes = -1;
 };
 
 nlohmann::json json_of(const control::EvaluationResult& r, const EvaluateOptions& o,
@@ -48,6 +49,7 @@ void print_table(const control::EvaluationResult& r, const env::EnvConfig& c, in
               r.mean_p_over_penv, 100 * r.curtailment_fraction);
   std::printf("Q / S                    %.4f (mean, + = injecting)\n", r.mean_q_over_s);
   std::printf("power-flow failures      %lld\n", r.powerflow_failures);
+  std::printf("loop stability           %s\n", control::describe(r.certificate).c_str());
   std::printf("time                     %.2f s (%.0f env steps/s)\n", r.wall_s,
               r.wall_s > 0 ? r.env_steps / r.wall_s : 0.0);
 }
@@ -62,15 +64,20 @@ void register_evaluate(CLI::App& app, int* exit_code) {
       "row of load data -- an hour, or a minute of 1-minute LoadShapes -- p_env drawn per\n"
       "bus) and report reward, voltage violations,\n"
       "curtailment and reactive power. Controllers: none (MPPT, unity pf), voltvar,\n"
-      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves), oracle\n"
+      "voltvar-integral, voltwatt, voltvar-voltwatt (IEEE 1547-2018 Category B curves),\n"
+      "voltvar-stable (integral Volt-VAR with gains chosen from the feeder's sensitivities so\n"
+      "that the loop is stable, docs/stability.md), oracle\n"
       "(each step's optimum with full information, docs/oracle.md; slow: a yardstick), or\n"
       "policy:DIR, the policy gridrl train wrote to DIR: its saved problem settings (feeder,\n"
       "loads, agents, mu, delta, k, scenario, q-only, ...) are then the defaults, and an option\n"
-      "given with another value is used with a warning.");
+      "given with another value is used with a warning. Every local controller also gets the\n"
+      "stability certificate: the spectral radius of its closed loop's Jacobian at each\n"
+      "episode's start (docs/stability.md); below 1 it settles, above 1 it oscillates.");
   add_problem_options(cmd, &o->problem);
   cmd->add_option(
          "--controller", o->controller,
-         "none | voltvar | voltvar-integral | voltwatt | voltvar-voltwatt | oracle | policy:DIR")
+         "none | voltvar | voltvar-integral | voltvar-stable | voltwatt | voltvar-voltwatt | "
+         "oracle | policy:DIR")
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "Episodes")
       ->capture_default_str()
@@ -80,6 +87,11 @@ void register_evaluate(CLI::App& app, int* exit_code) {
                   "Who yields at the inverter limit for the curves: reactive (curtail P) or active")
       ->check(CLI::IsMember({"reactive", "active"}))
       ->capture_default_str();
+  cmd->add_option("--certificate-episodes", o->certificate_episodes,
+                  "Episodes whose start gets the stability certificate: the first N (-1: all, "
+                  "0: none; each costs a linearization and an eigenvalue problem)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 1000000));
   cmd->add_flag("--json", o->json, "Last stdout line: one JSON object with the results");
   cmd->add_option(
       "--out", o->out,
@@ -98,7 +110,9 @@ void register_evaluate(CLI::App& app, int* exit_code) {
     control::EvaluationOptions eo;
     eo.episodes = o->episodes;
     eo.seed = o->seed;
+    eo.certificate_episodes = o->certificate_episodes;
     const control::EvaluationResult r = control::evaluate(&env, controller.get(), eo);
+    warn_if_unstable(r);
     if (!o->out.empty()) {
       std::filesystem::create_directories(o->out);
       control::write_episode_csv(r, o->out + "/episodes.csv");

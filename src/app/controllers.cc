@@ -95,6 +95,12 @@ std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env) {
   return std::make_unique<oracle::OracleController>(env);
 }
 
+void warn_if_unstable(const control::EvaluationResult& r) {
+  if (r.certificate.episodes > 0 && !r.certificate.stable()) {
+    log::warn(r.controller + ": loop " + control::describe(r.certificate));
+  }
+}
+
 nlohmann::json evaluation_json(const control::EvaluationResult& r,
                                const problem::ProblemSettings& problem, int episodes,
                                std::uint64_t seed, const control::Controller& controller) {

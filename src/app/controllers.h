@@ -28,6 +28,9 @@ std::unique_ptr<control::Controller> make_oracle(env::PvEnv* env);
 // True for a policy:DIR trained with --q-only (P held at MPPT).
 bool policy_q_only(const control::Controller& controller);
 
+// Says on stderr (a warning) when the stability certificate finds the controller's loop unstable.
+void warn_if_unstable(const control::EvaluationResult& r);
+
 // evaluate --json's object: the problem's settings at the top level (problem/problem.h), then
 // the run and its figures (docs/problem.md, "What is reported"), and the oracle's cost when
 // the controller was the oracle.

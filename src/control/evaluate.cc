@@ -36,6 +36,15 @@ env::StepResult controller_step(env::PvEnv* env, Controller* controller, Control
   return env->step_setpoints(out->p_kw.data(), out->q_kvar.data());
 }
 
+// The certificate at the episode's start (MPPT, unity power factor), or NaN.
+double certificate(env::PvEnv* env, const Controller& controller, const EvaluationOptions& o,
+                   int e) {
+  LoopSlopes slopes;
+  if (o.certificate_episodes >= 0 && e >= o.certificate_episodes) return std::nan("");
+  if (!controller.loop_slopes(*env, &slopes)) return std::nan("");
+  return loop_spectral_radius(slopes, env->sensitivities_now());
+}
+
 // Runs episode e to its end (or its failed power flow); each step's state is added to
 // `episode` and to the agent's entry of `per_bus`.
 EpisodeRecord run_episode(env::PvEnv* env, Controller* controller, const EvaluationOptions& o,
@@ -46,6 +55,7 @@ EpisodeRecord run_episode(env::PvEnv* env, Controller* controller, const Evaluat
   EpisodeRecord rec;
   rec.episode = e;
   rec.hour = env->hour();
+  rec.loop_spectral_radius = certificate(env, *controller, o, e);
   for (bool done = false; !done;) {
     const env::StepResult r = controller_step(env, controller, scratch);
     ++*env_steps;
@@ -96,6 +106,8 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
   ControllerOutputs scratch(n);
   const long long failures_before = env->powerflow_failures();
   double reward_sum = 0;
+  controller->design(env);
+  std::vector<double> radii;
   for (int e = 0; e < o.episodes; ++e) {
     env::AgentStepTally episode;
     EpisodeRecord rec =
@@ -112,6 +124,7 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
     rec.final_violation_fraction = ratio(final_viol, n);
     all.merge(episode);
     reward_sum += rec.reward;
+    if (!std::isnan(rec.loop_spectral_radius)) radii.push_back(rec.loop_spectral_radius);
     result.episodes.push_back(rec);
   }
   result.mean_episode_reward = o.episodes > 0 ? reward_sum / o.episodes : 0.0;
@@ -123,6 +136,7 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
   result.mean_p_over_penv = all.mean_p_over_penv();
   result.mean_q_over_s = all.mean_q_over_s();
   result.curtailment_fraction = all.curtailment_fraction();
+  result.certificate = summarize_certificate(std::move(radii));
   result.powerflow_failures = env->powerflow_failures() - failures_before;
   for (int i = 0; i < n; ++i) {
     const double final_v_mean =
@@ -136,13 +150,18 @@ EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const Evaluat
 void write_episode_csv(const EvaluationResult& r, const std::string& path) {
   std::ostringstream out;
   out << "episode,hour,reward,violation_fraction,final_violation_fraction,v_min_pu,v_max_pu,"
-         "p_over_penv,q_over_s,powerflow_failed\n";
+         "p_over_penv,q_over_s,powerflow_failed,loop_spectral_radius\n";
   char line[256];
   for (const EpisodeRecord& e : r.episodes) {
-    std::snprintf(line, sizeof line, "%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d\n", e.episode,
+    std::snprintf(line, sizeof line, "%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,", e.episode,
                   e.hour, e.reward, e.violation_fraction, e.final_violation_fraction, e.v_min_pu,
                   e.v_max_pu, e.p_over_penv, e.q_over_s, e.failed ? 1 : 0);
     out << line;
+    if (!std::isnan(e.loop_spectral_radius)) {
+      std::snprintf(line, sizeof line, "%.6f", e.loop_spectral_radius);
+      out << line;
+    }
+    out << "\n";
   }
   write_file_atomic(path, out.str());
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "control/baselines.h"
+#include "control/stability.h"
 #include "env/pv_env.h"
 
 namespace gridrl::control {
@@ -15,6 +16,9 @@ namespace gridrl::control {
 struct EvaluationOptions {
   int episodes = 10;
   std::uint64_t seed = 1;  // episode e starts with env.reset(seed + e)
+  // Episodes whose start gets the stability certificate (stability.h; the first ones, -1:
+  // all, 0: none). Each costs a linearization and an eigenvalue problem of the agents' size.
+  int certificate_episodes = -1;
 };
 
 struct EpisodeRecord {
@@ -26,6 +30,9 @@ struct EpisodeRecord {
   double p_over_penv = 0;  // mean over agent-steps with p_env > 0
   double q_over_s = 0;     // mean signed Q/S over agent-steps
   bool failed = false;
+  // The closed loop's spectral radius at the episode's start (stability.h); NaN when not
+  // computed (the controller gives no slopes, or beyond certificate_episodes).
+  double loop_spectral_radius = 0;
 };
 
 struct BusRecord {
@@ -53,6 +60,7 @@ struct EvaluationResult {
   double mean_p_over_penv = 0;
   double mean_q_over_s = 0;
   double curtailment_fraction = 0;  // 1 - sum P / sum p_env
+  CertificateSummary certificate;   // over the episodes that got one
   long long powerflow_failures = 0;
   double wall_s = 0;
   long long env_steps = 0;

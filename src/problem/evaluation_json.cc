@@ -19,6 +19,11 @@ nlohmann::json evaluation_json(const control::EvaluationResult& r, const Problem
   j["mean_q_over_s"] = r.mean_q_over_s;
   j["curtailment_fraction"] = r.curtailment_fraction;
   j["powerflow_failures"] = r.powerflow_failures;
+  const control::CertificateSummary& c = r.certificate;
+  j["certificate_episodes"] = c.episodes;
+  j["loop_spectral_radius_worst"] = c.episodes > 0 ? nlohmann::json(c.worst) : nlohmann::json();
+  j["loop_spectral_radius_median"] = c.episodes > 0 ? nlohmann::json(c.median) : nlohmann::json();
+  j["loop_stable"] = c.episodes > 0 ? nlohmann::json(c.stable()) : nlohmann::json();
   j["env_steps"] = r.env_steps;
   j["wall_s"] = r.wall_s;
   return j;

@@ -1,0 +1,181 @@
+#include "control/stability.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
+
+#include "common/error.h"
+
+namespace gridrl::control {
+namespace {
+
+// Channel c (0 P, 1 Q) of agent i is constant: no memory and no voltage slope.
+bool constant_channel(const LoopSlopes& s, int i, int c) {
+  const size_t k = static_cast<size_t>(4 * i + 2 * c);
+  return s.memory[k] == 0 && s.memory[k + 1] == 0 && s.per_v[static_cast<size_t>(2 * i + c)] == 0;
+}
+
+const std::vector<double>& x_of(const env::VoltageSensitivities& x, int c) {
+  return c == 0 ? x.dv_dp : x.dv_dq;
+}
+
+// An eigenvalue within this of 1 (relative to the largest feedback eigenvalue) belongs to a
+// mode the voltages do not see: integrators whose combined change moves no agent's measure
+// (several inverters on one bus trading Q). Such a mode neither grows nor decays, so it is
+// neutral, not unstable, and it is left out of the radius.
+constexpr double kNeutralTolerance = 1e-9;
+
+// max |lambda + shift| over the eigenvalues lambda of m, leaving out the neutral modes of
+// integrators (lambda + shift == 1 where integrators is true).
+double max_abs_eigenvalue(const Eigen::MatrixXd& m, double shift, bool integrators) {
+  if (m.rows() == 0) return std::fabs(shift);
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues();
+  double scale = 0;
+  for (Eigen::Index k = 0; k < ev.size(); ++k) scale = std::max(scale, std::abs(ev[k]));
+  const double neutral = kNeutralTolerance * std::max(scale, 1.0);
+  double rho = 0;
+  for (Eigen::Index k = 0; k < ev.size(); ++k) {
+    const std::complex<double> lambda = ev[k] + shift;
+    if (integrators && std::abs(lambda - 1.0) <= neutral) continue;
+    rho = std::max(rho, std::abs(lambda));
+  }
+  return rho;
+}
+
+// The memory value every non-constant channel shares with no cross terms (0 or 1), or -1.
+double shared_memory(const LoopSlopes& s, int n) {
+  double shared = -1;
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 2; ++c) {
+      if (constant_channel(s, i, c)) continue;
+      const double own = s.memory[static_cast<size_t>(4 * i + 3 * c)];
+      const double cross = s.memory[static_cast<size_t>(4 * i + 1 + c)];
+      if (cross != 0 || (own != 0 && own != 1) || (shared >= 0 && own != shared)) return -1;
+      shared = own;
+    }
+  }
+  return shared < 0 ? 0 : shared;
+}
+
+}  // namespace
+
+void LoopSlopes::set_integral_q(int i, double gain_pu) {
+  memory[static_cast<size_t>(4 * i + 3)] = 1.0;
+  per_v[static_cast<size_t>(2 * i + 1)] = -gain_pu;
+}
+
+double loop_spectral_radius(const LoopSlopes& s, const env::VoltageSensitivities& x) {
+  const int n = s.agents();
+  if (x.n != n || x.dv_dq.size() != static_cast<size_t>(n) * n) {
+    throw Error("stability certificate: slopes and sensitivities are of different sizes");
+  }
+  const size_t nn = static_cast<size_t>(n);
+  const double shared = shared_memory(s, n);
+  if (shared >= 0) {  // rho = max |shared + eig(X B)|, X B = X_P diag(b_P) + X_Q diag(b_Q)
+    Eigen::MatrixXd xb = Eigen::MatrixXd::Zero(n, n);
+    for (int c = 0; c < 2; ++c) {
+      const std::vector<double>& xc = x_of(x, c);
+      for (size_t j = 0; j < nn; ++j) {
+        const double b = s.per_v[2 * j + static_cast<size_t>(c)];
+        if (b == 0) continue;
+        for (size_t i = 0; i < nn; ++i)
+          xb(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += xc[i * nn + j] * b;
+      }
+    }
+    return max_abs_eigenvalue(xb, shared, shared == 1);
+  }
+  std::vector<int> rows;  // active channels, 2 i + c
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 2; ++c) {
+      if (!constant_channel(s, i, c)) rows.push_back(2 * i + c);
+    }
+  }
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const int i = rows[static_cast<size_t>(r)] / 2, ci = rows[static_cast<size_t>(r)] % 2;
+    const double b = s.per_v[static_cast<size_t>(2 * i + ci)];
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const int j = rows[static_cast<size_t>(k)] / 2, cj = rows[static_cast<size_t>(k)] % 2;
+      double v = b * x_of(x, cj)[static_cast<size_t>(i) * nn + static_cast<size_t>(j)];
+      if (i == j) v += s.memory[static_cast<size_t>(4 * i + 2 * ci + cj)];
+      jac(r, k) = v;
+    }
+  }
+  bool integrators = false;
+  for (double a : s.memory) integrators = integrators || a != 0;
+  return max_abs_eigenvalue(jac, 0.0, integrators);
+}
+
+double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& gains,
+                         double margin) {
+  const int n = x.n;
+  if (gains.size() != static_cast<size_t>(n) || x.dv_dq.size() != gains.size() * gains.size()) {
+    throw Error("stable gains: gains and sensitivities are of different sizes");
+  }
+  Eigen::MatrixXd xg(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      xg(i, j) = x.dv_dq[static_cast<size_t>(i * n + j)] * gains[static_cast<size_t>(j)];
+    }
+  }
+  if (n == 0) return 1.0;
+  const Eigen::VectorXcd mu = Eigen::EigenSolver<Eigen::MatrixXd>(xg, false).eigenvalues();
+  double scale = 0;
+  for (Eigen::Index k = 0; k < mu.size(); ++k) scale = std::max(scale, std::abs(mu[k]));
+  double edge = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < mu.size(); ++k) {
+    const double m2 = std::norm(mu[k]);
+    if (std::sqrt(m2) <= kNeutralTolerance * scale || mu[k].real() <= 0) continue;
+    edge = std::min(edge, 2 * mu[k].real() / m2);
+  }
+  return std::min(1.0, margin * edge);
+}
+
+namespace {
+std::vector<double> column_sums(const std::vector<double>& m, int n) {
+  std::vector<double> out(static_cast<size_t>(n), 0.0);
+  const size_t nn = static_cast<size_t>(n);
+  for (size_t i = 0; i < nn; ++i) {
+    for (size_t j = 0; j < nn; ++j) out[j] += std::fabs(m[i * nn + j]);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<double> q_column_sums(const env::VoltageSensitivities& x) {
+  return column_sums(x.dv_dq, x.n);
+}
+std::vector<double> p_column_sums(const env::VoltageSensitivities& x) {
+  return column_sums(x.dv_dp, x.n);
+}
+
+CertificateSummary summarize_certificate(std::vector<double> radii) {
+  CertificateSummary out;
+  out.episodes = static_cast<int>(radii.size());
+  if (radii.empty()) {
+    out.worst = out.median = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  std::sort(radii.begin(), radii.end());
+  out.worst = radii.back();
+  const size_t m = radii.size() / 2;
+  out.median = radii.size() % 2 ? radii[m] : 0.5 * (radii[m - 1] + radii[m]);
+  return out;
+}
+
+std::string describe(const CertificateSummary& c) {
+  if (c.episodes == 0) return "not available (the controller is not a local feedback law)";
+  char line[160];
+  std::snprintf(line, sizeof line, "%s: rho worst %.3g, median %.3g over %d episode%s",
+                c.stable() ? "stable" : "UNSTABLE", c.worst, c.median, c.episodes,
+                c.episodes == 1 ? "" : "s");
+  std::string out = line;
+  if (!c.stable()) out += " (rho >= 1: the loop oscillates where its limits do not stop it)";
+  return out;
+}
+
+}  // namespace gridrl::control
