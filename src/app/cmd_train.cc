@@ -37,6 +37,7 @@ struct TrainOptions {
   rl::PpoOptions ppo = [] {
     rl::PpoOptions p;
     p.init_log_std = NAN;               // unset: the policy kind's default (settings_for)
+    p.gain_budget = NAN;                // unset: 1 for deadband, 0 for the paper's networks
     p.reward = rl::RewardMode::kLocal;  // the best method found; the paper's is global
     return p;
   }();
@@ -86,6 +87,10 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
                   "of the other agents' voltage penalties, weighted by how much i's reactive "
                   "power moves their voltage (0: its own terms only)")
       ->capture_default_str();
+  cmd->add_option("--gain-budget", p->gain_budget,
+                  "deadband: cap each agent's gains from the feeder's sensitivities so that the "
+                  "closed loop's eigenvalues stay within this budget (docs/stability.md; stable "
+                  "below 2). Default 1 for deadband; 0: no bound");
   cmd->add_flag("--autograd-update", p->autograd_update,
                 "Minibatch gradients through LibTorch autograd instead of the closed form "
                 "(same numbers to float rounding, slower)");
@@ -97,6 +102,7 @@ rl::TrainSettings fresh_settings(const TrainOptions& o) {
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
   if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
+  if (std::isnan(s.ppo.gain_budget)) s.ppo.gain_budget = rl::default_gain_budget(s.policy);
   s.seed = o.seed;
   s.target_iterations = o.iterations;
   return s;

@@ -1,5 +1,6 @@
 #include "rl/deadband_actor.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
@@ -64,6 +65,49 @@ DeadbandActor::DeadbandActor(int n, double init_log_std, const DeadbandInit& ini
     for (int k = 0; k < kThetas; ++k) theta[i * kThetas + k] = values[k];
   }
   block_->param(1).fill_(init_log_std);
+}
+
+void DeadbandActor::set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap) {
+  auto logs = [this](const std::vector<double>& cap) {
+    if (!cap.empty() && cap.size() != static_cast<size_t>(n_)) {
+      throw Error("dead-band actor: one gain cap per agent");
+    }
+    std::vector<float> out;
+    for (double c : cap) out.push_back(static_cast<float>(std::log(std::max(c, 1e-30))));
+    return out;
+  };
+  log_q_cap_ = logs(q_cap);
+  log_p_cap_ = logs(p_cap);
+  project();
+}
+
+void DeadbandActor::project() {
+  float* theta = block_->data(0);
+  for (size_t i = 0; i < static_cast<size_t>(n_); ++i) {
+    float* t = theta + i * kThetas;
+    if (!log_q_cap_.empty()) {
+      t[kGainHigh] = std::min(t[kGainHigh], log_q_cap_[i]);
+      t[kGainLow] = std::min(t[kGainLow], log_q_cap_[i]);
+    }
+    if (!log_p_cap_.empty()) {
+      t[kCurtailGain] = std::min(t[kCurtailGain], log_p_cap_[i]);
+      t[kReturnGain] = std::min(t[kReturnGain], log_p_cap_[i]);
+    }
+  }
+}
+
+GainCaps stable_gain_caps(const std::vector<double>& q_column_sums,
+                          const std::vector<double>& p_column_sums, double budget, double q_share,
+                          double dq_max_frac, double dp_max_frac) {
+  GainCaps caps;
+  constexpr double kUnbounded = 1e30;
+  for (double c : q_column_sums) {
+    caps.q.push_back(c > 0 ? budget * q_share / c * kVoltageScale / dq_max_frac : kUnbounded);
+  }
+  for (double c : p_column_sums) {
+    caps.p.push_back(c > 0 ? budget * (1 - q_share) / c * kVoltageScale / dp_max_frac : kUnbounded);
+  }
+  return caps;
 }
 
 std::string DeadbandActor::architecture() const {

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "rl/networks.h"
 
@@ -56,7 +57,31 @@ class DeadbandActor : public Actor {
                     KernelScratch* scratch) const override;
   void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
                      KernelScratch* scratch) override;
+  // Bounds each agent's gains (action units, per unit of x): the two Q gains by q_cap[i], the
+  // curtailment and return gains by p_cap[i], and projects the parameters onto the bounds now
+  // and after every update (project()). Empty vectors: no bound.
+  void set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap);
+  void project() override;
+
+ private:
+  std::vector<float> log_q_cap_, log_p_cap_;
 };
+
+// The caps that keep the closed loop certified (control/stability.h): with c_Q,j and c_P,j the
+// column sums of the feeder's sensitivities (control::q_column_sums, p_column_sums) and a
+// budget split q_share : 1 - q_share, agent j's Q gains g_Q <= budget q_share / c_Q,j and its
+// P gains g_P <= budget (1 - q_share) / c_P,j (in pu of S per pu V), so that the 1-norm of
+// X_Q G_Q + X_P G_P, a bound on its eigenvalues, stays within the budget. Returned in action
+// units (the environment moves Q by dq_max_frac S per unit action; one unit of x is 0.05 pu).
+// The share of the budget the Q gains get: Q is what holds the voltage where it can, and P
+// curtailment (which costs energy) the rest.
+inline constexpr double kStableQShare = 0.8;
+struct GainCaps {
+  std::vector<double> q, p;
+};
+GainCaps stable_gain_caps(const std::vector<double>& q_column_sums,
+                          const std::vector<double>& p_column_sums, double budget, double q_share,
+                          double dq_max_frac, double dp_max_frac);
 
 namespace deadband {
 // theta [n, 7]; x rows of stride x_stride holding (s_P, s_V) per agent; out [batch, 2n].

@@ -84,6 +84,9 @@ class Actor {
   // gradient is the caller's (it does not enter the mean).
   virtual void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
                              KernelScratch* scratch) = 0;
+  // Called after every optimizer step: an actor whose parameters must stay in a set (the
+  // dead-band actor's certified gains) projects them back onto it.
+  virtual void project() {}
   // Learned log-std [2n] (the last parameter of the block).
   const torch::Tensor& log_std() const { return block_->param(block_->size() - 1); }
   // Weights and biases, excluding the log-std (the paper's counts: 672 / 8352 at n = 16).
@@ -161,6 +164,8 @@ std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
 // rule: its exploration noise is integrated into the setpoints, and larger noise made the
 // learned curve worse than the rule it started from (docs/learning.md).
 double default_init_log_std(PolicyKind kind);
+// train's --gain-budget when not given: 1 for the dead-band actor, 0 (no bound) otherwise.
+double default_gain_budget(PolicyKind kind);
 
 // Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:
 // six tensor ops per step however many parameter tensors the block holds.

@@ -26,6 +26,11 @@ class PolicyController : public control::Controller {
   void act(const env::PvEnv& env, double* p_kw, double* q_kvar) override;
   bool incremental() const override { return true; }
   void act_incremental(const env::PvEnv& env, double* actions) override;
+  // A decentralized policy's law, numerically: the steepest slope of each agent's mean action
+  // in its own voltage over 0.85 .. 1.15 pu (steps of 0.005 pu) and its derivative in its own
+  // s_P at the present state, through the environment's integral controller. False for the
+  // centralized actor (not a local law).
+  bool loop_slopes(const env::PvEnv& env, control::LoopSlopes* out) const override;
 
   const TrainSettings& settings() const { return settings_; }
   const std::vector<std::string>& load_names() const { return load_names_; }

@@ -37,6 +37,7 @@ MinibatchLosses PpoUpdate::minibatch_step(const float* rows, int64_t batch,
           : gradient_.compute(rows, batch, *actor_, *critic_, o);
   clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
   actor_adam_->step();
+  actor_->project();
   critic_adam_->step();
   return l;
 }

@@ -76,6 +76,9 @@ class RolloutCollector {
   int num_agents() const { return n_; }
   int steps_per_env() const { return steps_per_env_; }
   int num_envs() const { return envs_; }  // this collector's (the share's count)
+  // The first environment, for design-time probes before the first collection (which resets
+  // every environment from its seed).
+  env::PvEnv& design_env() { return venv_->env(0); }
   // Value heads the rewards are stored for: 1 (global reward) or n (per-agent rewards).
   int heads() const { return heads_; }
   // The environments' agents (all environments have the same).

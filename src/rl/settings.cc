@@ -40,6 +40,7 @@ void visit_ppo(PpoOptions& o, Field field) {
   field("autograd_update", o.autograd_update);
   field("reward", o.reward);
   field("neighbor_weight", o.neighbor_weight);
+  field("gain_budget", o.gain_budget);
 }
 
 nlohmann::json ppo_json(const PpoOptions& o) {

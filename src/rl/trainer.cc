@@ -6,6 +6,8 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
+#include "control/baselines.h"
+#include "control/stability.h"
 #include "rl/deadband_actor.h"
 #include "rl/rollout_gather.h"
 
@@ -49,6 +51,9 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   const env::EnvConfig& c = settings_.problem.config;
   const DeadbandInit deadband = deadband_init_for(c.dq_max_frac, c.delta);
   actor_ = make_actor(settings_.policy, n_, settings_.ppo.init_log_std, &deadband);
+  if (settings_.policy == PolicyKind::kDeadband && settings_.ppo.gain_budget > 0) {
+    cap_gains(static_cast<DeadbandActor*>(actor_.get()));
+  }
   critic_ = std::make_unique<Critic>(n_, heads_);
   update_ = std::make_unique<PpoUpdate>(settings_.ppo, actor_.get(), critic_.get());
   const int steps = collector_->steps_per_env();
@@ -56,6 +61,18 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
   if (comm_.size() > 1) {
     part_buffer_ = std::make_unique<RolloutBuffer>(steps, collector_->num_envs(), n_, heads_);
   }
+}
+
+// The caps come from the sensitivities voltvar-stable designs at (control::design_sensitivities
+// on the first training environment; every collection resets it afterwards), so the actor
+// starts at or below that rule's gains. The same in every process and on resume.
+void Trainer::cap_gains(DeadbandActor* actor) {
+  const env::VoltageSensitivities x = control::design_sensitivities(&collector_->design_env());
+  const env::EnvConfig& c = settings_.problem.config;
+  const GainCaps caps =
+      stable_gain_caps(control::q_column_sums(x), control::p_column_sums(x),
+                       settings_.ppo.gain_budget, kStableQShare, c.dq_max_frac, c.dp_max_frac);
+  actor->set_gain_caps(caps.q, c.q_only ? std::vector<double>{} : caps.p);
 }
 
 std::uint64_t Trainer::iteration_seed(int iteration) const {

@@ -46,6 +46,8 @@
 
 namespace gridrl::rl {
 
+class DeadbandActor;
+
 class Trainer {
  public:
   // Builds this process's environments (num_threads threads step them; results do not depend
@@ -80,6 +82,7 @@ class Trainer {
   int num_agents() const { return n_; }
 
  private:
+  void cap_gains(DeadbandActor* actor);
   std::uint64_t iteration_seed(int iteration) const;
   CheckpointIdentity checkpoint_identity() const;
   LearnerState learner() const;
