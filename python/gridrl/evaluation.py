@@ -13,7 +13,7 @@ def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="
     returns the dict `gridrl evaluate --json` prints for the same options.
 
     controller: a baseline name (gridrl.baseline_names(): none, voltvar, voltvar-integral,
-    voltwatt, voltvar-voltwatt; `priority` reactive or active decides who yields at the
+    voltvar-stable, voltwatt, voltvar-voltwatt; `priority` reactive or active decides who yields at the
     inverter limit), "oracle" (each step's optimum with full information, docs/oracle.md; the
     dict then has its cost under "oracle"), or a policy: an object with act(obs) -> actions, or a callable, taking
     observations shaped (1, n_agents, 2) and returning incremental actions of that shape

@@ -12,6 +12,7 @@
 #include "bindings.h"
 #include "common/error.h"
 #include "control/baselines.h"
+#include "control/stability.h"
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
 #include "problem/evaluation_json.h"
@@ -50,15 +51,27 @@ class PythonPolicy : public control::Controller {
   }
 
   void act_incremental(const env::PvEnv& env, double* actions) override {
+    call(env.num_agents(), env.observation().data(), actions);
+  }
+
+  // Measured as a learned policy's are (control::incremental_policy_slopes), which takes the
+  // policy to be local: each agent's action a function of its own observation.
+  bool loop_slopes(const env::PvEnv& env, control::LoopSlopes* out) const override {
+    *out = control::incremental_policy_slopes(
+        env, [&](const double* obs, double* actions) { call(env.num_agents(), obs, actions); });
+    return true;
+  }
+
+ private:
+  void call(int agents, const double* observation, double* actions) const {
     py::gil_scoped_acquire gil;
-    const py::ssize_t n = env.num_agents();
+    const py::ssize_t n = agents;
     py::array_t<double> obs({py::ssize_t{1}, n, py::ssize_t{2}});
-    std::copy(env.observation().begin(), env.observation().end(), obs.mutable_data());
+    std::copy(observation, observation + 2 * n, obs.mutable_data());
     auto a = checked_doubles(act_(obs), "the controller's actions", {1, n, 2});
     std::copy(a.data(), a.data() + 2 * n, actions);
   }
 
- private:
   py::object policy_, act_;
   std::string name_;
 };

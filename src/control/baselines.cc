@@ -8,11 +8,6 @@
 namespace gridrl::control {
 namespace {
 
-// voltvar-stable's gains sit at this fraction of the stability edge of their worst mode at the
-// design state: 0.5 is where that mode decays fastest, and leaves room for the operating
-// points of the episodes, whose sensitivities differ from the design state's.
-constexpr double kStableGainMargin = 0.5;
-
 // Applies the inverter circle with the chosen priority (P is already <= p_env).
 void limit(Priority priority, double s, double* p, double* q) {
   if ((*p) * (*p) + (*q) * (*q) <= s * s) return;
@@ -132,7 +127,7 @@ std::vector<double> stable_integral_gains(const env::VoltageSensitivities& x, do
   // The 1-norm bound keeps every mode's size within the budget but not its direction: on
   // unbalanced, resistive feeders X_Q G has complex modes that a gain of the bound's size
   // still drives outside the unit circle. Shrink all gains together until they are inside it.
-  const double alpha = stable_gain_scale(x, gains, kStableGainMargin);
+  const double alpha = stable_gain_scale(x, gains, {}, kStableGainMargin);
   for (double& g : gains) g *= alpha;
   return gains;
 }

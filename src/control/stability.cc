@@ -110,16 +110,20 @@ double loop_spectral_radius(const LoopSlopes& s, const env::VoltageSensitivities
   return max_abs_eigenvalue(jac, 0.0, integrators);
 }
 
-double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& gains,
-                         double margin) {
+double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
+                         const std::vector<double>& p_gains, double margin) {
   const int n = x.n;
-  if (gains.size() != static_cast<size_t>(n) || x.dv_dq.size() != gains.size() * gains.size()) {
+  const size_t nn = static_cast<size_t>(n);
+  if (q_gains.size() != nn || x.dv_dq.size() != nn * nn ||
+      (!p_gains.empty() && (p_gains.size() != nn || x.dv_dp.size() != nn * nn))) {
     throw Error("stable gains: gains and sensitivities are of different sizes");
   }
   Eigen::MatrixXd xg(n, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      xg(i, j) = x.dv_dq[static_cast<size_t>(i * n + j)] * gains[static_cast<size_t>(j)];
+  for (size_t i = 0; i < nn; ++i) {
+    for (size_t j = 0; j < nn; ++j) {
+      double v = x.dv_dq[i * nn + j] * q_gains[j];
+      if (!p_gains.empty()) v += x.dv_dp[i * nn + j] * p_gains[j];
+      xg(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v;
     }
   }
   if (n == 0) return 1.0;
@@ -133,6 +137,52 @@ double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<d
     edge = std::min(edge, 2 * mu[k].real() / m2);
   }
   return std::min(1.0, margin * edge);
+}
+
+LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& mean_action) {
+  const int n = env.num_agents();
+  const size_t d = static_cast<size_t>(2 * n);
+  const env::EnvConfig& c = env.config();
+  constexpr double kVLow = 0.85, kVStep = 0.005, kVoltageScale = 0.05;  // s_V = (1 - V) / 0.05
+  constexpr int kPoints = 61;
+  std::vector<double> obs = env.observation(), prev(d), next(d);
+  std::vector<double> steepest(d, 0.0);  // per action, signed, per pu of voltage
+  for (int k = 0; k < kPoints; ++k) {
+    for (int i = 0; i < n; ++i)
+      obs[static_cast<size_t>(2 * i + 1)] = (1.0 - (kVLow + k * kVStep)) / kVoltageScale;
+    mean_action(obs.data(), next.data());
+    for (size_t a = 0; k > 0 && a < d; ++a) {
+      const double slope = (next[a] - prev[a]) / kVStep;
+      if (std::fabs(slope) > std::fabs(steepest[a])) steepest[a] = slope;
+    }
+    prev.swap(next);
+  }
+  // d(action)/d(s_P) at the present state, central differences.
+  constexpr double kH = 1e-3;
+  std::vector<double> up = env.observation(), down = env.observation(), a_up(d), a_down(d);
+  for (int i = 0; i < n; ++i) {
+    up[static_cast<size_t>(2 * i)] += kH;
+    down[static_cast<size_t>(2 * i)] -= kH;
+  }
+  mean_action(up.data(), a_up.data());
+  mean_action(down.data(), a_down.data());
+  LoopSlopes out(n);
+  for (int i = 0; i < n; ++i) {
+    const size_t p = static_cast<size_t>(2 * i), q = p + 1;
+    // s_P = P / p_rated - 1: per pu of S it moves by S / p_rated.
+    const double dsp = env.s_kva(i) / env.p_rated_kw(i);
+    const double dap_dsp = (a_up[p] - a_down[p]) / (2 * kH),
+                 daq_dsp = (a_up[q] - a_down[q]) / (2 * kH);
+    double* m = &out.memory[static_cast<size_t>(4 * i)];
+    if (!c.q_only) {
+      m[0] = 1.0 + c.dp_max_frac * dap_dsp * dsp;
+      out.per_v[p] = c.dp_max_frac * steepest[p];
+    }
+    m[2] = c.q_only ? 0.0 : c.dq_max_frac * daq_dsp * dsp;
+    m[3] = 1.0;
+    out.per_v[q] = c.dq_max_frac * steepest[q];
+  }
+  return out;
 }
 
 namespace {

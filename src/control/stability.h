@@ -15,6 +15,7 @@
 // nonlinear loop.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,15 @@ struct LoopSlopes {
   void set_integral_q(int i, double gain_pu);
 };
 
+// A local incremental policy's slopes, measured: `mean_action(obs, actions)` maps the
+// environment's observations (per agent s_P, s_V) to its deterministic actions (per agent a_P,
+// a_Q, applied as increments of dp_max_frac and dq_max_frac of S). Every agent's voltage is
+// swept over 0.85-1.15 pu in steps of 0.005 pu at once, so the policy must be local (each
+// agent's action a function of its own observation); the steepest slope of each action is
+// taken, and the memory from d(action)/d(s_P) at the present observation.
+using MeanAction = std::function<void(const double* observation, double* actions)>;
+LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& mean_action);
+
 // rho(A + B X). The rows of setpoints that are constant (no memory, no voltage slope) add an
 // eigenvalue 0 and are dropped; when every other channel integrates (A = I on it, no cross
 // terms) or has no memory (A = 0), the 2n x 2n problem reduces to n x n: rho = max |c + eig(X B)|
@@ -49,13 +59,19 @@ double loop_spectral_radius(const LoopSlopes& slopes, const env::VoltageSensitiv
 std::vector<double> q_column_sums(const env::VoltageSensitivities& x);
 std::vector<double> p_column_sums(const env::VoltageSensitivities& x);
 
-// The largest factor alpha <= 1 such that integral laws on Q with gains alpha * gains stay
-// inside the stability region with a margin: every mode mu of X_Q diag(gains) (left out: the
-// neutral ones, |mu| ~ 0) has |1 - alpha mu| < 1 exactly when alpha < 2 Re(mu) / |mu|^2, and
-// alpha is `margin` times the smallest such edge. Modes with Re(mu) <= 0 cannot be stabilized
-// by a positive gain and are left out of the choice (the certificate still reports them).
-double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& gains,
-                         double margin);
+// Gains designed for stability sit at this fraction of the stability edge of their worst mode
+// at the design state: 0.5 is where that mode decays fastest, and it leaves room for the
+// operating points of the episodes, whose sensitivities differ from the design state's.
+inline constexpr double kStableGainMargin = 0.5;
+
+// The largest factor alpha <= 1 such that integral laws with gains alpha * gains stay inside
+// the stability region with a margin: every mode mu of X_Q diag(q_gains) + X_P diag(p_gains)
+// (p_gains empty: no P channel; left out: the neutral modes, |mu| ~ 0) has |1 - alpha mu| < 1
+// exactly when alpha < 2 Re(mu) / |mu|^2, and alpha is `margin` times the smallest such edge.
+// Modes with Re(mu) <= 0 cannot be stabilized by positive gains and are left out of the choice
+// (the certificate still reports them).
+double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
+                         const std::vector<double>& p_gains, double margin);
 
 // Worst and median of per-episode spectral radii (NaN where there were none).
 struct CertificateSummary {

@@ -67,7 +67,7 @@ DeadbandActor::DeadbandActor(int n, double init_log_std, const DeadbandInit& ini
   block_->param(1).fill_(init_log_std);
 }
 
-void DeadbandActor::set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap) {
+int DeadbandActor::set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap) {
   auto logs = [this](const std::vector<double>& cap) {
     if (!cap.empty() && cap.size() != static_cast<size_t>(n_)) {
       throw Error("dead-band actor: one gain cap per agent");
@@ -78,7 +78,18 @@ void DeadbandActor::set_gain_caps(std::vector<double> q_cap, std::vector<double>
   };
   log_q_cap_ = logs(q_cap);
   log_p_cap_ = logs(p_cap);
+  const std::vector<float> before(block_->data(0), block_->data(0) + n_ * kThetas);
   project();
+  int lowered = 0;
+  const float* after = block_->data(0);
+  for (size_t i = 0; i < static_cast<size_t>(n_); ++i) {
+    bool changed = false;
+    for (size_t k = 0; k < static_cast<size_t>(kThetas); ++k) {
+      changed = changed || after[i * kThetas + k] != before[i * kThetas + k];
+    }
+    lowered += changed ? 1 : 0;
+  }
+  return lowered;
 }
 
 void DeadbandActor::project() {

@@ -60,7 +60,8 @@ class DeadbandActor : public Actor {
   // Bounds each agent's gains (action units, per unit of x): the two Q gains by q_cap[i], the
   // curtailment and return gains by p_cap[i], and projects the parameters onto the bounds now
   // and after every update (project()). Empty vectors: no bound.
-  void set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap);
+  // Returns how many agents' gains the caps lowered at the start.
+  int set_gain_caps(std::vector<double> q_cap, std::vector<double> p_cap);
   void project() override;
 
  private:

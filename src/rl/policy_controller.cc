@@ -59,48 +59,8 @@ void PolicyController::act_incremental(const env::PvEnv& env, double* actions) {
 
 bool PolicyController::loop_slopes(const env::PvEnv& env, control::LoopSlopes* out) const {
   if (settings_.policy == PolicyKind::kCentralized) return false;
-  const int n = env.num_agents();
-  const size_t d = static_cast<size_t>(2 * n);
-  const env::EnvConfig& c = env.config();
-  constexpr double kVLow = 0.85, kVStep = 0.005, kVoltageScale = 0.05;  // s_V = (1 - V) / 0.05
-  constexpr int kPoints = 61;
-  std::vector<double> obs = env.observation(), prev(d), next(d);
-  std::vector<double> steepest(d, 0.0);  // per action, signed, per pu of voltage
-  for (int k = 0; k < kPoints; ++k) {
-    for (int i = 0; i < n; ++i)
-      obs[static_cast<size_t>(2 * i + 1)] = (1.0 - (kVLow + k * kVStep)) / kVoltageScale;
-    mean_action(obs.data(), next.data());
-    for (size_t a = 0; k > 0 && a < d; ++a) {
-      const double slope = (next[a] - prev[a]) / kVStep;
-      if (std::fabs(slope) > std::fabs(steepest[a])) steepest[a] = slope;
-    }
-    prev.swap(next);
-  }
-  // d(action)/d(s_P) at the present state, central differences.
-  constexpr double kH = 1e-3;
-  std::vector<double> up = env.observation(), down = env.observation(), a_up(d), a_down(d);
-  for (int i = 0; i < n; ++i) {
-    up[static_cast<size_t>(2 * i)] += kH;
-    down[static_cast<size_t>(2 * i)] -= kH;
-  }
-  mean_action(up.data(), a_up.data());
-  mean_action(down.data(), a_down.data());
-  *out = control::LoopSlopes(n);
-  for (int i = 0; i < n; ++i) {
-    const size_t p = static_cast<size_t>(2 * i), q = p + 1;
-    // s_P = P / p_rated - 1: per pu of S it moves by S / p_rated.
-    const double dsp = env.s_kva(i) / env.p_rated_kw(i);
-    const double dap_dsp = (a_up[p] - a_down[p]) / (2 * kH),
-                 daq_dsp = (a_up[q] - a_down[q]) / (2 * kH);
-    double* m = &out->memory[static_cast<size_t>(4 * i)];
-    if (!c.q_only) {
-      m[0] = 1.0 + c.dp_max_frac * dap_dsp * dsp;
-      out->per_v[p] = c.dp_max_frac * steepest[p];
-    }
-    m[2] = c.q_only ? 0.0 : c.dq_max_frac * daq_dsp * dsp;
-    m[3] = 1.0;
-    out->per_v[q] = c.dq_max_frac * steepest[q];
-  }
+  *out = control::incremental_policy_slopes(
+      env, [this](const double* obs, double* actions) { mean_action(obs, actions); });
   return true;
 }
 

@@ -1,6 +1,7 @@
 #include "rl/trainer.h"
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 
 #include "common/atomic_file.h"
@@ -69,10 +70,26 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
 void Trainer::cap_gains(DeadbandActor* actor) {
   const env::VoltageSensitivities x = control::design_sensitivities(&collector_->design_env());
   const env::EnvConfig& c = settings_.problem.config;
-  const GainCaps caps =
-      stable_gain_caps(control::q_column_sums(x), control::p_column_sums(x),
-                       settings_.ppo.gain_budget, kStableQShare, c.dq_max_frac, c.dp_max_frac);
-  actor->set_gain_caps(caps.q, c.q_only ? std::vector<double>{} : caps.p);
+  const std::vector<double> c_q = control::q_column_sums(x), c_p = control::p_column_sums(x);
+  // The 1-norm budget bounds the modes' size; like voltvar-stable, shrink it until their
+  // directions keep the loop inside the stability region too (control::stable_gain_scale).
+  const double budget = settings_.ppo.gain_budget;
+  std::vector<double> g_q(c_q.size()), g_p;
+  for (size_t j = 0; j < c_q.size(); ++j) g_q[j] = c_q[j] > 0 ? budget * kStableQShare / c_q[j] : 0;
+  if (!c.q_only) {
+    g_p.resize(c_p.size());
+    for (size_t j = 0; j < c_p.size(); ++j) g_p[j] = c_p[j] > 0 ? budget * (1 - kStableQShare) / c_p[j] : 0;
+  }
+  const double alpha = control::stable_gain_scale(x, g_q, g_p, control::kStableGainMargin);
+  const GainCaps caps = stable_gain_caps(c_q, c_p, alpha * budget, kStableQShare, c.dq_max_frac,
+                                         c.dp_max_frac);
+  const int lowered = actor->set_gain_caps(caps.q, c.q_only ? std::vector<double>{} : caps.p);
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "train: gains capped for stability (budget %.3g x %.3g): %d of %d agents start "
+                "below the rule's gains",
+                budget, alpha, lowered, n_);
+  log::info(line);
 }
 
 std::uint64_t Trainer::iteration_seed(int iteration) const {
