@@ -212,6 +212,9 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
                  static_cast<long long>(f.critic_parameters), settings.ppo.steps_per_update,
                  settings.ppo.num_envs, settings.ppo.minibatch_size, settings.ppo.epochs,
                  trainer.iteration(), settings.target_iterations);
+    if (!trainer.gain_cap_note().empty()) {
+      std::fprintf(stderr, "train: %s\n", trainer.gain_cap_note().c_str());
+    }
   }
   trainer.train(settings.target_iterations, out, quiet);
   if (!quiet) {

@@ -86,10 +86,10 @@ void Trainer::cap_gains(DeadbandActor* actor) {
   const int lowered = actor->set_gain_caps(caps.q, c.q_only ? std::vector<double>{} : caps.p);
   char line[200];
   std::snprintf(line, sizeof line,
-                "train: gains capped for stability (budget %.3g x %.3g): %d of %d agents start "
-                "below the rule's gains",
+                "gains capped for stability (budget %.3g, shrunk by %.3g for the loop's modes): "
+                "%d of %d agents start below the rule's gains",
                 budget, alpha, lowered, n_);
-  log::info(line);
+  gain_cap_note_ = line;
 }
 
 std::uint64_t Trainer::iteration_seed(int iteration) const {

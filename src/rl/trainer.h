@@ -77,12 +77,15 @@ class Trainer {
   const Critic& critic() const { return *critic_; }
   const TrainSettings& settings() const { return settings_; }
   PolicyFacts facts() const;
+  // What the stability caps did at the start ("" without them), for the run's first lines.
+  const std::string& gain_cap_note() const { return gain_cap_note_; }
   const std::vector<IterationMetrics>& history() const { return history_; }
   std::string metrics_csv() const;
   int num_agents() const { return n_; }
 
  private:
   void cap_gains(DeadbandActor* actor);
+  std::string gain_cap_note_;
   std::uint64_t iteration_seed(int iteration) const;
   CheckpointIdentity checkpoint_identity() const;
   LearnerState learner() const;
