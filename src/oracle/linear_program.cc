@@ -46,10 +46,13 @@ void LinearProgram::set_column_bounds(int column, double lo, double hi) {
   clp_->model.setColumnBounds(column, to_clp(lo), to_clp(hi));
 }
 
-void LinearProgram::add_row(const std::vector<int>& column, const std::vector<double>& value,
-                            double lo, double hi) {
-  clp_->model.addRow(static_cast<int>(column.size()), column.data(), value.data(), to_clp(lo),
-                     to_clp(hi));
+void LinearProgram::add_rows(const std::vector<int>& starts, const std::vector<int>& column,
+                             const std::vector<double>& value, const std::vector<double>& lo,
+                             const std::vector<double>& hi) {
+  if (lo.empty()) return;
+  const std::vector<CoinBigIndex> clp_starts(starts.begin(), starts.end());
+  clp_->model.addRows(static_cast<int>(lo.size()), to_clp(lo).data(), to_clp(hi).data(),
+                      clp_starts.data(), column.data(), value.data());
 }
 
 bool LinearProgram::solve() {

@@ -41,9 +41,13 @@ class LinearProgram {
   // Replaces the whole program. Infinite bounds are +-infinity (std::numeric_limits).
   void load(const SparseColumns& a, const LpBounds& bounds, const std::vector<double>& objective);
   void set_column_bounds(int column, double lo, double hi);
-  // Adds the row lo <= sum_k value[k] x[column[k]] <= hi.
-  void add_row(const std::vector<int>& column, const std::vector<double>& value, double lo,
-               double hi);
+  // Adds the rows lo[r] <= sum_k value[k] x[column[k]] <= hi[r], row r with the entries starts[r]
+  // .. starts[r+1]-1 of column and value. One append for them all instead of one per row: CLP
+  // copies its whole matrix on every append, which on 8500-Node's dense sensitivities (millions of
+  // entries) made a round of cuts take seconds.
+  void add_rows(const std::vector<int>& starts, const std::vector<int>& column,
+                const std::vector<double>& value, const std::vector<double>& lo,
+                const std::vector<double>& hi);
   // Solves (dual simplex, warm-started after a change). True when CLP proves it optimal.
   bool solve();
   const double* solution() const;  // one value per column, after an optimal solve

@@ -187,7 +187,8 @@ bool Search::solve_lp(const Point& x) {
   for (int round = 0; round < o_.max_cut_rounds; ++round) {
     if (!lp_.solve()) return false;
     const double* z = lp_.solution();
-    bool cut = false;
+    std::vector<int> starts{0}, column;
+    std::vector<double> value, lo, hi;
     for (int j = 0; j < l_.n; ++j) {
       const size_t k = static_cast<size_t>(j);
       const double s = l_.s_kva[k];
@@ -196,10 +197,14 @@ bool Search::solve_lp(const Point& x) {
       const double p = x.p_kw[k] / s + z[u(j)], q = x.q_kvar[k] / s + z[w(j)];
       if (p * p + q * q <= 1.0 + 1e-12) continue;
       const double angle = std::atan2(q, p), c = std::cos(angle), sn = std::sin(angle);
-      lp_.add_row({u(j), w(j)}, {c, sn}, -kInf, 1.0 - c * x.p_kw[k] / s - sn * x.q_kvar[k] / s);
-      cut = true;
+      column.insert(column.end(), {u(j), w(j)});
+      value.insert(value.end(), {c, sn});
+      starts.push_back(static_cast<int>(column.size()));
+      lo.push_back(-kInf);
+      hi.push_back(1.0 - c * x.p_kw[k] / s - sn * x.q_kvar[k] / s);
     }
-    if (!cut) return true;
+    if (lo.empty()) return true;
+    lp_.add_rows(starts, column, value, lo, hi);
   }
   return true;  // what is left outside the circle, the projection takes in
 }

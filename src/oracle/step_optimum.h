@@ -7,7 +7,7 @@
 // Method: sequential linear programming with a trust region. At the present setpoints x the
 // engine's power flow gives the agents' voltages V(x) and, from its exact linearization at x
 // (powerflow/linearization.h: one factorization and a transpose solve per agent), their
-// sensitivities dV/dx (finite differences, one solve per setpoint, as the tests' reference). The
+// sensitivities dV/dx (or, as the tests' reference, finite differences: a solve per setpoint). The
 // step's reward is piecewise linear in V and P, so with V linearized the best step within a box
 // |dx_i| <= r S_i is a linear program (solved with CLP, linear_program.h); the circle P^2 + Q^2 <=
 // S^2 enters as tangent cuts added where the LP's answer leaves it. The step is kept when the exact
