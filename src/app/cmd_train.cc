@@ -37,7 +37,7 @@ struct TrainOptions {
   rl::PpoOptions ppo = [] {
     rl::PpoOptions p;
     p.init_log_std = NAN;               // unset: the policy kind's default (settings_for)
-    p.gain_budget = NAN;                // unset: 1 for deadband, 0 for the paper's networks
+    p.gain_budget = NAN;                // unset: 0.7 for deadband, 0 for the paper's networks
     p.reward = rl::RewardMode::kLocal;  // the best method found; the paper's is global
     return p;
   }();
@@ -88,9 +88,9 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
                   "power moves their voltage (0: its own terms only)")
       ->capture_default_str();
   cmd->add_option("--gain-budget", p->gain_budget,
-                  "deadband: cap each agent's gains from the feeder's sensitivities so that the "
-                  "closed loop's eigenvalues stay within this budget (docs/stability.md; stable "
-                  "below 2). Default 1 for deadband; 0: no bound");
+                  "deadband: cap the gains at this fraction of the stability edge of the loop the "
+                  "starting rule makes on the feeder, from its sensitivities (docs/stability.md; "
+                  "in [0, 1)). Default 0.7 for deadband; 0: no caps");
   cmd->add_flag("--autograd-update", p->autograd_update,
                 "Minibatch gradients through LibTorch autograd instead of the closed form "
                 "(same numbers to float rounding, slower)");

@@ -112,6 +112,11 @@ double loop_spectral_radius(const LoopSlopes& s, const env::VoltageSensitivities
 
 double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
                          const std::vector<double>& p_gains, double margin) {
+  return std::min(1.0, margin * stability_edge(x, q_gains, p_gains));
+}
+
+double stability_edge(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
+                      const std::vector<double>& p_gains) {
   const int n = x.n;
   const size_t nn = static_cast<size_t>(n);
   if (q_gains.size() != nn || x.dv_dq.size() != nn * nn ||
@@ -126,7 +131,7 @@ double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<d
       xg(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v;
     }
   }
-  if (n == 0) return 1.0;
+  if (n == 0) return std::numeric_limits<double>::infinity();
   const Eigen::VectorXcd mu = Eigen::EigenSolver<Eigen::MatrixXd>(xg, false).eigenvalues();
   double scale = 0;
   for (Eigen::Index k = 0; k < mu.size(); ++k) scale = std::max(scale, std::abs(mu[k]));
@@ -136,7 +141,7 @@ double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<d
     if (std::sqrt(m2) <= kNeutralTolerance * scale || mu[k].real() <= 0) continue;
     edge = std::min(edge, 2 * mu[k].real() / m2);
   }
-  return std::min(1.0, margin * edge);
+  return edge;
 }
 
 LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& mean_action) {
@@ -145,6 +150,10 @@ LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& me
   const env::EnvConfig& c = env.config();
   constexpr double kVLow = 0.85, kVStep = 0.005, kVoltageScale = 0.05;  // s_V = (1 - V) / 0.05
   constexpr int kPoints = 61;
+  // A learned policy computes in float32: a change of the action below kActionResolution is its
+  // rounding, not a slope; read as one it turns an integrator's neutral eigenvalue 1 into
+  // 1 + 1e-7, "unstable".
+  constexpr double kActionResolution = 1e-5;
   std::vector<double> obs = env.observation(), prev(d), next(d);
   std::vector<double> steepest(d, 0.0);  // per action, signed, per pu of voltage
   for (int k = 0; k < kPoints; ++k) {
@@ -152,13 +161,17 @@ LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& me
       obs[static_cast<size_t>(2 * i + 1)] = (1.0 - (kVLow + k * kVStep)) / kVoltageScale;
     mean_action(obs.data(), next.data());
     for (size_t a = 0; k > 0 && a < d; ++a) {
-      const double slope = (next[a] - prev[a]) / kVStep;
+      const double change = next[a] - prev[a];
+      const double slope = std::fabs(change) < kActionResolution ? 0.0 : change / kVStep;
       if (std::fabs(slope) > std::fabs(steepest[a])) steepest[a] = slope;
     }
     prev.swap(next);
   }
   // d(action)/d(s_P) at the present state, central differences.
-  constexpr double kH = 1e-3;
+  constexpr double kH = 1e-2;
+  auto slope_of = [&](double up, double down) {
+    return std::fabs(up - down) < kActionResolution ? 0.0 : (up - down) / (2 * kH);
+  };
   std::vector<double> up = env.observation(), down = env.observation(), a_up(d), a_down(d);
   for (int i = 0; i < n; ++i) {
     up[static_cast<size_t>(2 * i)] += kH;
@@ -171,8 +184,7 @@ LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& me
     const size_t p = static_cast<size_t>(2 * i), q = p + 1;
     // s_P = P / p_rated - 1: per pu of S it moves by S / p_rated.
     const double dsp = env.s_kva(i) / env.p_rated_kw(i);
-    const double dap_dsp = (a_up[p] - a_down[p]) / (2 * kH),
-                 daq_dsp = (a_up[q] - a_down[q]) / (2 * kH);
+    const double dap_dsp = slope_of(a_up[p], a_down[p]), daq_dsp = slope_of(a_up[q], a_down[q]);
     double* m = &out.memory[static_cast<size_t>(4 * i)];
     if (!c.q_only) {
       m[0] = 1.0 + c.dp_max_frac * dap_dsp * dsp;
@@ -198,9 +210,6 @@ std::vector<double> column_sums(const std::vector<double>& m, int n) {
 
 std::vector<double> q_column_sums(const env::VoltageSensitivities& x) {
   return column_sums(x.dv_dq, x.n);
-}
-std::vector<double> p_column_sums(const env::VoltageSensitivities& x) {
-  return column_sums(x.dv_dp, x.n);
 }
 
 CertificateSummary summarize_certificate(std::vector<double> radii) {

@@ -57,7 +57,6 @@ double loop_spectral_radius(const LoopSlopes& slopes, const env::VoltageSensitiv
 // (pu per pu of S_j), the column sums of X_Q. A gain g_j <= gamma / c_j for every j bounds the
 // eigenvalues of X_Q G by gamma (the matrix 1-norm).
 std::vector<double> q_column_sums(const env::VoltageSensitivities& x);
-std::vector<double> p_column_sums(const env::VoltageSensitivities& x);
 
 // Gains designed for stability sit at this fraction of the stability edge of their worst mode
 // at the design state: 0.5 is where that mode decays fastest, and it leaves room for the
@@ -72,6 +71,11 @@ inline constexpr double kStableGainMargin = 0.5;
 // (the certificate still reports them).
 double stable_gain_scale(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
                          const std::vector<double>& p_gains, double margin);
+// The edge itself: the factor on the gains at which the first mode leaves the unit circle,
+// min 2 Re(mu) / |mu|^2 over the modes of X_Q diag(q_gains) + X_P diag(p_gains) (infinite when
+// no mode can leave it).
+double stability_edge(const env::VoltageSensitivities& x, const std::vector<double>& q_gains,
+                      const std::vector<double>& p_gains);
 
 // Worst and median of per-episode spectral radii (NaN where there were none).
 struct CertificateSummary {

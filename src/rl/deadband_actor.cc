@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "control/stability.h"
 
 namespace gridrl::rl {
 namespace {
@@ -107,17 +108,19 @@ void DeadbandActor::project() {
   }
 }
 
-GainCaps stable_gain_caps(const std::vector<double>& q_column_sums,
-                          const std::vector<double>& p_column_sums, double budget, double q_share,
-                          double dq_max_frac, double dp_max_frac) {
+GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit& init,
+                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only) {
+  const size_t n = static_cast<size_t>(x.n);
+  // In the certificate's units (pu of S per pu of voltage): one unit of x is kVoltageScale pu
+  // and one unit of action moves Q by dq_max_frac S and P by dp_max_frac S. P's steepest slope
+  // is the larger of its two gains.
+  const double p_gain = std::max(init.p_curtail_gain, init.p_return_gain);
+  const std::vector<double> q(n, init.q_gain * dq_max_frac / kVoltageScale);
+  const std::vector<double> p(q_only ? 0 : n, p_gain * dp_max_frac / kVoltageScale);
   GainCaps caps;
-  constexpr double kUnbounded = 1e30;
-  for (double c : q_column_sums) {
-    caps.q.push_back(c > 0 ? budget * q_share / c * kVoltageScale / dq_max_frac : kUnbounded);
-  }
-  for (double c : p_column_sums) {
-    caps.p.push_back(c > 0 ? budget * (1 - q_share) / c * kVoltageScale / dp_max_frac : kUnbounded);
-  }
+  caps.scale = fraction * control::stability_edge(x, q, p);
+  caps.q = caps.scale * init.q_gain;
+  caps.p = caps.scale * p_gain;
   return caps;
 }
 

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "env/pv_env.h"
 #include "rl/networks.h"
 
 namespace gridrl::rl {
@@ -68,21 +69,17 @@ class DeadbandActor : public Actor {
   std::vector<float> log_q_cap_, log_p_cap_;
 };
 
-// The caps that keep the closed loop certified (control/stability.h): with c_Q,j and c_P,j the
-// column sums of the feeder's sensitivities (control::q_column_sums, p_column_sums) and a
-// budget split q_share : 1 - q_share, agent j's Q gains g_Q <= budget q_share / c_Q,j and its
-// P gains g_P <= budget (1 - q_share) / c_P,j (in pu of S per pu V), so that the 1-norm of
-// X_Q G_Q + X_P G_P, a bound on its eigenvalues, stays within the budget. Returned in action
-// units (the environment moves Q by dq_max_frac S per unit action; one unit of x is 0.05 pu).
-// The share of the budget the Q gains get: Q is what holds the voltage where it can, and P
-// curtailment (which costs energy) the rest.
-inline constexpr double kStableQShare = 0.8;
+// The caps that keep the closed loop certified (control/stability.h): the actor's starting
+// gains (`init`, the integral rule's Q gain and the P curtailment and return gains, the same
+// for every agent) scaled to `fraction` of the stability edge of the loop they make on the
+// feeder of the sensitivities `x` (control::stability_edge; P left out under q_only). One Q cap
+// (both Q gains) and one P cap (both P gains) for every agent, in action units; `scale` is the
+// factor on the starting gains (above 1: the rule is inside the region and may be exceeded).
 struct GainCaps {
-  std::vector<double> q, p;
+  double scale = 1, q = 0, p = 0;
 };
-GainCaps stable_gain_caps(const std::vector<double>& q_column_sums,
-                          const std::vector<double>& p_column_sums, double budget, double q_share,
-                          double dq_max_frac, double dp_max_frac);
+GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit& init,
+                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only);
 
 namespace deadband {
 // theta [n, 7]; x rows of stride x_stride holding (s_P, s_V) per agent; out [batch, 2n].

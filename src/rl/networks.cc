@@ -144,7 +144,9 @@ const char* policy_kind_name(PolicyKind kind) {
 }
 
 double default_init_log_std(PolicyKind kind) { return kind == PolicyKind::kDeadband ? -2.5 : 0.0; }
-double default_gain_budget(PolicyKind kind) { return kind == PolicyKind::kDeadband ? 1.0 : 0.0; }
+double default_gain_budget(PolicyKind kind) {
+  return kind == PolicyKind::kDeadband ? kDefaultGainBudget : 0.0;
+}
 
 ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) {
   int64_t total = 0;

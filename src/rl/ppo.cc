@@ -42,8 +42,10 @@ bool PpoOptions::IsValid(std::string* error) const {
   if (!(neighbor_weight >= 0 && neighbor_weight <= 10)) {
     return fail("neighbor_weight must be in [0, 10]");
   }
-  if (!(gain_budget >= 0 && gain_budget < 2)) {
-    return fail("gain_budget must be in [0, 2) (0: no bound; the loop is stable below 2)");
+  if (!(gain_budget >= 0 && gain_budget < 1)) {
+    return fail(
+        "gain_budget must be in [0, 1): the fraction of the stability edge the gains may reach (0: "
+        "no caps)");
   }
   if (neighbor_weight > 0 && reward != RewardMode::kLocal) {
     return fail("neighbor_weight needs the local reward (--reward local)");

@@ -44,9 +44,8 @@ struct PpoOptions {
   // local only: agent i's reward also gets this weight times the electrically weighted mean
   // of the other agents' voltage terms (neighbour_reward.h); 0: its own alone.
   double neighbor_weight = 0.0;
-  // deadband only: the stability budget its gains keep (deadband_actor.h, stable_gain_caps;
-  // control/stability.h): each agent's gains are capped from the feeder's sensitivities so
-  // that the loop's eigenvalues stay within it (0: unbounded, as before the option existed).
+  // deadband only: the fraction of the stability edge its gains may reach (deadband_actor.h,
+  // stable_gain_caps; control/stability.h), in [0, 1); 0: no caps.
   double gain_budget = 0.0;
 
   bool IsValid(std::string* error) const;

@@ -65,30 +65,23 @@ Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::Load
 }
 
 // The caps come from the sensitivities voltvar-stable designs at (control::design_sensitivities
-// on the first training environment; every collection resets it afterwards), so the actor
-// starts at or below that rule's gains. The same in every process and on resume.
+// on the first training environment; every collection resets it afterwards): the same in every
+// process and on resume.
 void Trainer::cap_gains(DeadbandActor* actor) {
   const env::VoltageSensitivities x = control::design_sensitivities(&collector_->design_env());
   const env::EnvConfig& c = settings_.problem.config;
-  const std::vector<double> c_q = control::q_column_sums(x), c_p = control::p_column_sums(x);
-  // The 1-norm budget bounds the modes' size; like voltvar-stable, shrink it until their
-  // directions keep the loop inside the stability region too (control::stable_gain_scale).
-  const double budget = settings_.ppo.gain_budget;
-  std::vector<double> g_q(c_q.size()), g_p;
-  for (size_t j = 0; j < c_q.size(); ++j) g_q[j] = c_q[j] > 0 ? budget * kStableQShare / c_q[j] : 0;
-  if (!c.q_only) {
-    g_p.resize(c_p.size());
-    for (size_t j = 0; j < c_p.size(); ++j) g_p[j] = c_p[j] > 0 ? budget * (1 - kStableQShare) / c_p[j] : 0;
-  }
-  const double alpha = control::stable_gain_scale(x, g_q, g_p, control::kStableGainMargin);
-  const GainCaps caps = stable_gain_caps(c_q, c_p, alpha * budget, kStableQShare, c.dq_max_frac,
-                                         c.dp_max_frac);
-  const int lowered = actor->set_gain_caps(caps.q, c.q_only ? std::vector<double>{} : caps.p);
+  const GainCaps caps =
+      stable_gain_caps(x, deadband_init_for(c.dq_max_frac, c.delta), settings_.ppo.gain_budget,
+                       c.dq_max_frac, c.dp_max_frac, c.q_only);
+  const size_t n = static_cast<size_t>(n_);
+  const int lowered =
+      actor->set_gain_caps(std::vector<double>(n, caps.q),
+                           c.q_only ? std::vector<double>{} : std::vector<double>(n, caps.p));
   char line[200];
   std::snprintf(line, sizeof line,
-                "gains capped for stability (budget %.3g, shrunk by %.3g for the loop's modes): "
-                "%d of %d agents start below the rule's gains",
-                budget, alpha, lowered, n_);
+                "gains capped at %.3g of the stability edge: %.3g x the rule's; %d of %d agents "
+                "start below the rule's gains",
+                settings_.ppo.gain_budget, caps.scale, lowered, n_);
   gain_cap_note_ = line;
 }
 

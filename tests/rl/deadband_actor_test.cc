@@ -142,6 +142,61 @@ TEST(DeadbandActor, EachAgentSeesOnlyItsOwnVoltage) {
   }
 }
 
+// Steepest Q slope of agent i's mean action over the voltage grid, in Q/S per pu per step
+// (the environment moves Q/S by dq_max_frac per unit of action).
+double steepest_q_slope(const DeadbandActor& actor, int n, int i, double dq_max_frac) {
+  torch::NoGradGuard g;
+  const std::vector<float> v = voltage_grid();
+  const torch::Tensor mean = actor.mean(observations(v, n));
+  double steepest = 0;
+  for (size_t b = 1; b < v.size(); ++b) {
+    const double da = mean[static_cast<int64_t>(b)][2 * i + 1].item<double>() -
+                      mean[static_cast<int64_t>(b - 1)][2 * i + 1].item<double>();
+    steepest = std::max(steepest, std::fabs(da) * dq_max_frac / (v[b] - v[b - 1]));
+  }
+  return steepest;
+}
+
+TEST(DeadbandActor, StabilityCapsScaleTheRuleToAFractionOfTheEdge) {
+  // Two agents, X_Q = [[0.3, 0.1], [0.1, 0.3]]: the rule's gain 5 makes the modes 5 x 0.4 and
+  // 5 x 0.2, so its edge is 2 / 2 = 1 (the rule sits on it) and 0.7 of it caps the gains at
+  // 0.7 x the rule's (Q only: the P channel is left out).
+  env::VoltageSensitivities x;
+  x.n = 2;
+  x.dv_dq = {0.3, 0.1, 0.1, 0.3};
+  x.dv_dp = {0, 0, 0, 0};
+  const DeadbandInit init = deadband_init_for(0.2, 0.03);
+  const GainCaps caps = stable_gain_caps(x, init, 0.7, 0.2, 0.09, /*q_only=*/true);
+  EXPECT_NEAR(caps.scale, 0.7, 1e-9);
+  EXPECT_NEAR(caps.q, 0.7 * init.q_gain, 1e-9);
+  // A stiff feeder (modes 10x smaller): the rule is well inside, the caps above it.
+  for (double& d : x.dv_dq) d *= 0.1;
+  EXPECT_NEAR(stable_gain_caps(x, init, 0.7, 0.2, 0.09, true).scale, 7.0, 1e-9);
+}
+
+TEST(DeadbandActor, GainCapsHoldAtTheStartAndAfterEveryProjection) {
+  const int n = 3;
+  DeadbandActor actor(n, 0.0, deadband_init_for(0.2, 0.03));
+  ASSERT_NEAR(steepest_q_slope(actor, n, 0, 0.2), 5.0, 1e-3);  // integral Volt-VAR
+  // Agent 0 capped below the rule, the others above it: only agent 0 is lowered.
+  const double cap = 0.5 * 1.25;  // half the rule's gain, in action units
+  EXPECT_EQ(actor.set_gain_caps({cap, 10.0, 1000.0}, {}), 1);
+  EXPECT_NEAR(steepest_q_slope(actor, n, 0, 0.2), 2.5, 1e-3);
+  EXPECT_NEAR(steepest_q_slope(actor, n, 1, 0.2), 5.0, 1e-3);
+  // An update that raises every gain is pulled back onto the caps, and only there.
+  {
+    torch::NoGradGuard g;
+    for (int k : {DeadbandActor::kGainHigh, DeadbandActor::kGainLow}) {
+      actor.block().param(0).select(1, k).add_(3.0);
+    }
+  }
+  actor.project();
+  EXPECT_NEAR(steepest_q_slope(actor, n, 0, 0.2), 2.5, 1e-3);
+  EXPECT_NEAR(steepest_q_slope(actor, n, 1, 0.2), 10.0 * 0.2 / 0.05, 1e-2);  // its cap
+  const double raised = 5.0 * std::exp(3.0);                                 // below its cap
+  EXPECT_NEAR(steepest_q_slope(actor, n, 2, 0.2), raised, raised * 1e-3);
+}
+
 TEST(DeadbandActor, ParameterCountAndBadInit) {
   EXPECT_EQ(DeadbandActor(16, 0).num_parameters(), 16 * 7);
   DeadbandInit bad;
