@@ -22,3 +22,4 @@ copy out/study_learning/paper-d0.03-k2/compare/figures/voltage_profile.png \
   learning_voltage_profile.png
 copy out/study_learning/paper-d0.03-k2/compare/figures/p_over_penv_histogram.png \
   learning_p_over_penv_histogram.png
+copy out/study_stability/figures/sensitivity_gap.png stability_gap.png
