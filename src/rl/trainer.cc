@@ -31,6 +31,9 @@ std::string join(const std::vector<std::string>& names) {
 const TrainSettings& checked(const TrainSettings& settings) {
   std::string why;
   if (!settings.ppo.IsValid(&why)) throw Error("PPO options: " + why);
+  if (settings.ppo.gain_budget > 0 && settings.policy != PolicyKind::kDeadband) {
+    throw Error("--gain-budget caps the dead-band actor's gains: it needs --policy deadband");
+  }
   return settings;
 }
 
