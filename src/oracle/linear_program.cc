@@ -60,6 +60,23 @@ bool LinearProgram::solve() {
   return clp_->model.isProvenOptimal();
 }
 
+std::vector<unsigned char> LinearProgram::basis() const {
+  const unsigned char* status = clp_->model.statusArray();
+  if (status == nullptr) return {};
+  return {status, status + clp_->model.numberColumns() + clp_->model.numberRows()};
+}
+
+void LinearProgram::set_basis(const std::vector<unsigned char>& basis) {
+  const size_t size = static_cast<size_t>(clp_->model.numberColumns() + clp_->model.numberRows());
+  if (basis.size() == size) clp_->model.copyinStatus(basis.data());
+}
+
+bool LinearProgram::row_is_basic(int row) const {
+  return clp_->model.getRowStatus(row) == ClpSimplex::basic;
+}
+
+int LinearProgram::last_iterations() const { return clp_->model.numberIterations(); }
+
 const double* LinearProgram::solution() const { return clp_->model.primalColumnSolution(); }
 
 double LinearProgram::objective_value() const {

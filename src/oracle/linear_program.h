@@ -50,8 +50,16 @@ class LinearProgram {
                 const std::vector<double>& hi);
   // Solves (dual simplex, warm-started after a change). True when CLP proves it optimal.
   bool solve();
-  const double* solution() const;  // one value per column, after an optimal solve
-  double objective_value() const;  // c'x at the solution
+  // The last solve's basis: one status per column, then per row (empty before a solve).
+  std::vector<unsigned char> basis() const;
+  // Starts the next solve from `basis` (as basis() gave it, for a program of the same shape):
+  // after load() of a program next to the last one, the old basis is a few pivots from the new
+  // optimum where a slack basis is thousands. Ignored when the sizes differ.
+  void set_basis(const std::vector<unsigned char>& basis);
+  bool row_is_basic(int row) const;  // in the last solve's basis
+  int last_iterations() const;       // simplex pivots of the last solve
+  const double* solution() const;    // one value per column, after an optimal solve
+  double objective_value() const;    // c'x at the solution
   int rows() const;
 
  private:

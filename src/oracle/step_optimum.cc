@@ -11,6 +11,8 @@ namespace gridrl::oracle {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The least excess over the circle (fraction of S) a circle cut is added for.
+constexpr double kCutViolation = 1e-12;
 
 // The problem of one episode, fixed while the oracle works: limits and reward weights.
 struct Limits {
@@ -79,12 +81,31 @@ class Search {
   Limits l_;
   std::vector<double> dv_dp_, dv_dq_;  // [i * n + j]
   LinearProgram lp_;
+  // A tangent cut of agent j's circle at angle a: cos a u_j + sin a w_j <= 1 - (cos a P_j + sin a
+  // Q_j) / S_j. It holds at every x, so the cuts of one linearization are carried to the next
+  // (with the new x's bound) and the last LP's basis fits the new LP: CLP then starts a few
+  // pivots from the new optimum instead of from a slack basis, thousands of pivots away on
+  // 8500-Node. Rows n.. of the LP, in this order.
+  struct Cut {
+    int agent;
+    double cos_a, sin_a;
+  };
+  std::vector<Cut> cuts_;
+  void add_cut_rows(const Point& x, const std::vector<Cut>& cuts);
   long long power_flows_ = 0;
-  // LP columns: u_j = dP_j / S_j (0 .. n-1), w_j = dQ_j / S_j (n .. 2n-1), t_i >= the voltage
-  // band excess of agent i (2n .. 3n-1).
+  // LP columns: u_j = dP_j / S_j (0 .. n-1), w_j = dQ_j / S_j (n .. 2n-1), and agent i's
+  // voltage change split as dV_i = e_i + a_i - b_i (2n .. 5n-1): e_i within the band (free of
+  // cost), a_i >= 0 above it and b_i >= 0 below it, each costing R_V's slope. Row i (0 .. n-1):
+  // sum_j dV_i/dx_j x_j - e_i - a_i + b_i = 0. The LP puts as much as it can in e_i, so
+  // a_i + b_i is V_i's distance from the band: one dense row per agent, where bounding an
+  // excess variable from both sides of the band took two.
   int u(int j) const { return j; }
   int w(int j) const { return l_.n + j; }
-  int t(int i) const { return 2 * l_.n + i; }
+  int within(int i) const { return 2 * l_.n + i; }
+  int above(int i) const { return 3 * l_.n + i; }
+  int below(int i) const { return 4 * l_.n + i; }
+  int columns() const { return 5 * l_.n; }
+  int band_rows() const { return l_.n; }
 };
 
 void Search::sensitivities(const Point& x) {
@@ -131,9 +152,8 @@ void Search::exact_sensitivities(const Point& x) {
 void Search::build_lp(const Point& x) {
   const int n = l_.n;
   const size_t nn = static_cast<size_t>(n);
-  // Rows 2i: t_i - dV_i >= V_i - 1 - delta (over); 2i + 1: t_i + dV_i >= 1 - delta - V_i.
   SparseColumns a;
-  a.rows = 2 * n;
+  a.rows = band_rows();
   LpBounds b;
   std::vector<double> objective;
   for (int axis = 0; axis < 2; ++axis) {
@@ -141,30 +161,63 @@ void Search::build_lp(const Point& x) {
     for (size_t j = 0; j < nn; ++j) {
       for (size_t i = 0; i < nn; ++i) {
         const double d = m[i * nn + j];
-        if (d == 0) continue;
-        a.add_entry(static_cast<int>(2 * i), -d);
-        a.add_entry(static_cast<int>(2 * i + 1), d);
+        if (d != 0) a.add_entry(static_cast<int>(i), d);
       }
       a.end_column();
       objective.push_back(axis == 0 ? l_.solar_per_kw[j] * l_.s_kva[j] / n : 0.0);
     }
   }
-  for (int i = 0; i < n; ++i) {
-    a.add_entry(2 * i, 1.0);
-    a.add_entry(2 * i + 1, 1.0);
-    a.end_column();
-    objective.push_back(-1.0 / (env::kVoltageTermScalePu * n));  // the slope of R_V in t_i
-  }
-  b.col_lo.assign(static_cast<size_t>(3 * n), 0.0);
-  b.col_hi.assign(static_cast<size_t>(3 * n), kInf);
   const double band = l_.delta - o_.band_margin_pu;
+  const double excess_slope = -1.0 / (env::kVoltageTermScalePu * n);  // R_V per pu outside
+  for (const double sign : {-1.0, -1.0, 1.0}) {                       // e, a, b
+    for (int i = 0; i < n; ++i) {
+      a.add_entry(i, sign);
+      a.end_column();
+    }
+  }
+  objective.resize(static_cast<size_t>(columns()), excess_slope);
+  std::fill(objective.begin() + within(0), objective.begin() + above(0), 0.0);
+  b.col_lo.assign(static_cast<size_t>(columns()), 0.0);
+  b.col_hi.assign(static_cast<size_t>(columns()), kInf);
   for (size_t i = 0; i < nn; ++i) {
-    b.row_lo.push_back(x.v_pu[i] - 1.0 - band);
-    b.row_hi.push_back(kInf);
-    b.row_lo.push_back(1.0 - band - x.v_pu[i]);
-    b.row_hi.push_back(kInf);
+    b.col_lo[static_cast<size_t>(within(static_cast<int>(i)))] = 1.0 - band - x.v_pu[i];
+    b.col_hi[static_cast<size_t>(within(static_cast<int>(i)))] = 1.0 + band - x.v_pu[i];
+  }
+  b.row_lo.assign(nn, 0.0);
+  b.row_hi.assign(nn, 0.0);
+  // The last LP's basis, without the cuts it did not hold tight (their slacks basic).
+  std::vector<unsigned char> basis = o_.carry_basis ? lp_.basis() : std::vector<unsigned char>{};
+  std::vector<Cut> kept;
+  if (!basis.empty()) {
+    const size_t fixed = static_cast<size_t>(columns() + band_rows());
+    size_t next = fixed;
+    for (size_t k = 0; k < cuts_.size(); ++k) {
+      if (lp_.row_is_basic(band_rows() + static_cast<int>(k))) continue;
+      kept.push_back(cuts_[k]);
+      basis[next++] = basis[fixed + k];
+    }
+    basis.resize(next);
   }
   lp_.load(a, b, objective);
+  cuts_.clear();
+  add_cut_rows(x, kept);
+  lp_.set_basis(basis);
+}
+
+void Search::add_cut_rows(const Point& x, const std::vector<Cut>& cuts) {
+  std::vector<int> starts{0}, column;
+  std::vector<double> value, lo, hi;
+  for (const Cut& cut : cuts) {
+    const size_t k = static_cast<size_t>(cut.agent);
+    const double s = l_.s_kva[k];
+    column.insert(column.end(), {u(cut.agent), w(cut.agent)});
+    value.insert(value.end(), {cut.cos_a, cut.sin_a});
+    starts.push_back(static_cast<int>(column.size()));
+    lo.push_back(-kInf);
+    hi.push_back(1.0 - cut.cos_a * x.p_kw[k] / s - cut.sin_a * x.q_kvar[k] / s);
+  }
+  lp_.add_rows(starts, column, value, lo, hi);
+  cuts_.insert(cuts_.end(), cuts.begin(), cuts.end());
 }
 
 // The box |dx_j| <= radius S_j, intersected with 0 <= P <= p_env and |Q| <= S.
@@ -187,24 +240,22 @@ bool Search::solve_lp(const Point& x) {
   for (int round = 0; round < o_.max_cut_rounds; ++round) {
     if (!lp_.solve()) return false;
     const double* z = lp_.solution();
-    std::vector<int> starts{0}, column;
-    std::vector<double> value, lo, hi;
+    std::vector<Cut> cuts;
     for (int j = 0; j < l_.n; ++j) {
       const size_t k = static_cast<size_t>(j);
       const double s = l_.s_kva[k];
       // Where this step puts the inverter, as a fraction of S. The cut is the circle's
-      // tangent at the same angle: cos a p + sin a q <= 1.
+      // tangent at the same angle, violated by |(p, q)| - 1.
       const double p = x.p_kw[k] / s + z[u(j)], q = x.q_kvar[k] / s + z[w(j)];
-      if (p * p + q * q <= 1.0 + 1e-12) continue;
-      const double angle = std::atan2(q, p), c = std::cos(angle), sn = std::sin(angle);
-      column.insert(column.end(), {u(j), w(j)});
-      value.insert(value.end(), {c, sn});
-      starts.push_back(static_cast<int>(column.size()));
-      lo.push_back(-kInf);
-      hi.push_back(1.0 - c * x.p_kw[k] / s - sn * x.q_kvar[k] / s);
+      if (std::hypot(p, q) <= 1.0 + kCutViolation) continue;
+      const double angle = std::atan2(q, p);
+      cuts.push_back({j, std::cos(angle), std::sin(angle)});
     }
-    if (lo.empty()) return true;
-    lp_.add_rows(starts, column, value, lo, hi);
+    if (cuts.empty()) return true;
+    // Cuts violated by less than CLP's feasibility tolerance leave its answer as it was: then
+    // more rounds would only repeat it.
+    if (round > 0 && lp_.last_iterations() == 0) return true;
+    add_cut_rows(x, cuts);
   }
   return true;  // what is left outside the circle, the projection takes in
 }
@@ -280,6 +331,12 @@ StepOptimum Search::run() {
       if (ratio > 0.75 && length >= 0.9 * radius) radius = std::min(2 * radius, o_.max_radius);
       if (ratio < 0.25) radius = 0.5 * length;
     } else {
+      // The LP meets the trust region to its tolerance only: a step longer than the radius
+      // says the radius is below what it resolves.
+      if (length > radius * (1 + 1e-6)) {
+        out.stop_reason = "trust region below the LP's tolerance";
+        break;
+      }
       radius = 0.25 * length;
       if (radius < o_.min_radius) {
         out.stop_reason = "trust region below its minimum";

@@ -12,7 +12,9 @@
 // |dx_i| <= r S_i is a linear program (solved with CLP, linear_program.h); the circle P^2 + Q^2 <=
 // S^2 enters as tangent cuts added where the LP's answer leaves it. The step is kept when the exact
 // power flow at the new (projected) setpoints gains at least a tenth of the LP's predicted gain,
-// and the radius follows the agreement. It stops when the predicted gain is below
+// and the radius follows the agreement. Each linearization's LP is warm-started from the last
+// one's basis (with its tight cuts), which on 8500-Node turns thousands of simplex pivots per
+// LP into a few hundred. It stops when the predicted gain is below
 // `stationarity_gain`: no step of the linearized problem improves the reward, a stationary
 // point of the exact one. Every reward and voltage it reports is the exact power flow's.
 #pragma once
@@ -36,10 +38,16 @@ struct OracleOptions {
   double sensitivity_step = 1e-4;  // finite-difference step, fraction of S_i
   double initial_radius = 0.25;    // trust region, fraction of S_i
   double max_radius = 2.0;
-  double min_radius = 1e-8;         // stops when rejected steps shrink it below this
-  double stationarity_gain = 1e-8;  // stops when the LP predicts less reward gain than this
-  int max_iterations = 200;         // LP steps (kept or not)
-  int max_cut_rounds = 50;          // LP re-solves per step while adding circle cuts
+  double min_radius = 1e-8;  // stops when rejected steps shrink it below this
+  // Stops when the LP predicts less reward gain than this. CLP meets rows and bounds to its
+  // feasibility tolerance (1e-7, scaled), which on 8500-Node's 1,177 band rows leaves a predicted
+  // gain of a few 1e-8 that no step realizes.
+  double stationarity_gain = 1e-7;
+  int max_iterations = 200;  // LP steps (kept or not)
+  int max_cut_rounds = 50;   // LP re-solves per step while adding circle cuts
+  // Each new linearization's LP starts from the last one's basis, with the circle cuts it held
+  // tight; off: from a slack basis, without cuts (the tests' reference: same optimum).
+  bool carry_basis = true;
 };
 
 struct StepOptimum {

@@ -216,6 +216,30 @@ TEST(Oracle, ExactSensitivitiesReachTheFiniteDifferenceOptimum) {
   expect_exact_equals_finite_differences(&env, 2);
 }
 
+// Starting each linearization's LP from the last basis (with the cuts it held tight) changes the
+// search's path, not where it ends: the same reward as from slack bases, where Q suffices and
+// where the optimum curtails (circle cuts tight).
+TEST(Oracle, ACarriedBasisReachesTheColdStartOptimum) {
+  for (const double inverter_ratio : {env::kDefaultInverterRatio, 1.0}) {
+    EnvConfig c;
+    c.pv_scale = 6;
+    c.scenario = env::ScenarioMode::kSolar;
+    c.inverter_ratio = inverter_ratio;
+    c.delta = 0.01;
+    PvEnv env(env::FeederSpec{}, testing::builtin_load_data(), c);
+    for (int e = 0; e < 2; ++e) {
+      env.reset(static_cast<std::uint64_t>(21 + e));
+      OracleOptions warm, cold;
+      cold.carry_basis = false;
+      const StepOptimum a = optimize_step(&env, warm);
+      const StepOptimum b = optimize_step(&env, cold);
+      EXPECT_TRUE(a.stationary && b.stationary) << a.stop_reason << " / " << b.stop_reason;
+      EXPECT_NEAR(a.reward, b.reward, 1e-6 * std::max(1.0, std::fabs(b.reward)))
+          << "R " << inverter_ratio << ", episode " << e;
+    }
+  }
+}
+
 TEST(Oracle, ExactSensitivitiesReachTheFiniteDifferenceOptimumOnIowa) {
   const std::string model = test_support::shared_path("data/iowa240/opendss/Master.dss");
   const std::string index = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
