@@ -1,6 +1,5 @@
 #include "rl/deadband_actor.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
@@ -44,6 +43,15 @@ DeadbandInit deadband_init_for(double dq_max_frac, double delta) {
   // moves it by dq_max_frac S; one unit of x is 0.05 pu.
   init.q_gain = 5.0 * kVoltageScale / dq_max_frac;
   init.p_threshold = delta / kVoltageScale;
+  // The rule's dead band (+-0.02 pu) sits at two thirds of the usual band (+-0.03): a band
+  // narrower than that narrows the dead band in proportion, so that Q acts before the band is
+  // left (with the rule's +-0.02 under delta 0.01, agents between 1.01 and 1.02 pu would sit
+  // outside the band with Q idle, and only curtailment, which starts at 1 + delta, would act).
+  constexpr double kUsualDelta = 0.03;
+  if (delta < kUsualDelta) {
+    init.q_high *= delta / kUsualDelta;
+    init.q_low *= delta / kUsualDelta;
+  }
   return init;
 }
 

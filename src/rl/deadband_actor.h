@@ -41,7 +41,8 @@ struct DeadbandInit {
 };
 
 // The integral Volt-VAR curve of the baselines expressed in the environment's action units
-// (dq_max_frac: Q change per unit action, fraction of S), with the P threshold at 1 + delta.
+// (dq_max_frac: Q change per unit action, fraction of S), with the P threshold at 1 + delta and,
+// for a band narrower than +-0.03, the dead band narrowed in proportion.
 DeadbandInit deadband_init_for(double dq_max_frac, double delta);
 
 class DeadbandActor : public Actor {

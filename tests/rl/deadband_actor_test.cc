@@ -98,6 +98,27 @@ TEST(DeadbandActor, InitialCurveIsIntegralVoltVar) {
   EXPECT_LT(mean[6][0].item<float>(), 0.0f);  // 1.04
 }
 
+// Under a band narrower than the rule's dead band allows (delta 0.01 against the dead band's
+// +-0.02), the dead band narrows to two thirds of the band: Q absorbs at 1.008 pu, inside the
+// band, and curtailment still waits for 1 + delta.
+TEST(DeadbandActor, ANarrowBandNarrowsTheDeadBand) {
+  DeadbandActor actor(1, 0.0, deadband_init_for(0.2, 0.01));
+  torch::NoGradGuard g;
+  const std::vector<float> v = {0.992f, 0.994f, 1.0f, 1.006f, 1.008f, 1.012f};
+  const torch::Tensor mean = actor.mean(observations(v, 1));
+  const double edge = 0.01 * 2.0 / 3.0;
+  for (size_t b = 0; b < v.size(); ++b) {
+    const double error =
+        v[b] < 1 - edge ? 1 - edge - v[b] : (v[b] > 1 + edge ? 1 + edge - v[b] : 0.0);
+    EXPECT_NEAR(0.2 * mean[static_cast<int64_t>(b)][1].item<double>(), 5 * error, 1e-5)
+        << "V " << v[b];
+  }
+  EXPECT_LT(mean[4][1].item<float>(), 0.0f);  // 1.008: Q absorbs inside the band
+  EXPECT_GE(mean[4][0].item<float>(), 0.0f);  // ... and P is not curtailed there
+  EXPECT_LT(mean[5][0].item<float>(), 0.0f);  // 1.012: curtailed above 1 + delta
+  EXPECT_EQ(deadband_init_for(0.2, 0.05).q_high, DeadbandInit{}.q_high) << "wide bands: the rule's";
+}
+
 TEST(DeadbandActor, HandWrittenPassesEqualAutograd) {
   torch::manual_seed(9);
   const int n = 6, batch = 32;
