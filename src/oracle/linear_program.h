@@ -53,8 +53,8 @@ class LinearProgram {
   // The last solve's basis: one status per column, then per row (empty before a solve).
   std::vector<unsigned char> basis() const;
   // Starts the next solve from `basis` (as basis() gave it, for a program of the same shape):
-  // after load() of a program next to the last one, the old basis is a few pivots from the new
-  // optimum where a slack basis is thousands. Ignored when the sizes differ.
+  // after load() of a program next to the last one, the old basis is usually far fewer pivots
+  // from the new optimum than a slack basis. Ignored when the sizes differ.
   void set_basis(const std::vector<unsigned char>& basis);
   bool row_is_basic(int row) const;  // in the last solve's basis
   int last_iterations() const;       // simplex pivots of the last solve

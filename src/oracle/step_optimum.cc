@@ -83,9 +83,9 @@ class Search {
   LinearProgram lp_;
   // A tangent cut of agent j's circle at angle a: cos a u_j + sin a w_j <= 1 - (cos a P_j + sin a
   // Q_j) / S_j. It holds at every x, so the cuts of one linearization are carried to the next
-  // (with the new x's bound) and the last LP's basis fits the new LP: CLP then starts a few
-  // pivots from the new optimum instead of from a slack basis, thousands of pivots away on
-  // 8500-Node. Rows n.. of the LP, in this order.
+  // (with the new x's bound) and the last LP's basis fits the new LP: on 8500-Node CLP then
+  // needs a few hundred pivots or fewer instead of the ~1,200 from a slack basis. Rows n.. of
+  // the LP, in this order.
   struct Cut {
     int agent;
     double cos_a, sin_a;
@@ -103,7 +103,6 @@ class Search {
   int w(int j) const { return l_.n + j; }
   int within(int i) const { return 2 * l_.n + i; }
   int above(int i) const { return 3 * l_.n + i; }
-  int below(int i) const { return 4 * l_.n + i; }
   int columns() const { return 5 * l_.n; }
   int band_rows() const { return l_.n; }
 };

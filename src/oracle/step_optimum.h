@@ -13,8 +13,8 @@
 // S^2 enters as tangent cuts added where the LP's answer leaves it. The step is kept when the exact
 // power flow at the new (projected) setpoints gains at least a tenth of the LP's predicted gain,
 // and the radius follows the agreement. Each linearization's LP is warm-started from the last
-// one's basis (with its tight cuts), which on 8500-Node turns thousands of simplex pivots per
-// LP into a few hundred. It stops when the predicted gain is below
+// one's basis (with its tight cuts), which on 8500-Node turns ~1,200 simplex pivots per LP
+// into a few hundred or fewer. It stops when the predicted gain is below
 // `stationarity_gain`: no step of the linearized problem improves the reward, a stationary
 // point of the exact one. Every reward and voltage it reports is the exact power flow's.
 #pragma once

@@ -1,5 +1,6 @@
 #include "rl/deadband_actor.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
