@@ -100,7 +100,8 @@ gridrl_module(gridrl_data data src/data/load_data.cc src/data/csv_table.cc
 target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders gridrl_model)
 
 gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
-              src/env/hourly_controls.cc src/env/pv_env.cc src/env/vector_env.cc
+              src/env/hourly_controls.cc src/env/feeder_loads.cc src/env/instance.cc
+              src/env/pv_env.cc src/env/vector_env.cc
               src/env/step_metrics.cc)
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
                       gridrl_model gridrl_common)

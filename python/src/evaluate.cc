@@ -93,8 +93,7 @@ std::string evaluate(const std::string& settings_json, const py::object& control
   const problem::ProblemSettings p = settings_from_json(settings_json);
   std::unique_ptr<control::Controller> c = make_controller(controller, priority);
   py::gil_scoped_release release;
-  auto data = problem::load_problem_data(p);
-  env::PvEnv env(p.feeder, data, p.config);
+  env::PvEnv env(problem::build_instance(p));
   if (!c) c = std::make_unique<oracle::OracleController>(&env);
   control::EvaluationOptions eo;
   eo.episodes = episodes;

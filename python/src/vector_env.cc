@@ -1,11 +1,8 @@
-// gridrl._core.VectorEnv: K PV-control environments stepped on a thread pool with the GIL
-// released, in Gymnasium 1.x's vector conventions (autoreset "next step": an environment whose
-// episode ended is reset by the following step(), whose action for it is ignored and which
-// returns the new episode's first observation with reward 0 and both flags false).
-//
-// The C++ env::VectorEnv resets in the same step instead (the final observation is lost), so
-// this class keeps its own PvEnvs; each one still draws its episodes from its own stream
-// (env k seeded seed + k), so the episodes are those of env::VectorEnv, one step later.
+// gridrl._core.VectorEnv: the library's env::VectorEnv in Gymnasium 1.x's vector conventions
+// (autoreset "next step": an environment whose episode ended is reset by the following step(),
+// whose action for it is ignored and which returns the new episode's first observation with
+// reward 0 and both flags false), stepped with the GIL released. This class only moves
+// arrays: the environments, their stepping and their autoreset are env::VectorEnv's.
 #include "env/vector_env.h"
 
 #include <pybind11/stl.h>
@@ -22,7 +19,6 @@
 
 #include "bindings.h"
 #include "common/error.h"
-#include "common/thread_pool.h"
 #include "control/baselines.h"
 #include "env/pv_env.h"
 #include "problem/problem.h"
@@ -95,23 +91,15 @@ struct StepOutput {
 class VectorEnv {
  public:
   VectorEnv(const std::string& settings_json, int num_envs, int threads, std::uint64_t seed)
-      : settings_(settings_from_json(settings_json)),
-        seed_(seed),
-        pool_(std::max(1, std::min(threads, num_envs))) {
+      : settings_(settings_from_json(settings_json)), seed_(seed) {
     if (num_envs < 1) throw py::value_error("num_envs must be at least 1");
     py::gil_scoped_release release;
-    auto data = problem::load_problem_data(settings_);
-    envs_.resize(static_cast<size_t>(num_envs));
-    // Each environment compiles its own copy of the feeder (they change taps independently).
-    pool_.parallel_for(num_envs, [&](int k) {
-      envs_[static_cast<size_t>(k)] =
-          std::make_unique<env::PvEnv>(settings_.feeder, data, settings_.config);
-    });
-    needs_reset_.assign(envs_.size(), 0);
+    venv_ = std::make_unique<env::VectorEnv>(problem::build_instance(settings_), num_envs, threads,
+                                             env::Autoreset::kNextStep);
   }
 
-  int num_envs() const { return static_cast<int>(envs_.size()); }
-  int num_agents() const { return envs_.front()->num_agents(); }
+  int num_envs() const { return venv_->num_envs(); }
+  int num_agents() const { return venv_->num_agents(); }
 
   // seed given: env k restarts its stream at seed + k. None: the constructor's seed the first
   // time, afterwards each env continues its own stream.
@@ -120,18 +108,9 @@ class VectorEnv {
     StepOutput out(num_envs(), num_agents());
     {
       py::gil_scoped_release release;
-      pool_.parallel_for(num_envs(), [&](int k) {
-        env::PvEnv& e = *envs_[static_cast<size_t>(k)];
-        if (seed) {
-          e.reset(*seed + static_cast<std::uint64_t>(k));
-        } else {
-          e.reset();
-        }
-        write_state(k, out, false);
-      });
+      venv_->reset(seed, out.obs.mutable_data(), recorder(out));
     }
     reset_once_ = true;
-    std::fill(needs_reset_.begin(), needs_reset_.end(), 0);
     return py::make_tuple(out.obs, out.info());
   }
 
@@ -170,7 +149,7 @@ class VectorEnv {
     {
       py::gil_scoped_release release;
       for (int k = 0; k < num_envs(); ++k) {
-        c->act(*envs_[static_cast<size_t>(k)], p.mutable_data() + k * n, q.mutable_data() + k * n);
+        c->act(venv_->env(k), p.mutable_data() + k * n, q.mutable_data() + k * n);
       }
     }
     return py::make_tuple(p, q);
@@ -178,120 +157,72 @@ class VectorEnv {
 
   std::vector<std::string> agent_names() const {
     std::vector<std::string> names;
-    for (const env::Agent& ag : envs_.front()->agents()) names.push_back(ag.load_name);
+    for (const env::Agent& ag : first().agents()) names.push_back(ag.load_name);
     return names;
   }
 
   Doubles s_kva() const {
     Doubles out(num_agents());
-    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = envs_.front()->s_kva(i);
+    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = first().s_kva(i);
     return out;
   }
 
   Doubles p_rated_kw() const {
     Doubles out(num_agents());
-    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = envs_.front()->p_rated_kw(i);
+    for (int i = 0; i < num_agents(); ++i) out.mutable_data()[i] = first().p_rated_kw(i);
     return out;
   }
 
   std::string settings_json() const { return problem::to_json(settings_).dump(); }
 
  private:
-  // Steps every environment with step_env(k, env) -> StepResult (or resets it, when its last
-  // step ended an episode) without the GIL, and returns step()'s tuple.
-  template <class StepEnv>
-  py::tuple advance(const StepEnv& step_env) {
+  const env::PvEnv& first() const { return venv_->env(0); }
+
+  // Steps the environments with step_env(k, env) -> StepResult without the GIL and returns
+  // step()'s tuple.
+  py::tuple advance(const env::VectorEnv::StepFn& step_env) {
     StepOutput out(num_envs(), num_agents());
     {
       py::gil_scoped_release release;
-      pool_.parallel_for(num_envs(), [&](int k) { advance_one(k, step_env, out); });
+      venv_->advance(step_env, recorder(out), out.obs.mutable_data());
     }
     return py::make_tuple(out.obs, out.reward, out.terminated, out.truncated, out.info());
   }
 
-  // Runs on a pool thread: only raw pointers into the preallocated arrays, no Python.
-  template <class StepEnv>
-  void advance_one(int k, const StepEnv& step_env, StepOutput& out) {
-    env::PvEnv& e = *envs_[static_cast<size_t>(k)];
-    if (needs_reset_[static_cast<size_t>(k)]) {
-      e.reset();  // from its own stream, as env::VectorEnv does
-      needs_reset_[static_cast<size_t>(k)] = 0;
-      out.reward.mutable_data()[k] = 0;
-      out.terminated.mutable_data()[k] = false;
-      out.truncated.mutable_data()[k] = false;
-      write_state(k, out, false);
-      return;
-    }
-    const env::StepResult r = step_env(k, e);
-    // A failed power flow is a terminal state (its penalty is the last reward); the end of the
-    // episode's steps is a time limit.
-    out.reward.mutable_data()[k] = r.reward;
-    out.terminated.mutable_data()[k] = r.powerflow_failed;
-    out.truncated.mutable_data()[k] = r.done && !r.powerflow_failed;
-    out.failed.mutable_data()[k] = r.powerflow_failed;
-    needs_reset_[static_cast<size_t>(k)] = r.done ? 1 : 0;
-    write_state(k, out, true);
-  }
-
-  // Observation and per-agent state of env k into row k of `out`.
-  void write_state(int k, StepOutput& out, bool stepped) {
-    const env::PvEnv& e = *envs_[static_cast<size_t>(k)];
-    const int n = e.num_agents();
-    const std::vector<double>& obs = e.observation();
-    std::copy(obs.begin(), obs.end(), out.obs.mutable_data() + k * 2 * n);
-    double* rewards = out.agent_rewards.mutable_data() + k * n;
-    if (stepped) {
-      std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), rewards);
-    } else {
-      std::fill(rewards, rewards + n, 0.0);
-      out.failed.mutable_data()[k] = false;
-    }
-    for (int i = 0; i < n; ++i) {
-      out.v_pu.mutable_data()[k * n + i] = e.v_pu(i);
-      out.p_kw.mutable_data()[k * n + i] = e.p_kw(i);
-      out.q_kvar.mutable_data()[k * n + i] = e.q_kvar(i);
-      out.p_env_kw.mutable_data()[k * n + i] = e.p_env_kw(i);
-      out.violation.mutable_data()[k * n + i] = e.violates(i);
-    }
-    out.hour.mutable_data()[k] = e.hour();
-    out.stepped.mutable_data()[k] = stepped;
-    out.present.mutable_data()[k] = true;
+  // Writes env k's part of a step into row k of `out`; runs on a pool thread, so only raw
+  // pointers into the preallocated arrays, no Python. A failed power flow is a terminal state
+  // (its penalty is the last reward); the end of the episode's steps is a time limit.
+  static env::VectorEnv::Record recorder(StepOutput& out) {
+    return [&out](int k, const env::PvEnv& e, const env::EnvStep& s) {
+      const int n = e.num_agents();
+      out.reward.mutable_data()[k] = s.stepped ? s.result.reward : 0.0;
+      out.terminated.mutable_data()[k] = s.terminated();
+      out.truncated.mutable_data()[k] = s.truncated();
+      out.failed.mutable_data()[k] = s.terminated();
+      double* rewards = out.agent_rewards.mutable_data() + k * n;
+      if (s.stepped) {
+        std::copy(e.agent_rewards().begin(), e.agent_rewards().end(), rewards);
+      } else {
+        std::fill(rewards, rewards + n, 0.0);
+      }
+      for (int i = 0; i < n; ++i) {
+        out.v_pu.mutable_data()[k * n + i] = e.v_pu(i);
+        out.p_kw.mutable_data()[k * n + i] = e.p_kw(i);
+        out.q_kvar.mutable_data()[k * n + i] = e.q_kvar(i);
+        out.p_env_kw.mutable_data()[k * n + i] = e.p_env_kw(i);
+        out.violation.mutable_data()[k * n + i] = e.violates(i);
+      }
+      out.hour.mutable_data()[k] = e.hour();
+      out.stepped.mutable_data()[k] = s.stepped;
+      out.present.mutable_data()[k] = true;
+    };
   }
 
   problem::ProblemSettings settings_;
   std::uint64_t seed_;
-  ThreadPool pool_;
-  std::vector<std::unique_ptr<env::PvEnv>> envs_;
-  std::vector<char> needs_reset_;  // per env: its last step ended the episode
+  std::unique_ptr<env::VectorEnv> venv_;
   bool reset_once_ = false;
 };
-
-// The library's own env::VectorEnv (same-step reset) run on a fixed action sequence, for the
-// tests: actions (T, K, n, 2) -> observations after each step (T, K, n, 2), rewards and done
-// flags (T, K). Observations of step t for an env done at t are its next episode's first.
-py::tuple reference_rollout(const std::string& settings_json, int num_envs, std::uint64_t seed,
-                            const py::handle& actions_in) {
-  const problem::ProblemSettings p = settings_from_json(settings_json);
-  auto data = problem::load_problem_data(p);
-  env::VectorEnv venv(p.feeder, data, p.config, num_envs, 1);
-  const py::ssize_t n = venv.num_agents();
-  py::array raw = py::array::ensure(actions_in);
-  if (!raw || raw.ndim() != 4) throw py::value_error("actions must have shape (T, K, n, 2)");
-  const py::ssize_t steps = raw.shape(0);
-  Doubles a = checked_doubles(actions_in, "actions", {steps, num_envs, n, 2});
-  Doubles first({py::ssize_t{num_envs}, n, py::ssize_t{2}});
-  Doubles obs({steps, py::ssize_t{num_envs}, n, py::ssize_t{2}});
-  Doubles rewards({steps, py::ssize_t{num_envs}});
-  Bools dones({steps, py::ssize_t{num_envs}});
-  std::unique_ptr<bool[]> failed(new bool[static_cast<size_t>(num_envs)]);
-  venv.reset(seed, first.mutable_data());
-  for (py::ssize_t t = 0; t < steps; ++t) {
-    const py::ssize_t row = t * num_envs;
-    venv.step(a.data() + row * 2 * n, obs.mutable_data() + row * 2 * n,
-              rewards.mutable_data() + row, dones.mutable_data() + row, failed.get());
-  }
-  return py::make_tuple(first, obs, rewards, dones);
-}
 
 // One PvEnv stepped from C++ alone, timed: what `gridrl bench env` measures on one thread, in
 // the same process as a Python loop, so that python/bench.py can alternate the two in short
@@ -301,7 +232,7 @@ class CppStepper {
   CppStepper(const std::string& settings_json, std::uint64_t seed) {
     const problem::ProblemSettings p = settings_from_json(settings_json);
     py::gil_scoped_release release;
-    env_ = std::make_unique<env::PvEnv>(p.feeder, problem::load_problem_data(p), p.config);
+    env_ = std::make_unique<env::PvEnv>(problem::build_instance(p));
     env_->reset(seed);
   }
 
@@ -347,8 +278,6 @@ void register_vector_env(py::module_& m) {
       .def(py::init<const std::string&, std::uint64_t>(), py::arg("settings_json"),
            py::arg("seed") = 1)
       .def("run", &CppStepper::run, py::arg("actions"));
-  m.def("_reference_rollout", &reference_rollout, py::arg("settings_json"), py::arg("num_envs"),
-        py::arg("seed"), py::arg("actions"));
 }
 
 }  // namespace gridrl::python

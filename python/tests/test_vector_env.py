@@ -1,4 +1,4 @@
-"""gridrl.VectorEnv: the C++ environments' trajectories, in Gymnasium 1.x's vector conventions."""
+"""gridrl.VectorEnv: the library's vector env in Gymnasium 1.x's vector conventions."""
 
 import json
 
@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 import gridrl
-from gridrl import _core
 from conftest import shared_path
 
 SMALL = dict(episode_steps=5)  # short episodes, so that a few steps cross several resets
@@ -23,40 +22,41 @@ def python_rollout(env, actions, seed):
     return obs0, steps
 
 
-def check_against_reference(env, actions, seed):
-    """Each env k of the Python env against the library's env::VectorEnv seeded seed + k,
-    fed the actions of the steps that were not autoreset steps (whose action is ignored)."""
+def check_against_single_envs(env, actions, seed, **settings):
+    """Each env k of the vector env against a vector env of one environment seeded seed + k,
+    fed env k's actions: the same trajectory bit for bit, every autoreset step included (reward
+    0, both flags false, the new episode's first observation, the step's action ignored)."""
     obs0, steps = python_rollout(env, actions, seed)
     n = env.n_agents
+    resets = 0
     for k in range(env.num_envs):
-        stepped = [t for t in range(len(steps)) if steps[t][4]["_agent_rewards"][k]]
-        ref_actions = actions[stepped][:, k:k + 1]
-        first, obs, rewards, dones = _core._reference_rollout(
-            json.dumps(env.settings), 1, seed + k, ref_actions)
+        single = gridrl.VectorEnv(num_envs=1, seed=seed + k, **settings)
+        first, alone = python_rollout(single, actions[:, k:k + 1], seed + k)
         assert np.array_equal(first[0], obs0[k])
-        for i, t in enumerate(stepped):
-            o, r, term, trunc, _ = steps[t]
-            assert r[k] == rewards[i, 0], f"env {k} step {t}"
-            assert bool(term[k] or trunc[k]) == bool(dones[i, 0])
-            if dones[i, 0]:
-                # The library resets at once; here the next step does, and returns that obs.
-                assert np.array_equal(steps[t + 1][0][k], obs[i, 0])
-            else:
-                assert np.array_equal(o[k], obs[i, 0]), f"env {k} step {t}"
-        assert obs.shape[2:] == (n, 2)
+        for t, ((o, r, term, trunc, info), (o1, r1, term1, trunc1, info1)) in enumerate(
+                zip(steps, alone)):
+            assert np.array_equal(o[k], o1[0]), f"env {k} step {t}"
+            assert r[k] == r1[0] and term[k] == term1[0] and trunc[k] == trunc1[0]
+            assert np.array_equal(info["v_pu"][k], info1["v_pu"][0])
+            if not info["_agent_rewards"][k]:  # an autoreset step
+                resets += 1
+                assert r[k] == 0 and not term[k] and not trunc[k]
+                assert t > 0 and (steps[t - 1][2][k] or steps[t - 1][3][k])
+        assert o.shape[1:] == (n, 2)
+    assert resets > 0, "the steps should cross an episode's end"
 
 
-def test_trajectory_equals_cpp_env_bit_for_bit():
+def test_each_env_is_the_env_of_its_seed_bit_for_bit():
     env = gridrl.VectorEnv(num_envs=3, seed=11, **SMALL)
     actions = random_actions(np.random.default_rng(5), 20, 3, env.n_agents)
-    check_against_reference(env, actions, seed=11)
+    check_against_single_envs(env, actions, 11, **SMALL)
 
 
-def test_trajectory_equals_cpp_env_q_only_solar():
-    env = gridrl.VectorEnv(num_envs=2, seed=2, q_only=True, scenario="solar", pv_scale=4,
-                           delta=0.02, mu=0.3, **SMALL)
+def test_each_env_is_the_env_of_its_seed_q_only_solar():
+    settings = dict(q_only=True, scenario="solar", pv_scale=4, delta=0.02, mu=0.3, **SMALL)
+    env = gridrl.VectorEnv(num_envs=2, seed=2, **settings)
     actions = random_actions(np.random.default_rng(6), 13, 2, env.n_agents)
-    check_against_reference(env, actions, seed=2)
+    check_against_single_envs(env, actions, 2, **settings)
 
 
 def test_threads_do_not_change_results():
@@ -196,11 +196,12 @@ def test_inverter_ratio_sizes_s_from_the_rated_power():
 def test_iowa240_all_agents():
     model = shared_path("data/iowa240/opendss/Master.dss")
     loads = shared_path("data/iowa240/loads/csv/load_index.csv")
-    env = gridrl.VectorEnv(model=model, loads=loads, num_envs=2, seed=1, episode_steps=3)
+    settings = dict(model=model, loads=loads, episode_steps=3)
+    env = gridrl.VectorEnv(num_envs=2, seed=1, **settings)
     assert env.n_agents == 193 and len(env.agent_names) == 193
     check_vector_env(env, steps=5)
     actions = random_actions(np.random.default_rng(1), 6, 2, env.n_agents)
-    check_against_reference(env, actions, seed=1)
+    check_against_single_envs(env, actions, 1, **settings)
 
 
 def test_missing_model_file_raises(tmp_path):

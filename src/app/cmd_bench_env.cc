@@ -31,12 +31,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 // Random actions in [-1, 1], episodes reset when done (resets are part of the cost).
 EnvBench run(const problem::ProblemSettings& o, int steps, int threads) {
-  auto data = problem::load_problem_data(o);
-  const env::EnvConfig& config = o.config;
+  const auto instance = problem::build_instance(o);
   EnvBench b;
   env::Rng rng(12345);
   {
-    env::PvEnv e(o.feeder, data, config);
+    env::PvEnv e(instance);
     b.agents = e.num_agents();
     std::vector<double> a(static_cast<size_t>(2 * b.agents));
     e.reset(1);
@@ -53,7 +52,7 @@ EnvBench run(const problem::ProblemSettings& o, int steps, int threads) {
   }
   b.threads = threads;
   b.envs = 2 * threads;  // two envs per thread keeps every core busy between resets
-  env::VectorEnv venv(o.feeder, data, config, b.envs, threads);
+  env::VectorEnv venv(instance, b.envs, threads);
   const int obs = venv.observation_size();
   std::vector<double> ob(static_cast<size_t>(b.envs * obs)), rw(static_cast<size_t>(b.envs));
   std::vector<double> a(static_cast<size_t>(b.envs * 2 * b.agents));

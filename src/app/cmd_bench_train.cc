@@ -33,8 +33,7 @@ struct TrainBench {
 };
 
 TrainBench run(const rl::TrainSettings& s, int repeats, int threads) {
-  auto data = problem::load_problem_data(s.problem);
-  rl::Trainer trainer(s, data, s.problem.feeder, threads);
+  rl::Trainer trainer(s, problem::build_instance(s.problem), threads);
   TrainBench b;
   b.agents = trainer.num_agents();
   b.actor_parameters = trainer.actor().num_parameters();

@@ -167,20 +167,19 @@ void write_csv(const std::vector<Row>& rows, const std::string& path) {
 class Environments {
  public:
   explicit Environments(const problem::ProblemSettings& p)
-      : problem_(p), data_(problem::load_problem_data(p)) {}
+      : instance_(problem::build_instance(p)) {}
   env::PvEnv* get(bool q_only) {
     auto& slot = q_only ? q_only_ : joint_;
     if (!slot) {
-      env::EnvConfig c = problem_.config;
+      env::EnvConfig c = instance_->config;
       c.q_only = c.q_only || q_only;
-      slot = std::make_unique<env::PvEnv>(problem_.feeder, data_, c);
+      slot = std::make_unique<env::PvEnv>(env::with_config(*instance_, c));
     }
     return slot.get();
   }
 
  private:
-  problem::ProblemSettings problem_;
-  std::shared_ptr<const data::LoadData> data_;
+  std::shared_ptr<const env::Instance> instance_;
   std::unique_ptr<env::PvEnv> joint_, q_only_;
 };
 

@@ -101,9 +101,8 @@ void register_evaluate(CLI::App& app, int* exit_code) {
     std::unique_ptr<control::Controller> controller = make_controller(
         o->controller, control::parse_priority(o->priority), cmd, true, &o->problem);
     std::vector<data::ProfileAssignment> profile_map;
-    auto data = problem::load_problem_data(o->problem, &profile_map);
-    const env::EnvConfig& config = o->problem.config;
-    env::PvEnv env(o->problem.feeder, data, config);
+    env::PvEnv env(problem::build_instance(o->problem, &profile_map));
+    const env::EnvConfig& config = env.config();
     if (!controller) controller = make_oracle(&env);
     log::info("evaluating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents");

@@ -136,12 +136,11 @@ rl::TrainSettings resumed_settings(const CLI::App* cmd, const TrainOptions& o,
 }
 
 // --agents given with --resume: the loads it selects must be the run's.
-void check_resumed_agents(const TrainOptions& o, const problem::ProblemSettings& problem,
-                          const std::shared_ptr<const data::LoadData>& data,
+void check_resumed_agents(const TrainOptions& o, const env::Instance& instance,
                           const std::vector<std::string>& load_names) {
-  env::EnvConfig c = problem.config;
+  env::EnvConfig c = instance.config;
   c.agents = o.problem.config.agents;
-  const env::PvEnv probe(problem.feeder, data, c);
+  const env::PvEnv probe(env::with_config(instance, c));
   std::vector<std::string> names;
   for (const env::Agent& a : probe.agents()) names.push_back(a.load_name);
   if (names != load_names) {
@@ -187,15 +186,15 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
                 " to continue it or choose another --out");
   }
   std::vector<data::ProfileAssignment> profile_map;
-  auto data = problem::load_problem_data(problem, &profile_map);
+  const auto instance = problem::build_instance(problem, &profile_map);
   if (writer && !profile_map.empty()) {  // a record: policy.json's source and seed rebuild it
     std::filesystem::create_directories(out);
     data::write_profile_map(profile_map, out + "/profile_map.csv");
   }
-  rl::Trainer trainer(settings, data, problem.feeder, o.threads, comm);
+  rl::Trainer trainer(settings, instance, o.threads, comm);
   if (!o.resume.empty()) {
     trainer.load_checkpoint(out + "/checkpoint.pt");
-    if (given(cmd, "--agents")) check_resumed_agents(o, problem, data, trainer.facts().load_names);
+    if (given(cmd, "--agents")) check_resumed_agents(o, *instance, trainer.facts().load_names);
   }
   const rl::PolicyFacts f = trainer.facts();
   if (!quiet && comm.size() > 1) {

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
-#include <mutex>
 
 #include "common/log.h"
 #include "powerflow/controls.h"
@@ -120,26 +119,6 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
             " factorizations of Y, " + std::to_string(out.failures) + " failed");
   if (hours > 0) log_state_sharing(out);
   return out;
-}
-
-std::shared_ptr<const HourlyControls> shared_hourly_controls(
-    const std::string& key, const std::shared_ptr<const void>& data,
-    const std::function<HourlyControls()>& compute) {
-  struct Entry {
-    std::weak_ptr<const void> data;
-    std::shared_ptr<const HourlyControls> controls;
-  };
-  static std::mutex mutex;
-  static std::map<std::string, Entry> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  for (auto it = cache.begin(); it != cache.end();) {  // forget entries of freed data
-    it = it->second.data.expired() ? cache.erase(it) : std::next(it);
-  }
-  auto it = cache.find(key);
-  if (it != cache.end() && it->second.data.lock() == data) return it->second.controls;
-  auto controls = std::make_shared<const HourlyControls>(compute());
-  cache[key] = Entry{data, controls};
-  return controls;
 }
 
 }  // namespace gridrl::env

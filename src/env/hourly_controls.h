@@ -18,7 +18,6 @@
 
 #include <cstddef>
 #include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,20 +54,13 @@ struct HourlyControls {
   int failures = 0;
 };
 
-// The pass through `hours` hours: set_hour_loads(h) must set every load to hour h and every
-// PV to zero; then the static control loop runs from the previous hour's state. A failed
-// hour keeps the previous state and restarts the next solve from the sources-only voltages.
+// The pass through `hours` hours: set_hour_loads(h) must set every load to hour h (the
+// agents' inverters are not part of the pass); then the static control loop runs from the previous
+// hour's state. A failed hour keeps the previous state and restarts the next solve from the
+// sources-only voltages.
 HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* circuit,
                                      const ControlledElements& controlled, int hours,
                                      const std::function<void(int)>& set_hour_loads,
                                      const powerflow::SolveOptions& options);
-
-// One computation per feeder, data and solver settings in the process, shared by every
-// environment that asks for the same (a vector env's K environments, a trainer's rebuilt
-// ones): `key` names the feeder and settings, `data` is held weakly so that freed data is
-// never matched by a new object at the same address.
-std::shared_ptr<const HourlyControls> shared_hourly_controls(
-    const std::string& key, const std::shared_ptr<const void>& data,
-    const std::function<HourlyControls()>& compute);
 
 }  // namespace gridrl::env

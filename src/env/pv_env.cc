@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "env/hourly_controls.h"
+#include "env/instance.h"
 #include "env/solar.h"
 #include "powerflow/controls.h"
 #include "powerflow/linearization.h"
@@ -42,49 +43,22 @@ double voltage_term(double v_pu, double band_pu) {
   return std::min(band_pu - std::fabs(1.0 - v_pu), 0.0) / kVoltageTermScalePu;
 }
 
-PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
-             const EnvConfig& config)
-    : config_(config), data_(std::move(data)) {
-  std::string why;
-  if (!config_.IsValid(&why)) throw Error("environment settings: " + why);
-  if (!data_ || data_->rows <= 0) throw Error("environment: no load data");
-  episode_hours_ = hours_in_set(config_.hours, data_->rows, data_->minutes_per_row);
-  if (episode_hours_.empty()) {
-    char rows[64];
-    std::snprintf(rows, sizeof rows, "%d rows of %g min", data_->rows, data_->minutes_per_row);
-    throw Error("environment: the load data " + data_->source + " have " + rows +
-                ", too few for a " + hour_set_name(config_.hours) +
-                " set (test days, or test hours of data shorter than 5 days, are every " +
-                std::to_string(kTestDayPeriod) + "th; use --hours all)");
-  }
-  session_ = load_session(feeder);
-  solve_options_.tolerance = config_.tolerance_pu;
-  solve_options_.max_iterations = config_.max_iterations;
+PvEnv::PvEnv(std::shared_ptr<const Instance> instance)
+    : instance_(std::move(instance)),
+      config_(instance_->config),
+      data_(*instance_->data),
+      hourly_(instance_->hourly.get()) {
+  episode_hours_ = hours_in_set(config_.hours, data_.rows, data_.minutes_per_row);
+  session_ = load_session(instance_->feeder);
+  solve_options_ = solve_options_for(config_);
   build_agents();
-  model::Circuit& circuit = session_->circuit();
-  controlled_ = controlled_elements(circuit);
-  initial_state_ = capture_control_state(circuit, controlled_);
-  if (config_.settle_regulators &&
-      !(controlled_.transformers.empty() && controlled_.capacitors.empty())) {
-    hourly_ = shared_hourly_controls(hourly_controls_key(feeder), data_, [&] {
-      powerflow::PowerFlow& pf = session_->powerflow();
-      for (const Agent& a : agents_) pf.set_injection_power(a.pv_injection, 0, 0);
-      HourlyControls h = settle_hours_in_order(
-          &pf, &circuit, controlled_, data_->rows, [&](int hour) { set_hour_loads(hour); },
-          solve_options_);
-      apply_control_state(initial_state_, controlled_, &circuit, &pf);
-      return h;
-    });
-  }
+  controlled_ = controlled_elements(session_->circuit());
+  initial_state_ = capture_control_state(session_->circuit(), controlled_);
 }
 
-std::string PvEnv::hourly_controls_key(const FeederSpec& feeder) const {
-  const std::string where = session::feeder_origin(feeder);
-  char settings[96];
-  std::snprintf(settings, sizeof settings, " | tol %.17g it %d | data %p", solve_options_.tolerance,
-                solve_options_.max_iterations, static_cast<const void*>(data_.get()));
-  return where + settings;
-}
+PvEnv::PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
+             const EnvConfig& config)
+    : PvEnv(make_instance(feeder, std::move(data), config)) {}
 
 void PvEnv::restore_control_state(int hour) {
   model::Circuit& circuit = session_->circuit();
@@ -99,26 +73,13 @@ void PvEnv::restore_control_state(int hour) {
 void PvEnv::build_agents() {
   model::Circuit& circuit = session_->circuit();
   powerflow::PowerFlow& pf = session_->powerflow();
-  series_.assign(circuit.loads.size(), nullptr);
-  load_injection_.assign(circuit.loads.size(), -1);
-  std::vector<std::string> missing;
-  for (size_t k = 0; k < circuit.loads.size(); ++k) {
-    const model::Load& l = circuit.loads.items()[k];
-    if (!l.enabled) continue;
-    series_[k] = data_->find(l.name);
-    load_injection_[k] = pf.load_injection(k);
-    if (series_[k] == nullptr) missing.push_back(l.name);
-  }
-  if (!missing.empty()) {
-    throw Error("load data " + data_->source + " has no series for " +
-                std::to_string(missing.size()) + " of the feeder's loads, e.g. Load." + missing[0]);
-  }
-  for (size_t k : select_agent_loads(config_.agents, circuit, *data_)) {
+  loads_ = bind_feeder_loads(circuit, pf, data_);
+  for (size_t k : select_agent_loads(config_.agents, circuit, data_)) {
     Agent a;
     a.load_name = circuit.loads.items()[k].name;
     a.load_index = k;
-    a.load_injection = load_injection_[k];
-    a.peak_load_kw = series_[k]->peak_p_kw();
+    a.load_injection = loads_.injection[k];
+    a.peak_load_kw = loads_.series[k]->peak_p_kw();
     size_inverter(config_, &a);
     a.mu = config_.mu_for(a.load_name);
     a.pv_injection = pf.add_injection_like_load(k);
@@ -141,20 +102,13 @@ void PvEnv::build_agents() {
 
 double PvEnv::load_p_kw(int i) const {
   const Agent& a = agents_[static_cast<size_t>(i)];
-  return series_[a.load_index]->p_kw[static_cast<size_t>(hour_)];
+  return loads_.series[a.load_index]->p_kw[static_cast<size_t>(hour_)];
 }
 
-void PvEnv::set_hour_loads(int hour) {
-  powerflow::PowerFlow& pf = session_->powerflow();
-  for (size_t k = 0; k < series_.size(); ++k) {
-    if (series_[k] == nullptr || load_injection_[k] < 0) continue;
-    pf.set_injection_power(load_injection_[k], series_[k]->p_kw[static_cast<size_t>(hour)],
-                           series_[k]->q_kvar[static_cast<size_t>(hour)]);
-  }
-}
+void PvEnv::set_hour_loads(int hour) { loads_.set_row(&session_->powerflow(), hour); }
 
 double PvEnv::row_middle_hours() const {
-  return (hour_ + 0.5) * data_->minutes_per_row / 60.0;  // exactly hour_ + 0.5 for hourly data
+  return (hour_ + 0.5) * data_.minutes_per_row / 60.0;  // exactly hour_ + 0.5 for hourly data
 }
 
 void PvEnv::sample_p_env() {
@@ -217,7 +171,7 @@ void PvEnv::reset() {
       q_kvar_[i] = 0;
       pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
       prev_load_p_[i] = load_p_kw(static_cast<int>(i));
-      prev_load_q_[i] = series_[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+      prev_load_q_[i] = loads_.series[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
     }
     if (!solve_state()) {
       ++failures_;
@@ -280,7 +234,7 @@ StepResult PvEnv::step(const double* actions) {
         std::clamp(std::isfinite(actions[2 * i + 1]) ? actions[2 * i + 1] : 0.0, -1.0, 1.0);
     // Integral controller (paper eq. 9): increments plus the observed change in load.
     const double load_p = load_p_kw(static_cast<int>(i));
-    const double load_q = series_[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+    const double load_q = loads_.series[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
     const double s = agents_[i].s_kva;
     p_target_[i] = config_.q_only
                        ? p_env_kw_[i]

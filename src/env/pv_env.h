@@ -3,7 +3,7 @@
 // system-wide reward, 100-step episodes on a randomly drawn row of load data (an hour of the
 // hourly data).
 //
-//   PvEnv env(feeder, data, config);
+//   PvEnv env(make_instance(feeder, data, config));  // instance.h: shared by many envs
 //   env.reset(seed);                   // draws an hour and p_env, settles regulators
 //   StepResult r = env.step(actions);  // actions: [aP_0, aQ_0, aP_1, aQ_1, ...] in [-1, 1]
 //   env.observation();                 // [sP_0, sV_0, sP_1, sV_1, ...]
@@ -20,14 +20,14 @@
 #include "data/load_data.h"
 #include "env/agents.h"
 #include "env/config.h"
+#include "env/feeder_loads.h"
 #include "env/hourly_controls.h"
+#include "env/instance.h"
 #include "env/rng.h"
 #include "session/feeder.h"
 #include "session/session.h"
 
 namespace gridrl::env {
-
-using session::FeederSpec;  // the script, or the built-in feeder (session/feeder.h)
 
 // An agent's voltage term of the reward, R_V = min(band - |1 - V|, 0) / kVoltageTermScalePu
 // (docs/problem.md): the environment's band is delta; the oracle narrows it by its margin.
@@ -52,8 +52,12 @@ struct StepResult {
 
 class PvEnv {
  public:
+  explicit PvEnv(std::shared_ptr<const Instance> instance);
+  // An environment with an instance of its own (one environment alone: tests, one-offs).
   PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
         const EnvConfig& config);
+
+  const std::shared_ptr<const Instance>& instance() const { return instance_; }
 
   int num_agents() const { return static_cast<int>(agents_.size()); }
   int observation_size() const { return 2 * num_agents(); }
@@ -116,16 +120,15 @@ class PvEnv {
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
   // The per-hour regulator states resets use (null: the script's own, settle_regulators off).
-  const HourlyControls* hourly_controls() const { return hourly_.get(); }
+  const HourlyControls* hourly_controls() const { return hourly_; }
   // Sets every load with data to row `hour` of the data (PV untouched).
   void set_hour_loads(int hour);
   // The middle of the episode's row, hours since midnight, January 1st (the solar clock).
   double row_middle_hours() const;
-  const data::LoadData& data() const { return *data_; }
+  const data::LoadData& data() const { return data_; }
 
  private:
   void build_agents();
-  std::string hourly_controls_key(const FeederSpec& feeder) const;
   void restore_control_state(int hour);
   bool solve_state();  // power flow of the present injections, then measure; false on failure
   void sample_p_env();
@@ -138,12 +141,13 @@ class PvEnv {
   double solar_term(size_t i) const;
   double solar_term(size_t i, double p_kw) const;  // ... had it produced p_kw
 
-  EnvConfig config_;
-  std::shared_ptr<const data::LoadData> data_;
+  std::shared_ptr<const Instance> instance_;
+  const EnvConfig& config_;       // the instance's
+  const data::LoadData& data_;    // the instance's
+  const HourlyControls* hourly_;  // the instance's (null: the script's own state)
   std::unique_ptr<session::Session> session_;
   std::vector<Agent> agents_;
-  std::vector<const data::LoadSeries*> series_;  // per circuit load (nullptr: no data)
-  std::vector<int> load_injection_;              // per circuit load
+  FeederLoads loads_;
   Rng rng_;
   powerflow::SolveOptions solve_options_;
   std::vector<int> episode_hours_;  // config.hours among the data's hours
@@ -158,11 +162,9 @@ class PvEnv {
   std::vector<double> prev_load_p_, prev_load_q_;
   std::vector<powerflow::cplx> probe_voltages_;    // probe(): the voltages to restore
   static constexpr int kProbeMaxIterations = 100;  // a tight probe may need more than a step
-  // Regulator and capacitor states: the script's own (settle_regulators off, or nothing to
-  // control) or, per hour, those of the pass through the year (hourly_controls.h).
+  // The elements regulator and capacitor controls move, and their state in the script.
   ControlledElements controlled_;
   ControlState initial_state_;
-  std::shared_ptr<const HourlyControls> hourly_;
 };
 
 }  // namespace gridrl::env

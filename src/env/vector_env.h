@@ -1,11 +1,21 @@
 // K environments stepped in parallel on a thread pool. Environment k is seeded seed + k and
 // keeps its own random stream, so results do not depend on the number of threads.
-// A finished environment is reset at once (from its own stream); the observation returned
-// for it is then the new episode's first one, and `done` tells the caller.
+//
+// When an episode ends (terminated: its power flow failed; truncated: its steps ran out) the
+// environment is reset either
+//   - at once (Autoreset::kSameStep, what training uses): the observation returned for it is
+//     the new episode's first, and the final one is not seen; or
+//   - by the next step (Autoreset::kNextStep, Gymnasium 1.x's vector convention): the step
+//     returns the final observation, and the following step resets the environment instead of
+//     stepping it (its action is ignored), returning the new episode's first observation with
+//     reward 0 and neither flag.
+// Either way environment k meets the same episodes, in the same order.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "common/thread_pool.h"
@@ -13,6 +23,8 @@
 #include "env/step_metrics.h"
 
 namespace gridrl::env {
+
+enum class Autoreset { kSameStep, kNextStep };
 
 // What a step can write besides observations, rewards and done flags (each null: not wanted).
 struct StepExtras {
@@ -22,24 +34,49 @@ struct StepExtras {
                                           // added (before an autoreset; not after a failure)
 };
 
+// Environment k's part of one step.
+struct EnvStep {
+  bool stepped = false;  // false: reset instead (kNextStep after an episode's end, or reset())
+  StepResult result;     // when stepped
+  bool terminated() const { return stepped && result.powerflow_failed; }
+  bool truncated() const { return stepped && result.done && !result.powerflow_failed; }
+};
+
 class VectorEnv {
  public:
-  VectorEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
-            const EnvConfig& config, int num_envs, int num_threads);
+  VectorEnv(const std::shared_ptr<const Instance>& instance, int num_envs, int num_threads,
+            Autoreset autoreset = Autoreset::kSameStep);
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int num_agents() const { return envs_.front()->num_agents(); }
   int observation_size() const { return envs_.front()->observation_size(); }
+  Autoreset autoreset() const { return autoreset_; }
   PvEnv& env(int k) { return *envs_[static_cast<size_t>(k)]; }
+  const PvEnv& env(int k) const { return *envs_[static_cast<size_t>(k)]; }
 
-  // Resets every environment (env k with seed + k); observations: num_envs x obs_size.
-  void reset(std::uint64_t seed, double* observations);
-  // actions: num_envs x (2 n); rewards, dones, failed: num_envs each.
+  // What a caller reads of environment k right after its part of a step (or reset), on the
+  // pool's thread, before a same-step reset: the environment and what it did.
+  using Record = std::function<void(int k, const PvEnv& env, const EnvStep& step)>;
+  // How environment k takes a step (actions, or setpoints as the baselines give).
+  using StepFn = std::function<StepResult(int k, PvEnv& env)>;
+
+  // Resets every environment: with a seed env k restarts its stream at seed + k, without one
+  // each continues its own; observations: num_envs x obs_size.
+  void reset(std::optional<std::uint64_t> seed, double* observations, const Record& record = {});
+  // actions: num_envs x (2 n); rewards, dones (terminated or truncated) and failed
+  // (terminated): num_envs each.
   void step(const double* actions, double* observations, double* rewards, bool* dones, bool* failed,
             const StepExtras& extras = {});
+  // The general step: each environment steps by step_env (or is reset, see above), then
+  // record sees it, then its observation goes to row k of `observations`.
+  void advance(const StepFn& step_env, const Record& record, double* observations);
 
  private:
+  void write_observation(int k, double* observations) const;
+
   std::vector<std::unique_ptr<PvEnv>> envs_;
+  Autoreset autoreset_;
+  std::vector<char> needs_reset_;  // kNextStep: env k's last step ended its episode
   ThreadPool pool_;
 };
 

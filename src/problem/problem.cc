@@ -117,4 +117,9 @@ std::shared_ptr<const data::LoadData> load_problem_data(
   return std::make_shared<data::LoadData>(data::read_load_index(p.loads));
 }
 
+std::shared_ptr<const env::Instance> build_instance(
+    const ProblemSettings& p, std::vector<data::ProfileAssignment>* profile_map) {
+  return env::make_instance(p.feeder, load_problem_data(p, profile_map), p.config);
+}
+
 }  // namespace gridrl::problem

@@ -12,6 +12,7 @@
 #include "data/load_data.h"
 #include "data/load_profiles.h"
 #include "env/config.h"
+#include "env/instance.h"
 #include "session/feeder.h"
 
 namespace gridrl::env {
@@ -53,6 +54,9 @@ void check(const ProblemSettings& p);
 // synthesized for the script's loads (profile_source() not empty; how each load got its series
 // into `profile_map` when not null, else left empty), or the built-in feeder's profiles.
 std::shared_ptr<const data::LoadData> load_problem_data(
+    const ProblemSettings& p, std::vector<data::ProfileAssignment>* profile_map = nullptr);
+// The problem made ready to run (env/instance.h): its load data, then the regulator pass.
+std::shared_ptr<const env::Instance> build_instance(
     const ProblemSettings& p, std::vector<data::ProfileAssignment>* profile_map = nullptr);
 
 }  // namespace gridrl::problem

@@ -54,11 +54,10 @@ EnvShare whole_run_if_unset(EnvShare share, int run_envs) {
 }  // namespace
 
 RolloutCollector::RolloutCollector(const TrainSettings& settings,
-                                   std::shared_ptr<const data::LoadData> data,
-                                   const env::FeederSpec& feeder, int num_threads, EnvShare share)
-    : venv_(std::make_unique<env::VectorEnv>(feeder, std::move(data), settings.problem.config,
-                                             whole_run_if_unset(share, settings.ppo.num_envs).count,
-                                             num_threads)),
+                                   const std::shared_ptr<const env::Instance>& instance,
+                                   int num_threads, EnvShare share)
+    : venv_(std::make_unique<env::VectorEnv>(
+          instance, whole_run_if_unset(share, settings.ppo.num_envs).count, num_threads)),
       n_(venv_->num_agents()),
       envs_(venv_->num_envs()),
       run_envs_(settings.ppo.num_envs),

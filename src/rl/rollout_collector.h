@@ -62,8 +62,9 @@ class RolloutCollector {
   // Builds the share's environments of the run's settings.ppo.num_envs (num_threads threads
   // step them; results do not depend on it) and, with a neighbour reward weight, the agents'
   // coupling.
-  RolloutCollector(const TrainSettings& settings, std::shared_ptr<const data::LoadData> data,
-                   const env::FeederSpec& feeder, int num_threads, EnvShare share = {});
+  RolloutCollector(const TrainSettings& settings,
+                   const std::shared_ptr<const env::Instance>& instance, int num_threads,
+                   EnvShare share = {});
 
   // Resets the environments from seed_iter (the run's environment k: seed_iter + k), then
   // fills `buffer` ([steps_per_env, share's count, ...]) with steps_per_env steps. The action

@@ -39,11 +39,12 @@ const TrainSettings& checked(const TrainSettings& settings) {
 
 }  // namespace
 
-Trainer::Trainer(const TrainSettings& settings, std::shared_ptr<const data::LoadData> data,
-                 const env::FeederSpec& feeder, int num_threads, const Communicator& comm)
+Trainer::Trainer(const TrainSettings& settings,
+                 const std::shared_ptr<const env::Instance>& instance, int num_threads,
+                 const Communicator& comm)
     : settings_(checked(settings)),
       comm_(comm),
-      collector_(std::make_unique<RolloutCollector>(settings_, std::move(data), feeder, num_threads,
+      collector_(std::make_unique<RolloutCollector>(settings_, instance, num_threads,
                                                     env_share(comm, settings_.ppo.num_envs))),
       n_(collector_->num_agents()),
       heads_(collector_->heads()) {

@@ -53,9 +53,9 @@ class Trainer {
   // Builds this process's environments (num_threads threads step them; results do not depend
   // on it) and the networks (initialized from torch::manual_seed(seed)). `comm` (kept by
   // reference; it outlives this) is the run's processes. Writes nothing yet.
-  Trainer(const TrainSettings& settings, std::shared_ptr<const data::LoadData> data,
-          const env::FeederSpec& feeder, int num_threads,
-          const Communicator& comm = single_process());
+  // `instance` is settings.problem made ready (problem::build_instance).
+  Trainer(const TrainSettings& settings, const std::shared_ptr<const env::Instance>& instance,
+          int num_threads, const Communicator& comm = single_process());
 
   // Restores networks, optimizers, iteration and metrics from DIR/checkpoint.pt. Throws Error
   // naming the file when it is unreadable or was made for other settings.

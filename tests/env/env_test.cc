@@ -175,7 +175,7 @@ TEST(PvEnv, AnEpisodeDoesNotDependOnTheEpisodesBeforeIt) {
 
 TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
   auto run = [](int threads) {
-    VectorEnv venv(FeederSpec{}, builtin_data(), small_config("5"), 3, threads);
+    VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config("5")), 3, threads);
     const int obs = venv.observation_size();
     std::vector<double> o(3 * obs), r(3);
     bool d[3], f[3];
@@ -195,13 +195,63 @@ TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(VectorEnv, EnvironmentKIsSeededSeedPlusK) {
-  VectorEnv venv(FeederSpec{}, builtin_data(), small_config("5"), 2, 1);
+  VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config("5")), 2, 1);
   std::vector<double> o(2 * venv.observation_size());
   venv.reset(20, o.data());
   PvEnv single(FeederSpec{}, builtin_data(), small_config("5"));
   single.reset(21);
   const std::vector<double> second(o.begin() + venv.observation_size(), o.end());
   EXPECT_EQ(second, single.observation());
+}
+
+// The two autoreset conventions on the same instance and actions: with kNextStep the step that
+// ends an episode returns its final observation and the next step resets instead of stepping
+// (reward 0, neither flag, its action ignored), so each environment meets the same episodes as
+// with kSameStep, one step later, bit for bit.
+TEST(VectorEnv, NextStepAutoresetMeetsTheSameEpisodesOneStepLater) {
+  EnvConfig c = small_config("5");
+  c.episode_steps = 4;
+  const auto instance = make_instance(FeederSpec{}, builtin_data(), c);
+  VectorEnv same(instance, 1, 1, Autoreset::kSameStep), next(instance, 1, 1, Autoreset::kNextStep);
+  const int obs = same.observation_size();
+  std::vector<double> os(obs), on(obs), a(2 * same.num_agents());
+  same.reset(30, os.data());
+  next.reset(30, on.data());
+  ASSERT_EQ(os, on);
+  EnvStep last;
+  auto step_next = [&] {
+    next.advance([&](int, PvEnv& e) { return e.step(a.data()); },
+                 [&](int, const PvEnv&, const EnvStep& s) { last = s; }, on.data());
+  };
+  Rng rng(3);
+  std::vector<double> first_of_next_episode;
+  int episodes_ended = 0;
+  for (int t = 0; t < 14; ++t) {
+    for (double& x : a) x = rng.uniform(-1, 1);
+    double reward = 0;
+    bool done = false, failed = false;
+    same.step(a.data(), os.data(), &reward, &done, &failed);
+    step_next();
+    if (!first_of_next_episode.empty()) {  // the step after an end resets instead
+      ASSERT_FALSE(last.stepped);
+      EXPECT_FALSE(last.terminated() || last.truncated());
+      EXPECT_EQ(on, first_of_next_episode) << "the reset step returns the new episode's start";
+      first_of_next_episode.clear();
+      step_next();
+    }
+    ASSERT_TRUE(last.stepped);
+    EXPECT_EQ(last.result.reward, reward) << "step " << t;
+    EXPECT_EQ(last.terminated(), failed);
+    EXPECT_EQ(last.truncated(), done && !failed);
+    if (done) {
+      ++episodes_ended;
+      first_of_next_episode = os;  // same-step: already the next episode's first observation
+      EXPECT_NE(on, os) << "next-step returns the final observation";
+    } else {
+      EXPECT_EQ(on, os) << "step " << t;
+    }
+  }
+  EXPECT_GE(episodes_ended, 2);
 }
 
 TEST(Baselines, VoltVarAbsorbsAtHighVoltage) {

@@ -1,6 +1,6 @@
 // The regulator states of every hour (hourly_controls.h) on the built-in feeder: each hour is
-// the previous hour's state settled on its own load without PV, environments share one
-// computation, and a reset puts its hour's state in place.
+// the previous hour's state settled on its own load without PV, the environments of one
+// instance share its states, and a reset puts its hour's state in place.
 #include "env/hourly_controls.h"
 
 #include <gtest/gtest.h>
@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "builtin_data.h"
+#include "common/error.h"
 #include "data/load_data.h"
+#include "env/instance.h"
 #include "env/pv_env.h"
 #include "feeders/builtin_feeder.h"
 #include "powerflow/controls.h"
@@ -75,21 +77,37 @@ TEST(HourlyControls, EveryHourIsThePreviousHourSettledOnItsOwnLoad) {
   }
 }
 
-TEST(HourlyControls, EnvironmentsShareOneComputationAndResetsUseIt) {
-  PvEnv a(FeederSpec{}, week_of_data(), config());
-  PvEnv b(FeederSpec{}, week_of_data(), config());
-  EXPECT_EQ(a.hourly_controls(), b.hourly_controls());
+TEST(HourlyControls, EnvironmentsOfOneInstanceShareItsStatesAndResetsUseThem) {
+  const auto instance = make_instance(FeederSpec{}, week_of_data(), config());
+  ASSERT_NE(instance->hourly, nullptr);
+  PvEnv a(instance), b(instance);
+  EXPECT_EQ(a.hourly_controls(), instance->hourly.get());
+  EXPECT_EQ(b.hourly_controls(), instance->hourly.get());
   const ControlledElements controlled = controlled_elements(a.powerflow().circuit());
   for (std::uint64_t seed : {3u, 4u, 5u}) {
     a.reset(seed);
     EXPECT_EQ(capture_control_state(a.powerflow().circuit(), controlled),
               a.hourly_controls()->states[static_cast<size_t>(a.hour())]);
   }
-  // Other data (here: another copy) is another computation.
-  auto copy = std::make_shared<const data::LoadData>(*week_of_data());
-  PvEnv c(FeederSpec{}, copy, config());
-  EXPECT_NE(c.hourly_controls(), a.hourly_controls());
-  EXPECT_EQ(c.hourly_controls()->states, a.hourly_controls()->states);
+  // Another instance of the same problem computes the same states.
+  EXPECT_EQ(make_instance(FeederSpec{}, week_of_data(), config())->hourly->states,
+            instance->hourly->states);
+}
+
+TEST(HourlyControls, OtherSettingsShareTheStatesUnlessTheSolveChanges) {
+  const auto instance = make_instance(FeederSpec{}, week_of_data(), config());
+  EnvConfig q_only = config();
+  q_only.q_only = true;
+  EXPECT_EQ(with_config(*instance, q_only)->hourly, instance->hourly);
+  EnvConfig tighter = config();
+  tighter.tolerance_pu = 1e-6;
+  const auto recomputed = with_config(*instance, tighter);
+  EXPECT_NE(recomputed->hourly, instance->hourly);
+  ASSERT_NE(recomputed->hourly, nullptr);
+  EXPECT_EQ(recomputed->hourly->states.size(), instance->hourly->states.size());
+  EnvConfig bad = config();
+  bad.delta = -1;
+  EXPECT_THROW(with_config(*instance, bad), Error);
 }
 
 TEST(HourlyControls, SettlingOffKeepsTheScriptsOwnState) {

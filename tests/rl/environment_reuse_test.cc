@@ -57,10 +57,11 @@ Trace run(env::VectorEnv& venv, std::uint64_t seed, int steps) {
 }
 
 TEST(EnvironmentReuse, AResetVectorEnvStepsBitForBitAsAFreshlyBuiltOne) {
-  const auto data = testing::builtin_load_data(28);
-  env::VectorEnv used(env::FeederSpec{}, data, small_config(), kEnvs, 1);
+  const auto instance =
+      env::make_instance(env::FeederSpec{}, testing::builtin_load_data(28), small_config());
+  env::VectorEnv used(instance, kEnvs, 1);
   (void)run(used, 5, 70);  // a history: several episodes, other hours and setpoints
-  env::VectorEnv fresh(env::FeederSpec{}, data, small_config(), kEnvs, 1);
+  env::VectorEnv fresh(instance, kEnvs, 1);
   const Trace a = run(used, 9, 70), b = run(fresh, 9, 70);
   EXPECT_EQ(a.observations, b.observations);
   EXPECT_EQ(a.rewards, b.rewards);

@@ -24,6 +24,9 @@ namespace gridrl::rl {
 namespace {
 
 std::shared_ptr<const data::LoadData> builtin_data() { return testing::builtin_load_data(28); }
+std::shared_ptr<const env::Instance> instance_of(const TrainSettings& s) {
+  return env::make_instance(env::FeederSpec{}, builtin_data(), s.problem.config);
+}
 
 // Small and fast: 6 agents, 20-step episodes, 256 steps per update on 2 envs, 2 epochs.
 TrainSettings small_settings(PolicyKind kind = PolicyKind::kDecentralized) {
@@ -73,7 +76,7 @@ class TrainerTest : public ::testing::Test {
 
 TEST_F(TrainerTest, TwoIterationSmokeRun) {
   const std::string dir = temp_dir("smoke");
-  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  Trainer t(small_settings(), instance_of(small_settings()), 2);
   t.train(2, dir, /*quiet=*/true);
   ASSERT_EQ(t.history().size(), 2u);
   for (const IterationMetrics& m : t.history()) {
@@ -99,17 +102,17 @@ TEST_F(TrainerTest, TwoIterationSmokeRun) {
 TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
   const std::string full = temp_dir("full"), part = temp_dir("part");
   {
-    Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 1);
+    Trainer t(small_settings(), instance_of(small_settings()), 1);
     t.train(3, full, true);
   }
   {
-    Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+    Trainer t(small_settings(), instance_of(small_settings()), 2);
     t.train(1, part, true);
   }
   {
     // A fresh process would do this: new trainer (different init is overwritten), resume.
     TrainSettings other = small_settings();
-    Trainer t(other, builtin_data(), env::FeederSpec{}, 2);
+    Trainer t(other, instance_of(other), 2);
     t.load_checkpoint(part + "/checkpoint.pt");
     EXPECT_EQ(t.iteration(), 1);
     t.train(3, part, true);
@@ -117,8 +120,8 @@ TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
   EXPECT_EQ(deterministic_rows(read(full + "/metrics.csv")),
             deterministic_rows(read(part + "/metrics.csv")));
   // The networks too, bit for bit.
-  Trainer a(small_settings(), builtin_data(), env::FeederSpec{}, 1);
-  Trainer b(small_settings(), builtin_data(), env::FeederSpec{}, 1);
+  Trainer a(small_settings(), instance_of(small_settings()), 1);
+  Trainer b(small_settings(), instance_of(small_settings()), 1);
   a.load_checkpoint(full + "/checkpoint.pt");
   b.load_checkpoint(part + "/checkpoint.pt");
   EXPECT_TRUE(torch::equal(a.actor().block().flat(), b.actor().block().flat()));
@@ -141,8 +144,8 @@ TEST_F(TrainerTest, AutogradAndClosedFormUpdatesTrainAlike) {
     closed.ppo.reward = c.reward;
     TrainSettings autograd = closed;
     autograd.ppo.autograd_update = true;
-    Trainer a(closed, builtin_data(), env::FeederSpec{}, 1);
-    Trainer b(autograd, builtin_data(), env::FeederSpec{}, 1);
+    Trainer a(closed, instance_of(closed), 1);
+    Trainer b(autograd, instance_of(autograd), 1);
     const IterationMetrics ma = a.run_iteration(), mb = b.run_iteration();
     EXPECT_DOUBLE_EQ(ma.mean_episode_reward, mb.mean_episode_reward);  // same rollout
     EXPECT_NEAR(ma.policy_loss, mb.policy_loss, 1e-4);
@@ -150,7 +153,7 @@ TEST_F(TrainerTest, AutogradAndClosedFormUpdatesTrainAlike) {
     const torch::Tensor da = a.actor().block().flat(), db = b.actor().block().flat();
     EXPECT_LT((da - db).abs().max().item<double>(), 1e-4)
         << policy_kind_name(kind) << " " << reward_mode_name(c.reward);
-    EXPECT_GT((da - Trainer(closed, builtin_data(), env::FeederSpec{}, 1).actor().block().flat())
+    EXPECT_GT((da - Trainer(closed, instance_of(closed), 1).actor().block().flat())
                   .abs()
                   .max()
                   .item<double>(),
@@ -164,16 +167,16 @@ TEST_F(TrainerTest, DeadbandWithPerAgentRewardsResumesExactly) {
   s.ppo.init_log_std = default_init_log_std(PolicyKind::kDeadband);
   const std::string full = temp_dir("deadband-full"), part = temp_dir("deadband-part");
   {
-    Trainer t(s, builtin_data(), env::FeederSpec{}, 1);
+    Trainer t(s, instance_of(s), 1);
     EXPECT_EQ(t.critic().heads(), 6);
     t.train(2, full, true);
   }
   {
-    Trainer t(s, builtin_data(), env::FeederSpec{}, 2);
+    Trainer t(s, instance_of(s), 2);
     t.train(1, part, true);
   }
   {
-    Trainer t(s, builtin_data(), env::FeederSpec{}, 2);
+    Trainer t(s, instance_of(s), 2);
     t.load_checkpoint(part + "/checkpoint.pt");
     t.train(2, part, true);
   }
@@ -195,16 +198,19 @@ TEST_F(TrainerTest, DeadbandWithPerAgentRewardsResumesExactly) {
   EXPECT_EQ(round.ppo.neighbor_weight, 0.25);
   EXPECT_EQ(round.problem.config.hours, env::HourSet::kTest);
   // A global-reward trainer cannot load the per-agent critic.
-  Trainer global(small_settings(PolicyKind::kDeadband), builtin_data(), env::FeederSpec{}, 1);
+  Trainer global(small_settings(PolicyKind::kDeadband),
+                 instance_of(small_settings(PolicyKind::kDeadband)), 1);
   EXPECT_THROW(global.load_checkpoint(full + "/checkpoint.pt"), Error);
 }
 
 TEST_F(TrainerTest, CheckpointRoundTrip) {
   const std::string dir = temp_dir("roundtrip");
-  Trainer t(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  Trainer t(small_settings(PolicyKind::kCentralized),
+            instance_of(small_settings(PolicyKind::kCentralized)), 2);
   t.run_iteration();
   t.save_checkpoint(dir + "/checkpoint.pt");
-  Trainer u(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  Trainer u(small_settings(PolicyKind::kCentralized),
+            instance_of(small_settings(PolicyKind::kCentralized)), 2);
   EXPECT_FALSE(torch::equal(t.critic().block().flat(), u.critic().block().flat()) &&
                u.iteration() == 1);
   u.load_checkpoint(dir + "/checkpoint.pt");
@@ -221,7 +227,7 @@ TEST_F(TrainerTest, CheckpointRoundTrip) {
 
 TEST_F(TrainerTest, CorruptOrMismatchedCheckpointIsAClearError) {
   const std::string dir = temp_dir("corrupt");
-  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  Trainer t(small_settings(), instance_of(small_settings()), 2);
   t.save_checkpoint(dir + "/good.pt");
   const std::string good = read(dir + "/good.pt");
   {
@@ -237,7 +243,8 @@ TEST_F(TrainerTest, CorruptOrMismatchedCheckpointIsAClearError) {
     }
   }
   // Another policy kind on the same agents.
-  Trainer c(small_settings(PolicyKind::kCentralized), builtin_data(), env::FeederSpec{}, 2);
+  Trainer c(small_settings(PolicyKind::kCentralized),
+            instance_of(small_settings(PolicyKind::kCentralized)), 2);
   try {
     c.load_checkpoint(dir + "/good.pt");
     ADD_FAILURE() << "a decentralized checkpoint loaded into a centralized trainer";
@@ -249,7 +256,7 @@ TEST_F(TrainerTest, CorruptOrMismatchedCheckpointIsAClearError) {
 
 TEST_F(TrainerTest, TrainedPolicyEvaluatesDeterministicallyAndChecksAgents) {
   const std::string dir = temp_dir("policy");
-  Trainer t(small_settings(), builtin_data(), env::FeederSpec{}, 2);
+  Trainer t(small_settings(), instance_of(small_settings()), 2);
   t.train(1, dir, true);
   PolicyController policy(dir);
   EXPECT_EQ(policy.load_names().size(), 6u);
@@ -300,8 +307,8 @@ TEST_F(TrainerTest, NeighbourRewardTermTrainsDeterministically) {
   TrainSettings s = small_settings(PolicyKind::kDeadband);
   s.ppo.reward = RewardMode::kLocal;
   s.ppo.neighbor_weight = 0.5;
-  Trainer a(s, builtin_data(), env::FeederSpec{}, 1);
-  Trainer b(s, builtin_data(), env::FeederSpec{}, 2);
+  Trainer a(s, instance_of(s), 1);
+  Trainer b(s, instance_of(s), 2);
   const IterationMetrics ma = a.run_iteration(), mb = b.run_iteration();
   EXPECT_TRUE(std::isfinite(ma.value_loss));
   EXPECT_EQ(ma.value_loss, mb.value_loss);
@@ -309,14 +316,14 @@ TEST_F(TrainerTest, NeighbourRewardTermTrainsDeterministically) {
   // The neighbour term changes what the critic is fitted to, not the rollout.
   TrainSettings own = s;
   own.ppo.neighbor_weight = 0;
-  Trainer c(own, builtin_data(), env::FeederSpec{}, 1);
+  Trainer c(own, instance_of(own), 1);
   const IterationMetrics mc = c.run_iteration();
   EXPECT_EQ(ma.mean_episode_reward, mc.mean_episode_reward);
   EXPECT_NE(ma.value_loss, mc.value_loss);
   // It needs the local reward.
   TrainSettings global = small_settings(PolicyKind::kDeadband);
   global.ppo.neighbor_weight = 0.5;
-  EXPECT_THROW(Trainer(global, builtin_data(), env::FeederSpec{}, 1), Error);
+  EXPECT_THROW(Trainer(global, instance_of(global), 1), Error);
 }
 
 // metrics.csv and evaluate's summary use one definition of each figure (env/step_metrics.h):
@@ -329,7 +336,7 @@ TEST_F(TrainerTest, TrainingAndEvaluationFiguresAgreeOnTheSameEpisode) {
   s.ppo.minibatch_size = s.ppo.steps_per_update;
   s.ppo.init_log_std = -30;  // std 1e-13: the sampled actions are the mean's
   const std::string dir = temp_dir("metrics-agree");
-  Trainer t(s, builtin_data(), env::FeederSpec{}, 1);
+  Trainer t(s, instance_of(s), 1);
   t.train(0, dir, true);  // writes the untrained policy the first rollout acts with
   const IterationMetrics m = t.run_iteration();
 
