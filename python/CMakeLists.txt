@@ -60,8 +60,11 @@ if(GRIDRL_WITH_TORCH)
 endif()
 
 if(GRIDRL_TESTS)
+  # The interpreter the tests run on: Debian's python3, or (scripts/setup) a virtual environment
+  # over it that adds gymnasium, pettingzoo and stable-baselines3 for the peers' checkers.
+  set(GRIDRL_TEST_PYTHON ${Python3_EXECUTABLE} CACHE FILEPATH "Python that runs python/tests")
   add_test(NAME python_tests
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           COMMAND ${GRIDRL_TEST_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_tests PROPERTIES ENVIRONMENT

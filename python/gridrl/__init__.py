@@ -3,6 +3,7 @@
     import gridrl
     c = gridrl.Circuit.from_dss("IEEE13Nodeckt.dss"); c.solve(); c.voltages_pu
     env = gridrl.VectorEnv(num_envs=4, seed=1)          # the built-in feeder
+    single = gridrl.Env(seed=1)                         # a gymnasium.Env: SB3, CleanRL
     obs, info = env.reset(seed=1)                       # obs: (4, n_agents, 2)
     obs, reward, terminated, truncated, info = env.step(actions)
     gridrl.evaluate({"delta": 0.03}, "voltvar-integral", episodes=5)   # gridrl evaluate --json
@@ -13,11 +14,13 @@ See docs/python.md.
 
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .controllers import Baseline
-from .env import VectorEnv
+from .env import ENV_ID, Env, VectorEnv, register
 from .evaluation import evaluate
 from .parallel import GridParallelEnv, parallel_env
 from .policy import Policy
 from .spaces import Box
 
-__all__ = ["Baseline", "Box", "Circuit", "Error", "GridParallelEnv", "Policy", "Regulator", "SolveResult", "VectorEnv",
-           "baseline_names", "evaluate", "parallel_env"]
+__all__ = ["Baseline", "Box", "Circuit", "ENV_ID", "Env", "Error", "GridParallelEnv", "Policy", "Regulator",
+           "SolveResult", "VectorEnv", "baseline_names", "evaluate", "parallel_env"]
+
+register()  # gymnasium.make(gridrl.ENV_ID, ...) when gymnasium is installed

@@ -1,6 +1,8 @@
-"""gridrl.VectorEnv: the PV-control problem (docs/problem.md) as a Gymnasium-style vector env."""
+"""gridrl.VectorEnv and gridrl.Env: the PV-control problem (docs/problem.md) in Gymnasium's
+vector and single-environment conventions."""
 
 import json
+import warnings
 
 import numpy as np
 
@@ -35,6 +37,12 @@ def problem_settings(model=None, loads=None, agents="all", delta=0.03, pv_scale=
                         f"{sorted(known | set(settings))}")
     settings.update(more)
     return settings
+
+
+def warn_ignored_options(options):
+    if options:
+        warnings.warn(f"gridrl environments take no reset options; ignoring {sorted(options)}",
+                      stacklevel=3)
 
 
 class VectorEnv:
@@ -78,9 +86,10 @@ class VectorEnv:
 
     def reset(self, *, seed=None, options=None):
         """seed: environment k restarts at seed + k; None continues each one's stream (the
-        constructor's seed the first time)."""
-        if options:
-            raise ValueError(f"VectorEnv.reset takes no options, got {options!r}")
+        constructor's seed the first time). options: accepted as the APIs require; the problem
+        has no reset options (its settings are the constructor's), so any given are ignored
+        with a warning."""
+        warn_ignored_options(options)
         return self._env.reset(None if seed is None else int(seed))
 
     def step(self, actions):
@@ -103,3 +112,85 @@ class VectorEnv:
             return "gridrl.VectorEnv(<not built>)"
         return (f"gridrl.VectorEnv(num_envs={self.num_envs}, n_agents={self.n_agents}, "
                 f"model={self.settings['model'] or 'builtin'!r})")
+
+
+try:  # pragma: no cover - depends on the machine
+    import gymnasium as _gym
+    _EnvBase = _gym.Env
+except ImportError:  # pragma: no cover
+    _gym = None
+    _EnvBase = object
+
+
+class Env(_EnvBase):
+    """One environment of the problem in Gymnasium's single-environment API (a gymnasium.Env
+    when gymnasium is installed), for Stable-Baselines3, CleanRL and gymnasium.make.
+
+    reset(seed=, options=) -> (obs, info); step(action) -> (obs, reward, terminated, truncated,
+    info) with obs and action arrays of shape (n_agents, 2). The reward is the system reward
+    (the mean of the agents' terms, the paper's); info holds each agent's own in
+    "agent_rewards", and v_pu, p_kw, q_kvar, p_env_kw, violation, hour, powerflow_failed.
+    terminated marks a failed power flow, truncated the end of the episode's steps; after
+    either, reset() before stepping again. Settings as VectorEnv's (model, loads, agents,
+    delta, ...); seed is the first reset's when reset() is given none.
+    """
+
+    metadata = {"render_modes": []}
+    render_mode = None
+
+    def __init__(self, model=None, loads=None, agents="all", seed=1, threads=1, **problem):
+        self._vec = VectorEnv(model=model, loads=loads, agents=agents, num_envs=1, seed=seed,
+                              threads=threads, **problem)
+        self.settings = self._vec.settings
+        self.n_agents = self._vec.n_agents
+        self.agent_names = self._vec.agent_names
+        self.s_kva = self._vec.s_kva
+        self.p_rated_kw = self._vec.p_rated_kw
+        self.observation_space = self._vec.single_observation_space
+        self.action_space = self._vec.single_action_space
+        self._ended = True  # no episode before the first reset
+
+    def reset(self, *, seed=None, options=None):
+        """seed: the episode's draw restarts at seed (as gridrl evaluate's episode seeds); None
+        continues the environment's stream (the constructor's seed the first time)."""
+        if _gym is not None:
+            super().reset(seed=seed)  # Gymnasium's np_random, for code that reads it
+        warn_ignored_options(options)
+        obs, info = self._vec._env.reset(None if seed is None else int(seed))
+        self._ended = False
+        return obs[0], _first(info)
+
+    def step(self, action):
+        if self._ended:
+            raise RuntimeError("the episode has ended (or not begun): call reset() first")
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (self.n_agents, 2):
+            raise ValueError(f"action must have shape ({self.n_agents}, 2), got {action.shape}")
+        obs, reward, terminated, truncated, info = self._vec._env.step(action[None])
+        self._ended = bool(terminated[0] or truncated[0])
+        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), _first(info)
+
+    def close(self):
+        self._vec.close()
+
+    def __repr__(self):
+        if not hasattr(self, "n_agents"):  # the constructor raised
+            return "gridrl.Env(<not built>)"
+        return f"gridrl.Env(n_agents={self.n_agents}, model={self.settings['model'] or 'builtin'!r})"
+
+
+def _first(info):
+    """The vector info's environment 0, without the vector's "_key" masks."""
+    return {k: (v[0].copy() if isinstance(v, np.ndarray) and v.ndim > 1 else
+                v[0].item() if isinstance(v, np.ndarray) else v)
+            for k, v in info.items() if not k.startswith("_")}
+
+
+ENV_ID = "gridrl/PvControl-v0"
+
+
+def register():
+    """Registers ENV_ID with gymnasium (done on import when gymnasium is installed):
+    gymnasium.make("gridrl/PvControl-v0", model=..., loads=..., agents=...)."""
+    if _gym is not None and ENV_ID not in _gym.registry:
+        _gym.register(id=ENV_ID, entry_point="gridrl.env:Env")

@@ -35,3 +35,12 @@ def test_ppo_example_trains_and_evaluates():
     # The three controllers are judged on the same test days.
     for name in ("none", "voltvar-integral", "ppo"):
         assert f"test days  {name}" in out
+
+
+def test_sb3_example_trains_and_evaluates():
+    pytest.importorskip("stable_baselines3",
+                        reason="stable-baselines3 is not installed (scripts/setup)")
+    out = run_example("sb3_ppo.py", "--timesteps", "256", "--n-steps", "128", "--episodes", "1")
+    assert "trained 256 steps" in out
+    for name in ("none", "voltvar-integral", "sb3-ppo"):
+        assert f"test days  {name}" in out
