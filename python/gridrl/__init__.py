@@ -14,13 +14,13 @@ See docs/python.md.
 
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .controllers import Baseline
-from .env import ENV_ID, Env, VectorEnv, register
+from .env import ENV_ID, SETTINGS, Env, VectorEnv, register
 from .evaluation import evaluate
 from .parallel import GridParallelEnv, parallel_env
 from .policy import Policy
 from .spaces import Box
 
 __all__ = ["Baseline", "Box", "Circuit", "ENV_ID", "Env", "Error", "GridParallelEnv", "Policy", "Regulator",
-           "SolveResult", "VectorEnv", "baseline_names", "evaluate", "parallel_env"]
+           "SETTINGS", "SolveResult", "VectorEnv", "baseline_names", "evaluate", "parallel_env"]
 
 register()  # gymnasium.make(gridrl.ENV_ID, ...) when gymnasium is installed

@@ -1,6 +1,7 @@
 """gridrl.VectorEnv and gridrl.Env: the PV-control problem (docs/problem.md) in Gymnasium's
 vector and single-environment conventions."""
 
+import difflib
 import json
 import warnings
 
@@ -16,27 +17,45 @@ except ImportError:  # pragma: no cover - depends on the machine
     _NEXT_STEP = "NextStep"
 
 
-def problem_settings(model=None, loads=None, agents="all", delta=0.03, pv_scale=2.0, mu=0.1,
-                     scenario="paper", q_only=False, episode_steps=100, hours="all",
-                     feeder_seed=1, **more):
-    """The problem's settings as problem/problem.h maps them (policy.json's "problem").
+def _schema():
+    """The problem's settings as the library declares them (problem/problem.h): key -> default."""
+    return {f["key"]: f["default"] for f in json.loads(_core.settings_schema())}
 
-    Any other field of that mapping (dp_max_frac, failure_penalty, tolerance_pu, ...) may be
-    given by name; a misspelt one is an error rather than silently ignored.
+
+SETTINGS = _schema()  # every setting and its default
+
+
+def problem_settings(**given):
+    """The problem's settings as problem/problem.h maps them (policy.json's "problem"): every
+    setting's default (gridrl.SETTINGS), with the given ones in place. None keeps a default; a
+    value takes its default's type; a misspelt name is a TypeError saying which was meant.
     """
-    settings = {"model": model or "", "loads": loads or "", "feeder_seed": int(feeder_seed),
-                "agents": str(agents), "delta": float(delta), "pv_scale": float(pv_scale),
-                "mu": float(mu), "scenario": scenario, "q_only": bool(q_only),
-                "episode_steps": int(episode_steps), "hours": hours}
-    known = {"inverter_ratio", "mu_per_load", "dp_max_frac", "dq_max_frac", "failure_penalty",
-             "settle_regulators", "latitude_deg", "cloud_min", "tolerance_pu", "max_iterations",
-             "load_profiles", "profile_seed"}
-    unknown = sorted(set(more) - known)
+    unknown = sorted(set(given) - set(SETTINGS))
     if unknown:
-        raise TypeError(f"unknown environment setting(s) {unknown}; known: "
-                        f"{sorted(known | set(settings))}")
-    settings.update(more)
+        hints = []
+        for name in unknown:
+            close = difflib.get_close_matches(name, SETTINGS, n=1)
+            hints.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        raise TypeError(f"unknown environment setting(s) {', '.join(hints)}; known: "
+                        f"{sorted(SETTINGS)}")
+    settings = dict(SETTINGS)
+    for key, value in given.items():
+        if value is not None:
+            settings[key] = _typed(key, value, SETTINGS[key])
     return settings
+
+
+def _typed(key, value, default):
+    """value as its default's JSON type (a count stays an int, "agents" a string)."""
+    if isinstance(default, bool):
+        return bool(value)
+    if isinstance(default, int):
+        return int(value)
+    if isinstance(default, float):
+        return float(value)
+    if isinstance(default, str):
+        return str(value)
+    return value  # mu_per_load: a dict
 
 
 def warn_ignored_options(options):

@@ -70,4 +70,7 @@ PYBIND11_MODULE(_core, m) {
   gridrl::python::register_circuit(m);
   gridrl::python::register_vector_env(m);
   gridrl::python::register_evaluate(m);
+  m.def(
+      "settings_schema", [] { return gridrl::problem::settings_schema().dump(); },
+      "The problem's settings as JSON: [{key, default, help, flag}, ...] (problem/problem.h)");
 }

@@ -178,7 +178,7 @@ def test_bad_settings_raise(tmp_path):
         gridrl.VectorEnv(delta=-1)
     with pytest.raises(ValueError, match="num_envs"):
         gridrl.VectorEnv(num_envs=0)
-    with pytest.raises(TypeError, match="unknown environment setting"):
+    with pytest.raises(TypeError, match="unknown environment setting.*did you mean 'pv_scale'"):
         gridrl.VectorEnv(pv_sacle=3)
     with pytest.raises(gridrl.Error, match="inverter-ratio"):
         gridrl.VectorEnv(inverter_ratio=0.9)
@@ -208,3 +208,14 @@ def test_missing_model_file_raises(tmp_path):
     loads = shared_path("data/iowa240/loads/csv/load_index.csv")
     with pytest.raises(gridrl.Error, match="missing.dss"):
         gridrl.VectorEnv(model=str(tmp_path / "missing.dss"), loads=loads)
+
+
+def test_settings_and_defaults_are_the_librarys():
+    """gridrl.SETTINGS is the library's one declaration (problem/problem.h): its defaults are
+    what a VectorEnv built without settings reports, key for key."""
+    built = json.loads(gridrl.VectorEnv()._env.settings_json)
+    for key, value in built.items():
+        assert gridrl.SETTINGS[key] == value, key
+    assert set(gridrl.SETTINGS) - set(built) <= {"load_profiles", "profile_seed"}
+    s = gridrl.env.problem_settings(agents=16, episode_steps=5.0, q_only=1)
+    assert s["agents"] == "16" and s["episode_steps"] == 5 and s["q_only"] is True

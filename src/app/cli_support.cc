@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "common/json_file.h"
+#include "common/strings.h"
 
 namespace gridrl::app {
 namespace {
@@ -73,12 +74,6 @@ bool known_option(const CLI::App* cmd, const std::string& arg) {
     if (name == "-h" || name == "--help") return true;
   }
   return false;
-}
-
-std::string number_text(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
 }
 
 // "(0,0.5)", ">0".
@@ -180,8 +175,19 @@ std::string explain_parse_error(const CLI::App& app, const CLI::ParseError& e, i
   }
   if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && cmd == &app) {
     std::string names;
+    std::vector<std::string> commands;
     for (const CLI::App* sub : app.get_subcommands({})) {
       names += (names.empty() ? "" : ", ") + sub->get_name();
+      commands.push_back(sub->get_name());
+    }
+    // The first word that is no option is what the user meant as the command.
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      if (arg.empty() || arg[0] == '-') continue;
+      std::string text = "unknown command '" + arg + "'";
+      const std::string guess = closest_name(arg, commands);
+      if (!guess.empty()) text += " (did you mean " + guess + "?)";
+      return text + "; the commands are " + names + "; see gridrl --help";
     }
     return "a command is required (" + names + "); see gridrl --help";
   }

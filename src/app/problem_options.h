@@ -9,9 +9,8 @@
 
 namespace gridrl::app {
 
-// Binds --model, --loads, --load-profiles, --profile-seed, --feeder-seed, --agents, --mu, --delta,
-// --pv-scale, --scenario,
-// --hours, --episode-steps and --q-only to `p`; its present values are the defaults shown.
+// Binds every setting of problem::visit_problem that has a flag (--model, --loads, ...,
+// --q-only) to `p`, with its help and range; its present values are the defaults shown.
 void add_problem_options(CLI::App* cmd, problem::ProblemSettings* p);
 
 }  // namespace gridrl::app

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 namespace gridrl {
 
@@ -54,6 +55,12 @@ bool parse_double_strict(std::string_view text, double* value) {
   if (end != s.c_str() + s.size() || !std::isfinite(v)) return false;
   *value = v;
   return true;
+}
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
 }
 
 }  // namespace gridrl

@@ -15,5 +15,7 @@ bool istarts_with(std::string_view text, std::string_view prefix);
 std::vector<std::string> split(std::string_view text, std::string_view delims);
 // Parses a whole string as a double; false when it is not exactly one finite number.
 bool parse_double_strict(std::string_view text, double* value);
+// A number as `std::ostream <<` writes it (6 significant digits: "0.5", "1e-04").
+std::string number_text(double x);
 
 }  // namespace gridrl

@@ -1,7 +1,6 @@
 #include "env/config.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "common/error.h"
 #include "common/strings.h"
@@ -9,28 +8,25 @@
 namespace gridrl::env {
 
 bool EnvConfig::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& why) {
-    *error = why;
-    return false;
-  };
-  if (!(delta > 0 && delta < 0.5)) return fail("delta must be in (0, 0.5) pu");
-  if (!(pv_scale > 0)) return fail("pv-scale (k) must be positive");
-  if (!(inverter_ratio >= 1 && std::isfinite(inverter_ratio))) {
-    std::ostringstream why;
-    why << "inverter-ratio (R = S / p_rated) must be a finite number >= 1 so that the "
-           "inverter's S covers the largest p_env (the PV's rated power), not "
-        << inverter_ratio;
-    return fail(why.str());
-  }
-  if (!(mu >= 0)) return fail("mu must be >= 0");
+  EnvConfig copy = *this;  // visit_config takes a mutable struct
+  std::string why;
+  visit_config(copy, [&why](const Setting& s, const auto& value) {
+    if constexpr (std::is_arithmetic_v<std::decay_t<decltype(value)>>) {
+      if (why.empty() && s.bounded()) {
+        const std::string e = range_error(s, static_cast<double>(value));
+        if (!e.empty()) {
+          why = std::string(s.key) + (s.flag ? std::string(" (") + s.flag + ")" : "") + " " + e +
+                ", not " + number_text(static_cast<double>(value));
+        }
+      }
+    }
+  });
   for (const auto& [name, m] : mu_per_load) {
-    if (!(m >= 0)) return fail("mu for " + name + " must be >= 0");
+    if (why.empty() && !(m >= 0)) why = "mu for " + name + " must be >= 0";
   }
-  if (episode_steps < 1) return fail("episode length must be >= 1 step");
-  if (!(dp_max_frac > 0) || !(dq_max_frac > 0)) return fail("step limits must be positive");
-  if (!(cloud_min >= 0 && cloud_min <= 1)) return fail("cloud_min must be in [0, 1]");
-  if (!(tolerance_pu > 0) || max_iterations < 1) return fail("bad power-flow tolerance/limit");
-  return true;
+  if (why.empty()) return true;
+  *error = why;
+  return false;
 }
 
 double EnvConfig::mu_for(const std::string& load_name) const {

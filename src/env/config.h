@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
+
+#include "common/setting.h"
 
 namespace gridrl::env {
 
@@ -46,9 +49,94 @@ struct EnvConfig {
   int max_iterations = 30;         // power-flow iteration limit per step
   HourSet hours = HourSet::kAll;   // hours episodes are drawn from (train for `gridrl train`)
 
+  // Every field in its range (visit_config), every mu_per_load >= 0; else why not.
   bool IsValid(std::string* error) const;
   double mu_for(const std::string& load_name) const;
 };
+
+// Each field of EnvConfig once: field(Setting, member) in the order --help lists them. The
+// JSON keys (policy.json's "problem"), the CLI options, IsValid's ranges and Python's
+// settings all come from here.
+template <class Field>
+void visit_config(EnvConfig& c, Field&& field) {
+  field(Setting("agents").cli("--agents",
+                              "Inverter buses: all | N (N loads evenly spread over the feeder's "
+                              "loads with data) | load_a,load_b,... | feeder:A (the load index's "
+                              "feeder column)"),
+        c.agents);
+  field(Setting("mu")
+            .cli("--mu", "Weight of the solar-power reward")
+            .at_least(0, "the weight of the solar-power reward"),
+        c.mu);
+  field(Setting("mu_per_load").described("mu of named loads (lower-case name -> weight >= 0)"),
+        c.mu_per_load);
+  field(Setting("delta")
+            .cli("--delta", "Voltages inside 1 +- delta (pu) earn no penalty")
+            .inside(0, 0.5, "the half-width of the voltage band 1 +- delta, pu"),
+        c.delta);
+  field(Setting("pv_scale")
+            .cli("--pv-scale",
+                 "k: p_env ~ U[0, k x load]; the PV's rated power p_rated = k Pmax (Pmax: the "
+                 "load's peak)")
+            .above(0, "k, PV size as a multiple of the load"),
+        c.pv_scale);
+  field(Setting("inverter_ratio")
+            .cli("--inverter-ratio",
+                 "R: inverters sized S = R p_rated (default 1/0.9: S = k Pmax / 0.9); R >= 1 so "
+                 "that S covers the largest p_env")
+            .at_least(1, "R = S / p_rated: S must cover the largest p_env, p_rated")
+            .default_shown_as("1/0.9"),
+        c.inverter_ratio);
+  field(Setting("scenario")
+            .cli("--scenario",
+                 "paper: p_env ~ U[0, k x]; solar: rating x clear-sky irradiance "
+                 "x clouds"),
+        c.scenario);
+  field(Setting("hours").cli("--hours",
+                             "Rows of load data episodes are drawn from: train (4 of every 5 "
+                             "days), test (every 5th day: days 5, 10, ... of the data; data "
+                             "shorter than 5 days: every 5th hour) or all"),
+        c.hours);
+  field(Setting("episode_steps")
+            .cli("--episode-steps", "Steps (10 ms) per episode")
+            .at_least(1, "steps per episode"),
+        c.episode_steps);
+  field(Setting("q_only").cli("--q-only",
+                              "Hold P at MPPT (p_env) and control Q only (learned policies' a_P "
+                              "is ignored)"),
+        c.q_only);
+  field(Setting("dp_max_frac")
+            .described("Largest P setpoint change per step, fraction of S")
+            .above(0, "the largest P change per step, fraction of S"),
+        c.dp_max_frac);
+  field(Setting("dq_max_frac")
+            .described("Largest Q setpoint change per step, fraction of S")
+            .above(0, "the largest Q change per step, fraction of S"),
+        c.dq_max_frac);
+  field(Setting("failure_penalty")
+            .described("Reward of a step whose power flow fails (the episode ends)"),
+        c.failure_penalty);
+  field(Setting("settle_regulators")
+            .described("Resets put the regulators where the pass through the data's rows left "
+                       "them (else the script's own state)"),
+        c.settle_regulators);
+  field(Setting("latitude_deg")
+            .described("Solar mode: the feeder's latitude, degrees")
+            .within(-90, 90, "latitude, degrees"),
+        c.latitude_deg);
+  field(Setting("cloud_min")
+            .described("Solar mode: the cloud factor is drawn from U[cloud_min, 1]")
+            .within(0, 1, "the smallest cloud factor"),
+        c.cloud_min);
+  field(Setting("tolerance_pu")
+            .described("Power-flow tolerance per step, pu")
+            .above(0, "the power-flow tolerance, pu"),
+        c.tolerance_pu);
+  field(Setting("max_iterations")
+            .described("Power-flow iteration limit per step")
+            .at_least(1, "the power-flow iteration limit"),
+        c.max_iterations);
+}
 
 ScenarioMode parse_scenario(const std::string& text);
 HourSet parse_hour_set(const std::string& text);  // all | train | test; throws Error
@@ -58,5 +146,15 @@ const char* hour_set_name(HourSet set);
 std::vector<int> hours_in_set(HourSet set, int rows, double minutes_per_row = 60);
 constexpr int kTestDayPeriod = 5;  // day d is a test day when d % 5 == 4
 const char* scenario_name(ScenarioMode mode);
+
+// The enums' names, for the options that take them.
+inline std::vector<std::string> names_of(ScenarioMode) { return {"paper", "solar"}; }
+inline std::vector<std::string> names_of(HourSet) { return {"train", "test", "all"}; }
+inline const char* name_of(ScenarioMode mode) { return scenario_name(mode); }
+inline const char* name_of(HourSet set) { return hour_set_name(set); }
+inline void parse_name(const std::string& text, ScenarioMode* mode) {
+  *mode = parse_scenario(text);
+}
+inline void parse_name(const std::string& text, HourSet* set) { *set = parse_hour_set(text); }
 
 }  // namespace gridrl::env

@@ -22,33 +22,10 @@ void from_json(const nlohmann::json& j, HourSet& set) {
 namespace gridrl::problem {
 namespace {
 
-// The fields of a problem and their keys (policy.json's "problem" object since version 1).
+// Adapts a (Setting, member) visit to json_fields.h's (key, member) one.
 template <class Field>
-void visit_problem(ProblemSettings& p, Field field) {
-  env::EnvConfig& c = p.config;
-  field("model", p.feeder.script_path);
-  field("loads", p.loads);
-  field("feeder_seed", p.feeder.builtin_seed);
-  field("load_profiles", p.load_profiles);  // absent before synthesized data: read data
-  field("profile_seed", p.profile_seed);
-  field("agents", c.agents);
-  field("mu", c.mu);
-  field("mu_per_load", c.mu_per_load);
-  field("delta", c.delta);
-  field("pv_scale", c.pv_scale);
-  field("inverter_ratio", c.inverter_ratio);  // absent before it was an option: the default
-  field("scenario", c.scenario);
-  field("q_only", c.q_only);
-  field("episode_steps", c.episode_steps);
-  field("dp_max_frac", c.dp_max_frac);
-  field("dq_max_frac", c.dq_max_frac);
-  field("failure_penalty", c.failure_penalty);
-  field("settle_regulators", c.settle_regulators);
-  field("latitude_deg", c.latitude_deg);
-  field("cloud_min", c.cloud_min);
-  field("tolerance_pu", c.tolerance_pu);
-  field("max_iterations", c.max_iterations);
-  field("hours", c.hours);
+auto by_key(Field field) {
+  return [field](const Setting& s, auto& member) { field(s.key, member); };
 }
 
 }  // namespace
@@ -62,7 +39,7 @@ nlohmann::json to_json(const ProblemSettings& p) {
   ProblemSettings resolved = p;
   resolved.load_profiles = profile_source(p);
   nlohmann::json j = nlohmann::json::object();
-  write_fields(&j, resolved, [](ProblemSettings& s, auto f) { visit_problem(s, f); });
+  write_fields(&j, resolved, [](ProblemSettings& s, auto f) { visit_problem(s, by_key(f)); });
   if (resolved.load_profiles.empty()) {
     j.erase("load_profiles");
     j.erase("profile_seed");
@@ -70,8 +47,19 @@ nlohmann::json to_json(const ProblemSettings& p) {
   return j;
 }
 
+nlohmann::json settings_schema() {
+  ProblemSettings defaults;
+  nlohmann::json out = nlohmann::json::array();
+  visit_problem(defaults, [&out](const Setting& s, const auto& value) {
+    nlohmann::json f = {{"key", s.key}, {"default", value}, {"help", s.help}};
+    if (s.flag != nullptr) f["flag"] = s.flag;
+    out.push_back(f);
+  });
+  return out;
+}
+
 ProblemSettings problem_from_json(const nlohmann::json& j, ProblemSettings defaults) {
-  read_fields(j, &defaults, [](ProblemSettings& s, auto f) { visit_problem(s, f); });
+  read_fields(j, &defaults, [](ProblemSettings& s, auto f) { visit_problem(s, by_key(f)); });
   return defaults;
 }
 

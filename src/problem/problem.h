@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/setting.h"
 #include "data/load_data.h"
 #include "data/load_profiles.h"
 #include "env/config.h"
@@ -35,6 +36,41 @@ struct ProblemSettings {
   env::EnvConfig config;           // agents, mu, delta, k, scenario, hours, ...
 };
 
+// Each field of a problem once (common/setting.h): where the feeder and its load data come
+// from, then the environment's settings (env::visit_config). The JSON mapping below, the CLI
+// options (app/problem_options.h) and Python's settings (gridrl.problem_settings) all come
+// from this list; a file from before a field existed reads with its default.
+template <class Field>
+void visit_problem(ProblemSettings& p, Field&& field) {
+  field(Setting("model").cli("--model",
+                             "OpenDSS feeder script (default: the built-in synthetic feeder)"),
+        p.feeder.script_path);
+  field(Setting("loads").cli("--loads",
+                             "Load-index CSV mapping each Load to hourly P (kW) and Q (kvar) "
+                             "files (columns load,P_file,column,Q_file), or `shapes`: each "
+                             "Load's own yearly (else daily) LoadShape of the script, one row "
+                             "per point (./shapes names a file); without it, --model's load "
+                             "data are synthesized (--load-profiles)"),
+        p.loads);
+  field(Setting("load_profiles")
+            .cli("--load-profiles",
+                 "Synthesized load data for --model (without --loads): each enabled Load draws "
+                 "one profile of SOURCE, scaled so that its peak is the Load's kW (Q at its "
+                 "kvar/kW): iowa:INDEX.csv (the index's hourly P series), lv:DIR (DIR's *.txt "
+                 "files, one value per minute) or builtin (the built-in feeder's hourly "
+                 "profiles, of --feeder-seed); default builtin. The mapping is written to "
+                 "profile_map.csv in train's DIR and evaluate's --out DIR"),
+        p.load_profiles);
+  field(Setting("profile_seed")
+            .cli("--profile-seed", "Seed of the loads' profile draw (--load-profiles)"),
+        p.profile_seed);
+  field(Setting("feeder_seed")
+            .cli("--feeder-seed",
+                 "Seed of the built-in feeder (and of --load-profiles builtin's profiles)"),
+        p.feeder.builtin_seed);
+  env::visit_config(p.config, field);
+}
+
 // The profile source the data come from: load_profiles, "builtin" for a script without
 // --loads, or empty when the data are read (--loads, or the built-in feeder's own).
 std::string profile_source(const ProblemSettings& p);
@@ -46,6 +82,10 @@ nlohmann::json to_json(const ProblemSettings& p);
 // The fields `j` has, over `defaults` (a file from before a field existed keeps the default's
 // value). Throws nlohmann::json::exception or Error on a bad value.
 ProblemSettings problem_from_json(const nlohmann::json& j, ProblemSettings defaults = {});
+
+// Every setting of visit_problem with its default (a ProblemSettings{}'s value): a JSON array
+// of {"key", "default", "help", and "flag" when it has one}, for Python's list of settings.
+nlohmann::json settings_schema();
 
 // Checks the settings (Error saying what is wrong): the config's ranges, that the built-in
 // feeder comes without --loads and --load-profiles, and a script with at most one of them.

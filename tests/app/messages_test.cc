@@ -43,6 +43,11 @@ TEST(CliMessages, UnknownOptionSuggestsTheClosest) {
   r = run_cli(d, "evaluate --frobnicate");
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(has(r.err, "unknown option '--frobnicate'; see gridrl evaluate --help")) << r.err;
+  r = run_cli(d, "evlauate --episodes 2");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "unknown command 'evlauate' (did you mean evaluate?)")) << r.err;
+  r = run_cli(d, "-q frobnicate");
+  EXPECT_TRUE(has(r.err, "unknown command 'frobnicate'; the commands are solve, ")) << r.err;
   r = run_cli(d, "evaluate --controller voltvar-integal");
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(has(r.err, "unknown controller 'voltvar-integal' (did you mean voltvar-integral?)"))

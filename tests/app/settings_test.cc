@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 
 #include "cli_run.h"
+#include "problem/problem.h"
 
 namespace {
 
@@ -171,6 +173,60 @@ TEST_F(CliPolicy, ResumeKeepsTheRunsSettingsAndContinuesToItsTarget) {
   EXPECT_TRUE(has(r.err, "--agents 10 selects 10 loads, not the run's 150")) << r.err;
   p = json_file(d_.path("run/policy.json"));
   EXPECT_EQ(p["iteration"], 3);  // the refused resumes trained nothing
+}
+
+}  // namespace
+
+namespace {
+
+// The one declaration of the problem's settings (problem::visit_problem) is what the CLI, the
+// JSON mapping and the validation read: every flagged setting is an option of evaluate and
+// train, every setting a JSON key that round-trips, and an out-of-range value of any bounded
+// setting is refused by the settings' own check with the setting's name.
+TEST(ProblemSettings, EveryDeclaredSettingIsAnOptionAJsonKeyAndChecked) {
+  ScriptDir d;
+  const std::string evaluate_help = run_cli(d, "evaluate --help").out;
+  const std::string train_help = run_cli(d, "train --help").out;
+  const nlohmann::json schema = gridrl::problem::settings_schema();
+  gridrl::problem::ProblemSettings p;
+  p.load_profiles = "builtin";  // so that to_json keeps the synthesized data's two keys
+  const nlohmann::json j = gridrl::problem::to_json(p);
+  int flagged = 0;
+  for (const nlohmann::json& s : schema) {
+    const std::string key = s["key"];
+    EXPECT_TRUE(j.contains(key)) << key;
+    if (key != "load_profiles") {
+      EXPECT_EQ(j.value(key, nlohmann::json()), s["default"]) << key;
+    }
+    if (s.contains("flag")) {
+      ++flagged;
+      const std::string flag = s["flag"];
+      EXPECT_TRUE(has(evaluate_help, flag + " ")) << flag;
+      EXPECT_TRUE(has(train_help, flag + " ")) << flag;
+    }
+  }
+  EXPECT_EQ(j.size(), schema.size()) << "a JSON key without a declaration";
+  EXPECT_GE(flagged, 14);
+  const gridrl::problem::ProblemSettings defaults;
+  EXPECT_EQ(gridrl::problem::to_json(gridrl::problem::problem_from_json(j, defaults)), j);
+
+  gridrl::env::EnvConfig defaults_config;
+  gridrl::env::visit_config(defaults_config, [](const gridrl::Setting& s, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (!s.bounded()) return;
+      const T bad = static_cast<T>(std::isfinite(s.low) ? s.low - 1 : s.high + 1);
+      gridrl::env::EnvConfig c;  // the defaults, this one setting out of range
+      gridrl::env::visit_config(c, [&](const gridrl::Setting& t, auto& v) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, T>) {
+          if (std::string(t.key) == s.key) v = bad;
+        }
+      });
+      std::string why;
+      EXPECT_FALSE(c.IsValid(&why)) << s.key;
+      EXPECT_TRUE(has(why, s.key)) << why;
+    }
+  });
 }
 
 }  // namespace

@@ -1,0 +1,27 @@
+#include "common/setting.h"
+
+#include <sstream>
+
+namespace gridrl {
+
+std::string range_error(const Setting& s, double value) {
+  const bool above_low = s.low_open ? value > s.low : value >= s.low;
+  const bool below_high = s.high_open ? value < s.high : value <= s.high;
+  // An unbounded end still excludes infinity and NaN: every setting is a finite number.
+  if (above_low && below_high && std::isfinite(value)) return "";
+  std::ostringstream why;
+  why << "must be a number";
+  const char* lo = s.low_open ? " < " : " <= ";
+  const char* hi = s.high_open ? " < " : " <= ";
+  if (std::isfinite(s.low) && std::isfinite(s.high)) {
+    why << " with " << s.low << lo << "x" << hi << s.high;
+  } else if (std::isfinite(s.low)) {
+    why << (s.low_open ? " > " : " >= ") << s.low;
+  } else if (std::isfinite(s.high)) {
+    why << (s.high_open ? " < " : " <= ") << s.high;
+  }
+  if (*s.meaning != '\0') why << " (" << s.meaning << ")";
+  return why.str();
+}
+
+}  // namespace gridrl

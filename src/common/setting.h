@@ -1,0 +1,62 @@
+// A setting declared once: its key (in JSON files and as a Python keyword), its command-line
+// flag, its help and the range its value must lie in. A struct of settings lists its fields
+// with one of these each in a `visit` function (env/config.h: visit_config), and the JSON
+// mapping, the CLI options, the validation and Python's list of settings are all made from that
+// one list, so that adding a setting is one line in one place.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+namespace gridrl {
+
+struct Setting {
+  explicit Setting(const char* key_) : key(key_) {}
+
+  const char* key;
+  const char* flag = nullptr;  // "--pv-scale"; null: JSON and Python only
+  const char* help = "";
+  const char* meaning = "";  // for a range error: what the number is, and its unit
+  double low = -HUGE_VAL, high = HUGE_VAL;
+  bool low_open = false, high_open = false;  // open: the bound itself is outside
+  const char* shown_default = nullptr;       // --help's default when the value reads badly
+
+  Setting& cli(const char* f, const char* h) {
+    flag = f;
+    help = h;
+    return *this;
+  }
+  Setting& described(const char* h) {  // help for a setting without a flag
+    help = h;
+    return *this;
+  }
+  Setting& above(double v, const char* what) { return bound(v, true, HUGE_VAL, false, what); }
+  Setting& at_least(double v, const char* what) { return bound(v, false, HUGE_VAL, false, what); }
+  Setting& inside(double lo, double hi, const char* what) { return bound(lo, true, hi, true, what); }
+  Setting& within(double lo, double hi, const char* what) {
+    return bound(lo, false, hi, false, what);
+  }
+  Setting& default_shown_as(const char* text) {
+    shown_default = text;
+    return *this;
+  }
+
+  bool bounded() const { return std::isfinite(low) || std::isfinite(high); }
+
+ private:
+  Setting& bound(double lo, bool lo_open, double hi, bool hi_open, const char* what) {
+    low = lo;
+    low_open = lo_open;
+    high = hi;
+    high_open = hi_open;
+    meaning = what;
+    return *this;
+  }
+};
+
+// "" when `value` lies in the setting's range (never for NaN or an infinity: every setting is
+// a finite number), else why not: "must be a number with 0 < x < 0.5 (the band's half-width,
+// pu)".
+std::string range_error(const Setting& s, double value);
+
+}  // namespace gridrl
