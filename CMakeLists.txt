@@ -107,7 +107,7 @@ gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.c
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
                       gridrl_model gridrl_common)
 gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines.cc
-              src/control/stability.cc src/control/evaluate.cc)
+              src/control/stability.cc src/control/evaluate.cc src/control/comparison.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
 # The oracle (the per-step optimum, docs/oracle.md): linear programs with COIN-OR CLP.
 find_package(PkgConfig REQUIRED)

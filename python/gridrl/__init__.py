@@ -8,6 +8,7 @@
     obs, reward, terminated, truncated, info = env.step(actions)
     gridrl.evaluate({"delta": 0.03}, "voltvar-integral", episodes=5)   # gridrl evaluate --json
     gridrl.evaluate({}, gridrl.Policy("out/run"), episodes=5)   # --controller policy:out/run
+    gridrl.compare({"pv_scale": 4}, ["none", "voltvar-integral", "oracle"])   # gridrl compare
 
 See docs/python.md.
 """
@@ -15,12 +16,12 @@ See docs/python.md.
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .controllers import Baseline
 from .env import ENV_ID, SETTINGS, Env, VectorEnv, register
-from .evaluation import evaluate
+from .evaluation import compare, evaluate
 from .parallel import GridParallelEnv, parallel_env
 from .policy import Policy
 from .spaces import Box
 
 __all__ = ["Baseline", "Box", "Circuit", "ENV_ID", "Env", "Error", "GridParallelEnv", "Policy", "Regulator",
-           "SETTINGS", "SolveResult", "VectorEnv", "baseline_names", "evaluate", "parallel_env"]
+           "SETTINGS", "SolveResult", "VectorEnv", "baseline_names", "compare", "evaluate", "parallel_env"]
 
 register()  # gymnasium.make(gridrl.ENV_ID, ...) when gymnasium is installed

@@ -1,4 +1,5 @@
-"""gridrl.evaluate: `gridrl evaluate --json`'s figures for a controller, from Python."""
+"""gridrl.evaluate and gridrl.compare: `gridrl evaluate --json`'s and `gridrl compare --json`'s
+figures, from Python."""
 
 import json
 
@@ -34,3 +35,26 @@ def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="
         settings = {**saved, **given}
     text = _core.evaluate(json.dumps(settings), controller, int(episodes), int(seed), priority)
     return json.loads(text)
+
+
+def compare(env_kwargs=None, controllers=("none", "voltvar-integral", "voltvar-stable", "oracle"),
+            episodes=10, seed=1, priority="reactive"):
+    """Runs every controller on the same episodes (gridrl.evaluate with the same seed) and judges
+    each against the oracle, as `gridrl compare` does: a list of evaluate's dicts, each with
+    "optimality_gap" ((R_oracle - R) / (R_oracle - R_MPPT): 0 at the optimum, 1 at MPPT) and
+    "energy_vs_oracle" (energy delivered over the oracle's), None where they cannot be had:
+    without "none" and "oracle" among the controllers, or when MPPT is already optimal. The
+    oracle and MPPT are run for the figures when missing from the list, but not returned.
+    """
+    controllers = list(controllers)
+    names = [c if isinstance(c, str) else None for c in controllers]
+    extra = [c for c in ("none", "oracle") if c not in names]
+    results = [evaluate(env_kwargs, c, episodes, seed, priority) for c in controllers + extra]
+    by_name = {n: r for n, r in zip(names + extra, results) if n is not None}
+    oracle, mppt = by_name["oracle"], by_name["none"]
+    for r in results:
+        r["optimality_gap"] = _core.optimality_gap(
+            r["mean_episode_reward"], oracle["mean_episode_reward"], mppt["mean_episode_reward"])
+        r["energy_vs_oracle"] = _core.energy_vs_oracle(
+            r["curtailment_fraction"], oracle["curtailment_fraction"])
+    return results[:len(controllers)]

@@ -12,6 +12,7 @@
 #include "bindings.h"
 #include "common/error.h"
 #include "control/baselines.h"
+#include "control/comparison.h"
 #include "control/stability.h"
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
@@ -114,6 +115,12 @@ void register_evaluate(py::module_& m) {
   m.def("evaluate", &evaluate, py::arg("settings_json"), py::arg("controller"),
         py::arg("episodes") = 10, py::arg("seed") = 1, py::arg("priority") = "reactive");
   m.def("baseline_names", &control::baseline_names);
+  m.def("optimality_gap", &control::optimality_gap, py::arg("reward"), py::arg("oracle_reward"),
+        py::arg("mppt_reward"),
+        "(R_oracle - R) / (R_oracle - R_MPPT); None when MPPT is already optimal");
+  m.def("energy_vs_oracle", &control::energy_vs_oracle, py::arg("curtailment_fraction"),
+        py::arg("oracle_curtailment_fraction"),
+        "Energy delivered over the oracle's; None when the oracle delivered nothing");
 }
 
 }  // namespace gridrl::python

@@ -145,3 +145,24 @@ def test_baseline_setpoints_batched_and_checked():
         gridrl.Baseline("volt-var")
     with pytest.raises(ValueError, match="priority"):
         gridrl.Baseline("voltvar", priority="both")
+
+
+def test_compare_gives_the_clis_gaps(gridrl_cli):
+    """gridrl.compare: every controller on the same episodes, with `gridrl compare --json`'s
+    optimality gap and energy share; MPPT and the oracle run for the figures when not listed."""
+    args = dict(pv_scale=4, delta=0.02, agents=8, episode_steps=20)
+    out = subprocess.run([gridrl_cli, "compare", "--json", "--controllers",
+                          "none,voltvar-integral,oracle", "--episodes", "2", "--pv-scale", "4",
+                          "--delta", "0.02", "--agents", "8", "--episode-steps", "20"],
+                         check=True, capture_output=True, text=True).stdout
+    expected = json.loads(out.strip().splitlines()[-1])["controllers"]
+    got = gridrl.compare(args, ["none", "voltvar-integral", "oracle"], episodes=2)
+    assert [r["controller"] for r in got] == ["none", "voltvar-integral", "oracle"]
+    for e, g in zip(expected, got):
+        assert g["optimality_gap"] == e["optimality_gap"], e["controller"]
+        assert g["energy_vs_oracle"] == e["energy_vs_oracle"]
+        assert g["mean_episode_reward"] == e["mean_episode_reward"]
+    assert got[0]["optimality_gap"] == 1.0 and got[2]["optimality_gap"] == 0.0
+    alone = gridrl.compare(args, ["voltvar-integral"], episodes=2)
+    assert len(alone) == 1 and alone[0]["optimality_gap"] == got[1]["optimality_gap"]
+    assert gridrl._core.optimality_gap(1.0, 2.0, 2.0) is None  # MPPT already optimal

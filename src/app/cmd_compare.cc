@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "common/strings.h"
+#include "control/comparison.h"
 #include "control/evaluate.h"
 
 namespace gridrl::app {
@@ -75,22 +76,16 @@ struct Row {
   std::optional<double> gap, energy;
 };
 
-// (R_oracle - R) / (R_oracle - R_MPPT): 0 at the optimum, 1 where MPPT is. None without both
-// references, or when MPPT is already optimal (nothing to close).
+// The row's figures against the oracle's and MPPT's rows (none without them).
 std::optional<double> optimality_gap(double r, const Row* oracle, const Row* mppt) {
   if (oracle == nullptr || mppt == nullptr) return std::nullopt;
-  const double ro = oracle->result.mean_episode_reward, rm = mppt->result.mean_episode_reward;
-  const double margin = ro - rm;
-  if (!(margin > 1e-9 * std::max(1.0, std::fabs(ro)))) return std::nullopt;
-  return (ro - r) / margin;
+  return control::optimality_gap(r, oracle->result.mean_episode_reward,
+                                 mppt->result.mean_episode_reward);
 }
 
-// Energy delivered over the oracle's: every controller has the same p_env on the same episodes.
 std::optional<double> energy_vs_oracle(const control::EvaluationResult& r, const Row* oracle) {
   if (oracle == nullptr) return std::nullopt;
-  const double delivered = 1.0 - oracle->result.curtailment_fraction;
-  if (!(delivered > 0)) return std::nullopt;
-  return (1.0 - r.curtailment_fraction) / delivered;
+  return control::energy_vs_oracle(r.curtailment_fraction, oracle->result.curtailment_fraction);
 }
 
 nlohmann::json or_null(const std::optional<double>& v) {

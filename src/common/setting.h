@@ -32,7 +32,9 @@ struct Setting {
   }
   Setting& above(double v, const char* what) { return bound(v, true, HUGE_VAL, false, what); }
   Setting& at_least(double v, const char* what) { return bound(v, false, HUGE_VAL, false, what); }
-  Setting& inside(double lo, double hi, const char* what) { return bound(lo, true, hi, true, what); }
+  Setting& inside(double lo, double hi, const char* what) {
+    return bound(lo, true, hi, true, what);
+  }
   Setting& within(double lo, double hi, const char* what) {
     return bound(lo, false, hi, false, what);
   }
