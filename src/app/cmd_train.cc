@@ -12,6 +12,7 @@
 
 #include "app/cli_support.h"
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/problem_options.h"
 #include "app/saved_settings.h"
 #include "common/error.h"
@@ -215,7 +216,14 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
       std::fprintf(stderr, "train: %s\n", trainer.gain_cap_note().c_str());
     }
   }
-  trainer.train(settings.target_iterations, out, quiet);
+  // Ctrl-C: DIR holds the last finished iteration (every file is written atomically).
+  auto note = [&out, &settings](int done) {
+    say_on_interrupt("train: interrupted; " + out + " holds iteration " + std::to_string(done) +
+                     " of " + std::to_string(settings.target_iterations) +
+                     "; continue with: gridrl train --resume " + out);
+  };
+  if (writer) note(trainer.iteration());
+  trainer.train(settings.target_iterations, out, quiet, note);
   if (!quiet) {
     std::fprintf(stderr, "train: wrote %s/metrics.csv, %s/policy.json, %s/checkpoint.pt\n",
                  out.c_str(), out.c_str(), out.c_str());

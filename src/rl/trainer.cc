@@ -173,7 +173,8 @@ void Trainer::write_outputs(const std::string& out_dir) const {
   write_file_atomic(out_dir + "/metrics.csv", metrics_csv());
 }
 
-void Trainer::train(int iterations, const std::string& out_dir, bool quiet) {
+void Trainer::train(int iterations, const std::string& out_dir, bool quiet,
+                    const std::function<void(int)>& saved) {
   const bool writer = comm_.rank() == 0;  // one process writes the run's files and progress
   if (writer) std::filesystem::create_directories(out_dir);
   if (progress_.iteration >= iterations) {
@@ -187,6 +188,7 @@ void Trainer::train(int iterations, const std::string& out_dir, bool quiet) {
   while (progress_.iteration < iterations) {
     const IterationMetrics m = run_iteration();
     if (writer) write_outputs(out_dir);
+    if (writer && saved) saved(progress_.iteration);
     if (quiet || !writer) continue;
     print_progress(m, iterations, seconds(start, Clock::now()) / (progress_.iteration - first));
   }

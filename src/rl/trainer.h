@@ -28,6 +28,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,8 +65,9 @@ class Trainer {
   // One iteration: rollout, GAE, update; returns its metrics (and keeps them).
   IterationMetrics run_iteration();
   // Runs until `iterations` are done, process 0 writing DIR's files after each and, unless
-  // quiet, progress on stderr.
-  void train(int iterations, const std::string& out_dir, bool quiet);
+  // quiet, progress on stderr; `saved(iteration)` runs on process 0 once DIR holds it.
+  void train(int iterations, const std::string& out_dir, bool quiet,
+             const std::function<void(int)>& saved = {});
 
   // The parts, for `bench train`; a distributed run's collection ends with the gather.
   void collect_rollout(std::uint64_t seed_iter);

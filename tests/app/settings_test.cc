@@ -230,3 +230,33 @@ TEST(ProblemSettings, EveryDeclaredSettingIsAnOptionAJsonKeyAndChecked) {
 }
 
 }  // namespace
+
+namespace {
+
+// SIGTERM (as Ctrl-C, or a scheduler's end of job) during train: the run says where it stands
+// and how to continue, exits with 128 + 15, and --resume continues from its last iteration.
+TEST(CliTrain, AnInterruptedRunSaysHowToContinueAndResumes) {
+  ScriptDir d;
+  const std::string gridrl = "'" GRIDRL_BINARY_DIR "/gridrl'";
+  const std::string script = "cd '" + d.str() + "' && (" + gridrl + " train --iterations 500" +
+                             kTiny + "--out run --quiet 2>err.txt & pid=$!; " +
+                             "while [ ! -f run/checkpoint.pt ]; do sleep 0.1; done; " +
+                             "kill -TERM $pid; wait $pid; echo $? > status.txt)";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  EXPECT_EQ(slurp(d.path("status.txt")), "143\n");
+  const std::string err = slurp(d.path("err.txt"));
+  EXPECT_TRUE(has(err, "train: interrupted; run holds iteration ")) << err;
+  EXPECT_TRUE(has(err, " of 500; continue with: gridrl train --resume run")) << err;
+  const int done = json_file(d.path("run/policy.json"))["iteration"];
+  // The note follows each save; a signal in the microseconds between a save and the note's
+  // update finds the note one iteration behind (an understatement: nothing is lost).
+  EXPECT_TRUE(has(err, "holds iteration " + std::to_string(done) + " ") ||
+              has(err, "holds iteration " + std::to_string(done - 1) + " "))
+      << err << done;
+  const CliRun r = gridrl::testing::run_cli(
+      d, "train --resume run --iterations " + std::to_string(done + 1) + " --quiet");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file(d.path("run/policy.json"))["iteration"], done + 1);
+}
+
+}  // namespace
