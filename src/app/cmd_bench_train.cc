@@ -61,7 +61,8 @@ TrainBench run(const rl::TrainSettings& s, int repeats, int threads) {
 
 void register_bench_train(CLI::App& bench, int* exit_code) {
   auto settings = std::make_shared<rl::TrainSettings>();
-  auto policy = std::make_shared<std::string>("decentralized");
+  // The defaults are train's (the default method), so that `bench train` times what `train` runs.
+  auto policy = std::make_shared<std::string>("deadband");
   auto repeats = std::make_shared<int>(3);
   auto threads = std::make_shared<int>(1);
   auto json = std::make_shared<bool>(false);
@@ -82,7 +83,7 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
   cmd->add_option("--num-envs", settings->ppo.num_envs, "Environments")->capture_default_str();
   cmd->add_flag("--autograd-update", settings->ppo.autograd_update,
                 "Time the autograd gradient instead of the closed form");
-  auto reward = std::make_shared<std::string>("global");
+  auto reward = std::make_shared<std::string>("local");
   cmd->add_option("--reward", *reward, "global (one critic head) | local (one head per agent)")
       ->check(CLI::IsMember({"global", "local"}))
       ->capture_default_str();
