@@ -76,67 +76,46 @@ bool known_option(const CLI::App* cmd, const std::string& arg) {
   return false;
 }
 
-// "(0,0.5)", ">0".
-std::string range_text(double low, double high) {
-  if (std::isfinite(low) && std::isfinite(high)) {
-    return "(" + number_text(low) + "," + number_text(high) + ")";
-  }
-  return std::isfinite(low) ? ">" + number_text(low) : "<" + number_text(high);
-}
-
 std::string command_help(const std::string& path) {
   return "see gridrl " + (path.empty() ? std::string() : path + " ") + "--help";
 }
 
 }  // namespace
 
-CLI::Validator whole_at_least(long long low, const std::string& meaning) {
+CLI::Validator range_check(const Setting& s, bool whole) {
+  std::string name = whole ? "INT" : "";  // "(0,0.5)", "[0,1]", ">0", "INT>=1"
+  if (std::isfinite(s.low) && std::isfinite(s.high)) {
+    name += (s.low_open ? "(" : "[") + number_text(s.low) + "," + number_text(s.high) +
+            (s.high_open ? ")" : "]");
+  } else if (std::isfinite(s.low)) {
+    name += (s.low_open ? ">" : ">=") + number_text(s.low);
+  } else if (std::isfinite(s.high)) {
+    name += (s.high_open ? "<" : "<=") + number_text(s.high);
+  }
+  const std::string meaning = s.meaning;  // the validator outlives the caller's strings
   return CLI::Validator(
-      [low, meaning](std::string& text) -> std::string {
+      [s, meaning, whole](std::string& text) -> std::string {
         double v = 0;
-        if (!parse_number(text, &v) || v != std::floor(v) || v < static_cast<double>(low)) {
-          return "must be a whole number >= " + std::to_string(low) + " (" + meaning + "), not " +
-                 (text.empty() ? std::string("empty") : "'" + text + "'");
-        }
-        return std::string();
+        if (!parse_number(text, &v)) v = std::nan("");  // words: out of every range
+        Setting range = s;
+        range.meaning = meaning.c_str();
+        const std::string why = range_error(range, v, whole);
+        if (why.empty()) return why;
+        return why + ", not " + (text.empty() ? std::string("empty") : "'" + text + "'");
       },
-      "INT>=" + std::to_string(low));
+      name);
+}
+
+CLI::Validator whole_at_least(long long low, const std::string& meaning) {
+  return range_check(Setting("").at_least(static_cast<double>(low), meaning.c_str()), true);
 }
 
 CLI::Validator real_between(double low, double high, const std::string& meaning) {
-  return CLI::Validator(
-      [low, high, meaning](std::string& text) -> std::string {
-        double v = 0;
-        if (!parse_number(text, &v) || !(v > low && v < high)) {
-          std::ostringstream s;
-          s << "must be a number";
-          if (std::isfinite(low) && std::isfinite(high)) {
-            s << " with " << low << " < x < " << high;
-          } else if (std::isfinite(low)) {
-            s << " > " << low;
-          } else if (std::isfinite(high)) {
-            s << " < " << high;
-          }
-          s << " (" << meaning << "), not '" << text << "'";
-          return s.str();
-        }
-        return std::string();
-      },
-      range_text(low, high));
+  return range_check(Setting("").inside(low, high, meaning.c_str()), false);
 }
 
 CLI::Validator real_at_least(double low, const std::string& meaning) {
-  return CLI::Validator(
-      [low, meaning](std::string& text) -> std::string {
-        double v = 0;
-        if (!parse_number(text, &v) || !(v >= low)) {
-          std::ostringstream s;
-          s << "must be a number >= " << low << " (" << meaning << "), not '" << text << "'";
-          return s.str();
-        }
-        return std::string();
-      },
-      ">=" + number_text(low));
+  return range_check(Setting("").at_least(low, meaning.c_str()), false);
 }
 
 std::string closest_name(const std::string& word, const std::vector<std::string>& candidates) {

@@ -7,10 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "common/setting.h"
+
 namespace gridrl::app {
 
 // Validators. The message names the option (CLI11 prefixes it) and the meaning, e.g.
-// "--iterations: must be a whole number >= 1 (PPO iterations in total), not 0".
+// "--iterations: must be a whole number >= 1 (PPO iterations in total), not 0": the words of
+// the settings' own check (common/setting.h: range_error).
+// The range of a declared setting (whole: and a whole number).
+CLI::Validator range_check(const Setting& s, bool whole);
 CLI::Validator whole_at_least(long long low, const std::string& meaning);
 // low < x < high (either bound may be infinite).
 CLI::Validator real_between(double low, double high, const std::string& meaning);

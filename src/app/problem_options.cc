@@ -1,40 +1,13 @@
 #include "app/problem_options.h"
 
-#include <cmath>
 #include <cstdint>
 #include <string>
 #include <type_traits>
 
-#include "common/strings.h"
+#include "app/cli_support.h"
 
 namespace gridrl::app {
 namespace {
-
-// The option's validator, from the setting's range: the same words as the settings' own check
-// (EnvConfig::IsValid), the text the user gave after them.
-CLI::Validator range_check(const Setting& s, bool whole) {
-  std::string name = whole ? "INT" : "";
-  if (std::isfinite(s.low) && std::isfinite(s.high)) {  // "(0,0.5)", "[0,1]"
-    name += (s.low_open ? "(" : "[") + number_text(s.low) + "," + number_text(s.high) +
-            (s.high_open ? ")" : "]");
-  } else if (std::isfinite(s.low)) {
-    name += (s.low_open ? ">" : ">=") + number_text(s.low);
-  } else if (std::isfinite(s.high)) {
-    name += (s.high_open ? "<" : "<=") + number_text(s.high);
-  }
-  return CLI::Validator(
-      [s, whole](std::string& text) -> std::string {
-        double v = 0;
-        if (!parse_double_strict(text, &v)) v = std::nan("");  // words, nan, inf: out of range
-        std::string why = range_error(s, v);
-        if (why.empty() && whole && v != static_cast<double>(static_cast<long long>(v))) {
-          why = "must be a whole number";
-        }
-        if (why.empty()) return why;
-        return why + ", not " + (text.empty() ? std::string("empty") : "'" + text + "'");
-      },
-      name);
-}
 
 template <class T>
 void add_setting(CLI::App* cmd, const Setting& s, T& value) {

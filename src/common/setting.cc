@@ -1,16 +1,19 @@
 #include "common/setting.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace gridrl {
 
-std::string range_error(const Setting& s, double value) {
+std::string range_error(const Setting& s, double value, bool whole) {
   const bool above_low = s.low_open ? value > s.low : value >= s.low;
   const bool below_high = s.high_open ? value < s.high : value <= s.high;
   // An unbounded end still excludes infinity and NaN: every setting is a finite number.
-  if (above_low && below_high && std::isfinite(value)) return "";
+  if (above_low && below_high && std::isfinite(value) && (!whole || value == std::floor(value))) {
+    return "";
+  }
   std::ostringstream why;
-  why << "must be a number";
+  why << (whole ? "must be a whole number" : "must be a number");
   const char* lo = s.low_open ? " < " : " <= ";
   const char* hi = s.high_open ? " < " : " <= ";
   if (std::isfinite(s.low) && std::isfinite(s.high)) {

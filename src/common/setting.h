@@ -57,8 +57,8 @@ struct Setting {
 };
 
 // "" when `value` lies in the setting's range (never for NaN or an infinity: every setting is
-// a finite number), else why not: "must be a number with 0 < x < 0.5 (the band's half-width,
-// pu)".
-std::string range_error(const Setting& s, double value);
+// a finite number) and, when `whole`, is a whole number; else why not: "must be a number with
+// 0 < x < 0.5 (the band's half-width, pu)", "must be a whole number >= 1 (steps per episode)".
+std::string range_error(const Setting& s, double value, bool whole = false);
 
 }  // namespace gridrl

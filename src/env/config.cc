@@ -8,12 +8,12 @@
 namespace gridrl::env {
 
 bool EnvConfig::IsValid(std::string* error) const {
-  EnvConfig copy = *this;  // visit_config takes a mutable struct
   std::string why;
-  visit_config(copy, [&why](const Setting& s, const auto& value) {
+  visit_config(*this, [&why](const Setting& s, const auto& value) {
     if constexpr (std::is_arithmetic_v<std::decay_t<decltype(value)>>) {
       if (why.empty() && s.bounded()) {
-        const std::string e = range_error(s, static_cast<double>(value));
+        using T = std::decay_t<decltype(value)>;
+        const std::string e = range_error(s, static_cast<double>(value), std::is_integral_v<T>);
         if (!e.empty()) {
           why = std::string(s.key) + (s.flag ? std::string(" (") + s.flag + ")" : "") + " " + e +
                 ", not " + number_text(static_cast<double>(value));

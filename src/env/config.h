@@ -56,9 +56,10 @@ struct EnvConfig {
 
 // Each field of EnvConfig once: field(Setting, member) in the order --help lists them. The
 // JSON keys (policy.json's "problem"), the CLI options, IsValid's ranges and Python's
-// settings all come from here.
-template <class Field>
-void visit_config(EnvConfig& c, Field&& field) {
+// settings all come from here. Config is EnvConfig or const EnvConfig (members read-only).
+template <class Config, class Field>
+void visit_config(Config& c, Field&& field) {
+  static_assert(std::is_same_v<std::remove_const_t<Config>, EnvConfig>);
   field(Setting("agents").cli("--agents",
                               "Inverter buses: all | N (N loads evenly spread over the feeder's "
                               "loads with data) | load_a,load_b,... | feeder:A (the load index's "

@@ -57,8 +57,6 @@ class PvEnv {
   PvEnv(const FeederSpec& feeder, std::shared_ptr<const data::LoadData> data,
         const EnvConfig& config);
 
-  const std::shared_ptr<const Instance>& instance() const { return instance_; }
-
   int num_agents() const { return static_cast<int>(agents_.size()); }
   int observation_size() const { return 2 * num_agents(); }
   const std::vector<Agent>& agents() const { return agents_; }

@@ -48,7 +48,7 @@ nlohmann::json to_json(const ProblemSettings& p) {
 }
 
 nlohmann::json settings_schema() {
-  ProblemSettings defaults;
+  const ProblemSettings defaults;
   nlohmann::json out = nlohmann::json::array();
   visit_problem(defaults, [&out](const Setting& s, const auto& value) {
     nlohmann::json f = {{"key", s.key}, {"default", value}, {"help", s.help}};

@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 
 #include "common/setting.h"
 #include "data/load_data.h"
@@ -40,8 +41,9 @@ struct ProblemSettings {
 // from, then the environment's settings (env::visit_config). The JSON mapping below, the CLI
 // options (app/problem_options.h) and Python's settings (gridrl.problem_settings) all come
 // from this list; a file from before a field existed reads with its default.
-template <class Field>
-void visit_problem(ProblemSettings& p, Field&& field) {
+template <class Problem, class Field>  // ProblemSettings or const ProblemSettings
+void visit_problem(Problem& p, Field&& field) {
+  static_assert(std::is_same_v<std::remove_const_t<Problem>, ProblemSettings>);
   field(Setting("model").cli("--model",
                              "OpenDSS feeder script (default: the built-in synthetic feeder)"),
         p.feeder.script_path);
