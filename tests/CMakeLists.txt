@@ -6,12 +6,20 @@ file(GLOB_RECURSE GRIDRL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 if(NOT GRIDRL_WITH_TORCH)
   list(FILTER GRIDRL_TEST_SOURCES EXCLUDE REGEX "/rl/")
 endif()
+# The interpreter that runs OpenDSS itself (dss-python) for the time-series comparisons:
+# scripts/setup's virtual environment when it has it, else Debian's python3 (those tests skip).
+if(GRIDRL_TEST_PYTHON)
+  set(GRIDRL_OPENDSS_PYTHON ${GRIDRL_TEST_PYTHON})
+else()
+  set(GRIDRL_OPENDSS_PYTHON /usr/bin/python3)
+endif()
 add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
 target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
 target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(gridrl_tests PRIVATE
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  GRIDRL_OPENDSS_PYTHON="${GRIDRL_OPENDSS_PYTHON}")
 target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_oracle gridrl_env gridrl_problem gridrl_report
                       gridrl_session gridrl_powerflow gridrl_dss gridrl_feeders gridrl_data
                       gridrl_model gridrl_common nlohmann_json::nlohmann_json

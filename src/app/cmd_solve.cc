@@ -1,10 +1,12 @@
 // gridrl solve: run an OpenDSS script (or the built-in feeder) and report the solution.
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "app/cli_support.h"
 #include "app/commands.h"
+#include "app/series_csv.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/controls.h"
@@ -51,6 +53,14 @@ void print_summary(session::Session& s) {
   std::printf("circuit      %s: %zu buses, %d nodes, %zu loads, %zu lines, %zu transformers\n",
               circuit.name.c_str(), net.buses().size(), net.num_nodes(), circuit.loads.size(),
               circuit.lines.size(), circuit.transformers.size());
+  if (circuit.settings.mode != model::SolveMode::kSnapshot) {
+    const powerflow::TimeSeriesSummary& ts = s.last_series();
+    std::printf(
+        "time series  %s: %d step(s) of %g s in the last Solve, %d power-flow iterations; "
+        "clock at hour %d + %g s (figures below: the last step)\n",
+        model::solve_mode_name(circuit.settings.mode), ts.steps, circuit.settings.step_s,
+        ts.total_iterations, circuit.settings.time.hour, circuit.settings.time.sec);
+  }
   std::printf("solution     %s\n", c.last.report().c_str());
   std::printf("controls     %d control iteration(s), %d power-flow iterations in all%s\n",
               c.control_iterations, c.total_iterations,
@@ -98,6 +108,7 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto seed = std::make_shared<std::uint64_t>(1);
   auto tolerance = std::make_shared<double>(0);
   auto commands = std::make_shared<std::vector<std::string>>();
+  auto series = std::make_shared<std::string>();
   cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
   cmd->add_flag("--builtin", *builtin,
                 "Use gridrl's built-in synthetic feeder instead of a script");
@@ -109,6 +120,10 @@ void register_solve(CLI::App& app, int* exit_code) {
                   "After the script, re-solve to this tolerance (pu) with up to 500 iterations, as "
                   "OpenDSS reference answers are computed (e.g. 1e-10)")
       ->check(real_between(0, 0.1, "the convergence tolerance of the re-solve in pu, e.g. 1e-10"));
+  cmd->add_option("--csv-series", *series,
+                  "Write every node's voltage (pu) at every time step (Mode=Daily/Yearly/Duty "
+                  "solves) to FILE as CSV: step,hour,sec,<bus.node>...; a run without time steps "
+                  "writes its final solution as step 0. Written atomically");
   cmd->add_option("-c,--command", *commands,
                   "OpenDSS command to run after the script (repeatable), e.g. "
                   "\"Transformer.reg1.taps=[1 1.05]\"");
@@ -117,6 +132,13 @@ void register_solve(CLI::App& app, int* exit_code) {
       throw Error("solve needs exactly one of SCRIPT or --builtin (see gridrl solve --help)");
     }
     session::Session session;
+    std::unique_ptr<SeriesCsv> series_csv;
+    if (!series->empty()) {
+      series_csv = std::make_unique<SeriesCsv>(*series);
+      session.on_step = [&series_csv](const powerflow::TimeStep& step, powerflow::PowerFlow& pf) {
+        series_csv->add_step(step, pf);
+      };
+    }
     session::load_feeder(&session, session::FeederSpec{*builtin ? "" : *script, *seed});
     for (const std::string& c : *commands) {
       session.interpreter().run_command(c, SourceLocation{"--command", 0});
@@ -135,6 +157,7 @@ void register_solve(CLI::App& app, int* exit_code) {
       return;
     }
     warn_if_implausible(session);
+    if (series_csv) series_csv->finish(session.powerflow(), session.circuit().settings.time);
     if (*csv) {
       print_csv(session);
     } else {

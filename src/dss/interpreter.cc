@@ -1,6 +1,7 @@
 #include "dss/interpreter.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -268,6 +269,121 @@ std::regex batchedit_pattern(const std::string& spec, size_t dot, const SourceLo
   } catch (const std::regex_error&) {
     throw Error(where, "BatchEdit: bad pattern in '" + spec + "'");
   }
+}
+
+// Set Mode=: OpenDSS's names in its order (first prefix match wins, as its enum lookup).
+struct ModeName {
+  const char* name;
+  bool supported;
+  model::SolveMode mode;
+};
+const ModeName kModes[] = {
+    {"snap", true, model::SolveMode::kSnapshot},
+    {"daily", true, model::SolveMode::kDaily},
+    {"yearly", true, model::SolveMode::kYearly},
+    {"m1", false, {}},
+    {"ld1", false, {}},
+    {"peakday", false, {}},
+    {"dutycycle", true, model::SolveMode::kDuty},
+    {"direct", false, {}},
+    {"mf", false, {}},
+    {"faultstudy", false, {}},
+    {"m2", false, {}},
+    {"m3", false, {}},
+    {"ld2", false, {}},
+    {"autoadd", false, {}},
+    {"dynamic", false, {}},
+    {"harmonic", false, {}},
+    {"time", false, {}},
+    {"harmonict", false, {}},
+    {"snapshot", true, model::SolveMode::kSnapshot},
+    {"dynamics", false, {}},
+    {"harmonics", false, {}},
+    {"s", true, model::SolveMode::kSnapshot},
+    {"y", true, model::SolveMode::kYearly},
+    {"h", false, {}},
+    {"t", false, {}},
+    {"f", false, {}},
+};
+
+model::SolveMode parse_solve_mode(const std::string& value, const SourceLocation& where) {
+  const std::string v = to_lower(trim(value));
+  const ModeName* found = nullptr;
+  for (const ModeName& m : kModes)
+    if (v == m.name) found = found == nullptr ? &m : found;
+  for (const ModeName& m : kModes)
+    if (found == nullptr && !v.empty() && istarts_with(m.name, v)) found = &m;
+  if (found == nullptr) throw Error(where, "unknown solution Mode '" + value + "'");
+  if (!found->supported) {
+    throw Error(where, "Mode=" + value +
+                           " is not supported by gridrl (supported: snapshot, "
+                           "daily, yearly, duty; see docs/opendss-support.md)");
+  }
+  return found->mode;
+}
+
+// OpenDSS's TSolutionObj.Set_Mode: the clock restarts, ControlMode returns to the last one
+// set, and each mode has its default step size and number of steps.
+void set_mode(model::SolutionSettings* s, model::SolveMode mode) {
+  s->mode = mode;
+  s->time = model::SolutionTime{};
+  s->control_mode = s->default_control_mode;
+  switch (mode) {
+    case model::SolveMode::kSnapshot:
+      s->number = 1;
+      break;
+    case model::SolveMode::kDaily:
+      s->step_s = 3600;
+      s->number = 24;
+      break;
+    case model::SolveMode::kYearly:
+      s->step_s = 3600;
+      s->number = 8760;
+      break;
+    case model::SolveMode::kDuty:
+      s->step_s = 1;
+      s->control_mode = model::ControlMode::kTime;
+      break;
+  }
+}
+
+// StepSize: seconds, or a number ending in h, m or s (OpenDSS's interpretTimeStepSize).
+double parse_step_size(const Param& p, const SourceLocation& where) {
+  std::string v = trim(p.value);
+  double scale = 1;
+  if (!v.empty() && std::isalpha(static_cast<unsigned char>(v.back()))) {
+    const char unit = static_cast<char>(std::tolower(static_cast<unsigned char>(v.back())));
+    if (unit == 'h') {
+      scale = 3600;
+    } else if (unit == 'm') {
+      scale = 60;
+    } else if (unit != 's') {
+      throw Error(where, "StepSize=" + p.value + ": the unit must be h, m or s");
+    }
+    v.pop_back();
+  }
+  double step = 0;
+  if (!parse_double_strict(trim(v), &step)) {
+    throw Error(where, "StepSize=" + p.value + " is not a number (with an optional h, m or s)");
+  }
+  step *= scale;
+  if (!(step > 0) || !std::isfinite(step)) {
+    throw Error(where, "StepSize=" + p.value + ": the step size must be positive");
+  }
+  return step;
+}
+
+// time=[hour sec] (OpenDSS's Set_Time: the hour rounded, halves to even).
+model::SolutionTime parse_time(const Param& p, const SourceLocation& where) {
+  const std::vector<double> v = to_doubles(p, "time", where);
+  if (v.size() != 2) throw Error(where, "Set time= needs [hour seconds], found '" + p.value + "'");
+  if (!(v[0] >= 0) || !(v[1] >= 0) || v[0] > 1e9 || !std::isfinite(v[1])) {
+    throw Error(where, "Set time=" + p.value + ": hour and seconds must be >= 0");
+  }
+  model::SolutionTime t;
+  t.hour = static_cast<int>(std::nearbyint(v[0]));
+  t.sec = v[1];
+  return t;
 }
 
 }  // namespace
@@ -544,14 +660,8 @@ void Interpreter::cmd_clear() {
 
 void Interpreter::cmd_solve(const std::vector<Param>& params, const SourceLocation& where) {
   require_circuit(where, "Solve");
-  for (size_t k = 1; k < params.size(); ++k) {
-    const std::string n = to_lower(params[k].name);
-    const std::string v = to_lower(params[k].value);
-    if ((n == "mode" || n == "m") && v.rfind("snap", 0) != 0) {
-      throw Error(where,
-                  "Solve mode=" + params[k].value + " is not supported (gridrl solves snapshots)");
-    }
-  }
+  // OpenDSS: "Solve mode=daily number=24" is "Set mode=daily number=24" then Solve.
+  if (params.size() > 1) cmd_set(params, 1, where);
   check_connected(where);
   ++solve_count_;
   if (on_solve) on_solve(circuit_, where);
@@ -732,10 +842,26 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       } else {
         throw Error(where, "unknown ControlMode '" + p.value + "'");
       }
+      // OpenDSS: Set Mode= returns to the last ControlMode the script set.
+      circuit_.settings.default_control_mode = circuit_.settings.control_mode;
     } else if (opt == "mode") {
-      if (to_lower(p.value).rfind("snap", 0) != 0) {
-        throw Error(where, "Set mode=" + p.value + " is not supported (gridrl solves snapshots)");
-      }
+      set_mode(&circuit_.settings, parse_solve_mode(p.value, where));
+    } else if (opt == "stepsize" || opt == "h") {
+      circuit_.settings.step_s = parse_step_size(p, where);
+    } else if (opt == "number") {
+      const int n = to_int(p, opt, where);
+      if (n < 0) throw Error(where, "Set number=" + p.value + ": the number of steps must be >= 0");
+      circuit_.settings.number = n;
+    } else if (opt == "hour") {
+      const int h = to_int(p, opt, where);
+      if (h < 0) throw Error(where, "Set hour=" + p.value + ": the hour must be >= 0");
+      circuit_.settings.time.hour = h;
+    } else if (opt == "sec") {
+      const double t = to_double(p, opt, where);
+      if (!(t >= 0)) throw Error(where, "Set sec=" + p.value + ": the seconds must be >= 0");
+      circuit_.settings.time.sec = t;
+    } else if (opt == "time") {
+      circuit_.settings.time = parse_time(p, where);
     } else if (opt == "loadmult") {
       circuit_.settings.load_mult = to_double(p, opt, where);
     } else if (opt == "algorithm") {

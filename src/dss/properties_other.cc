@@ -325,7 +325,12 @@ const PropertyTable<Load>& load_properties() {
          o.model = m;
        }},
       text_prop<Load>("yearly", &Load::yearly),
-      text_prop<Load>("daily", &Load::daily),
+      {"daily",
+       [](Load& o, const Param& p, PropContext&) {
+         o.daily = to_lower(p.value);
+         // OpenDSS: a load without a yearly shape follows the daily one in yearly runs.
+         if (trim(o.yearly).empty()) o.yearly = o.daily;
+       }},
       text_prop<Load>("duty", &Load::duty),
       no_effect<Load>("growth"),
       conn_prop<Load>(),
@@ -337,7 +342,19 @@ const PropertyTable<Load>& load_properties() {
        }},
       no_effect<Load>("rneut"),
       no_effect<Load>("xneut"),
-      no_effect<Load>("status"),
+      {"status",
+       [](Load& o, const Param& p, PropContext& c) {
+         const std::string v = to_lower(trim(p.value));
+         if (!v.empty() && std::string("variable").rfind(v, 0) == 0)
+           o.status = Load::Status::kVariable;
+         else if (!v.empty() && std::string("fixed").rfind(v, 0) == 0)
+           o.status = Load::Status::kFixed;
+         else if (!v.empty() && std::string("exempt").rfind(v, 0) == 0)
+           o.status = Load::Status::kExempt;
+         else
+           throw Error(c.where, "Load status=" + p.value + " on " + c.element +
+                                    " (expected variable, fixed or exempt)");
+       }},
       no_effect<Load>("class"),
       real_prop<Load>("vminpu", &Load::vminpu),
       real_prop<Load>("vmaxpu", &Load::vmaxpu),
@@ -417,9 +434,9 @@ const PropertyTable<PVSystem>& pvsystem_properties() {
       real_prop<PVSystem>("vmaxpu", &PVSystem::vmaxpu),
       no_effect<PVSystem>("balanced"),
       no_effect<PVSystem>("limitcurrent"),
-      no_effect<PVSystem>("yearly"),
-      no_effect<PVSystem>("daily"),
-      no_effect<PVSystem>("duty"),
+      text_prop<PVSystem>("yearly", &PVSystem::yearly),
+      text_prop<PVSystem>("daily", &PVSystem::daily),
+      text_prop<PVSystem>("duty", &PVSystem::duty),
       no_effect<PVSystem>("tyearly"),
       no_effect<PVSystem>("tdaily"),
       no_effect<PVSystem>("tduty"),
@@ -536,7 +553,10 @@ const PropertyTable<LoadShape>& loadshape_properties() {
       real_prop<LoadShape>("interval", &LoadShape::interval_h),
       {"mult", [](LoadShape& o, const Param& p, PropContext& c) { set_mult(o, p, "mult", c); }},
       {"hour",
-       [](LoadShape& o, const Param& p, PropContext& c) { o.hours = shape_values(p, "hour", c); }},
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         o.hours = shape_values(p, "hour", c);
+         o.interval_h = 0;  // OpenDSS: hour= makes the interval variable
+       }},
       no_effect<LoadShape>("mean"),
       no_effect<LoadShape>("stddev"),
       {"csvfile",

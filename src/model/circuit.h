@@ -76,12 +76,32 @@ struct DeviceRef {
 
 enum class ControlMode { kStatic, kOff, kEvent, kTime };
 
+// OpenDSS's solution modes that gridrl runs (Set Mode=...).
+enum class SolveMode { kSnapshot, kDaily, kYearly, kDuty };
+const char* solve_mode_name(SolveMode mode);  // "snapshot", "daily", ...
+
+// The solution's clock, as OpenDSS's DynaVars: whole hours plus seconds into the hour.
+struct SolutionTime {
+  int hour = 0;                                         // intHour
+  double sec = 0;                                       // t, seconds past `hour`
+  double hours() const { return hour + sec / 3600.0; }  // dblHour
+};
+
 struct SolutionSettings {
   double tolerance = 1e-4;  // max |dV| per unit between iterations
   int max_iterations = 15;
   int max_control_iterations = 10;
   ControlMode control_mode = ControlMode::kStatic;
+  // The last ControlMode the script set: Set Mode= returns to it (Mode=Duty then turns time
+  // control on), as OpenDSS's DefaultControlMode.
+  ControlMode default_control_mode = ControlMode::kStatic;
   double load_mult = 1.0;
+  // Time modes (OpenDSS's defaults: Mode=Daily sets 3600 s x 24, Yearly 3600 s x 8760, Duty
+  // 1 s with the number of steps unchanged; a new circuit starts at 0.001 s x 100).
+  SolveMode mode = SolveMode::kSnapshot;
+  double step_s = 0.001;             // DynaVars.h, seconds per step (Set StepSize / h)
+  int number = 100;                  // steps per Solve (Set Number)
+  SolutionTime time;                 // advanced by h before each step
   std::string algorithm = "normal";  // "normal" (fixed point) or "newton"
 };
 

@@ -182,7 +182,12 @@ struct Load : ShuntDevice {
   double vminpu = 0.95, vmaxpu = 1.05, vlowpu = 0.5;
   double cvr_watts = 1, cvr_vars = 2;
   std::vector<double> zipv;
+  // Shape names. Setting daily while yearly is unset also sets yearly (OpenDSS's yearly
+  // shape defaults to the daily one named first).
   std::string yearly, daily, duty;
+  // OpenDSS's status: fixed loads ignore shapes and LoadMult; exempt ones ignore LoadMult in
+  // daily and duty runs. Applied in the time modes only.
+  enum class Status { kVariable, kFixed, kExempt } status = Status::kVariable;
   double pct_mean = 50, pct_std = 10;
 };
 
@@ -204,6 +209,7 @@ struct PVSystem : ShuntDevice {
   double pct_cutin = 20, pct_cutout = 20;
   double vminpu = 0.9, vmaxpu = 1.1;
   int model = 1;
+  std::string yearly, daily, duty;  // shape names (time modes refuse them: not applied yet)
 };
 
 struct RegControl : ElementCommon {
@@ -240,6 +246,25 @@ struct LoadShape : ElementCommon {
   std::string mult_source;  // the data file mult was read from; empty for inline values
   bool use_actual = false;  // mult (and qmult) are kW (kvar), not multipliers of the load's
 };
+
+// A shape's (P, Q) factor at `hour`, as OpenDSS's TLoadShapeObj.GetMultAtHour:
+// - no points: (1, 1); one point: that point;
+// - fixed interval: point round(hour / interval) (halves to even), 1-based, wrapping around
+//   (index mod npts, 0 meaning the last point): the value is held, never interpolated;
+// - variable interval (hour=): hour wraps modulo the last point's hour; a point within 1e-5 h
+//   is taken as is, between two points the value is interpolated linearly (before the first
+//   point, where OpenDSS reads outside its array, the first point is taken);
+// Q is qmult where given, else mult (0 for useactual shapes).
+struct ShapeFactor {
+  double p = 1, q = 1;
+};
+ShapeFactor shape_factor_at(const LoadShape& shape, double hour);
+// The number of points a time solution uses: npts when given (the first npts values), else
+// the number of mult values.
+size_t shape_points(const LoadShape& shape);
+// Throws Error at the shape's definition when it cannot be used in a time solution: no mult,
+// fewer mult (qmult, hour) values than npts, hours not increasing, non-finite values.
+void check_shape_for_time(const LoadShape& shape);
 
 // Classes parsed for completeness that do not change a snapshot power flow.
 struct PassiveElement : ElementCommon {

@@ -15,10 +15,23 @@ Session::Session() {
   interpreter_.on_solve = [this](model::Circuit&, const SourceLocation& where) {
     try {
       const ControlSummary& s = solve();
+      const model::SolutionSettings& set = circuit().settings;
+      if (!s.last.converged() && set.mode != model::SolveMode::kSnapshot) {
+        throw Error(where, std::string("Solve: ") + model::solve_mode_name(set.mode) + " step " +
+                               std::to_string(series_.steps + 1) + " of " +
+                               std::to_string(set.number) + " (hour " +
+                               std::to_string(set.time.hour) + ", " + std::to_string(set.time.sec) +
+                               " s) did not converge: " + s.last.report());
+      }
       if (!s.last.converged()) {
         throw Error(where, "Solve: the power flow did not converge: " + s.last.report());
       }
-      if (!s.controls_settled) {
+      if (series_.unsettled_steps > 0 && set.mode != model::SolveMode::kSnapshot) {
+        log::warn(where.str() + ": controls did not settle within MaxControlIter=" +
+                  std::to_string(set.max_control_iterations) + " in " +
+                  std::to_string(series_.unsettled_steps) + " of " + std::to_string(series_.steps) +
+                  " steps");
+      } else if (!s.controls_settled) {
         log::warn(where.str() + ": controls did not settle within MaxControlIter=" +
                   std::to_string(circuit().settings.max_control_iterations));
       }
@@ -60,11 +73,24 @@ void Session::rebuild_if_needed() {
   if (!interpreter_.has_circuit()) throw Error("no circuit: the script has no 'New Circuit'");
   pf_ = std::make_unique<PowerFlow>(circuit());
   built_revision_ = circuit().revision;
+  shaped_ = false;
 }
 
 const ControlSummary& Session::solve() {
   rebuild_if_needed();
-  last_ = solve_with_controls(pf_.get(), options());
+  if (circuit().settings.mode == model::SolveMode::kSnapshot) {
+    if (shaped_) powerflow::LoadSchedule::apply_snapshot(pf_.get());
+    shaped_ = false;
+    last_ = solve_with_controls(pf_.get(), options());
+  } else {
+    shaped_ = true;
+    PowerFlow& pf = *pf_;
+    series_ = powerflow::solve_time_series(pf_.get(), options(),
+                                           [this, &pf](const powerflow::TimeStep& step) {
+                                             if (on_step) on_step(step, pf);
+                                           });
+    last_ = series_.last;
+  }
   solved_ = true;
   return last_;
 }

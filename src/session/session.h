@@ -4,12 +4,14 @@
 // which know nothing of each other.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "dss/interpreter.h"
 #include "powerflow/controls.h"
 #include "powerflow/solver.h"
+#include "powerflow/time_modes.h"
 
 namespace gridrl::session {
 
@@ -26,7 +28,12 @@ class Session {
   // Runs a script file (as Compile). Throws Error on bad input or a failed solve.
   void run_file(const std::string& path);
   void run_text(const std::string& text, const std::string& origin, const std::string& directory);
-  // Solves now (building the power flow if the circuit changed), controls included.
+  // Called after every step of a daily/yearly/duty Solve, with the power flow at that step.
+  std::function<void(const powerflow::TimeStep&, PowerFlow&)> on_step;
+
+  // Solves now (building the power flow if the circuit changed), controls included: a
+  // snapshot, or in Mode=Daily/Yearly/Duty `number` time steps (powerflow/time_modes.h), whose
+  // last step is returned.
   const ControlSummary& solve();
   // Solves if the script never did; computes voltage bases first if it never did.
   void ensure_solved();
@@ -36,6 +43,8 @@ class Session {
   PowerFlow& powerflow();
   bool solved() const { return solved_; }
   const ControlSummary& last() const { return last_; }
+  // The last time-mode Solve (steps 0 before any).
+  const powerflow::TimeSeriesSummary& last_series() const { return series_; }
   SolveOptions options() const;
 
  private:
@@ -46,7 +55,9 @@ class Session {
   std::unique_ptr<PowerFlow> pf_;
   int built_revision_ = -1;
   bool solved_ = false;
+  bool shaped_ = false;  // injections hold a time step's powers, not the snapshot's
   ControlSummary last_;
+  powerflow::TimeSeriesSummary series_;
 };
 
 }  // namespace gridrl::session

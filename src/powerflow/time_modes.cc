@@ -1,0 +1,156 @@
+#include "powerflow/time_modes.h"
+
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+#include "common/strings.h"
+
+namespace gridrl::powerflow {
+namespace {
+
+using model::Load;
+using model::SolveMode;
+
+const std::string& shape_name(const Load& load, SolveMode mode) {
+  switch (mode) {
+    case SolveMode::kYearly:
+      return load.yearly;
+    case SolveMode::kDuty:
+      return trim(load.duty).empty() ? load.daily : load.duty;
+    case SolveMode::kDaily:
+    case SolveMode::kSnapshot:
+      break;
+  }
+  return load.daily;
+}
+
+const model::LoadShape* find_shape(const model::Circuit& c, const std::string& name,
+                                   const std::string& element, const SourceLocation& where) {
+  const std::string n = to_lower(trim(name));
+  if (n.empty()) return nullptr;
+  const model::LoadShape* shape = c.loadshapes.find(n);
+  if (shape == nullptr) {
+    throw Error(where,
+                element + " follows LoadShape '" + n + "', which the script does not define");
+  }
+  model::check_shape_for_time(*shape);
+  return shape;
+}
+
+// PV shapes (irradiance, temperature) are not applied: a PVSystem naming one for the mode
+// would silently keep its snapshot output, so it is refused.
+void refuse_pv_shapes(const model::Circuit& c, SolveMode mode) {
+  for (const model::PVSystem& pv : c.pvsystems.items()) {
+    if (!pv.enabled) continue;
+    const std::string& name = mode == SolveMode::kYearly                           ? pv.yearly
+                              : mode == SolveMode::kDuty && !trim(pv.duty).empty() ? pv.duty
+                                                                                   : pv.daily;
+    if (trim(name).empty()) continue;
+    throw Error(pv.defined_at, "PVSystem." + pv.name + " follows LoadShape '" + name + "' in a " +
+                                   model::solve_mode_name(mode) +
+                                   " solution: PVSystem shapes are not supported by gridrl yet "
+                                   "(see docs/opendss-support.md)");
+  }
+}
+
+// Q of a useactual point without a non-zero qmult: P at the load's given pf, else 0.
+double actual_q_from_pf(const Load& load, double p_kw) {
+  if (!load.pf_given || load.pf == 1.0) return 0.0;
+  const double q = p_kw * std::sqrt(1.0 / (load.pf * load.pf) - 1.0);
+  return load.pf < 0 ? -q : q;
+}
+
+void advance(model::SolutionTime* time, double step_s) {
+  time->sec += step_s;
+  while (time->sec >= 3600.0) {
+    ++time->hour;
+    time->sec -= 3600.0;
+  }
+}
+
+}  // namespace
+
+LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode_(mode) {
+  refuse_pv_shapes(circuit, mode);
+  const std::vector<Load>& loads = circuit.loads.items();
+  for (size_t i = 0; i < loads.size(); ++i) {
+    const Load& load = loads[i];
+    if (!load.enabled) continue;
+    Entry e;
+    e.load = i;
+    if (load.status != Load::Status::kFixed) {
+      e.shape = find_shape(circuit, shape_name(load, mode), "Load." + load.name, load.defined_at);
+    }
+    entries_.push_back(e);
+  }
+}
+
+void LoadSchedule::apply(PowerFlow* pf, double hour) const {
+  const model::Circuit& c = pf->circuit();
+  const double load_mult = c.settings.load_mult;
+  for (const Entry& e : entries_) {
+    const int k = pf->load_injection(e.load);
+    if (k < 0) continue;
+    const Load& load = c.loads.items()[e.load];
+    double kw = 0, kvar = 0;
+    model::load_kw_kvar(load, &kw, &kvar);
+    if (load.status == Load::Status::kFixed) {
+      pf->set_injection_power(k, kw, kvar);
+      continue;
+    }
+    const model::ShapeFactor f =
+        e.shape != nullptr ? model::shape_factor_at(*e.shape, hour) : model::ShapeFactor{};
+    if (e.shape != nullptr && e.shape->use_actual) {
+      pf->set_injection_power(k, f.p, f.q != 0 ? f.q : actual_q_from_pf(load, f.p));
+      continue;
+    }
+    const bool exempt = load.status == Load::Status::kExempt && mode_ != SolveMode::kYearly;
+    const double factor = exempt ? 1.0 : load_mult;
+    pf->set_injection_power(k, kw * factor * f.p, kvar * factor * f.q);
+  }
+}
+
+void LoadSchedule::apply_snapshot(PowerFlow* pf) {
+  const model::Circuit& c = pf->circuit();
+  const double load_mult = c.settings.load_mult;
+  for (size_t i = 0; i < c.loads.size(); ++i) {
+    const int k = pf->load_injection(i);
+    if (k < 0) continue;
+    double kw = 0, kvar = 0;
+    model::load_kw_kvar(c.loads.items()[i], &kw, &kvar);
+    pf->set_injection_power(k, kw * load_mult, kvar * load_mult);
+  }
+}
+
+TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
+                                    const StepObserver& on_step) {
+  model::Circuit& c = pf->circuit();
+  model::SolutionSettings& s = c.settings;
+  if (s.mode == SolveMode::kSnapshot) throw Error("solve_time_series: the mode is snapshot");
+  if (s.control_mode == model::ControlMode::kTime || s.control_mode == model::ControlMode::kEvent) {
+    throw Error(std::string("ControlMode=") +
+                (s.control_mode == model::ControlMode::kTime ? "Time" : "Event") + " in a " +
+                model::solve_mode_name(s.mode) +
+                " solution is not supported (Set Mode=Duty turns it on, as in OpenDSS; add "
+                "'Set ControlMode=Static' after the mode)");
+  }
+  if (!(s.step_s > 0)) throw Error("the step size must be positive");
+  const LoadSchedule schedule(c, s.mode);
+  TimeSeriesSummary summary;
+  // Number=0 solves nothing, which is no failure.
+  if (s.number == 0) summary.last.last.status = SolveStatus::kConverged;
+  for (int n = 1; n <= s.number; ++n) {
+    advance(&s.time, s.step_s);
+    schedule.apply(pf, s.time.hours());
+    summary.last = solve_with_controls(pf, options);
+    summary.total_iterations += summary.last.total_iterations;
+    if (!summary.last.last.converged()) return summary;
+    ++summary.steps;
+    if (!summary.last.controls_settled) ++summary.unsettled_steps;
+    if (on_step) on_step(TimeStep{n, s.time, &summary.last});
+  }
+  return summary;
+}
+
+}  // namespace gridrl::powerflow

@@ -1,0 +1,74 @@
+// OpenDSS's daily, yearly and duty solution modes: one Solve runs `number` steps, each the
+// snapshot solve with static controls (solve_with_controls) at a later time. As dss_capi's
+// TSolutionAlgs.SolveDaily/SolveYearly/SolveDuty, every step first advances the clock by the
+// step size (TSolutionObj.IncrementTime: t += h, whole hours carried into the hour count), then
+// gives every Load the power of its shape at that time (TLoadObj.SetNominalLoad), then solves
+// from the previous step's voltages; taps and capacitor states carry over between steps.
+//
+//   circuit.settings.mode = model::SolveMode::kDaily;  // as Set Mode=Daily (3600 s x 24)
+//   TimeSeriesSummary s = solve_time_series(&pf, options, [&](const TimeStep& step) {
+//     ... pf.voltages() is the solution at step.time ...
+//   });
+//
+// Load power at a step (kW, kvar the load's own after its kW/pf/kvar rules; f = the shape's
+// factor at the step's hour, model::shape_factor_at):
+//   daily:  shape = daily;                   P = kW x LoadMult x f.p, Q = kvar x LoadMult x f.q
+//   yearly: shape = yearly (else the daily one named first)
+//   duty:   shape = duty, else daily
+// A load without a shape for the mode takes f = (1, 1). status=fixed loads draw kW, kvar (no
+// shape, no LoadMult); status=exempt loads skip LoadMult in daily and duty runs (not yearly,
+// as OpenDSS). useactual shapes give P = f.p kW and Q = f.q kvar when non-zero, else P at the
+// load's given pf (else 0), LoadMult not applied.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "powerflow/controls.h"
+#include "powerflow/solver.h"
+
+namespace gridrl::powerflow {
+
+struct TimeStep {
+  int step = 0;                              // 1..number within this Solve
+  model::SolutionTime time;                  // the clock at this step (after the increment)
+  const ControlSummary* controls = nullptr;  // this step's solve
+};
+using StepObserver = std::function<void(const TimeStep&)>;
+
+struct TimeSeriesSummary {
+  int steps = 0;             // steps solved (number, unless one failed to converge)
+  int total_iterations = 0;  // power-flow iterations over all steps
+  int unsettled_steps = 0;   // steps whose controls hit MaxControlIter
+  ControlSummary last;       // the last step's solve (not converged: the run stopped there)
+};
+
+// The per-load power rule above, resolved once per run: which shape each enabled load follows
+// in `mode`. Throws Error (at the element's or the shape's definition) for a shape name that
+// names no LoadShape, a shape unusable in time (model::check_shape_for_time), or a PVSystem
+// that names a shape for the mode (PV shapes are not applied: refused, not ignored).
+class LoadSchedule {
+ public:
+  LoadSchedule(const model::Circuit& circuit, model::SolveMode mode);
+  // Sets every load injection of `pf` to its power at `hour` (LoadMult read from the circuit).
+  void apply(PowerFlow* pf, double hour) const;
+  // Back to the snapshot powers (kW, kvar x LoadMult), as PowerFlow's constructor set them.
+  static void apply_snapshot(PowerFlow* pf);
+
+ private:
+  struct Entry {
+    size_t load = 0;
+    const model::LoadShape* shape = nullptr;  // nullptr: factor (1, 1)
+  };
+  model::SolveMode mode_;
+  std::vector<Entry> entries_;
+};
+
+// Runs circuit.settings.number steps of circuit.settings.mode (not snapshot), advancing
+// circuit.settings.time; calls on_step after each converged step. Throws Error for
+// ControlMode=Time/Event (not supported), a non-positive step size and the LoadSchedule's
+// errors; a step that does not converge ends the run (summary.last says so).
+[[nodiscard]] TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
+                                                  const StepObserver& on_step);
+
+}  // namespace gridrl::powerflow
