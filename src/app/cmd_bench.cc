@@ -316,7 +316,8 @@ void register_bench(CLI::App& app, int* exit_code) {
   auto* bench = app.add_subcommand("bench", "Time gridrl's hot paths (see docs/benchmarks.md)");
   bench->require_subcommand(1);
   register_bench_powerflow(*bench, exit_code);
-  register_bench_env(*bench, exit_code);  // src/app/cmd_bench_env.cc
+  register_bench_env(*bench, exit_code);   // src/app/cmd_bench_env.cc
+  register_bench_qsts(*bench, exit_code);  // src/app/cmd_bench_qsts.cc
 #if GRIDRL_WITH_TORCH
   register_bench_train(*bench, exit_code);  // src/app/cmd_bench_train.cc
 #endif

@@ -45,6 +45,18 @@ void warn_if_implausible(session::Session& s) {
   }
 }
 
+// Tap changes per RegControl and steps switched per Capacitor over the last time-mode Solve.
+void print_operations(const model::Circuit& circuit, const powerflow::TimeSeriesSummary& ts) {
+  for (size_t k = 0; k < ts.tap_operations.size(); ++k) {
+    std::printf("operations   RegControl.%s: %d tap change(s)\n",
+                circuit.regcontrols.items()[k].name.c_str(), ts.tap_operations[k]);
+  }
+  for (size_t k = 0; k < ts.capacitor_switchings.size(); ++k) {
+    std::printf("operations   Capacitor.%s: %d step(s) switched\n",
+                circuit.capacitors.items()[k].name.c_str(), ts.capacitor_switchings[k]);
+  }
+}
+
 void print_summary(session::Session& s) {
   powerflow::PowerFlow& pf = s.powerflow();
   const powerflow::Network& net = pf.network();
@@ -60,6 +72,7 @@ void print_summary(session::Session& s) {
         "clock at hour %d + %g s (figures below: the last step)\n",
         model::solve_mode_name(circuit.settings.mode), ts.steps, circuit.settings.step_s,
         ts.total_iterations, circuit.settings.time.hour, circuit.settings.time.sec);
+    print_operations(circuit, ts);
   }
   std::printf("solution     %s\n", c.last.report().c_str());
   std::printf("controls     %d control iteration(s), %d power-flow iterations in all%s\n",

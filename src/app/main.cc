@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
 #endif
   gridrl::app::register_report(app, &exit_code);
   gridrl::app::register_sweep(app, &exit_code);
+  gridrl::app::register_shapes(app, &exit_code);
   gridrl::app::register_bench(app, &exit_code);
   app.parse_complete_callback([&] {
     gridrl::log::set_level(verbose

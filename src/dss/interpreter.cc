@@ -837,8 +837,11 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
         circuit_.settings.control_mode = model::ControlMode::kStatic;
       else if (v == "off")
         circuit_.settings.control_mode = model::ControlMode::kOff;
-      else if (v.rfind("ev", 0) == 0 || v.rfind("time", 0) == 0) {
-        throw Error(where, "ControlMode=" + p.value + " is not supported (use static or off)");
+      else if (v.rfind("time", 0) == 0)
+        circuit_.settings.control_mode = model::ControlMode::kTime;
+      else if (v.rfind("ev", 0) == 0) {
+        throw Error(where,
+                    "ControlMode=" + p.value + " is not supported (use static, time or off)");
       } else {
         throw Error(where, "unknown ControlMode '" + p.value + "'");
       }

@@ -219,6 +219,7 @@ struct RegControl : ElementCommon {
   double ctprim = 300, r = 0, x = 0;
   std::string bus;  // remote regulated bus, optional
   double delay_s = 15, tap_delay_s = 2;
+  bool inverse_time = false;  // delay / min(10, 2 |vreg - v| / band) in time mode
   int max_tap_change = 16;
   double vlimit = 0;
   int pt_phase = 1;  // 1..n, or -1 = max, -2 = min
@@ -234,6 +235,7 @@ struct CapControl : ElementCommon {
   double ptratio = 60, ctratio = 60;
   double on_setting = 300, off_setting = 200;
   double delay_s = 15, delay_off_s = 15;
+  double dead_time_s = 300;  // time mode: no switching in sooner than this after an opening
   bool volt_override = false;
   double vmax = 126, vmin = 115;
   int pt_phase = 1, ct_phase = 1;

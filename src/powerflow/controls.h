@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "powerflow/control_devices.h"
 #include "powerflow/solver.h"
 
 namespace gridrl::powerflow {
@@ -21,11 +22,5 @@ struct ControlSummary {
 // Solves and runs the static control loop (controls off when the circuit says
 // ControlMode=OFF). Taps and capacitor states are written back into the circuit.
 [[nodiscard]] ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options);
-
-// The voltage RegControl `k` sees (120 V scale, after line-drop compensation).
-double regulator_sensed_voltage(const PowerFlow& pf, size_t k);
-
-// Tap position of a regulated winding in steps from the centre of its range.
-int tap_position(const model::Transformer& t, int winding);
 
 }  // namespace gridrl::powerflow

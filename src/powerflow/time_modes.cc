@@ -61,6 +61,35 @@ double actual_q_from_pf(const Load& load, double p_kw) {
   return load.pf < 0 ? -q : q;
 }
 
+// Where every regulated tap and every capacitor stands, for counting operations.
+struct DeviceState {
+  std::vector<int> taps, capacitor_steps;
+};
+DeviceState device_state(const model::Circuit& c) {
+  DeviceState d;
+  for (const model::RegControl& rc : c.regcontrols.items()) {
+    const model::Transformer* t = c.transformers.find(rc.transformer);
+    d.taps.push_back(
+        t == nullptr ? 0
+                     : tap_position(*t, (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1));
+  }
+  for (const model::Capacitor& cap : c.capacitors.items()) {
+    d.capacitor_steps.push_back(capacitor_steps_in(cap));
+  }
+  return d;
+}
+
+void count_operations(const DeviceState& before, const DeviceState& after,
+                      TimeSeriesSummary* summary) {
+  for (size_t k = 0; k < after.taps.size(); ++k) {
+    summary->tap_operations[k] += std::abs(after.taps[k] - before.taps[k]);
+  }
+  for (size_t k = 0; k < after.capacitor_steps.size(); ++k) {
+    summary->capacitor_switchings[k] +=
+        std::abs(after.capacitor_steps[k] - before.capacitor_steps[k]);
+  }
+}
+
 void advance(model::SolutionTime* time, double step_s) {
   time->sec += step_s;
   while (time->sec >= 3600.0) {
@@ -124,28 +153,36 @@ void LoadSchedule::apply_snapshot(PowerFlow* pf) {
 }
 
 TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
-                                    const StepObserver& on_step) {
+                                    TimeControls* time_controls, const StepObserver& on_step) {
   model::Circuit& c = pf->circuit();
   model::SolutionSettings& s = c.settings;
   if (s.mode == SolveMode::kSnapshot) throw Error("solve_time_series: the mode is snapshot");
-  if (s.control_mode == model::ControlMode::kTime || s.control_mode == model::ControlMode::kEvent) {
-    throw Error(std::string("ControlMode=") +
-                (s.control_mode == model::ControlMode::kTime ? "Time" : "Event") + " in a " +
-                model::solve_mode_name(s.mode) +
-                " solution is not supported (Set Mode=Duty turns it on, as in OpenDSS; add "
-                "'Set ControlMode=Static' after the mode)");
+  if (s.control_mode == model::ControlMode::kEvent) {
+    throw Error(std::string("ControlMode=Event in a ") + model::solve_mode_name(s.mode) +
+                " solution is not supported (use Static or Time)");
+  }
+  const bool timed = s.control_mode == model::ControlMode::kTime;
+  if (timed && time_controls == nullptr) {
+    throw Error("solve_time_series: ControlMode=Time needs the circuit's TimeControls");
   }
   if (!(s.step_s > 0)) throw Error("the step size must be positive");
   const LoadSchedule schedule(c, s.mode);
   TimeSeriesSummary summary;
+  DeviceState state = device_state(c);
+  summary.tap_operations.assign(state.taps.size(), 0);
+  summary.capacitor_switchings.assign(state.capacitor_steps.size(), 0);
   // Number=0 solves nothing, which is no failure.
   if (s.number == 0) summary.last.last.status = SolveStatus::kConverged;
   for (int n = 1; n <= s.number; ++n) {
     advance(&s.time, s.step_s);
     schedule.apply(pf, s.time.hours());
-    summary.last = solve_with_controls(pf, options);
+    summary.last =
+        timed ? time_controls->solve_step(pf, options, s.time) : solve_with_controls(pf, options);
     summary.total_iterations += summary.last.total_iterations;
     if (!summary.last.last.converged()) return summary;
+    const DeviceState now = device_state(c);
+    count_operations(state, now, &summary);
+    state = now;
     ++summary.steps;
     if (!summary.last.controls_settled) ++summary.unsettled_steps;
     if (on_step) on_step(TimeStep{n, s.time, &summary.last});

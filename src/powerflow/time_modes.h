@@ -26,6 +26,7 @@
 
 #include "powerflow/controls.h"
 #include "powerflow/solver.h"
+#include "powerflow/time_controls.h"
 
 namespace gridrl::powerflow {
 
@@ -41,6 +42,10 @@ struct TimeSeriesSummary {
   int total_iterations = 0;  // power-flow iterations over all steps
   int unsettled_steps = 0;   // steps whose controls hit MaxControlIter
   ControlSummary last;       // the last step's solve (not converged: the run stopped there)
+  // Operations over the steps, counted from each step's state to the next (the state before
+  // the first step included): taps moved per RegControl, steps switched per Capacitor.
+  std::vector<int> tap_operations;
+  std::vector<int> capacitor_switchings;
 };
 
 // The per-load power rule above, resolved once per run: which shape each enabled load follows
@@ -65,10 +70,13 @@ class LoadSchedule {
 };
 
 // Runs circuit.settings.number steps of circuit.settings.mode (not snapshot), advancing
-// circuit.settings.time; calls on_step after each converged step. Throws Error for
-// ControlMode=Time/Event (not supported), a non-positive step size and the LoadSchedule's
-// errors; a step that does not converge ends the run (summary.last says so).
+// circuit.settings.time; calls on_step after each converged step. Controls run as
+// ControlMode says: Static (and Off) as in a snapshot at every step, Time on `time_controls`
+// (the circuit's control queue, kept from one Solve to the next). Throws Error for
+// ControlMode=Event, a non-positive step size and the LoadSchedule's errors; a step that does
+// not converge ends the run (summary.last says so).
 [[nodiscard]] TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
+                                                  TimeControls* time_controls,
                                                   const StepObserver& on_step);
 
 }  // namespace gridrl::powerflow

@@ -72,6 +72,7 @@ void Session::rebuild_if_needed() {
   if (pf_ && built_revision_ == circuit().revision) return;
   if (!interpreter_.has_circuit()) throw Error("no circuit: the script has no 'New Circuit'");
   pf_ = std::make_unique<PowerFlow>(circuit());
+  time_controls_ = std::make_unique<powerflow::TimeControls>(circuit());
   built_revision_ = circuit().revision;
   shaped_ = false;
 }
@@ -81,11 +82,13 @@ const ControlSummary& Session::solve() {
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
     if (shaped_) powerflow::LoadSchedule::apply_snapshot(pf_.get());
     shaped_ = false;
-    last_ = solve_with_controls(pf_.get(), options());
+    last_ = circuit().settings.control_mode == model::ControlMode::kTime
+                ? time_controls_->solve_step(pf_.get(), options(), circuit().settings.time)
+                : solve_with_controls(pf_.get(), options());
   } else {
     shaped_ = true;
     PowerFlow& pf = *pf_;
-    series_ = powerflow::solve_time_series(pf_.get(), options(),
+    series_ = powerflow::solve_time_series(pf_.get(), options(), time_controls_.get(),
                                            [this, &pf](const powerflow::TimeStep& step) {
                                              if (on_step) on_step(step, pf);
                                            });

@@ -45,6 +45,8 @@ class Session {
   const ControlSummary& last() const { return last_; }
   // The last time-mode Solve (steps 0 before any).
   const powerflow::TimeSeriesSummary& last_series() const { return series_; }
+  // Taps moved and capacitor steps switched by ControlMode=Time so far (null before a solve).
+  const powerflow::TimeControls* time_controls() const { return time_controls_.get(); }
   SolveOptions options() const;
 
  private:
@@ -53,6 +55,8 @@ class Session {
   dss::Interpreter interpreter_;
   std::string origin_;  // the script (or text origin) last run, for messages
   std::unique_ptr<PowerFlow> pf_;
+  // ControlMode=Time's control queue and control states, as long as the power flow lives.
+  std::unique_ptr<powerflow::TimeControls> time_controls_;
   int built_revision_ = -1;
   bool solved_ = false;
   bool shaped_ = false;  // injections hold a time step's powers, not the snapshot's

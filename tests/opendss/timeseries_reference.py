@@ -8,7 +8,8 @@ advance the clock, set the loads and solve once per step) and writes one CSV row
 
     step,hour,sec,<node>...      node voltages in pu (AllBusVmagPu, AllNodeNames order)
 
-and, with --taps FILE, step,<regcontrol>... tap positions (RegControls.TapNumber).
+and, with --taps FILE, step,<regcontrol>... tap positions (RegControls.TapNumber), with
+--caps FILE, step,<capacitor>... the number of each capacitor's steps in service.
 As a check on that equivalence it also re-runs the whole thing as one Solve of STEPS steps
 and fails when the final voltages differ.
 
@@ -28,7 +29,7 @@ def run(script, commands, steps, per_step):
     for c in commands:
         text.Command = c
     ckt = dss.ActiveCircuit
-    rows, taps = [], []
+    rows, taps, caps = [], [], []
     if per_step:
         text.Command = "set number=1"
         for step in range(1, steps + 1):
@@ -43,11 +44,18 @@ def run(script, commands, steps, per_step):
                 tap_row.append((regs.Name, regs.TapNumber))
                 i = regs.Next
             taps.append(tap_row)
+            caps_ = ckt.Capacitors
+            cap_row = []
+            i = caps_.First
+            while i > 0:
+                cap_row.append((caps_.Name, sum(caps_.States)))
+                i = caps_.Next
+            caps.append(cap_row)
     else:
         text.Command = f"set number={steps}"
         text.Command = "solve"
         rows.append((steps, ckt.Solution.Hour, ckt.Solution.Seconds, list(ckt.AllBusVmagPu)))
-    return list(ckt.AllNodeNames), rows, taps
+    return list(ckt.AllNodeNames), rows, taps, caps
 
 
 def main():
@@ -57,14 +65,15 @@ def main():
     ap.add_argument("--steps", type=int, required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--taps")
+    ap.add_argument("--caps")
     args = ap.parse_args()
     try:
         import dss  # noqa: F401
     except ImportError as e:
         print(f"dss-python is not importable: {e}", file=sys.stderr)
         return 3
-    names, rows, taps = run(args.script, args.command, args.steps, True)
-    _, whole, _ = run(args.script, args.command, args.steps, False)
+    names, rows, taps, caps = run(args.script, args.command, args.steps, True)
+    _, whole, _, _ = run(args.script, args.command, args.steps, False)
     worst = max(abs(a - b) for a, b in zip(rows[-1][3], whole[-1][3]))
     if worst > 1e-9 or rows[-1][1:3] != whole[-1][1:3]:
         print(f"stepwise and whole runs differ: {worst} pu, clock {rows[-1][1:3]} vs "
@@ -79,6 +88,11 @@ def main():
             f.write("step," + ",".join(n for n, _ in taps[0]) + "\n")
             for step, row in enumerate(taps, 1):
                 f.write(f"{step}," + ",".join(str(t) for _, t in row) + "\n")
+    if args.caps:
+        with open(args.caps, "w") as f:
+            f.write("step," + ",".join(n for n, _ in caps[0]) + "\n")
+            for step, row in enumerate(caps, 1):
+                f.write(f"{step}," + ",".join(str(c) for _, c in row) + "\n")
     return 0
 
 

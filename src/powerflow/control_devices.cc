@@ -1,0 +1,292 @@
+#include "powerflow/control_devices.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+#include "common/strings.h"
+
+namespace gridrl::powerflow {
+namespace {
+
+using model::ElementClass;
+
+double tap_increment(const model::Winding& w) {
+  return w.num_taps == 0 ? 0.0 : (w.max_tap - w.min_tap) / w.num_taps;
+}
+
+// Pascal's Round: halves go to the even neighbour.
+double round_half_even(double x) { return std::nearbyint(x); }
+
+const model::Transformer& controlled_transformer(const model::Circuit& c,
+                                                 const model::RegControl& rc, size_t* index) {
+  const model::Transformer* t = c.transformers.find(rc.transformer);
+  if (t == nullptr) {
+    throw Error(rc.defined_at,
+                "RegControl." + rc.name + ": transformer '" + rc.transformer + "' does not exist");
+  }
+  *index = c.transformers.position(rc.transformer);
+  return *t;
+}
+
+// Voltage the regulator sees on the PT secondary (complex, volts on the 120 V scale).
+cplx regulator_voltage(const PowerFlow& pf, const model::RegControl& rc,
+                       const model::Transformer& t, size_t t_index) {
+  const Network& net = pf.network();
+  const int w = rc.winding - 1;
+  const int nph = t.phases;
+  const int nc = nph + 1;
+  const std::vector<int> nodes = net.element_nodes(ElementClass::kTransformer, t_index);
+  auto node_v = [&](int node) {
+    return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
+  };
+  int phase = std::max(1, rc.pt_phase) - 1;
+  if (phase >= nph) phase = 0;
+  if (!rc.bus.empty()) {
+    const model::BusConnection bc = model::parse_bus_connection(rc.bus, rc.defined_at);
+    const int b = net.find_bus(bc.bus);
+    if (b < 0)
+      throw Error(rc.defined_at, "RegControl." + rc.name + ": bus '" + rc.bus + "' not found");
+    const int number = bc.nodes.empty() ? 1 : bc.nodes[0];
+    for (int node : net.buses()[static_cast<size_t>(b)].nodes) {
+      if (net.nodes()[static_cast<size_t>(node)].number == number) return node_v(node) / rc.ptratio;
+    }
+    throw Error(rc.defined_at, "RegControl." + rc.name + ": node " + std::to_string(number) +
+                                   " of bus " + bc.bus + " not found");
+  }
+  const int base = w * nc;
+  cplx vw;
+  if (nph == 1) {
+    vw = node_v(nodes[static_cast<size_t>(base)]) - node_v(nodes[static_cast<size_t>(base + 1)]);
+  } else if (t.windings[static_cast<size_t>(w)].conn == model::Connection::kWye) {
+    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
+         node_v(nodes[static_cast<size_t>(base + nph)]);
+  } else {
+    const int next = (phase + 1) % nph;
+    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
+         node_v(nodes[static_cast<size_t>(base + next)]);
+  }
+  cplx vcontrol = vw / rc.ptratio;
+  if (rc.r != 0 || rc.x != 0) {
+    // Line-drop compensation with the current into the monitored terminal.
+    const std::vector<cplx> i = pf.terminal_currents(ElementClass::kTransformer, t_index);
+    const cplx i_ldc = i[static_cast<size_t>(base + (nph == 1 ? 0 : phase))] / rc.ctprim;
+    vcontrol += cplx(rc.r, rc.x) * i_ldc;
+  }
+  return vcontrol;
+}
+
+
+
+// The element a CapControl monitors ("line.l1", a transformer or a capacitor).
+void monitored_element(const model::Circuit& c, const model::CapControl& cc, ElementClass* cls,
+                       size_t* index) {
+  const size_t dot = cc.element.find('.');
+  const std::string class_name = cc.element.substr(0, dot);
+  const std::string name = dot == std::string::npos ? "" : cc.element.substr(dot + 1);
+  if (class_name == "line" && c.lines.find(name)) {
+    *cls = ElementClass::kLine;
+    *index = c.lines.position(name);
+  } else if (class_name == "transformer" && c.transformers.find(name)) {
+    *cls = ElementClass::kTransformer;
+    *index = c.transformers.position(name);
+  } else if (class_name == "capacitor" && c.capacitors.find(name)) {
+    *cls = ElementClass::kCapacitor;
+    *index = c.capacitors.position(name);
+  } else {
+    throw Error(cc.defined_at,
+                "CapControl." + cc.name + ": element '" + cc.element + "' not found");
+  }
+}
+
+// What a CapControl compares with its settings: volts or amps on the PT/CT secondary, or
+// the kvar into the monitored terminal.
+double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc, ElementClass cls,
+                              size_t index, const Primitive& prim) {
+  const int per = prim.conductors_per_terminal;
+  const int base = (cc.terminal - 1) * per;
+  const std::vector<cplx> i = pf.terminal_currents(cls, index);
+  auto node_v = [&](int cond) {
+    const int node = prim.nodes[static_cast<size_t>(cond)];
+    return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
+  };
+  using T = model::CapControl::Type;
+  const int ph = std::max(1, cc.pt_phase) - 1;
+  switch (cc.type) {
+    case T::kVoltage:
+      return std::abs(node_v(base + ph)) / cc.ptratio;
+    case T::kCurrent:
+      return std::abs(i[static_cast<size_t>(std::max(1, cc.ct_phase) - 1)]) / cc.ctratio;
+    case T::kKvar: {
+      cplx s(0, 0);
+      for (int k = 0; k < per; ++k)
+        s += node_v(base + k) * std::conj(i[static_cast<size_t>(base + k)]);
+      return s.imag() / 1000.0;
+    }
+    case T::kPf:
+    case T::kTime:
+      break;
+  }
+  throw Error(cc.defined_at, "CapControl." + cc.name + ": type PF/time is not supported");
+}
+
+int tap_winding_index(const model::RegControl& rc) {
+  return (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+}
+
+// The monitored element's primitive, or null when the element is not in the power flow.
+const Primitive* monitored_primitive(const PowerFlow& pf, const model::CapControl& cc,
+                                     ElementClass* cls, size_t* index) {
+  monitored_element(const_cast<PowerFlow&>(pf).circuit(), cc, cls, index);
+  const int p = pf.network().primitive_of(*cls, *index);
+  return p < 0 ? nullptr : &pf.network().primitives()[static_cast<size_t>(p)];
+}
+
+const model::Capacitor& controlled_capacitor(const model::Circuit& c, const model::CapControl& cc) {
+  const model::Capacitor* cap = c.capacitors.find(cc.capacitor);
+  if (cap == nullptr) {
+    throw Error(cc.defined_at,
+                "CapControl." + cc.name + ": capacitor '" + cc.capacitor + "' not found");
+  }
+  return *cap;
+}
+
+}  // namespace
+
+TapNeed regulator_need(const PowerFlow& pf, size_t k) {
+  const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  TapNeed need;
+  if (!rc.enabled || rc.max_tap_change <= 0) return need;
+  size_t t_index = 0;
+  const model::Transformer& t = controlled_transformer(c, rc, &t_index);
+  if (!t.enabled) return need;
+  if (rc.winding < 1 || rc.winding > static_cast<int>(t.windings.size())) {
+    throw Error(rc.defined_at, "RegControl." + rc.name + ": winding out of range");
+  }
+  need.active = true;
+  const int tap_w = tap_winding_index(rc);
+  const model::Winding& tw = t.windings[static_cast<size_t>(tap_w)];
+  const double vactual = std::abs(regulator_voltage(pf, rc, t, t_index));
+  need.v_control = vactual;
+  double vboost = rc.vreg - vactual;
+  need.out_of_band = std::fabs(vboost) > rc.band / 2.0;
+  if (rc.vlimit > 0 && vactual > rc.vlimit) {
+    need.out_of_band = true;
+    vboost = rc.vlimit - vactual;
+  }
+  if (!need.out_of_band) return need;
+  const double inc = tap_increment(tw);
+  if (inc <= 0) return need;
+  const double boost_pu = vboost * rc.ptratio / winding_vbase_v(t, rc.winding - 1);
+  need.change_pu = round_half_even(boost_pu / inc) * inc;
+  if (tap_w != rc.winding - 1) need.change_pu = -need.change_pu;
+  need.can_move = need.change_pu > 0 ? tw.tap < tw.max_tap : tw.tap > tw.min_tap;
+  return need;
+}
+
+double regulator_tap_increment(const model::Circuit& c, size_t k) {
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  size_t t_index = 0;
+  const model::Transformer& t = controlled_transformer(c, rc, &t_index);
+  return tap_increment(t.windings[static_cast<size_t>(tap_winding_index(rc))]);
+}
+
+TapMove move_tap(PowerFlow* pf, size_t k, double change_pu) {
+  model::Circuit& c = pf->circuit();
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  size_t t_index = 0;
+  controlled_transformer(c, rc, &t_index);
+  model::Winding& w =
+      c.transformers.items()[t_index].windings[static_cast<size_t>(tap_winding_index(rc))];
+  TapMove m;
+  m.before = w.tap;
+  w.tap = std::clamp(w.tap + change_pu, w.min_tap, w.max_tap);
+  m.after = w.tap;
+  pf->refresh_primitive(ElementClass::kTransformer, t_index);
+  return m;
+}
+
+int capacitor_steps_in(const model::Capacitor& cap) {
+  int closed = 0;
+  for (int s : cap.states) closed += s;
+  return closed;
+}
+
+CapChange capcontrol_need(const PowerFlow& pf, size_t k, bool* keeps_pending) {
+  if (keeps_pending != nullptr) *keeps_pending = false;
+  const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
+  const model::CapControl& cc = c.capcontrols.items()[k];
+  if (!cc.enabled) return CapChange::kNone;
+  const model::Capacitor& cap = controlled_capacitor(c, cc);
+  ElementClass cls;
+  size_t index = 0;
+  const Primitive* prim = monitored_primitive(pf, cc, &cls, &index);
+  if (prim == nullptr) return CapChange::kNone;
+  const int closed = capacitor_steps_in(cap);
+  using T = model::CapControl::Type;
+  if (cc.volt_override && cc.type != T::kVoltage) {
+    model::CapControl as_voltage = cc;
+    as_voltage.type = T::kVoltage;
+    const double v = capcontrol_measurement(pf, as_voltage, cls, index, *prim);
+    if (closed == 0 && v < cc.vmin) return CapChange::kClose;
+    if (closed > 0 && v > cc.vmax) return CapChange::kOpen;
+  }
+  const double x = capcontrol_measurement(pf, cc, cls, index, *prim);
+  // Voltage control switches on below its setting; current, kvar control above.
+  const bool on = cc.type == T::kVoltage ? x < cc.on_setting : x > cc.on_setting;
+  const bool off = cc.type == T::kVoltage ? x > cc.off_setting : x < cc.off_setting;
+  if (closed > 0 && off) return CapChange::kOpen;
+  const bool steps_left = closed < static_cast<int>(cap.states.size());
+  if (steps_left && on) return CapChange::kClose;
+  // A closed current or kvar control with steps left leaves its pending change as it was
+  // (TCapControlObj.Sample resets it only in the other branches).
+  if (keeps_pending != nullptr && closed > 0 && steps_left && cc.type != T::kVoltage) {
+    *keeps_pending = true;
+  }
+  return CapChange::kNone;
+}
+
+bool switch_capacitor(PowerFlow* pf, size_t k, CapChange change) {
+  model::Circuit& c = pf->circuit();
+  const model::CapControl& cc = c.capcontrols.items()[k];
+  controlled_capacitor(c, cc);
+  const size_t cap_index = c.capacitors.position(cc.capacitor);
+  model::Capacitor& cap = c.capacitors.items()[cap_index];
+  bool changed = false;
+  if (change == CapChange::kClose) {
+    for (int& s : cap.states)
+      if (s == 0) {
+        s = 1;
+        changed = true;
+        break;
+      }
+  } else if (change == CapChange::kOpen) {
+    for (auto it = cap.states.rbegin(); it != cap.states.rend(); ++it)
+      if (*it == 1) {
+        *it = 0;
+        changed = true;
+        break;
+      }
+  }
+  pf->refresh_primitive(ElementClass::kCapacitor, cap_index);
+  return changed;
+}
+
+double regulator_sensed_voltage(const PowerFlow& pf, size_t k) {
+  const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  size_t t_index = 0;
+  const model::Transformer& t = controlled_transformer(c, rc, &t_index);
+  return std::abs(regulator_voltage(pf, rc, t, t_index));
+}
+
+int tap_position(const model::Transformer& t, int winding) {
+  const model::Winding& w = t.windings[static_cast<size_t>(winding)];
+  const double inc = tap_increment(w);
+  if (inc <= 0) return 0;
+  return static_cast<int>(std::lround((w.tap - (w.max_tap + w.min_tap) / 2.0) / inc));
+}
+
+}  // namespace gridrl::powerflow
