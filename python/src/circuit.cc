@@ -13,6 +13,7 @@
 #include "common/error.h"
 #include "common/strings.h"
 #include "powerflow/controls.h"
+#include "powerflow/time_modes.h"
 #include "session/feeder.h"
 #include "session/session.h"
 
@@ -153,6 +154,69 @@ class Circuit {
     return out;
   }
 
+  // One Solve in the circuit's time mode (Set Mode=Daily|Yearly|Duty): every step's clock,
+  // node voltages (pu), regulated taps and capacitor steps in service, as NumPy arrays.
+  py::dict solve_series() {
+    const model::Circuit& c = session_.circuit();
+    if (c.settings.mode == model::SolveMode::kSnapshot) {
+      throw Error(
+          "solve_series: the circuit is in snapshot mode; set a time mode first, e.g. "
+          "command(\"Set mode=daily stepsize=1h number=24\")");
+    }
+    std::vector<int> hours;
+    std::vector<double> secs, volts;
+    std::vector<int> taps, caps;
+    int nodes = 0;
+    {
+      py::gil_scoped_release release;
+      session_.on_step = [&](const powerflow::TimeStep& step, powerflow::PowerFlow& pf) {
+        hours.push_back(step.time.hour);
+        secs.push_back(step.time.sec);
+        nodes = pf.network().num_nodes();
+        for (int n = 0; n < nodes; ++n) volts.push_back(pf.vmag_pu(n));
+        for (const model::RegControl& rc : pf.circuit().regcontrols.items()) {
+          const model::Transformer* t = pf.circuit().transformers.find(rc.transformer);
+          const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+          taps.push_back(t == nullptr ? 0 : powerflow::tap_position(*t, w));
+        }
+        for (const model::Capacitor& cap : pf.circuit().capacitors.items()) {
+          caps.push_back(powerflow::capacitor_steps_in(cap));
+        }
+      };
+      try {
+        session_.interpreter().run_command("Solve", SourceLocation{"solve_series", 0});
+      } catch (...) {
+        session_.on_step = nullptr;
+        throw;
+      }
+      session_.on_step = nullptr;
+    }
+    dirty_ = false;
+    const py::ssize_t steps = static_cast<py::ssize_t>(hours.size());
+    auto matrix = [steps](const auto& values, py::ssize_t cols) {
+      using T = typename std::decay_t<decltype(values)>::value_type;
+      py::array_t<T> a({steps, cols});
+      std::copy(values.begin(), values.end(), a.mutable_data());
+      return a;
+    };
+    py::dict d;
+    d["hour"] = py::array_t<int>(steps, hours.data());
+    d["sec"] = py::array_t<double>(steps, secs.data());
+    d["voltages_pu"] = matrix(volts, nodes);
+    const powerflow::TimeSeriesSummary& ts = session_.last_series();
+    d["taps"] = matrix(taps, steps == 0 ? 0 : static_cast<py::ssize_t>(taps.size()) / steps);
+    d["capacitor_steps"] =
+        matrix(caps, steps == 0 ? 0 : static_cast<py::ssize_t>(caps.size()) / steps);
+    std::vector<std::string> regs, banks;
+    for (const model::RegControl& rc : c.regcontrols.items()) regs.push_back(rc.name);
+    for (const model::Capacitor& cap : c.capacitors.items()) banks.push_back(cap.name);
+    d["regcontrols"] = regs;
+    d["capacitors"] = banks;
+    d["tap_operations"] = ts.tap_operations;
+    d["capacitor_switchings"] = ts.capacitor_switchings;
+    return d;
+  }
+
   std::string name() { return session_.circuit().name; }
   std::string origin() const { return session::feeder_origin(feeder_); }
 
@@ -254,6 +318,12 @@ void register_circuit(py::module_& m) {
       .def_property_readonly("source_power_kva", &Circuit::source_power_kva)
       .def_property_readonly("load_power_kva", &Circuit::load_power_kva)
       .def_property_readonly("regulators", &Circuit::regulators)
+      .def("solve_series", &Circuit::solve_series,
+           "One Solve in the circuit's time mode (after command(\"Set mode=daily ...\")): a dict "
+           "of NumPy arrays, one row per step: hour, sec, voltages_pu (steps x nodes, in "
+           "node_names order), taps (steps x RegControls), capacitor_steps (steps x capacitors); "
+           "and regcontrols, capacitors (names), tap_operations (per RegControl), "
+           "capacitor_switchings (per Capacitor)")
       .def("__repr__", [](Circuit& c) { return "<gridrl.Circuit " + c.origin() + ">"; });
 }
 

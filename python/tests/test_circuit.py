@@ -2,6 +2,7 @@
 
 import math
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -196,3 +197,28 @@ def test_set_load_is_an_opendss_kw_kvar_edit(gridrl_cli):
     expected = cli_csv(gridrl_cli, path, "--tolerance", "1e-10", "-c", "Load.671.kW=900 kvar=-436",
                        "-c", "Load.671.kW=600")
     assert_same_rows(expected, python_csv(c))
+
+
+def test_solve_series_gives_every_step_as_the_cli_series(gridrl_cli, tmp_path):
+    """A regulator in time mode: every step's voltages equal gridrl solve --csv-series's."""
+    script = str(Path(__file__).resolve().parents[2] / "tests/dss_cases/timed_regulator.dss")
+    mode = "Set mode=daily stepsize=1s number=45 controlmode=time"
+    out = tmp_path / "series.csv"
+    subprocess.run([gridrl_cli, "solve", script, "-c", mode, "-c", "Solve", "--csv-series",
+                    str(out)], check=True, capture_output=True)
+    c = gridrl.Circuit.from_dss(script)
+    with pytest.raises(gridrl.Error, match="snapshot mode"):
+        c.solve_series()
+    c.command(mode)
+    s = c.solve_series()
+    assert s["voltages_pu"].shape == (45, len(c.node_names))
+    assert list(s["hour"]) == [0] * 45 and list(s["sec"]) == [float(k) for k in range(1, 46)]
+    assert s["regcontrols"] == ["reg"] and s["taps"].shape == (45, 1)
+    taps = s["taps"][:, 0]
+    assert taps[24] == 0 and taps[25] == 1, "the first tap 15 s after the load step at 11 s"
+    assert s["tap_operations"] == [int(taps[-1])] and taps[-1] >= 5
+    lines = out.read_text().splitlines()
+    assert lines[0] == "step,hour,sec," + ",".join(c.node_names)
+    for k, line in enumerate(lines[1:]):
+        cells = line.split(",")
+        assert cells[3:] == ["%.9f" % v for v in s["voltages_pu"][k]], f"step {k + 1}"
