@@ -106,9 +106,8 @@ EngineRun run_opendss(const std::string& python, const std::string& model,
   std::string cmd = shell_quote(python) + " " + shell_quote(stem + ".py") + " " +
                     shell_quote(std::filesystem::absolute(model).string());
   for (const std::string& c : commands) cmd += " " + shell_quote(c);
-  const int rc = std::system((cmd + " > " + shell_quote(stem + ".json") + " 2> " +
-                              shell_quote(stem + ".err"))
-                                 .c_str());
+  const int rc = std::system(
+      (cmd + " > " + shell_quote(stem + ".json") + " 2> " + shell_quote(stem + ".err")).c_str());
   std::ifstream out(stem + ".json"), err(stem + ".err");
   const std::string text((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
   const std::string why((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());

@@ -17,7 +17,8 @@ void register_shapes(CLI::App& app, int* exit_code) {
       "Write load data as OpenDSS LoadShapes: DIR/loadshapes.dss defines one LoadShape per load\n"
       "(useactual: the data's kW and kvar at every row, from DIR/shapes/*.txt) and names it as\n"
       "the load's yearly (daily, duty) shape. Then, e.g. for a year of hourly steps:\n"
-      "  gridrl solve Master.dss -c \"Redirect DIR/loadshapes.dss\" -c \"Set mode=yearly\" -c Solve\n"
+      "  gridrl solve Master.dss -c \"Redirect DIR/loadshapes.dss\" -c \"Set mode=yearly\" -c "
+      "Solve\n"
       "OpenDSS reads the same files.");
   auto loads = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();

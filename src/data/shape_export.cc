@@ -28,8 +28,8 @@ std::string shape_definition(const LoadSeries& s, const LoadData& data, const fs
   char head[256];
   std::snprintf(head, sizeof head, "New LoadShape.%s npts=%d minterval=%.9g useactual=yes\n",
                 s.load_name.c_str(), data.rows, data.minutes_per_row);
-  return std::string(head) + "~ mult=(file=" + kw.string() + ")\n~ qmult=(file=" +
-         kvar.string() + ")\nLoad." + s.load_name + "." + assign + "=" + s.load_name + "\n";
+  return std::string(head) + "~ mult=(file=" + kw.string() + ")\n~ qmult=(file=" + kvar.string() +
+         ")\nLoad." + s.load_name + "." + assign + "=" + s.load_name + "\n";
 }
 
 }  // namespace
@@ -44,9 +44,9 @@ ShapeExport write_load_shapes(const LoadData& data, const std::string& dir,
   const fs::path shapes = root / "shapes";
   fs::create_directories(shapes, ec);
   if (ec) throw Error("cannot create " + shapes.string() + ": " + ec.message());
-  std::string script = "! " + data.source + " as LoadShapes (gridrl shapes): " +
-                       std::to_string(data.loads.size()) + " loads, " +
-                       std::to_string(data.rows) + " rows of " +
+  std::string script = "! " + data.source +
+                       " as LoadShapes (gridrl shapes): " + std::to_string(data.loads.size()) +
+                       " loads, " + std::to_string(data.rows) + " rows of " +
                        std::to_string(data.minutes_per_row) + " min each\n";
   ShapeExport out;
   for (const LoadSeries& s : data.loads) {

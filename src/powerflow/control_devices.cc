@@ -77,8 +77,6 @@ cplx regulator_voltage(const PowerFlow& pf, const model::RegControl& rc,
   return vcontrol;
 }
 
-
-
 // The element a CapControl monitors ("line.l1", a transformer or a capacitor).
 void monitored_element(const model::Circuit& c, const model::CapControl& cc, ElementClass* cls,
                        size_t* index) {

@@ -50,8 +50,7 @@ double regcontrol_delay_s(const model::RegControl& rc, double v_control) {
 }  // namespace
 
 TimeControls::TimeControls(const model::Circuit& circuit)
-    : regs_(circuit.regcontrols.size()),
-      caps_(circuit.capcontrols.size()) {
+    : regs_(circuit.regcontrols.size()), caps_(circuit.capcontrols.size()) {
   for (size_t k = 0; k < caps_.size(); ++k) {
     caps_[k].last_open_s = -circuit.capcontrols.items()[k].dead_time_s;
   }

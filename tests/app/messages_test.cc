@@ -25,7 +25,8 @@ TEST(CliMessages, VersionAndMissingCommand) {
   r = run_cli(d, "");
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(
-      has(r.err, "a command is required (solve, evaluate, compare, train, report, sweep, shapes, bench)"))
+      has(r.err,
+          "a command is required (solve, evaluate, compare, train, report, sweep, shapes, bench)"))
       << r.err;
   r = run_cli(d, "bench");
   EXPECT_TRUE(one_line_error(r));

@@ -52,9 +52,9 @@ inline std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 // Runs tests/opendss/timeseries_reference.py; "" on success, else why the test must skip
 // (exit status 3: no dss-python) or fail.
-inline std::string run_opendss(const std::string& script, const std::vector<std::string>& cmds, int steps,
-                        const std::string& out, const std::string& taps, const std::string& caps,
-                        bool* skip) {
+inline std::string run_opendss(const std::string& script, const std::vector<std::string>& cmds,
+                               int steps, const std::string& out, const std::string& taps,
+                               const std::string& caps, bool* skip) {
   std::string command =
       std::string(GRIDRL_OPENDSS_PYTHON) + " " +
       quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/timeseries_reference.py") + " " +
@@ -76,14 +76,14 @@ struct Comparison {
   std::string worst;
   int tap_mismatches = 0;
   int capacitor_mismatches = 0;
-  int tap_changes = 0;       // taps OpenDSS moved over the run (so a case shows it tests some)
-  int switchings = 0;        // capacitor steps OpenDSS switched over the run
+  int tap_changes = 0;  // taps OpenDSS moved over the run (so a case shows it tests some)
+  int switchings = 0;   // capacitor steps OpenDSS switched over the run
   int steps = 0;
 };
 
 // gridrl on the same script and commands; every node of every step against OpenDSS's row.
-inline Comparison compare_with_opendss(const std::string& script, const std::vector<std::string>& cmds,
-                                int steps) {
+inline Comparison compare_with_opendss(const std::string& script,
+                                       const std::vector<std::string>& cmds, int steps) {
   Comparison c;
   // Named by process: ctest runs the comparisons of several tests at once.
   const std::string stem = ::testing::TempDir() + "/gridrl_ts_" + std::to_string(::getpid());

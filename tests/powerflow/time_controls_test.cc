@@ -19,8 +19,8 @@ namespace gridrl::powerflow {
 namespace {
 
 namespace ts = test_support;
-using opendss_series::Comparison;
 using opendss_series::compare_with_opendss;
+using opendss_series::Comparison;
 using session::Session;
 
 // What each step of a run left: the regulator's tap position, the bank's steps in service, the
@@ -41,7 +41,8 @@ Trace run_trace(const std::string& file, const std::vector<std::string>& cmds) {
       t.taps.push_back(tap_position(*c.transformers.find("reg"), 1));
       t.v_sensed.push_back(regulator_sensed_voltage(pf, 0));
     }
-    if (!c.capacitors.items().empty()) t.caps.push_back(capacitor_steps_in(c.capacitors.items()[0]));
+    if (!c.capacitors.items().empty())
+      t.caps.push_back(capacitor_steps_in(c.capacitors.items()[0]));
   };
   s.interpreter().run_command("Solve", SourceLocation{"test", 0});
   return t;
@@ -58,7 +59,8 @@ std::vector<int> change_steps(const std::vector<int>& values, int initial) {
   return steps;
 }
 
-const std::vector<std::string> kSeconds45 = {"Set mode=daily stepsize=1s number=45 controlmode=time"};
+const std::vector<std::string> kSeconds45 = {
+    "Set mode=daily stepsize=1s number=45 controlmode=time"};
 
 TEST(TimeControls, ARegulatorWaitsItsDelayThenMovesOneTapEveryTapDelay) {
   // The load steps up between 10 and 10.8 s: the step at 11 s is the first out of band, so
@@ -93,8 +95,8 @@ TEST(TimeControls, InverseTimeShortensTheDelayByTheVoltageError) {
 }
 
 TEST(TimeControls, StaticControlMovesEveryTapWithinTheStep) {
-  const Trace t = run_trace("timed_regulator.dss",
-                            {"Set mode=daily stepsize=1s number=15 controlmode=static"});
+  const Trace t =
+      run_trace("timed_regulator.dss", {"Set mode=daily stepsize=1s number=15 controlmode=static"});
   const std::vector<int> changes = change_steps(t.taps, 0);
   ASSERT_EQ(changes.size(), 1u);
   EXPECT_EQ(changes[0], 11);
@@ -106,8 +108,8 @@ TEST(TimeControls, ACapacitorWaitsDelayAndDelayOffAndDeadTimeAfterOpening) {
   // 40 s: above OFFsetting at 41 s, out at 41 + delayoff (3) = 44 s. Heavy again from 50 s:
   // wanted in at 51 s, 7 s after the opening, so the delay is DeadTime (20) + delay (5) - 7
   // = 18 s: in at 69 s.
-  const Trace t = run_trace("timed_capacitor.dss",
-                            {"Set mode=daily stepsize=1s number=75 controlmode=time"});
+  const Trace t =
+      run_trace("timed_capacitor.dss", {"Set mode=daily stepsize=1s number=75 controlmode=time"});
   ASSERT_EQ(t.caps.size(), 75u);
   EXPECT_EQ(change_steps(t.caps, 0), (std::vector<int>{16, 44, 69}));
 }
@@ -143,7 +145,8 @@ std::string error_of(const std::string& file, const std::vector<std::string>& cm
     Session s;
     s.run_file(ts::dss_case_path(file));
     int line = 100;
-    for (const std::string& c : cmds) s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
+    for (const std::string& c : cmds)
+      s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
   } catch (const Error& e) {
     return e.what();
   }
@@ -151,22 +154,23 @@ std::string error_of(const std::string& file, const std::vector<std::string>& cm
 }
 
 TEST(TimeControls, WhatTimeModeCannotRunIsAnErrorNamingTheControl) {
-  const std::string rev = error_of(
-      "timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
+  const std::string rev =
+      error_of("timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
   EXPECT_NE(rev.find("RegControl.reg: reversible=yes is not supported in ControlMode=Time"),
             std::string::npos)
       << rev;
   EXPECT_NE(rev.find("x.dss:102"), std::string::npos) << rev;
-  const std::string pf = error_of("timed_capacitor.dss", {"CapControl.bank.type=pf",
-                                                          "Set mode=daily controlmode=time",
-                                                          "Solve"});
+  const std::string pf =
+      error_of("timed_capacitor.dss",
+               {"CapControl.bank.type=pf", "Set mode=daily controlmode=time", "Solve"});
   EXPECT_NE(pf.find("CapControl.bank: type PF is not supported"), std::string::npos) << pf;
 }
 
 // ---- against OpenDSS ----
 
 void expect_matches_opendss(const std::string& script, const std::vector<std::string>& cmds,
-                            int steps, const char* label, bool expect_taps, bool expect_switchings) {
+                            int steps, const char* label, bool expect_taps,
+                            bool expect_switchings) {
   const Comparison c = compare_with_opendss(script, cmds, steps);
   if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
   EXPECT_EQ(c.steps, steps) << label;
@@ -201,17 +205,17 @@ const char* const kDay =
 TEST(TimeControlsOpenDSS, Ieee13HourlyAndTwoSecondStepsMatchOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
   if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
-  expect_matches_opendss(feeder,
-                         {kDay, "BatchEdit Load..* daily=day", kTight,
-                          "Set mode=daily stepsize=1h controlmode=time"},
-                         24, "IEEE 13 daily, 24 x 1 h, time mode", true, false);
+  expect_matches_opendss(
+      feeder,
+      {kDay, "BatchEdit Load..* daily=day", kTight, "Set mode=daily stepsize=1h controlmode=time"},
+      24, "IEEE 13 daily, 24 x 1 h, time mode", true, false);
   // A load step at 30 s, then 2 s steps: the delay, then a tap every tapdelay.
-  expect_matches_opendss(feeder,
-                         {"New LoadShape.jump npts=4 hour=[0 0.0083 0.0084 24] "
-                          "mult=[0.5 0.5 1.25 1.25]",
-                          "BatchEdit Load..* daily=jump", kTight,
-                          "Set mode=daily stepsize=2s controlmode=time"},
-                         90, "IEEE 13, 90 x 2 s, time mode", true, false);
+  expect_matches_opendss(
+      feeder,
+      {"New LoadShape.jump npts=4 hour=[0 0.0083 0.0084 24] "
+       "mult=[0.5 0.5 1.25 1.25]",
+       "BatchEdit Load..* daily=jump", kTight, "Set mode=daily stepsize=2s controlmode=time"},
+      90, "IEEE 13, 90 x 2 s, time mode", true, false);
 }
 
 TEST(TimeControlsOpenDSS, Ieee34WithDelayedRegulatorsMatchesOpenDSS) {
@@ -221,6 +225,24 @@ TEST(TimeControlsOpenDSS, Ieee34WithDelayedRegulatorsMatchesOpenDSS) {
                          {kDay, "BatchEdit Load..* daily=day", kTight,
                           "Set mode=daily stepsize=15m number=96 controlmode=time"},
                          96, "IEEE 34 (Mod2), 96 x 15 min, time mode", true, false);
+}
+
+TEST(TimeControlsOpenDSS, Ieee123DailyInTimeModeMatchesOpenDSS) {
+  const std::string feeder = ts::shared_path("feeders/123Bus/IEEE123Master.dss");
+  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/123Bus is absent in this checkout";
+  expect_matches_opendss(feeder,
+                         {kDay, "BatchEdit Load..* daily=day", kTight, "Solve",
+                          "Set mode=daily stepsize=30m number=48 controlmode=time"},
+                         48, "IEEE 123, 48 x 30 min, time mode", true, false);
+}
+
+TEST(TimeControlsOpenDSS, EuropeanLvDayOfMinutesMatchesOpenDSS) {
+  const std::string feeder = ts::shared_path("feeders/LVTestCase/Master.dss");
+  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/LVTestCase is absent in this checkout";
+  // The case's own commented-out study: its 55 loads follow 1-minute yearly shapes (useactual).
+  // Every 5th minute of the day (the shapes are held between their points).
+  expect_matches_opendss(feeder, {kTight, "Set mode=yearly number=288 stepsize=5m"}, 288,
+                         "European LV, 288 x 5 min, yearly shapes", false, false);
 }
 
 TEST(TimeControlsOpenDSS, Ieee8500RegulatorsAndVoltOverrideCapacitorsMatchOpenDSSOverADay) {
