@@ -236,6 +236,21 @@ TEST(TimeControlsOpenDSS, Ieee123DailyInTimeModeMatchesOpenDSS) {
                          48, "IEEE 123, 48 x 30 min, time mode", true, false);
 }
 
+TEST(TimeControlsOpenDSS, Ieee37AndIowaDailyInBothControlModesMatchOpenDSS) {
+  const std::string ieee37 = ts::shared_path("feeders/37Bus/ieee37.dss");
+  const std::string iowa = ts::shared_path("data/iowa240/opendss/Master.dss");
+  if (ieee37.empty() || iowa.empty()) GTEST_SKIP() << "../shared's 37Bus or iowa240 is absent";
+  for (const char* mode : {"static", "time"}) {
+    const std::string set = std::string("Set mode=daily stepsize=1h controlmode=") + mode;
+    expect_matches_opendss(ieee37, {kDay, "BatchEdit Load..* daily=day", kTight, "Solve", set}, 24,
+                           (std::string("IEEE 37 daily, 24 x 1 h, ") + mode).c_str(), false, false);
+    // Iowa's loads are its hour-1 data; at 3x them the substation regulators act.
+    expect_matches_opendss(
+        iowa, {kDay, "BatchEdit Load..* daily=day", kTight, "Set loadmult=3", "Solve", set}, 24,
+        (std::string("Iowa 240 daily at LoadMult 3, 24 x 1 h, ") + mode).c_str(), true, false);
+  }
+}
+
 TEST(TimeControlsOpenDSS, EuropeanLvDayOfMinutesMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/LVTestCase/Master.dss");
   if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/LVTestCase is absent in this checkout";
