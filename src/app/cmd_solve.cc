@@ -1,12 +1,14 @@
 // gridrl solve: run an OpenDSS script (or the built-in feeder) and report the solution.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "app/cli_support.h"
 #include "app/commands.h"
 #include "app/series_csv.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/controls.h"
@@ -43,6 +45,25 @@ void warn_if_implausible(session::Session& s) {
               "): the circuit is implausibly loaded (loads below vlowpu draw constant "
               "impedance, as in OpenDSS)");
   }
+}
+
+// Every Monitor's samples as a CSV in `dir` (created when missing).
+void write_monitors(session::Session& s, const std::string& dir) {
+  const powerflow::MonitorRecorder* m = s.monitors();
+  const size_t defined = s.circuit().monitors.size();
+  if (m == nullptr) {
+    if (defined > 0) log::warn("--monitors: no time step was solved, so no Monitor has samples");
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("--monitors: cannot create " + dir + ": " + ec.message());
+  for (size_t k = 0; k < m->size(); ++k) {
+    write_file_atomic((std::filesystem::path(dir) / m->file_name(s.circuit().name, k)).string(),
+                      m->csv(k));
+  }
+  std::fprintf(stderr, "wrote %zu monitor file(s) of %d sample(s) to %s\n", m->size(), m->samples(),
+               dir.c_str());
 }
 
 // Tap changes per RegControl and steps switched per Capacitor over the last time-mode Solve.
@@ -122,6 +143,7 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto tolerance = std::make_shared<double>(0);
   auto commands = std::make_shared<std::vector<std::string>>();
   auto series = std::make_shared<std::string>();
+  auto monitors = std::make_shared<std::string>();
   cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
   cmd->add_flag("--builtin", *builtin,
                 "Use gridrl's built-in synthetic feeder instead of a script");
@@ -137,6 +159,10 @@ void register_solve(CLI::App& app, int* exit_code) {
                   "Write every node's voltage (pu) at every time step (Mode=Daily/Yearly/Duty "
                   "solves) to FILE as CSV: step,hour,sec,<bus.node>...; a run without time steps "
                   "writes its final solution as step 0. Written atomically");
+  cmd->add_option("--monitors", *monitors,
+                  "After the run, write every Monitor's samples to DIR as OpenDSS's Export "
+                  "Monitors does (<circuit>_Mon_<name>_1.csv: hour, t(sec), its channels; modes "
+                  "0, 1, 2, 6), atomically");
   cmd->add_option("-c,--command", *commands,
                   "OpenDSS command to run after the script (repeatable), e.g. "
                   "\"Transformer.reg1.taps=[1 1.05]\"");
@@ -171,6 +197,7 @@ void register_solve(CLI::App& app, int* exit_code) {
     }
     warn_if_implausible(session);
     if (series_csv) series_csv->finish(session.powerflow(), session.circuit().settings.time);
+    if (!monitors->empty()) write_monitors(session, *monitors);
     if (*csv) {
       print_csv(session);
     } else {

@@ -34,12 +34,13 @@ const ClassName kClasses[] = {
     {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
     {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
     {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
+    {"monitor", ElementClass::kMonitor},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "energymeter", "monitor",   "fuse",     "relay",   "recloser", "swtcontrol", "sensor",
-    "growthshape", "tcc_curve", "spectrum", "xycurve", "tshape",   "priceshape",
+    "energymeter", "fuse",      "relay",    "recloser", "swtcontrol", "sensor",
+    "growthshape", "tcc_curve", "spectrum", "xycurve",  "tshape",     "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
@@ -248,6 +249,8 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.wiredata, wiredata_properties());
     case ElementClass::kLineGeometry:
       return fn(c.linegeometries, linegeometry_properties());
+    case ElementClass::kMonitor:
+      return fn(c.monitors, monitor_properties());
     case ElementClass::kPassive:
       return;
   }

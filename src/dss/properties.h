@@ -90,6 +90,7 @@ const PropertyTable<model::Load>& load_properties();
 const PropertyTable<model::PVSystem>& pvsystem_properties();
 const PropertyTable<model::RegControl>& regcontrol_properties();
 const PropertyTable<model::CapControl>& capcontrol_properties();
+const PropertyTable<model::Monitor>& monitor_properties();
 const PropertyTable<model::LoadShape>& loadshape_properties();
 const PropertyTable<model::WireData>& wiredata_properties();
 const PropertyTable<model::LineGeometry>& linegeometry_properties();

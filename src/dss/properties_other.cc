@@ -22,6 +22,7 @@ using model::Capacitor;
 using model::CapControl;
 using model::Load;
 using model::LoadShape;
+using model::Monitor;
 using model::PVSystem;
 using model::Reactor;
 using model::RegControl;
@@ -497,6 +498,41 @@ const PropertyTable<RegControl>& regcontrol_properties() {
       no_effect<RegControl>("cogen"),
       no_effect<RegControl>("basefreq"),
       enabled_prop<RegControl>(),
+  };
+  return table;
+}
+
+const PropertyTable<Monitor>& monitor_properties() {
+  static const PropertyTable<Monitor> table = {
+      {"element",
+       [](Monitor& o, const Param& p, PropContext&) { o.element = to_lower(trim(p.value)); }},
+      int_prop<Monitor>("terminal", &Monitor::terminal),
+      {"mode",
+       [](Monitor& o, const Param& p, PropContext& c) {
+         const int m = to_int(p, "mode", c.where);
+         if (m != 0 && m != 1 && m != 2 && m != 6) {
+           throw Error(c.where, "Monitor mode=" + p.value + " on " + c.element +
+                                    " is not supported (0 voltages and currents, 1 powers, 2 "
+                                    "taps, 6 capacitor steps; no sequence or magnitude masks)");
+         }
+         o.mode = m;
+       }},
+      {"action",
+       [](Monitor&, const Param& p, PropContext& c) {
+         throw Error(c.where, "Monitor action=" + p.value + " on " + c.element +
+                                  " is not supported (gridrl solve --monitors DIR writes every "
+                                  "monitor after the run)");
+       }},
+      {"residual",
+       [](Monitor&, const Param& p, PropContext& c) {
+         if (to_bool(p, "residual", c.where)) {
+           throw Error(c.where, "Monitor residual=yes on " + c.element + " is not supported");
+         }
+       }},
+      bool_prop<Monitor>("vipolar", &Monitor::vi_polar),
+      bool_prop<Monitor>("ppolar", &Monitor::p_polar),
+      no_effect<Monitor>("basefreq"),
+      enabled_prop<Monitor>(),
   };
   return table;
 }

@@ -63,6 +63,7 @@ enum class ElementClass {
   kLoadShape,
   kWireData,
   kLineGeometry,
+  kMonitor,
   kPassive
 };
 // How many classes there are (kPassive is the last), for tables indexed by class.
@@ -132,6 +133,7 @@ struct Circuit {
   ElementList<LoadShape> loadshapes;
   ElementList<WireData> wiredata;
   ElementList<LineGeometry> linegeometries;
+  ElementList<Monitor> monitors;
   ElementList<PassiveElement> passives;  // EnergyMeter, Monitor, Fuse, ...: no power-flow effect
 
   std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order

@@ -268,6 +268,17 @@ size_t shape_points(const LoadShape& shape);
 // fewer mult (qmult, hour) values than npts, hours not increasing, non-finite values.
 void check_shape_for_time(const LoadShape& shape);
 
+// A Monitor records its element's terminal after every time step (OpenDSS's TMonitorObj):
+// mode 0 voltages and currents of each conductor, 1 each conductor's power, 2 the tap of a
+// transformer winding (the terminal), 6 a capacitor's step states.
+struct Monitor : ElementCommon {
+  std::string element;  // "line.l1": class and name, lower case
+  int terminal = 1;
+  int mode = 0;
+  bool vi_polar = true;  // mode 0: magnitude and angle (degrees), else real and imaginary
+  bool p_polar = true;   // mode 1: kVA and angle, else kW and kvar
+};
+
 // Classes parsed for completeness that do not change a snapshot power flow.
 struct PassiveElement : ElementCommon {
   std::string class_name;

@@ -73,6 +73,7 @@ void Session::rebuild_if_needed() {
   if (!interpreter_.has_circuit()) throw Error("no circuit: the script has no 'New Circuit'");
   pf_ = std::make_unique<PowerFlow>(circuit());
   time_controls_ = std::make_unique<powerflow::TimeControls>(circuit());
+  monitors_.reset();
   built_revision_ = circuit().revision;
   shaped_ = false;
 }
@@ -88,8 +89,11 @@ const ControlSummary& Session::solve() {
   } else {
     shaped_ = true;
     PowerFlow& pf = *pf_;
+    // Made at the first time step, so that a snapshot study never trips on a Monitor.
+    if (!monitors_) monitors_ = std::make_unique<powerflow::MonitorRecorder>(pf);
     series_ = powerflow::solve_time_series(pf_.get(), options(), time_controls_.get(),
                                            [this, &pf](const powerflow::TimeStep& step) {
+                                             monitors_->sample(pf, step.time);
                                              if (on_step) on_step(step, pf);
                                            });
     last_ = series_.last;

@@ -10,6 +10,7 @@
 
 #include "dss/interpreter.h"
 #include "powerflow/controls.h"
+#include "powerflow/monitors.h"
 #include "powerflow/solver.h"
 #include "powerflow/time_modes.h"
 
@@ -47,6 +48,8 @@ class Session {
   const powerflow::TimeSeriesSummary& last_series() const { return series_; }
   // Taps moved and capacitor steps switched by ControlMode=Time so far (null before a solve).
   const powerflow::TimeControls* time_controls() const { return time_controls_.get(); }
+  // The Monitors' samples (null before the first time step).
+  const powerflow::MonitorRecorder* monitors() const { return monitors_.get(); }
   SolveOptions options() const;
 
  private:
@@ -57,6 +60,8 @@ class Session {
   std::unique_ptr<PowerFlow> pf_;
   // ControlMode=Time's control queue and control states, as long as the power flow lives.
   std::unique_ptr<powerflow::TimeControls> time_controls_;
+  // Sampled after every time step (made at the first one; reset when the circuit is rebuilt).
+  std::unique_ptr<powerflow::MonitorRecorder> monitors_;
   int built_revision_ = -1;
   bool solved_ = false;
   bool shaped_ = false;  // injections hold a time step's powers, not the snapshot's
