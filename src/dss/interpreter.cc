@@ -34,12 +34,13 @@ const ClassName kClasses[] = {
     {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
     {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
     {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
+    {"xycurve", ElementClass::kXYCurve},         {"tshape", ElementClass::kTShape},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "energymeter", "monitor",   "fuse",     "relay",   "recloser", "swtcontrol", "sensor",
-    "growthshape", "tcc_curve", "spectrum", "xycurve", "tshape",   "priceshape",
+    "energymeter", "monitor",     "fuse",      "relay",    "recloser",   "swtcontrol",
+    "sensor",      "growthshape", "tcc_curve", "spectrum", "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
@@ -248,6 +249,10 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.wiredata, wiredata_properties());
     case ElementClass::kLineGeometry:
       return fn(c.linegeometries, linegeometry_properties());
+    case ElementClass::kXYCurve:
+      return fn(c.xycurves, xycurve_properties());
+    case ElementClass::kTShape:
+      return fn(c.tshapes, tshape_properties());
     case ElementClass::kPassive:
       return;
   }
@@ -734,7 +739,8 @@ void Interpreter::cmd_edit(const std::string& object, const std::vector<Param>& 
   if (name.empty()) throw Error(where, "'" + object + "' needs an element name (Class.name)");
   const bool is_code = cls == ElementClass::kLineCode || cls == ElementClass::kXfmrCode ||
                        cls == ElementClass::kLoadShape || cls == ElementClass::kWireData ||
-                       cls == ElementClass::kLineGeometry;
+                       cls == ElementClass::kLineGeometry || cls == ElementClass::kXYCurve ||
+                       cls == ElementClass::kTShape;
   if (!is_code && cls != ElementClass::kPassive) {
     require_circuit(where, "'" + object + "'");
   }

@@ -73,6 +73,15 @@ Property<T> no_effect(const char* name) {
 
 model::Connection parse_connection(const Param& p, const SourceLocation& where);
 
+// Data files of shapes and curves. `spec` is "file=name", the name relative to the script's
+// directory. Rows are a file's lines, each line's numbers separated by commas or spaces;
+// Error at the file's line for a word that is not a number.
+std::string number_file_path(const std::string& spec, const PropContext& c);
+std::vector<std::vector<double>> read_number_rows(const std::string& spec, PropContext& c);
+std::vector<double> read_number_file(const std::string& spec, PropContext& c);  // all numbers
+// An array property's values: inline, or from "(file=name)" (binary sngfile/dblfile: Error).
+std::vector<double> shape_values(const Param& p, const char* what, PropContext& c);
+
 // A bus property's value; messages name the property and the element ("bus1 of line.l1").
 inline model::BusConnection bus_value(const std::string& text, const char* prop,
                                       const PropContext& c) {
@@ -91,6 +100,8 @@ const PropertyTable<model::PVSystem>& pvsystem_properties();
 const PropertyTable<model::RegControl>& regcontrol_properties();
 const PropertyTable<model::CapControl>& capcontrol_properties();
 const PropertyTable<model::LoadShape>& loadshape_properties();
+const PropertyTable<model::XYCurve>& xycurve_properties();
+const PropertyTable<model::TShape>& tshape_properties();
 const PropertyTable<model::WireData>& wiredata_properties();
 const PropertyTable<model::LineGeometry>& linegeometry_properties();
 

@@ -1,5 +1,5 @@
 // Properties of Vsource, Capacitor, Reactor, Load, PVSystem, RegControl, CapControl and
-// LoadShape.
+// LoadShape, and the data files of shapes and curves.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +14,62 @@ model::Connection parse_connection(const Param& p, const SourceLocation& where) 
   if (v == "wye" || v == "y" || v == "ln" || v == "star") return model::Connection::kWye;
   if (v == "delta" || v == "d" || v == "ll") return model::Connection::kDelta;
   throw Error(where, "unknown connection '" + p.value + "' (use wye or delta)");
+}
+
+std::string number_file_path(const std::string& spec, const PropContext& c) {
+  std::string path = trim(spec.substr(spec.find('=') + 1));
+  for (char& ch : path) {
+    if (ch == '\\') ch = '/';
+  }
+  if (!path.empty() && path[0] != '/') path = c.directory + "/" + path;
+  return path;
+}
+
+std::vector<std::vector<double>> read_number_rows(const std::string& spec, PropContext& c) {
+  const std::string path = number_file_path(spec, c);
+  std::error_code ec;
+  // Only regular files: /dev/zero or a FIFO would never end.
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error(c.where, "file '" + path + "' named by " + c.element +
+                             " does not exist or is not a regular file");
+  }
+  std::ifstream in(path);
+  if (!in) throw Error(c.where, "cannot open file '" + path + "' named by " + c.element);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    rows.emplace_back();
+    for (const std::string& w : split(line, " \t\r,")) {
+      double v = 0;
+      if (!parse_double_strict(w, &v)) {
+        throw Error(SourceLocation{path, row},
+                    "bad number '" + w + "' in " + c.element + "'s data");
+      }
+      rows.back().push_back(v);
+    }
+  }
+  return rows;
+}
+
+std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
+  std::vector<double> values;
+  for (const std::vector<double>& row : read_number_rows(spec, c)) {
+    values.insert(values.end(), row.begin(), row.end());
+  }
+  return values;
+}
+
+std::vector<double> shape_values(const Param& p, const char* what, PropContext& c) {
+  const std::string v = trim(p.value);
+  if (istarts_with(v, "file") || istarts_with(v, "sngfile") || istarts_with(v, "dblfile")) {
+    if (!istarts_with(v, "file")) {
+      throw Error(c.where, std::string(what) + ": binary sngfile/dblfile data is not supported");
+    }
+    return read_number_file(v, c);
+  }
+  return to_doubles(p, what, c.where);
 }
 
 namespace {
@@ -63,54 +119,6 @@ Property<T> vsource_z(const char* name, double Vsource::*field, Vsource::ZSpec s
             o.*field = to_double(p, name, c.where);
             o.zspec = spec;
           }};
-}
-
-// The file `file=name` names, relative to the script's directory.
-std::string number_file_path(const std::string& spec, const PropContext& c) {
-  std::string path = trim(spec.substr(spec.find('=') + 1));
-  for (char& ch : path) {
-    if (ch == '\\') ch = '/';
-  }
-  if (!path.empty() && path[0] != '/') path = c.directory + "/" + path;
-  return path;
-}
-
-// Reads numbers from `file=name` (one or more per line, commas or spaces).
-std::vector<double> read_number_file(const std::string& spec, PropContext& c) {
-  const std::string path = number_file_path(spec, c);
-  std::error_code ec;
-  // Only regular files: /dev/zero or a FIFO would never end.
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error(c.where, "file '" + path + "' named by " + c.element +
-                             " does not exist or is not a regular file");
-  }
-  std::ifstream in(path);
-  if (!in) throw Error(c.where, "cannot open file '" + path + "' named by " + c.element);
-  std::vector<double> values;
-  std::string line;
-  int row = 0;
-  while (std::getline(in, line)) {
-    ++row;
-    for (const std::string& w : split(line, " \t\r,")) {
-      double v = 0;
-      if (!parse_double_strict(w, &v)) {
-        throw Error(SourceLocation{path, row}, "bad number '" + w + "' in load shape data");
-      }
-      values.push_back(v);
-    }
-  }
-  return values;
-}
-
-std::vector<double> shape_values(const Param& p, const char* what, PropContext& c) {
-  const std::string v = trim(p.value);
-  if (istarts_with(v, "file") || istarts_with(v, "sngfile") || istarts_with(v, "dblfile")) {
-    if (!istarts_with(v, "file")) {
-      throw Error(c.where, std::string(what) + ": binary sngfile/dblfile data is not supported");
-    }
-    return read_number_file(v, c);
-  }
-  return to_doubles(p, what, c.where);
 }
 
 // mult (pmult, csvfile): the values and where they came from, for the load data's messages.

@@ -63,6 +63,8 @@ enum class ElementClass {
   kLoadShape,
   kWireData,
   kLineGeometry,
+  kXYCurve,
+  kTShape,
   kPassive
 };
 // How many classes there are (kPassive is the last), for tables indexed by class.
@@ -132,6 +134,8 @@ struct Circuit {
   ElementList<LoadShape> loadshapes;
   ElementList<WireData> wiredata;
   ElementList<LineGeometry> linegeometries;
+  ElementList<XYCurve> xycurves;
+  ElementList<TShape> tshapes;
   ElementList<PassiveElement> passives;  // EnergyMeter, Monitor, Fuse, ...: no power-flow effect
 
   std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order

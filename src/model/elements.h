@@ -266,6 +266,42 @@ size_t shape_points(const LoadShape& shape);
 // fewer mult (qmult, hour) values than npts, hours not increasing, non-finite values.
 void check_shape_for_time(const LoadShape& shape);
 
+// An XYCurve (dss_capi's XYcurve.pas): y against x, for a PVSystem's EffCurve and P-TCurve.
+struct XYCurve : ElementCommon {
+  int npts = 0;  // 0: not given
+  std::vector<double> x, y;
+  std::string source;  // the csvfile the points were read from; empty for inline values
+};
+
+// The number of points a lookup uses: npts when given, else the number of x values.
+size_t curve_points(const XYCurve& curve);
+// Throws Error at the curve's definition when it cannot be used: no points, fewer x or y
+// values than npts (OpenDSS fills the missing ones with zeros), x and y of different lengths
+// without npts, x not increasing, non-finite values.
+void check_curve(const XYCurve& curve);
+// y at `x` as TXYcurveObj.GetYValue: one point gives its y; between two points the line
+// through them; beyond the first or last point the line through the first or last two
+// (extrapolated); within 1e-5 of a point (after the first) that point's y.
+double curve_y_at(const XYCurve& curve, double x);
+
+// A TShape (dss_capi's TempShape.pas): temperatures in time, C.
+struct TShape : ElementCommon {
+  int npts = 0;             // 0: not given
+  double interval_h = 1.0;  // 0: variable interval (`hour` gives each point's time)
+  std::vector<double> temp, hours;
+  std::string source;  // the csvfile the values were read from; empty for inline values
+};
+
+// The number of points a lookup uses: npts when given, else the number of temp values.
+size_t tshape_points(const TShape& shape);
+// Throws Error at the shape's definition when it cannot be used in a time solution (as
+// check_shape_for_time does for LoadShapes).
+void check_tshape_for_time(const TShape& shape);
+// The temperature at `hour`, as TTShapeObj.GetTemperature: a fixed interval holds point
+// round(hour / interval) as LoadShapes do; a variable one wraps modulo the last hour and
+// interpolates, extrapolating before the first point from the first two.
+double temperature_at(const TShape& shape, double hour);
+
 // Classes parsed for completeness that do not change a snapshot power flow.
 struct PassiveElement : ElementCommon {
   std::string class_name;

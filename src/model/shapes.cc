@@ -1,5 +1,6 @@
-// LoadShape values in time, as OpenDSS looks them up (dss_capi's LoadShape.pas,
-// TLoadShapeObj.GetMultAtHour), and the solution modes' names.
+// LoadShape and TShape values in time and XYCurve values, as OpenDSS looks them up (dss_capi's
+// LoadShape.pas TLoadShapeObj.GetMultAtHour, TempShape.pas TTShapeObj.GetTemperature,
+// XYcurve.pas TXYcurveObj.GetYValue), and the solution modes' names.
 #include <cmath>
 #include <string>
 
@@ -11,6 +12,8 @@ namespace {
 
 // OpenDSS takes a point "close to" the requested hour as is (LoadShape.pas: 0.00001 h).
 constexpr double kSameHour = 0.00001;
+// And an XYCurve point "close to" the requested x (XYcurve.pas: 0.00001).
+constexpr double kSameX = 0.00001;
 
 ShapeFactor point(const LoadShape& shape, size_t k) {
   ShapeFactor f;
@@ -19,14 +22,19 @@ ShapeFactor point(const LoadShape& shape, size_t k) {
   return f;
 }
 
-ShapeFactor fixed_interval(const LoadShape& shape, size_t n, double hour) {
-  // Pascal's Round (halves to even), then 1-based with wrap-around: index n stays n, above it
-  // the remainder, 0 is the last point.
-  long long i = static_cast<long long>(std::nearbyint(hour / shape.interval_h));
+// The 0-based point a fixed-interval shape of n points holds at `hour`: Pascal's Round
+// (halves to even), then 1-based with wrap-around (index n stays n, above it the remainder, 0
+// is the last point).
+size_t fixed_interval_index(double hour, double interval_h, size_t n) {
+  long long i = static_cast<long long>(std::nearbyint(hour / interval_h));
   const long long points = static_cast<long long>(n);
   if (i > points) i %= points;
   if (i == 0) i = points;
-  return point(shape, static_cast<size_t>(i - 1));
+  return static_cast<size_t>(i - 1);
+}
+
+ShapeFactor fixed_interval(const LoadShape& shape, size_t n, double hour) {
+  return point(shape, fixed_interval_index(hour, shape.interval_h, n));
 }
 
 ShapeFactor variable_interval(const LoadShape& shape, size_t n, double hour) {
@@ -66,6 +74,46 @@ void check_count(const LoadShape& shape, const std::vector<double>& values, cons
                                         " is not finite");
     }
   }
+}
+
+template <class T>
+std::string source_label(const char* cls, const T& obj, const char* what) {
+  std::string s = std::string(cls) + "." + obj.name;
+  if (!obj.source.empty()) s += std::string(" (") + what + " from " + obj.source + ")";
+  return s;
+}
+
+// Throws unless `values` has at least n values and the first n are finite.
+void check_values(const SourceLocation& at, const std::string& label,
+                  const std::vector<double>& values, const char* what, size_t n) {
+  if (values.size() < n) {
+    throw Error(at, label + ": npts=" + std::to_string(n) + " but " + what + " has only " +
+                        std::to_string(values.size()) + " values");
+  }
+  for (size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(values[k])) {
+      throw Error(at, label + ": " + what + " point " + std::to_string(k + 1) + " is not finite");
+    }
+  }
+}
+
+void check_increasing(const SourceLocation& at, const std::string& label,
+                      const std::vector<double>& values, const char* what, size_t n) {
+  for (size_t k = 1; k < n; ++k) {
+    if (!(values[k] > values[k - 1])) {
+      throw Error(
+          at, label + ": " + what + " values must increase (point " + std::to_string(k + 1) + ")");
+    }
+  }
+}
+
+// TXYcurveObj.InterpolatePoints(i, j): the line through points i and j at x, in its order of
+// operations; coincident x gives point i's y.
+double interpolate_points(const std::vector<double>& xs, const std::vector<double>& ys, size_t i,
+                          size_t j, double x) {
+  const double den = xs[i] - xs[j];
+  if (den != 0.0) return ys[j] + (x - xs[j]) / den * (ys[i] - ys[j]);
+  return ys[i];
 }
 
 }  // namespace
@@ -121,6 +169,86 @@ ShapeFactor shape_factor_at(const LoadShape& shape, double hour) {
   if (n == 1) return point(shape, 0);
   if (shape.interval_h > 0) return fixed_interval(shape, n, hour);
   return variable_interval(shape, n, hour);
+}
+
+size_t curve_points(const XYCurve& curve) {
+  return curve.npts > 0 ? static_cast<size_t>(curve.npts) : curve.x.size();
+}
+
+void check_curve(const XYCurve& curve) {
+  const std::string label = source_label("XYCurve", curve, "points");
+  const size_t n = curve_points(curve);
+  if (n == 0) throw Error(curve.defined_at, label + " has no points (give xarray and yarray)");
+  if (curve.npts <= 0 && curve.y.size() != curve.x.size()) {
+    throw Error(curve.defined_at, label + ": xarray has " + std::to_string(curve.x.size()) +
+                                      " values but yarray " + std::to_string(curve.y.size()) +
+                                      " (give npts, or as many of each)");
+  }
+  check_values(curve.defined_at, label, curve.x, "xarray", n);
+  check_values(curve.defined_at, label, curve.y, "yarray", n);
+  check_increasing(curve.defined_at, label, curve.x, "xarray", n);
+}
+
+// The lookup from the first point on, as OpenDSS's does after LastValueAccessed restarts at 1.
+// OpenDSS resumes from the point it last read when x has not gone below it; that skips the
+// "close to a point" test of that one point, which changes the result by less than the
+// curve's slope times 1e-5.
+double curve_y_at(const XYCurve& curve, double x) {
+  const size_t n = curve_points(curve);
+  if (n == 0) return 0.0;
+  if (n == 1) return curve.y[0];
+  const std::vector<double>& xs = curve.x;
+  const std::vector<double>& ys = curve.y;
+  if (xs[0] > x) return interpolate_points(xs, ys, 0, 1, x);
+  for (size_t i = 1; i < n; ++i) {
+    if (std::fabs(xs[i] - x) < kSameX) return ys[i];
+    if (xs[i] > x) return interpolate_points(xs, ys, i, i - 1, x);
+  }
+  return interpolate_points(xs, ys, n - 1, n - 2, x);
+}
+
+size_t tshape_points(const TShape& shape) {
+  return shape.npts > 0 ? static_cast<size_t>(shape.npts) : shape.temp.size();
+}
+
+void check_tshape_for_time(const TShape& shape) {
+  const std::string label = source_label("TShape", shape, "temp");
+  const size_t n = tshape_points(shape);
+  if (n == 0) throw Error(shape.defined_at, label + " has no temp values");
+  check_values(shape.defined_at, label, shape.temp, "temp", n);
+  if (shape.interval_h < 0 || !std::isfinite(shape.interval_h)) {
+    throw Error(shape.defined_at, label + ": the interval must not be negative");
+  }
+  if (shape.interval_h > 0 || n == 1) return;
+  if (shape.hours.empty()) {
+    throw Error(shape.defined_at,
+                label +
+                    " has interval=0 but no hour= values (a variable interval needs each "
+                    "point's hour)");
+  }
+  check_values(shape.defined_at, label, shape.hours, "hour", n);
+  check_increasing(shape.defined_at, label, shape.hours, "hour", n);
+  if (!(shape.hours[n - 1] > 0)) {
+    throw Error(shape.defined_at, label + ": the last hour value must be positive");
+  }
+}
+
+// As TTShapeObj.GetTemperature from its first point (see curve_y_at on the point OpenDSS
+// resumes from).
+double temperature_at(const TShape& shape, double hour) {
+  const size_t n = tshape_points(shape);
+  if (n == 0) return 0.0;
+  if (n == 1) return shape.temp[0];
+  if (shape.interval_h > 0) return shape.temp[fixed_interval_index(hour, shape.interval_h, n)];
+  const std::vector<double>& h = shape.hours;
+  const std::vector<double>& t = shape.temp;
+  const double last = h[n - 1];
+  if (hour > last) hour -= std::trunc(hour / last) * last;
+  for (size_t i = 1; i < n; ++i) {
+    if (std::fabs(h[i] - hour) < kSameHour) return t[i];
+    if (h[i] > hour) return t[i - 1] + (hour - h[i - 1]) / (h[i] - h[i - 1]) * (t[i] - t[i - 1]);
+  }
+  return t[n - 1];
 }
 
 }  // namespace gridrl::model
