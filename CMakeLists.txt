@@ -79,7 +79,8 @@ if(GRIDRL_MPI)
   target_link_libraries(gridrl_dist PRIVATE MPI::MPI_CXX)
 endif()
 target_compile_definitions(gridrl_dist PRIVATE GRIDRL_MPI=$<BOOL:${GRIDRL_MPI}>)
-gridrl_module(gridrl_model model src/model/elements.cc src/model/shapes.cc)
+gridrl_module(gridrl_model model src/model/elements.cc src/model/shapes.cc
+              src/model/pv_output.cc)
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
 gridrl_module(gridrl_dss dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
               src/dss/properties_transformer.cc src/dss/properties_other.cc

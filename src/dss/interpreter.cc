@@ -12,6 +12,7 @@
 #include "common/log.h"
 #include "common/strings.h"
 #include "dss/properties.h"
+#include "model/pv_output.h"
 
 namespace gridrl::dss {
 namespace fs = std::filesystem;
@@ -180,6 +181,15 @@ std::vector<std::string> split_lines(const std::string& text) {
   return lines;
 }
 
+// What like= copies: everything but a PVSystem's inverter state, which stays the element's own
+// (TPVsystemObj.MakeLike copies the settings, not InverterON).
+template <class T>
+T copy_like(const T& self, const T& other) {
+  T copy = other;
+  if constexpr (std::is_same_v<T, model::PVSystem>) copy.inverter_on = self.inverter_on;
+  return copy;
+}
+
 template <class T>
 void apply_props(T& obj, const std::vector<Param>& params, size_t first,
                  const PropertyTable<T>& table, model::ElementList<T>& list, PropContext& ctx) {
@@ -202,7 +212,7 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
       // The copy replaces what this edit set so far, reactances named before like= included
       // (like= naming the element itself copies nothing).
       if (other != &obj) ctx.transformer_x_named = false;
-      obj = *other;
+      obj = copy_like(obj, *other);
       obj.name = name;
       obj.defined_at = at;
       continue;
@@ -777,6 +787,9 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     if constexpr (std::is_base_of_v<model::Transformer, T>) end_transformer_edit(obj, ctx);
     // Loads finish each edit with OpenDSS's kW/kvar/pf recalculation.
     if constexpr (std::is_same_v<model::Load, T>) model::end_load_edit(obj);
+    // PVSystems finish each edit with OpenDSS's evaluation of their output, which moves the
+    // inverter's cut-in/cut-out state.
+    if constexpr (std::is_same_v<model::PVSystem, T>) model::end_pvsystem_edit(obj, circuit_);
   });
 }
 

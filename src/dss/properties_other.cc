@@ -128,6 +128,46 @@ void set_mult(LoadShape& o, const Param& p, const char* what, PropContext& c) {
   o.mult_source = istarts_with(v, "file") ? number_file_path(v, c) : std::string();
 }
 
+// A PVSystem property naming an object of another class (DSSObjectReferenceProperty): stored
+// in lower case, "none" or nothing clears it, a name that names nothing is an Error here, as
+// in OpenDSS ('TShape object "x" not found'), which needs the object defined first.
+template <class T>
+Property<PVSystem> pv_reference(const char* name, std::string PVSystem::*field,
+                                model::ElementList<T> model::Circuit::*list, const char* cls) {
+  return {name, [name, field, list, cls](PVSystem& o, const Param& p, PropContext& c) {
+            const std::string n = to_lower(trim(p.value));
+            if (n.empty() || n == "none") {
+              o.*field = "";
+              return;
+            }
+            if ((c.circuit->*list).find(n) == nullptr) {
+              throw Error(c.where, c.element + " " + name + "=" + p.value + ": " + cls + "." + n +
+                                       " is not defined (define it before naming it)");
+            }
+            o.*field = n;
+          }};
+}
+
+// A switch gridrl does not model: "no" is accepted, "yes" is an Error.
+template <class T>
+Property<T> refused_when_yes(const char* name, const char* why) {
+  return {name, [name, why](T&, const Param& p, PropContext& c) {
+            if (to_bool(p, name, c.where)) {
+              throw Error(c.where, c.element + ": " + name + "=yes is not supported " + why);
+            }
+          }};
+}
+
+// A percentage gridrl does not model: 0 (OpenDSS's default, the feature off) is accepted.
+template <class T>
+Property<T> refused_unless_zero(const char* name) {
+  return {name, [name](T&, const Param& p, PropContext& c) {
+            if (to_double(p, name, c.where) != 0) {
+              throw Error(c.where, c.element + ": " + name + " is not supported (only 0, off)");
+            }
+          }};
+}
+
 }  // namespace
 
 const PropertyTable<Vsource>& vsource_properties() {
@@ -401,14 +441,16 @@ const PropertyTable<Load>& load_properties() {
 }
 
 const PropertyTable<PVSystem>& pvsystem_properties() {
+  using model::Circuit;
   static const PropertyTable<PVSystem> table = {
       phases_prop<PVSystem>(),
       bus1_prop<PVSystem>(),
       real_prop<PVSystem>("kv", &PVSystem::kv),
       real_prop<PVSystem>("irradiance", &PVSystem::irradiance),
       real_prop<PVSystem>("pmpp", &PVSystem::pmpp),
-      no_effect<PVSystem>("%pmpp"),
-      no_effect<PVSystem>("temperature"),
+      {"%pmpp", [](PVSystem& o, const Param& p,
+                   PropContext& c) { o.pu_pmpp = to_double(p, "%pmpp", c.where) / 100.0; }},
+      real_prop<PVSystem>("temperature", &PVSystem::temperature_c),
       {"pf",
        [](PVSystem& o, const Param& p, PropContext& c) {
          o.pf = to_double(p, "pf", c.where);
@@ -420,35 +462,81 @@ const PropertyTable<PVSystem>& pvsystem_properties() {
          o.kvar = to_double(p, "kvar", c.where);
          o.kvar_given = true;
        }},
-      real_prop<PVSystem>("kva", &PVSystem::kva),
+      {"kva",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.kva = to_double(p, "kva", c.where);
+         // TPVsystemObj.PropertySideEffects: the kvar limits follow kVA until given.
+         if (!o.kvar_max_given) o.kvar_max = o.kva;
+         if (!o.kvar_max_given && !o.kvar_max_abs_given) o.kvar_max_abs = o.kva;
+       }},
       real_prop<PVSystem>("%cutin", &PVSystem::pct_cutin),
       real_prop<PVSystem>("%cutout", &PVSystem::pct_cutout),
-      {"effcurve",
-       [](PVSystem&, const Param&, PropContext& c) {
-         throw Error(c.where,
-                     "PVSystem EffCurve is not supported (gridrl treats a PVSystem as "
-                     "a P/Q injection)");
-       }},
-      {"p-tcurve",
-       [](PVSystem&, const Param&, PropContext& c) {
-         throw Error(c.where,
-                     "PVSystem P-TCurve is not supported (gridrl treats a PVSystem as "
-                     "a P/Q injection)");
-       }},
-      no_effect<PVSystem>("%r"),
+      pv_reference<model::XYCurve>("effcurve", &PVSystem::eff_curve, &Circuit::xycurves, "XYCurve"),
+      pv_reference<model::XYCurve>("p-tcurve", &PVSystem::p_t_curve, &Circuit::xycurves, "XYCurve"),
+      no_effect<PVSystem>("%r"),  // harmonics and dynamics only
       no_effect<PVSystem>("%x"),
       int_prop<PVSystem>("model", &PVSystem::model),
       real_prop<PVSystem>("vminpu", &PVSystem::vminpu),
       real_prop<PVSystem>("vmaxpu", &PVSystem::vmaxpu),
-      no_effect<PVSystem>("balanced"),
-      no_effect<PVSystem>("limitcurrent"),
-      text_prop<PVSystem>("yearly", &PVSystem::yearly),
-      text_prop<PVSystem>("daily", &PVSystem::daily),
-      text_prop<PVSystem>("duty", &PVSystem::duty),
-      no_effect<PVSystem>("tyearly"),
-      no_effect<PVSystem>("tdaily"),
-      no_effect<PVSystem>("tduty"),
+      refused_when_yes<PVSystem>("balanced", "(it solves with the positive-sequence voltage only)"),
+      refused_when_yes<PVSystem>("limitcurrent", "(a current-limited model)"),
+      pv_reference<model::LoadShape>("yearly", &PVSystem::yearly, &Circuit::loadshapes,
+                                     "LoadShape"),
+      pv_reference<model::LoadShape>("daily", &PVSystem::daily, &Circuit::loadshapes, "LoadShape"),
+      pv_reference<model::LoadShape>("duty", &PVSystem::duty, &Circuit::loadshapes, "LoadShape"),
+      pv_reference<model::TShape>("tyearly", &PVSystem::tyearly, &Circuit::tshapes, "TShape"),
+      pv_reference<model::TShape>("tdaily", &PVSystem::tdaily, &Circuit::tshapes, "TShape"),
+      pv_reference<model::TShape>("tduty", &PVSystem::tduty, &Circuit::tshapes, "TShape"),
       no_effect<PVSystem>("class"),
+      {"usermodel",
+       [](PVSystem&, const Param& p, PropContext& c) {
+         if (!trim(p.value).empty()) {
+           throw Error(c.where, c.element + ": UserModel (a user-written DLL) is not supported");
+         }
+       }},
+      no_effect<PVSystem>("userdata"),
+      no_effect<PVSystem>("debugtrace"),
+      bool_prop<PVSystem>("varfollowinverter", &PVSystem::var_follow_inverter),
+      {"dutystart",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         const double h = to_double(p, "dutystart", c.where);
+         if (!(h >= 0)) throw Error(c.where, c.element + ": DutyStart must be >= 0 hours");
+         o.duty_start_h = h;
+       }},
+      bool_prop<PVSystem>("wattpriority", &PVSystem::watt_priority),
+      bool_prop<PVSystem>("pfpriority", &PVSystem::pf_priority),
+      refused_unless_zero<PVSystem>("%pminnovars"),
+      refused_unless_zero<PVSystem>("%pminkvarmax"),
+      {"kvarmax",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.kvar_max = std::fabs(to_double(p, "kvarmax", c.where));
+         o.kvar_max_given = true;
+         if (!o.kvar_max_abs_given) o.kvar_max_abs = o.kvar_max;
+       }},
+      {"kvarmaxabs",
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.kvar_max_abs = std::fabs(to_double(p, "kvarmaxabs", c.where));
+         o.kvar_max_abs_given = true;
+       }},
+      no_effect<PVSystem>("kvdc"),  // kVDC ... AmpLimitGain: dynamics only
+      no_effect<PVSystem>("kp"),
+      no_effect<PVSystem>("pitol"),
+      no_effect<PVSystem>("safevoltage"),
+      no_effect<PVSystem>("safemode"),
+      no_effect<PVSystem>("dynamiceq"),
+      no_effect<PVSystem>("dynout"),
+      {"controlmode",
+       [](PVSystem&, const Param& p, PropContext& c) {
+         const std::string v = to_lower(trim(p.value));
+         if (v == "gfm") {
+           throw Error(c.where, c.element +
+                                    ": ControlMode=GFM (grid forming) is not supported; GFL is "
+                                    "the default");
+         }
+         if (v != "gfl") throw Error(c.where, c.element + ": ControlMode must be GFL or GFM");
+       }},
+      no_effect<PVSystem>("amplimit"),
+      no_effect<PVSystem>("amplimitgain"),
       no_effect<PVSystem>("spectrum"),
       no_effect<PVSystem>("basefreq"),
       enabled_prop<PVSystem>(),

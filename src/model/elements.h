@@ -200,16 +200,33 @@ void load_kw_kvar(const Load& load, double* kw, double* kvar);
 // then uses; after kVA + pf, kW and kvar are the products.
 void end_load_edit(Load& load);
 
+// A PV system as OpenDSS's PVSystem (dss_capi's PVsystem.pas): a panel of Pmpp kW at 1 kW/m2
+// and 25 C behind an inverter of kVA, a P/Q injection whose power model/pv_output.h computes.
 struct PVSystem : ShuntDevice {
   double kva = 500, pmpp = 500;
-  double irradiance = 1;
+  double pu_pmpp = 1.0;       // %Pmpp / 100: the inverter's kW limit as a share of Pmpp
+  double irradiance = 1;      // kW/m2, multiplied by the irradiance shape's value in time
+  double temperature_c = 25;  // panel temperature when no temperature shape applies
   double pf = 1.0;
   double kvar = 0;
-  bool kvar_given = false;
-  double pct_cutin = 20, pct_cutout = 20;
+  bool kvar_given = false;  // OpenDSS's varMode: kvar (true) or pf (false), whichever was last
+  double pct_cutin = 20, pct_cutout = 20;  // percent of kVA, compared with the panel's kW
+  // kvarMax (generation) and kvarMaxAbs (absorption), kvar; follow kVA until given.
+  double kvar_max = 500, kvar_max_abs = 500;
+  bool kvar_max_given = false, kvar_max_abs_given = false;
+  bool var_follow_inverter = false;  // no kvar while the inverter is off
+  bool watt_priority = false, pf_priority = false;
   double vminpu = 0.9, vmaxpu = 1.1;
   int model = 1;
-  std::string yearly, daily, duty;  // shape names (time modes refuse them: not applied yet)
+  // Irradiance shapes (LoadShape names): daily; yearly and duty fall back to daily when empty.
+  std::string yearly, daily, duty;
+  std::string tyearly, tdaily, tduty;  // temperature shapes (TShape names), likewise
+  std::string eff_curve;               // XYCurve: efficiency (pu) vs panel kW / kVA
+  std::string p_t_curve;               // XYCurve: Pmpp factor (pu) vs temperature (C)
+  double duty_start_h = 0;             // offset into the yearly and duty shapes, hours
+  // OpenDSS's InverterON: every evaluation of the output (end of an edit, each solve and time
+  // step) moves it through the cut-in/cut-out hysteresis; it starts on.
+  bool inverter_on = true;
 };
 
 struct RegControl : ElementCommon {

@@ -9,6 +9,7 @@
 #endif
 
 #include "common/error.h"
+#include "model/pv_output.h"
 
 namespace gridrl::powerflow {
 
@@ -180,17 +181,12 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
     const double vb_ln =
         (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0) : pv.kv * 1000.0;
     inj.vbase_v = delta && (pv.phases == 2 || pv.phases == 3) ? vb_ln * std::sqrt(3.0) : vb_ln;
-    // Snapshot output: irradiance x Pmpp, limited by kVA with var priority (OpenDSS default).
-    double p_kw = pv.irradiance * pv.pmpp;
-    if (p_kw < pv.pct_cutin / 100.0 * pv.kva) p_kw = 0;
-    double q_kvar =
-        pv.kvar_given
-            ? pv.kvar
-            : (pv.pf == 1.0 ? 0.0
-                            : std::copysign(p_kw * std::sqrt(1.0 / (pv.pf * pv.pf) - 1.0), pv.pf));
-    q_kvar = std::clamp(q_kvar, -pv.kva, pv.kva);
-    if (std::hypot(p_kw, q_kvar) > pv.kva) p_kw = std::sqrt(pv.kva * pv.kva - q_kvar * q_kvar);
-    inj.set_power(-p_kw, -q_kvar);
+    // The snapshot output from the present inverter state (model/pv_output.h); a time-mode
+    // run replaces it at every step, a snapshot Solve re-evaluates it (apply_pv_snapshot).
+    model::check_pv_inputs(pv, circuit, model::SolveMode::kSnapshot);
+    const model::PvOutput out = model::pv_output(
+        pv, circuit, model::pv_conditions(pv, circuit, model::SolveMode::kSnapshot, 0));
+    inj.set_power(-out.p_kw, -out.q_kvar);
     pv_to_injection_[k] = static_cast<int>(injections_.size());
     injections_.push_back(inj);
   }

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/strings.h"
+#include "model/pv_output.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -38,22 +39,6 @@ const model::LoadShape* find_shape(const model::Circuit& c, const std::string& n
   return shape;
 }
 
-// PV shapes (irradiance, temperature) are not applied: a PVSystem naming one for the mode
-// would silently keep its snapshot output, so it is refused.
-void refuse_pv_shapes(const model::Circuit& c, SolveMode mode) {
-  for (const model::PVSystem& pv : c.pvsystems.items()) {
-    if (!pv.enabled) continue;
-    const std::string& name = mode == SolveMode::kYearly                           ? pv.yearly
-                              : mode == SolveMode::kDuty && !trim(pv.duty).empty() ? pv.duty
-                                                                                   : pv.daily;
-    if (trim(name).empty()) continue;
-    throw Error(pv.defined_at, "PVSystem." + pv.name + " follows LoadShape '" + name + "' in a " +
-                                   model::solve_mode_name(mode) +
-                                   " solution: PVSystem shapes are not supported by gridrl yet "
-                                   "(see docs/opendss-support.md)");
-  }
-}
-
 // Q of a useactual point without a non-zero qmult: P at the load's given pf, else 0.
 double actual_q_from_pf(const Load& load, double p_kw) {
   if (!load.pf_given || load.pf == 1.0) return 0.0;
@@ -72,7 +57,9 @@ void advance(model::SolutionTime* time, double step_s) {
 }  // namespace
 
 LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode_(mode) {
-  refuse_pv_shapes(circuit, mode);
+  for (const model::PVSystem& pv : circuit.pvsystems.items()) {
+    if (pv.enabled) model::check_pv_inputs(pv, circuit, mode);
+  }
   const std::vector<Load>& loads = circuit.loads.items();
   for (size_t i = 0; i < loads.size(); ++i) {
     const Load& load = loads[i];
@@ -109,6 +96,29 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
     const double factor = exempt ? 1.0 : load_mult;
     pf->set_injection_power(k, kw * factor * f.p, kvar * factor * f.q);
   }
+  apply_pvsystems(pf, mode_, hour);
+}
+
+void apply_pvsystems(PowerFlow* pf, SolveMode mode, double hour) {
+  model::Circuit& c = pf->circuit();
+  std::vector<model::PVSystem>& pvs = c.pvsystems.items();
+  for (size_t i = 0; i < pvs.size(); ++i) {
+    const int k = pf->pv_injection(i);
+    if (k < 0) continue;
+    model::PVSystem& pv = pvs[i];
+    const model::PvOutput out =
+        model::pv_solve_output(pv, c, model::pv_conditions(pv, c, mode, hour));
+    pv.inverter_on = out.inverter_on;
+    pf->set_injection_power(k, -out.p_kw, -out.q_kvar);
+  }
+}
+
+void apply_pv_snapshot(PowerFlow* pf) {
+  model::Circuit& c = pf->circuit();
+  for (const model::PVSystem& pv : c.pvsystems.items()) {
+    if (pv.enabled) model::check_pv_inputs(pv, c, SolveMode::kSnapshot);
+  }
+  apply_pvsystems(pf, SolveMode::kSnapshot, 0);
 }
 
 void LoadSchedule::apply_snapshot(PowerFlow* pf) {

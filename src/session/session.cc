@@ -80,6 +80,7 @@ const ControlSummary& Session::solve() {
   rebuild_if_needed();
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
     if (shaped_) powerflow::LoadSchedule::apply_snapshot(pf_.get());
+    powerflow::apply_pv_snapshot(pf_.get());
     shaped_ = false;
     last_ = solve_with_controls(pf_.get(), options());
   } else {

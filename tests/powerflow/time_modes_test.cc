@@ -201,10 +201,11 @@ TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   EXPECT_EQ(error_of("held_shape.dss", {"Set mode=duty number=2 controlmode=static", "Solve"}), "");
   EXPECT_NE(error_of("held_shape.dss", {"Set controlmode=time"}).find("not supported"),
             std::string::npos);
+  // A PVSystem's shape must exist when it is named (as in OpenDSS); pv_time_test.cc has more.
   const std::string pv = error_of(
-      "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=hourly",
-                         "Set mode=daily", "Solve"});
-  EXPECT_NE(pv.find("PVSystem.pv follows LoadShape"), std::string::npos) << pv;
+      "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=nosuch"});
+  EXPECT_NE(pv.find("x.dss:100"), std::string::npos) << pv;
+  EXPECT_NE(pv.find("LoadShape.nosuch is not defined"), std::string::npos) << pv;
 }
 
 // ---- against OpenDSS (opendss_series.h) ----
