@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/strings.h"
 #include "model/circuit.h"
 
 namespace gridrl::model {
@@ -26,7 +27,14 @@ ShapeFactor point(const LoadShape& shape, size_t k) {
 // (halves to even), then 1-based with wrap-around (index n stays n, above it the remainder, 0
 // is the last point).
 size_t fixed_interval_index(double hour, double interval_h, size_t n) {
-  long long i = static_cast<long long>(std::nearbyint(hour / interval_h));
+  const double ratio = std::nearbyint(hour / interval_h);
+  // A tiny interval at a late hour gives an index no integer holds (OpenDSS's Round fails
+  // there too): an error rather than an undefined conversion.
+  if (!(ratio >= 0 && ratio < 9.0e18)) {
+    throw Error("a shape of interval " + number_text(interval_h) + " h has no point for hour " +
+                number_text(hour));
+  }
+  long long i = static_cast<long long>(ratio);
   const long long points = static_cast<long long>(n);
   if (i > points) i %= points;
   if (i == 0) i = points;

@@ -83,6 +83,7 @@ TEST(TShapeLookup, AFixedIntervalHoldsPointRoundOfHourOverInterval) {
   EXPECT_EQ(temperature_at(t, 2), 10);   // round(0.5) = 0: the last point
   EXPECT_EQ(temperature_at(t, 30), 15);  // round(7.5) = 8, 8 mod 6 = 2
   EXPECT_EQ(temperature_at(tshape(1, {7}), 3), 7);
+  EXPECT_THROW(temperature_at(tshape(1e-300, {1, 2}), 1e9), Error) << "no index holds the point";
 }
 
 }  // namespace
