@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -87,8 +88,9 @@ struct Reference {
 inline Reference opendss_reference(const std::string& script, const std::vector<std::string>& cmds,
                                    int steps, Comparison* c) {
   Reference ref;
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/gridrl_ts_ref.csv", taps_out = dir + "/gridrl_ts_taps.csv";
+  // Named after this process: test runs of other checkouts share the temporary directory.
+  const std::string stem = ::testing::TempDir() + "/gridrl_ts_" + std::to_string(getpid());
+  const std::string out = stem + "_ref.csv", taps_out = stem + "_taps.csv";
   bool skip = false;
   const std::string why = run_opendss(script, cmds, steps, out, taps_out, &skip);
   if (skip) {
