@@ -5,6 +5,8 @@
 // saying why).
 //
 // Header-only, as test_support.h (tests/CMakeLists.txt compiles only *_test.cc).
+// tests/powerflow/time_modes_test.cc still has its own compare_with_opendss (without snapshots
+// or per-process file names); the two should become one.
 #pragma once
 
 #include <gtest/gtest.h>
