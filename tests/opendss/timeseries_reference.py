@@ -10,8 +10,7 @@ advance the clock, set the loads and solve once per step) and writes one CSV row
 
 and, with --taps FILE, step,<regcontrol>... tap positions (RegControls.TapNumber).
 As a check on that equivalence it also re-runs the whole thing as one Solve of STEPS steps
-and fails when the final voltages differ. With the mode left at snapshot each step is one
-snapshot Solve (hour and sec stay 0).
+and fails when the final voltages differ.
 
 Exit status 3 (and a message) when dss-python is not importable.
 """

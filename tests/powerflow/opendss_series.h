@@ -171,7 +171,8 @@ inline Comparison compare_with_opendss(const std::string& script,
 }
 
 // The same for snapshot solves: the commands (which leave the mode at snapshot), then
-// `solves` Solves, each compared with OpenDSS's solve of the same number.
+// `solves` Solves, each compared with OpenDSS's solve of the same number (the script's steps
+// are then snapshot Solves, hour and sec staying 0).
 inline Comparison compare_snapshots_with_opendss(const std::string& script,
                                                  const std::vector<std::string>& cmds, int solves) {
   Comparison c;
