@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "common/strings.h"
 #include "model/pv_output.h"
+#include "powerflow/pv_injections.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -97,28 +98,6 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
     pf->set_injection_power(k, kw * factor * f.p, kvar * factor * f.q);
   }
   apply_pvsystems(pf, mode_, hour);
-}
-
-void apply_pvsystems(PowerFlow* pf, SolveMode mode, double hour) {
-  model::Circuit& c = pf->circuit();
-  std::vector<model::PVSystem>& pvs = c.pvsystems.items();
-  for (size_t i = 0; i < pvs.size(); ++i) {
-    const int k = pf->pv_injection(i);
-    if (k < 0) continue;
-    model::PVSystem& pv = pvs[i];
-    const model::PvOutput out =
-        model::pv_solve_output(pv, c, model::pv_conditions(pv, c, mode, hour));
-    pv.inverter_on = out.inverter_on;
-    pf->set_injection_power(k, -out.p_kw, -out.q_kvar);
-  }
-}
-
-void apply_pv_snapshot(PowerFlow* pf) {
-  model::Circuit& c = pf->circuit();
-  for (const model::PVSystem& pv : c.pvsystems.items()) {
-    if (pv.enabled) model::check_pv_inputs(pv, c, SolveMode::kSnapshot);
-  }
-  apply_pvsystems(pf, SolveMode::kSnapshot, 0);
 }
 
 void LoadSchedule::apply_snapshot(PowerFlow* pf) {

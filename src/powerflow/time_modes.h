@@ -2,9 +2,8 @@
 // snapshot solve with static controls (solve_with_controls) at a later time. As dss_capi's
 // TSolutionAlgs.SolveDaily/SolveYearly/SolveDuty, every step first advances the clock by the
 // step size (TSolutionObj.IncrementTime: t += h, whole hours carried into the hour count), then
-// gives every Load the power of its shape at that time (TLoadObj.SetNominalLoad) and every
-// PVSystem its output (TPVsystemObj.SetNominalDEROutput, model/pv_output.h), then solves from
-// the previous step's voltages; taps, capacitor states and inverter states carry over.
+// gives every Load the power of its shape at that time (TLoadObj.SetNominalLoad), then solves
+// from the previous step's voltages; taps and capacitor states carry over between steps.
 //
 //   circuit.settings.mode = model::SolveMode::kDaily;  // as Set Mode=Daily (3600 s x 24)
 //   TimeSeriesSummary s = solve_time_series(&pf, options, [&](const TimeStep& step) {
@@ -45,8 +44,9 @@ struct TimeSeriesSummary {
 };
 
 // The per-load power rule above, resolved once per run: which shape each enabled load follows
-// in `mode`; PVSystems follow theirs (apply_pvsystems). Throws Error (at the element's or the
-// shape's definition) for a shape name that names no LoadShape, a shape unusable in time
+// in `mode`; PVSystems follow theirs (powerflow/pv_injections.h, which also carries their
+// inverter states over the steps). Throws Error (at the element's or the shape's definition)
+// for a shape name that names no LoadShape, a shape unusable in time
 // (model::check_shape_for_time), or a PVSystem shape or curve unusable in `mode`
 // (model::check_pv_inputs).
 class LoadSchedule {
@@ -66,14 +66,6 @@ class LoadSchedule {
   model::SolveMode mode_;
   std::vector<Entry> entries_;
 };
-
-// Sets every enabled PVSystem's injection to its output at `hour` in `mode`
-// (model::pv_solve_output, whose Error it throws) and moves its inverter state on, as each
-// OpenDSS evaluation does. The PVSystems' inputs must have passed model::check_pv_inputs.
-void apply_pvsystems(PowerFlow* pf, model::SolveMode mode, double hour);
-// A snapshot Solve's PV outputs: the curves checked, then apply_pvsystems in snapshot mode
-// (OpenDSS evaluates the output at every Solve, so the inverter state moves on here too).
-void apply_pv_snapshot(PowerFlow* pf);
 
 // Runs circuit.settings.number steps of circuit.settings.mode (not snapshot), advancing
 // circuit.settings.time; calls on_step after each converged step. Throws Error for

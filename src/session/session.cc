@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "common/log.h"
+#include "powerflow/pv_injections.h"
 #include "powerflow/voltage_bases.h"
 
 namespace gridrl::session {
