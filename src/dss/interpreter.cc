@@ -12,6 +12,7 @@
 #include "common/log.h"
 #include "common/strings.h"
 #include "dss/properties.h"
+#include "model/pv_output.h"
 
 namespace gridrl::dss {
 namespace fs = std::filesystem;
@@ -34,13 +35,14 @@ const ClassName kClasses[] = {
     {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
     {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
     {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
-    {"monitor", ElementClass::kMonitor},
+    {"monitor", ElementClass::kMonitor},         {"xycurve", ElementClass::kXYCurve},
+    {"tshape", ElementClass::kTShape},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "energymeter", "fuse",      "relay",    "recloser", "swtcontrol", "sensor",
-    "growthshape", "tcc_curve", "spectrum", "xycurve",  "tshape",     "priceshape",
+    "energymeter", "fuse",        "relay",     "recloser", "swtcontrol",
+    "sensor",      "growthshape", "tcc_curve", "spectrum", "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
@@ -180,6 +182,15 @@ std::vector<std::string> split_lines(const std::string& text) {
   return lines;
 }
 
+// What like= copies: everything but a PVSystem's inverter state, which stays the element's own
+// (TPVsystemObj.MakeLike copies the settings, not InverterON).
+template <class T>
+T copy_like(const T& self, const T& other) {
+  T copy = other;
+  if constexpr (std::is_same_v<T, model::PVSystem>) copy.inverter_on = self.inverter_on;
+  return copy;
+}
+
 template <class T>
 void apply_props(T& obj, const std::vector<Param>& params, size_t first,
                  const PropertyTable<T>& table, model::ElementList<T>& list, PropContext& ctx) {
@@ -202,7 +213,7 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
       // The copy replaces what this edit set so far, reactances named before like= included
       // (like= naming the element itself copies nothing).
       if (other != &obj) ctx.transformer_x_named = false;
-      obj = *other;
+      obj = copy_like(obj, *other);
       obj.name = name;
       obj.defined_at = at;
       continue;
@@ -251,6 +262,10 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.linegeometries, linegeometry_properties());
     case ElementClass::kMonitor:
       return fn(c.monitors, monitor_properties());
+    case ElementClass::kXYCurve:
+      return fn(c.xycurves, xycurve_properties());
+    case ElementClass::kTShape:
+      return fn(c.tshapes, tshape_properties());
     case ElementClass::kPassive:
       return;
   }
@@ -737,7 +752,8 @@ void Interpreter::cmd_edit(const std::string& object, const std::vector<Param>& 
   if (name.empty()) throw Error(where, "'" + object + "' needs an element name (Class.name)");
   const bool is_code = cls == ElementClass::kLineCode || cls == ElementClass::kXfmrCode ||
                        cls == ElementClass::kLoadShape || cls == ElementClass::kWireData ||
-                       cls == ElementClass::kLineGeometry;
+                       cls == ElementClass::kLineGeometry || cls == ElementClass::kXYCurve ||
+                       cls == ElementClass::kTShape;
   if (!is_code && cls != ElementClass::kPassive) {
     require_circuit(where, "'" + object + "'");
   }
@@ -774,6 +790,9 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     if constexpr (std::is_base_of_v<model::Transformer, T>) end_transformer_edit(obj, ctx);
     // Loads finish each edit with OpenDSS's kW/kvar/pf recalculation.
     if constexpr (std::is_same_v<model::Load, T>) model::end_load_edit(obj);
+    // PVSystems finish each edit with OpenDSS's evaluation of their output, which moves the
+    // inverter's cut-in/cut-out state.
+    if constexpr (std::is_same_v<model::PVSystem, T>) model::end_pvsystem_edit(obj, circuit_);
   });
 }
 

@@ -64,6 +64,8 @@ enum class ElementClass {
   kWireData,
   kLineGeometry,
   kMonitor,
+  kXYCurve,
+  kTShape,
   kPassive
 };
 // How many classes there are (kPassive is the last), for tables indexed by class.
@@ -134,6 +136,8 @@ struct Circuit {
   ElementList<WireData> wiredata;
   ElementList<LineGeometry> linegeometries;
   ElementList<Monitor> monitors;
+  ElementList<XYCurve> xycurves;
+  ElementList<TShape> tshapes;
   ElementList<PassiveElement> passives;  // EnergyMeter, Monitor, Fuse, ...: no power-flow effect
 
   std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order

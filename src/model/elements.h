@@ -200,16 +200,33 @@ void load_kw_kvar(const Load& load, double* kw, double* kvar);
 // then uses; after kVA + pf, kW and kvar are the products.
 void end_load_edit(Load& load);
 
+// A PV system as OpenDSS's PVSystem (dss_capi's PVsystem.pas): a panel of Pmpp kW at 1 kW/m2
+// and 25 C behind an inverter of kVA, a P/Q injection whose power model/pv_output.h computes.
 struct PVSystem : ShuntDevice {
   double kva = 500, pmpp = 500;
-  double irradiance = 1;
+  double pu_pmpp = 1.0;       // %Pmpp / 100: the inverter's kW limit as a share of Pmpp
+  double irradiance = 1;      // kW/m2, multiplied by the irradiance shape's value in time
+  double temperature_c = 25;  // panel temperature when no temperature shape applies
   double pf = 1.0;
   double kvar = 0;
-  bool kvar_given = false;
-  double pct_cutin = 20, pct_cutout = 20;
+  bool kvar_given = false;  // OpenDSS's varMode: kvar (true) or pf (false), whichever was last
+  double pct_cutin = 20, pct_cutout = 20;  // percent of kVA, compared with the panel's kW
+  // kvarMax (generation) and kvarMaxAbs (absorption), kvar; follow kVA until given.
+  double kvar_max = 500, kvar_max_abs = 500;
+  bool kvar_max_given = false, kvar_max_abs_given = false;
+  bool var_follow_inverter = false;  // no kvar while the inverter is off
+  bool watt_priority = false, pf_priority = false;
   double vminpu = 0.9, vmaxpu = 1.1;
   int model = 1;
-  std::string yearly, daily, duty;  // shape names (time modes refuse them: not applied yet)
+  // Irradiance shapes (LoadShape names): daily; yearly and duty fall back to daily when empty.
+  std::string yearly, daily, duty;
+  std::string tyearly, tdaily, tduty;  // temperature shapes (TShape names), likewise
+  std::string eff_curve;               // XYCurve: efficiency (pu) vs panel kW / kVA
+  std::string p_t_curve;               // XYCurve: Pmpp factor (pu) vs temperature (C)
+  double duty_start_h = 0;             // offset into the yearly and duty shapes, hours
+  // OpenDSS's InverterON: every evaluation of the output (end of an edit, each solve and time
+  // step) moves it through the cut-in/cut-out hysteresis; it starts on.
+  bool inverter_on = true;
 };
 
 struct RegControl : ElementCommon {
@@ -278,6 +295,42 @@ struct Monitor : ElementCommon {
   bool vi_polar = true;  // mode 0: magnitude and angle (degrees), else real and imaginary
   bool p_polar = true;   // mode 1: kVA and angle, else kW and kvar
 };
+
+// An XYCurve (dss_capi's XYcurve.pas): y against x, for a PVSystem's EffCurve and P-TCurve.
+struct XYCurve : ElementCommon {
+  int npts = 0;  // 0: not given
+  std::vector<double> x, y;
+  std::string source;  // the csvfile the points were read from; empty for inline values
+};
+
+// The number of points a lookup uses: npts when given, else the number of x values.
+size_t curve_points(const XYCurve& curve);
+// Throws Error at the curve's definition when it cannot be used: no points, fewer x or y
+// values than npts (OpenDSS fills the missing ones with zeros), x and y of different lengths
+// without npts, x not increasing, non-finite values.
+void check_curve(const XYCurve& curve);
+// y at `x` as TXYcurveObj.GetYValue: one point gives its y; between two points the line
+// through them; beyond the first or last point the line through the first or last two
+// (extrapolated); within 1e-5 of a point (after the first) that point's y.
+double curve_y_at(const XYCurve& curve, double x);
+
+// A TShape (dss_capi's TempShape.pas): temperatures in time, C.
+struct TShape : ElementCommon {
+  int npts = 0;             // 0: not given
+  double interval_h = 1.0;  // 0: variable interval (`hour` gives each point's time)
+  std::vector<double> temp, hours;
+  std::string source;  // the csvfile the values were read from; empty for inline values
+};
+
+// The number of points a lookup uses: npts when given, else the number of temp values.
+size_t tshape_points(const TShape& shape);
+// Throws Error at the shape's definition when it cannot be used in a time solution (as
+// check_shape_for_time does for LoadShapes).
+void check_tshape_for_time(const TShape& shape);
+// The temperature at `hour`, as TTShapeObj.GetTemperature: a fixed interval holds point
+// round(hour / interval) as LoadShapes do; a variable one wraps modulo the last hour and
+// interpolates, extrapolating before the first point from the first two.
+double temperature_at(const TShape& shape, double hour);
 
 // Classes parsed for completeness that do not change a snapshot power flow.
 struct PassiveElement : ElementCommon {

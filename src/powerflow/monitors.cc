@@ -56,12 +56,16 @@ std::vector<std::string> vi_channels(const model::Monitor& m, int conductors) {
     for (int i = 1; i <= conductors; ++i) {
       const std::string n = std::to_string(i);
       if (m.mode == 1) {
-        if (m.p_polar) add("\"S" + n + " (kVA)\"", "Ang" + n);
-        else add("\"P" + n + " (kW)\"", "\"Q" + n + " (kvar)\"");
+        if (m.p_polar)
+          add("\"S" + n + " (kVA)\"", "Ang" + n);
+        else
+          add("\"P" + n + " (kW)\"", "\"Q" + n + " (kvar)\"");
       } else {
         const std::string q = pass == 0 ? "V" : "I";
-        if (m.vi_polar) add(q + n, q + "Angle" + n);
-        else add(q + n + ".re", q + n + ".im");
+        if (m.vi_polar)
+          add(q + n, q + "Angle" + n);
+        else
+          add(q + n + ".re", q + n + ".im");
       }
     }
   }
@@ -109,9 +113,8 @@ MonitorRecorder::MonitorRecorder(const PowerFlow& pf)
     if (m.mode == 2) {
       const model::Transformer& t = circuit.transformers.items()[r.element];
       if (m.terminal < 1 || m.terminal > static_cast<int>(t.windings.size())) {
-        throw Error(m.defined_at, "Monitor." + m.name + ": terminal " +
-                                      std::to_string(m.terminal) + " is not a winding of " +
-                                      m.element);
+        throw Error(m.defined_at, "Monitor." + m.name + ": terminal " + std::to_string(m.terminal) +
+                                      " is not a winding of " + m.element);
       }
       r.channels = {"\"Tap (pu)\""};
     } else if (m.mode == 6) {
@@ -156,7 +159,8 @@ void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
   std::vector<cplx> v(static_cast<size_t>(per));
   for (int k = 0; k < per; ++k) {
     const int node = prim.nodes[static_cast<size_t>(base + k)];
-    v[static_cast<size_t>(k)] = node == kGround ? cplx(0, 0) : pf.voltages()[static_cast<size_t>(node)];
+    v[static_cast<size_t>(k)] =
+        node == kGround ? cplx(0, 0) : pf.voltages()[static_cast<size_t>(node)];
   }
   if (m.mode == 1) {
     // CalcKPowers: V x conj(I) into the terminal, kVA.

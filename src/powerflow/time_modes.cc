@@ -5,6 +5,8 @@
 
 #include "common/error.h"
 #include "common/strings.h"
+#include "model/pv_output.h"
+#include "powerflow/pv_injections.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -36,22 +38,6 @@ const model::LoadShape* find_shape(const model::Circuit& c, const std::string& n
   }
   model::check_shape_for_time(*shape);
   return shape;
-}
-
-// PV shapes (irradiance, temperature) are not applied: a PVSystem naming one for the mode
-// would silently keep its snapshot output, so it is refused.
-void refuse_pv_shapes(const model::Circuit& c, SolveMode mode) {
-  for (const model::PVSystem& pv : c.pvsystems.items()) {
-    if (!pv.enabled) continue;
-    const std::string& name = mode == SolveMode::kYearly                           ? pv.yearly
-                              : mode == SolveMode::kDuty && !trim(pv.duty).empty() ? pv.duty
-                                                                                   : pv.daily;
-    if (trim(name).empty()) continue;
-    throw Error(pv.defined_at, "PVSystem." + pv.name + " follows LoadShape '" + name + "' in a " +
-                                   model::solve_mode_name(mode) +
-                                   " solution: PVSystem shapes are not supported by gridrl yet "
-                                   "(see docs/opendss-support.md)");
-  }
 }
 
 // Q of a useactual point without a non-zero qmult: P at the load's given pf, else 0.
@@ -101,7 +87,9 @@ void advance(model::SolutionTime* time, double step_s) {
 }  // namespace
 
 LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode_(mode) {
-  refuse_pv_shapes(circuit, mode);
+  for (const model::PVSystem& pv : circuit.pvsystems.items()) {
+    if (pv.enabled) model::check_pv_inputs(pv, circuit, mode);
+  }
   const std::vector<Load>& loads = circuit.loads.items();
   for (size_t i = 0; i < loads.size(); ++i) {
     const Load& load = loads[i];
@@ -138,6 +126,7 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
     const double factor = exempt ? 1.0 : load_mult;
     pf->set_injection_power(k, kw * factor * f.p, kvar * factor * f.q);
   }
+  apply_pvsystems(pf, mode_, hour);
 }
 
 void LoadSchedule::apply_snapshot(PowerFlow* pf) {

@@ -49,13 +49,16 @@ struct TimeSeriesSummary {
 };
 
 // The per-load power rule above, resolved once per run: which shape each enabled load follows
-// in `mode`. Throws Error (at the element's or the shape's definition) for a shape name that
-// names no LoadShape, a shape unusable in time (model::check_shape_for_time), or a PVSystem
-// that names a shape for the mode (PV shapes are not applied: refused, not ignored).
+// in `mode`; PVSystems follow theirs (powerflow/pv_injections.h, which also carries their
+// inverter states over the steps). Throws Error (at the element's or the shape's definition)
+// for a shape name that names no LoadShape, a shape unusable in time
+// (model::check_shape_for_time), or a PVSystem shape or curve unusable in `mode`
+// (model::check_pv_inputs).
 class LoadSchedule {
  public:
   LoadSchedule(const model::Circuit& circuit, model::SolveMode mode);
-  // Sets every load injection of `pf` to its power at `hour` (LoadMult read from the circuit).
+  // Sets every load injection of `pf` to its power at `hour` (LoadMult read from the circuit),
+  // and every PVSystem's (apply_pvsystems).
   void apply(PowerFlow* pf, double hour) const;
   // Back to the snapshot powers (kW, kvar x LoadMult), as PowerFlow's constructor set them.
   static void apply_snapshot(PowerFlow* pf);

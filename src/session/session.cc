@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "common/log.h"
+#include "powerflow/pv_injections.h"
 #include "powerflow/voltage_bases.h"
 
 namespace gridrl::session {
@@ -82,6 +83,7 @@ const ControlSummary& Session::solve() {
   rebuild_if_needed();
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
     if (shaped_) powerflow::LoadSchedule::apply_snapshot(pf_.get());
+    powerflow::apply_pv_snapshot(pf_.get());
     shaped_ = false;
     last_ = circuit().settings.control_mode == model::ControlMode::kTime
                 ? time_controls_->solve_step(pf_.get(), options(), circuit().settings.time)

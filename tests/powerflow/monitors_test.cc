@@ -53,8 +53,7 @@ TEST(Monitors, EachModeRecordsItsChannelsAtEveryStep) {
   EXPECT_EQ(m->samples(), 30);
   EXPECT_EQ(m->file_name("timed_regulator", 0), "timed_regulator_Mon_vi_1.csv");
   const std::vector<std::string> vi = ts::split(m->csv(0), '\n');
-  EXPECT_EQ(vi[0],
-            "hour,t(sec),V1,VAngle1,V2,VAngle2,V3,VAngle3,I1,IAngle1,I2,IAngle2,I3,IAngle3");
+  EXPECT_EQ(vi[0], "hour,t(sec),V1,VAngle1,V2,VAngle2,V3,VAngle3,I1,IAngle1,I2,IAngle2,I3,IAngle3");
   EXPECT_EQ(vi[1].rfind("0, 1.00000, ", 0), 0u) << vi[1];
   EXPECT_EQ(ts::split(m->csv(1), '\n')[0],
             "hour,t(sec),\"S1 (kVA)\",Ang1,\"S2 (kVA)\",Ang2,\"S3 (kVA)\",Ang3");
@@ -66,7 +65,8 @@ TEST(Monitors, EachModeRecordsItsChannelsAtEveryStep) {
   // Mode 0 in volts and amps: the load bus's phase-1 voltage is the power flow's.
   const std::vector<std::string> row30 = cells(vi[30]);
   const auto index = ts::node_index(s->powerflow().network());
-  const double v_load1 = std::abs(s->powerflow().voltages()[static_cast<size_t>(index.at("load.1"))]);
+  const double v_load1 =
+      std::abs(s->powerflow().voltages()[static_cast<size_t>(index.at("load.1"))]);
   EXPECT_NEAR(std::stod(row30[2]), v_load1, 1e-5 * v_load1);
 }
 
@@ -76,7 +76,8 @@ TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
       Session s;
       s.run_file(ts::dss_case_path("timed_regulator.dss"));
       int line = 100;
-      for (const std::string& c : cmds) s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
+      for (const std::string& c : cmds)
+        s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -85,12 +86,12 @@ TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   const std::string seq = error_of({"New Monitor.m element=Line.l1 mode=16"});
   EXPECT_NE(seq.find("x.dss:100"), std::string::npos) << seq;
   EXPECT_NE(seq.find("mode=16"), std::string::npos) << seq;
-  const std::string missing = error_of({"New Monitor.m element=Line.nope", "Set mode=daily",
-                                        "Solve"});
+  const std::string missing =
+      error_of({"New Monitor.m element=Line.nope", "Set mode=daily", "Solve"});
   EXPECT_NE(missing.find("Monitor.m: element 'line.nope' does not exist"), std::string::npos)
       << missing;
-  const std::string load = error_of({"New Monitor.m element=Load.feeder", "Set mode=daily",
-                                     "Solve"});
+  const std::string load =
+      error_of({"New Monitor.m element=Load.feeder", "Set mode=daily", "Solve"});
   EXPECT_NE(load.find("is not supported"), std::string::npos) << load;
   // A snapshot study never samples, so a Monitor gridrl cannot record does not stop it.
   EXPECT_EQ(error_of({"New Monitor.m element=Load.feeder", "Solve"}), "");

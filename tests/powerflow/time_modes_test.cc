@@ -201,10 +201,11 @@ TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   const std::string event = error_of("held_shape.dss", {"Set controlmode=event"});
   EXPECT_NE(event.find("x.dss:100"), std::string::npos) << event;
   EXPECT_NE(event.find("ControlMode=event is not supported"), std::string::npos) << event;
+  // A PVSystem's shape must exist when it is named (as in OpenDSS); pv_time_test.cc has more.
   const std::string pv = error_of(
-      "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=hourly",
-                         "Set mode=daily", "Solve"});
-  EXPECT_NE(pv.find("PVSystem.pv follows LoadShape"), std::string::npos) << pv;
+      "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=nosuch"});
+  EXPECT_NE(pv.find("x.dss:100"), std::string::npos) << pv;
+  EXPECT_NE(pv.find("LoadShape.nosuch is not defined"), std::string::npos) << pv;
 }
 
 // ---- against OpenDSS ----
