@@ -22,9 +22,6 @@ CLI::Validator real_between(double low, double high, const std::string& meaning)
 // low <= x.
 CLI::Validator real_at_least(double low, const std::string& meaning);
 
-// The name among `candidates` closest to `word` (edit distance, at most about a third of its
-// length), or "" when none is close.
-std::string closest_name(const std::string& word, const std::vector<std::string>& candidates);
 
 // One line (without "error: ") for a CLI11 parse error: unknown options with a suggestion,
 // the missing subcommand, a bad value. `argv` locates the subcommand the user was in.

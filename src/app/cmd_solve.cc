@@ -134,8 +134,9 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand(
       "solve",
       "Run an OpenDSS script and report the power flow. The script's commands run in order;\n"
-      "it is solved where it says Solve (RegControl/CapControl act as in OpenDSS's static\n"
-      "control mode) and once at the end if it never does.");
+      "it is solved where it says Solve (a snapshot, or Number steps in Mode=Daily, Yearly or\n"
+      "Duty; RegControl/CapControl act as ControlMode says, static by default, or time) and\n"
+      "once at the end if it never does.");
   auto script = std::make_shared<std::string>();
   auto csv = std::make_shared<bool>(false);
   auto builtin = std::make_shared<bool>(false);

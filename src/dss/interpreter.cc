@@ -220,7 +220,11 @@ void apply_props(T& obj, const std::vector<Param>& params, size_t first,
     } else {
       last = find_property(table, p.name);
       if (last < 0) {
-        throw Error(ctx.where, "unknown property '" + p.name + "' on " + ctx.element);
+        std::vector<std::string> names;
+        for (const auto& prop : table) names.push_back(prop.name);
+        const std::string guess = closest_name(to_lower(p.name), names);
+        throw Error(ctx.where, "unknown property '" + p.name + "' on " + ctx.element +
+                                   (guess.empty() ? "" : " (did you mean " + guess + "?)"));
       }
     }
     table[static_cast<size_t>(last)].set(obj, p, ctx);

@@ -705,7 +705,17 @@ const PropertyTable<LoadShape>& loadshape_properties() {
        [](LoadShape&, const Param&, PropContext& c) {
          throw Error(c.where, "LoadShape dblfile (binary) is not supported");
        }},
-      no_effect<LoadShape>("action"),
+      {"action",
+       [](LoadShape& o, const Param& p, PropContext& c) {
+         const std::string v = to_lower(trim(p.value));
+         if (istarts_with("normalize", v) && !v.empty()) {
+           model::normalize_shape(&o);
+         } else if (!(istarts_with("dblsave", v) || istarts_with("sngsave", v)) || v.empty()) {
+           throw Error(c.where, "LoadShape action=" + p.value + " on " + c.element +
+                                    " is not supported (normalize; dblsave and sngsave are "
+                                    "accepted and write nothing)");
+         }
+       }},
       {"qmult",
        [](LoadShape& o, const Param& p, PropContext& c) { o.qmult = shape_values(p, "qmult", c); }},
       bool_prop<LoadShape>("useactual", &LoadShape::use_actual),
@@ -719,8 +729,8 @@ const PropertyTable<LoadShape>& loadshape_properties() {
        [](LoadShape& o, const Param& p, PropContext& c) {
          o.interval_h = to_double(p, "minterval", c.where) / 60.0;
        }},
-      no_effect<LoadShape>("pbase"),
-      no_effect<LoadShape>("qbase"),
+      real_prop<LoadShape>("pbase", &LoadShape::pbase),
+      real_prop<LoadShape>("qbase", &LoadShape::qbase),
       {"pmult", [](LoadShape& o, const Param& p, PropContext& c) { set_mult(o, p, "pmult", c); }},
       no_effect<LoadShape>("pqcsvfile"),
       no_effect<LoadShape>("memorymapping"),

@@ -264,7 +264,13 @@ struct LoadShape : ElementCommon {
   std::vector<double> mult, qmult, hours;
   std::string mult_source;  // the data file mult was read from; empty for inline values
   bool use_actual = false;  // mult (and qmult) are kW (kvar), not multipliers of the load's
+  double pbase = 0, qbase = 0;  // action=normalize divides by these (0: the largest |value|)
 };
+
+// LoadShape action=normalize, as TLoadShapeObj.Normalize: the first npts mult values divided by
+// pbase (or, when pbase <= 0, by their largest magnitude), qmult likewise by qbase, and
+// useactual off. A shape of zeros stays as it is.
+void normalize_shape(LoadShape* shape);
 
 // A shape's (P, Q) factor at `hour`, as OpenDSS's TLoadShapeObj.GetMultAtHour:
 // - no points: (1, 1); one point: that point;

@@ -1,6 +1,7 @@
 // LoadShape and TShape values in time and XYCurve values, as OpenDSS looks them up (dss_capi's
 // LoadShape.pas TLoadShapeObj.GetMultAtHour, TempShape.pas TTShapeObj.GetTemperature,
 // XYcurve.pas TXYcurveObj.GetYValue), and the solution modes' names.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -169,6 +170,23 @@ void check_shape_for_time(const LoadShape& shape) {
   if (!(shape.hours[n - 1] > 0)) {
     throw Error(shape.defined_at, label(shape) + ": the last hour value must be positive");
   }
+}
+
+void normalize_shape(LoadShape* shape) {
+  const size_t n = std::min(shape_points(*shape), shape->mult.size());
+  auto divide = [n](std::vector<double>* values, double base) {
+    const size_t m = std::min(n, values->size());
+    if (m == 0) return;
+    if (!(base > 0)) {
+      base = 0;
+      for (size_t k = 0; k < m; ++k) base = std::max(base, std::fabs((*values)[k]));
+    }
+    if (base == 0) base = 1;  // as OpenDSS: nothing to divide by
+    for (size_t k = 0; k < m; ++k) (*values)[k] /= base;
+  };
+  divide(&shape->mult, shape->pbase);
+  divide(&shape->qmult, shape->qbase);
+  shape->use_actual = false;
 }
 
 ShapeFactor shape_factor_at(const LoadShape& shape, double hour) {

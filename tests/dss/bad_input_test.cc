@@ -54,6 +54,12 @@ TEST(BadInput, UnknownCommandClassAndProperty) {
                "b.dss:2:", {"unknown element class", "widget"});
   expect_names(error_of(d, "c.dss", std::string(kCircuit) + "New Line.l1 bus1=a flarp=3\n"),
                "c.dss:2:", {"unknown property 'flarp'", "line.l1"});
+  // A near miss gets the property it probably meant; a far one gets no guess.
+  expect_names(error_of(d, "f.dss", std::string(kCircuit) + "New Line.l1 bus1=a lenght=3\n"),
+               "f.dss:2:", {"unknown property 'lenght'", "(did you mean length?)"});
+  EXPECT_EQ(error_of(d, "g.dss", std::string(kCircuit) + "New Line.l1 bus1=a flarp=3\n")
+                .find("did you mean"),
+            std::string::npos);
   // Unsupported classes are named as such, not "unknown".
   expect_names(error_of(d, "e.dss", std::string(kCircuit) + "New Generator.g bus1=a\n"),
                "e.dss:2:", {"generator", "not supported"});

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../session_support.h"
 #include "../test_support.h"
 #include "common/error.h"
 #include "session/session.h"
@@ -72,16 +73,7 @@ TEST(Monitors, EachModeRecordsItsChannelsAtEveryStep) {
 
 TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   auto error_of = [](const std::vector<std::string>& cmds) {
-    try {
-      Session s;
-      s.run_file(ts::dss_case_path("timed_regulator.dss"));
-      int line = 100;
-      for (const std::string& c : cmds)
-        s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return ts::dss_case_error("timed_regulator.dss", cmds);
   };
   const std::string seq = error_of({"New Monitor.m element=Line.l1 mode=16"});
   EXPECT_NE(seq.find("x.dss:100"), std::string::npos) << seq;

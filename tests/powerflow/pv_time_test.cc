@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../session_support.h"
 #include "../test_support.h"
 #include "common/error.h"
 #include "opendss_series.h"
@@ -184,19 +185,6 @@ TEST(PvTimeModes, ASnapshotNowCutsOutAtCutOutAndCapsAtPmpp) {
   EXPECT_NEAR(-pf.injection_p_kw(pf.pv_injection(3)), 500, 1e-9);
 }
 
-// The message of the Error that running `cmds` after the case throws ("" when none).
-std::string error_of(const std::string& file, const std::vector<std::string>& cmds) {
-  try {
-    std::unique_ptr<Session> s = run_case(file, {});
-    int line = 100;
-    for (const std::string& c : cmds)
-      s->interpreter().run_command(c, SourceLocation{"x.dss", line++});
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 void expect_error(const std::string& error, const std::string& where, const std::string& what) {
   EXPECT_NE(error.find(where), std::string::npos) << error;
   EXPECT_NE(error.find(what), std::string::npos) << error;
@@ -206,38 +194,38 @@ const char* const kPv = "New PVSystem.x phases=3 bus1=pv kV=12.47 kVA=100 Pmpp=1
 
 TEST(PvTimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   const std::string f = "pv_cutin.dss";
-  expect_error(error_of(f, {std::string(kPv) + "EffCurve=nosuch"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "EffCurve=nosuch"}), "x.dss:100",
                "XYCurve.nosuch is not defined");
-  expect_error(error_of(f, {std::string(kPv) + "P-TCurve=nosuch"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "P-TCurve=nosuch"}), "x.dss:100",
                "XYCurve.nosuch is not defined");
-  expect_error(error_of(f, {std::string(kPv) + "Tdaily=nosuch"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "Tdaily=nosuch"}), "x.dss:100",
                "TShape.nosuch is not defined");
-  expect_error(error_of(f, {std::string(kPv) + "yearly=nosuch"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "yearly=nosuch"}), "x.dss:100",
                "LoadShape.nosuch is not defined");
   // A curve with fewer points than npts: refused where the curve was defined.
-  expect_error(error_of(f, {"New XYCurve.few npts=5 xarray=[0 1 2] yarray=[1 2 3]",
+  expect_error(ts::dss_case_error(f, {"New XYCurve.few npts=5 xarray=[0 1 2] yarray=[1 2 3]",
                             std::string(kPv) + "EffCurve=few"}),
                "x.dss:100", "npts=5 but xarray has only 3 values");
-  expect_error(error_of(f, {"New XYCurve.few npts=2 xarray=[0 1] yarray=[1]",
+  expect_error(ts::dss_case_error(f, {"New XYCurve.few npts=2 xarray=[0 1] yarray=[1]",
                             std::string(kPv) + "P-TCurve=few"}),
                "x.dss:100", "npts=2 but yarray has only 1 values");
-  expect_error(error_of(f, {"New TShape.few npts=4 temp=[1 2 3]", std::string(kPv) + "Tdaily=few",
+  expect_error(ts::dss_case_error(f, {"New TShape.few npts=4 temp=[1 2 3]", std::string(kPv) + "Tdaily=few",
                             "Set mode=daily", "Solve"}),
                "x.dss:100", "npts=4 but temp has only 3 values");
-  expect_error(error_of(f, {"New TShape.t npts=2 interval=0 temp=[1 2]",
+  expect_error(ts::dss_case_error(f, {"New TShape.t npts=2 interval=0 temp=[1 2]",
                             std::string(kPv) + "Tdaily=t", "Set mode=daily", "Solve"}),
                "x.dss:100", "no hour= values");
-  expect_error(error_of(f, {"New XYCurve.c csvfile=pv_curves/efficiency.csv"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {"New XYCurve.c csvfile=pv_curves/efficiency.csv"}), "x.dss:100",
                "give npts before csvfile");
-  expect_error(error_of(f, {"New XYCurve.c npts=9 csvfile=" +
+  expect_error(ts::dss_case_error(f, {"New XYCurve.c npts=9 csvfile=" +
                             ts::dss_case_path("pv_curves/efficiency.csv")}),
                "x.dss:100", "has only 4 lines");
-  expect_error(error_of(f, {"New XYCurve.c points=[0 1 2]"}), "x.dss:100", "x y pairs");
-  expect_error(error_of(f, {std::string(kPv) + "balanced=yes"}), "x.dss:100", "not supported");
-  expect_error(error_of(f, {std::string(kPv) + "%PminNoVars=10"}), "x.dss:100", "not supported");
+  expect_error(ts::dss_case_error(f, {"New XYCurve.c points=[0 1 2]"}), "x.dss:100", "x y pairs");
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "balanced=yes"}), "x.dss:100", "not supported");
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "%PminNoVars=10"}), "x.dss:100", "not supported");
   // %cutin below %cutout with the panel between them: OpenDSS's state flips at every
   // evaluation. The edit is taken (one evaluation, as OpenDSS's); the solve is refused.
-  expect_error(error_of(f, {std::string(kPv) + "irradiance=0.2 %cutin=10 %cutout=30", "Solve"}),
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "irradiance=0.2 %cutin=10 %cutout=30", "Solve"}),
                "x.dss:100", "give %cutin >= %cutout");
 }
 
@@ -339,15 +327,21 @@ TEST(PvTimeModesOpenDSS, Ieee13WithPvSystemsMatchesOpenDSSAtEveryStep) {
       "New PVSystem.pv671 phases=3 bus1=671 conn=delta kV=4.16 kVA=500 Pmpp=450 kvar=100 "
       "daily=sun varFollowInverter=yes",
       kTight,
-      "Set mode=daily stepsize=1h",
-      "Set controlmode=static"};
-  const Comparison c = compare_with_opendss(feeder, cmds, 24);
-  if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
-  EXPECT_EQ(c.steps, 24);
-  EXPECT_LE(c.max_dv_pu, 1e-6) << "worst at " << c.worst;
-  EXPECT_EQ(c.tap_mismatches, 0);
-  std::printf("IEEE 13 with 4 PVSystems, daily 24 h: max |dV| %.3g pu (at %s), %d tap mismatches\n",
-              c.max_dv_pu, c.worst.c_str(), c.tap_mismatches);
+      "Set mode=daily stepsize=1h"};
+  // Static control at every step, then the regulators in time mode (one tap per hour each).
+  for (const char* mode : {"static", "time"}) {
+    std::vector<std::string> run = cmds;
+    run.push_back(std::string("Set controlmode=") + mode);
+    const Comparison c = compare_with_opendss(feeder, run, 24);
+    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    EXPECT_EQ(c.steps, 24) << mode;
+    EXPECT_LE(c.max_dv_pu, 1e-6) << mode << ": worst at " << c.worst;
+    EXPECT_EQ(c.tap_mismatches, 0) << mode;
+    EXPECT_GT(c.tap_changes, 0) << mode << ": the PV must move the regulators to test them";
+    std::printf("IEEE 13 with 4 PVSystems, daily 24 h, %s control: max |dV| %.3g pu (at %s), "
+                "%d taps by OpenDSS\n",
+                mode, c.max_dv_pu, c.worst.c_str(), c.tap_changes);
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../session_support.h"
 #include "../test_support.h"
 #include "common/error.h"
 #include "powerflow/controls.h"
@@ -140,28 +141,15 @@ TEST(TimeControls, TheQueueCarriesOverFromOneSolveToTheNext) {
   }
 }
 
-std::string error_of(const std::string& file, const std::vector<std::string>& cmds) {
-  try {
-    Session s;
-    s.run_file(ts::dss_case_path(file));
-    int line = 100;
-    for (const std::string& c : cmds)
-      s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(TimeControls, WhatTimeModeCannotRunIsAnErrorNamingTheControl) {
   const std::string rev =
-      error_of("timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
+      ts::dss_case_error("timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
   EXPECT_NE(rev.find("RegControl.reg: reversible=yes is not supported in ControlMode=Time"),
             std::string::npos)
       << rev;
   EXPECT_NE(rev.find("x.dss:102"), std::string::npos) << rev;
   const std::string pf =
-      error_of("timed_capacitor.dss",
+      ts::dss_case_error("timed_capacitor.dss",
                {"CapControl.bank.type=pf", "Set mode=daily controlmode=time", "Solve"});
   EXPECT_NE(pf.find("CapControl.bank: type PF is not supported"), std::string::npos) << pf;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../session_support.h"
 #include "../test_support.h"
 #include "common/error.h"
 #include "powerflow/opendss_series.h"
@@ -61,6 +62,23 @@ TEST(ShapeLookup, AVariableIntervalShapeInterpolatesBetweenPointsAndWrapsOnItsLa
   EXPECT_DOUBLE_EQ(model::shape_factor_at(s, 5.0).p, 0.5);
   EXPECT_EQ(model::shape_factor_at(s, 6.0).p, 0.2);
   EXPECT_DOUBLE_EQ(model::shape_factor_at(s, 7.0).p, 0.75) << "7 h wraps to 1 h";
+}
+
+TEST(ShapeLookup, NormalizeDividesByTheLargestMagnitudeOrByPbase) {
+  model::LoadShape s = shape({2, -4, 1}, 1, {}, {0.5, 0.25, 0});
+  s.use_actual = true;
+  model::normalize_shape(&s);
+  EXPECT_EQ(s.mult, (std::vector<double>{0.5, -1, 0.25}));
+  EXPECT_EQ(s.qmult, (std::vector<double>{1, 0.5, 0}));
+  EXPECT_FALSE(s.use_actual);
+  model::LoadShape b = shape({2, 4, 1}, 1);
+  b.pbase = 8;
+  b.npts = 2;  // only the points in use
+  model::normalize_shape(&b);
+  EXPECT_EQ(b.mult, (std::vector<double>{0.25, 0.5, 1}));
+  model::LoadShape zeros = shape({0, 0}, 1);
+  model::normalize_shape(&zeros);
+  EXPECT_EQ(zeros.mult, (std::vector<double>{0, 0}));
 }
 
 TEST(ShapeLookup, NptsBelowTheValuesUsesTheFirstNptsAndUseActualQIsZeroWithoutQmult) {
@@ -157,52 +175,39 @@ TEST(TimeModes, ASnapshotAfterADailyRunDrawsTheSnapshotPowersExactly) {
   for (int n = 0; n < a.network().num_nodes(); ++n) EXPECT_NEAR(a.vmag_pu(n), b.vmag_pu(n), 2e-4);
 }
 
-// The message of the Error that running `cmds` after the case throws ("" when none).
-std::string error_of(const std::string& file, const std::vector<std::string>& cmds) {
-  try {
-    std::unique_ptr<Session> s = run_case(file, {});
-    int line = 100;
-    for (const std::string& c : cmds)
-      s->interpreter().run_command(c, SourceLocation{"x.dss", line++});
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
-  EXPECT_NE(error_of("held_shape.dss", {"Set stepsize=-1h"}).find("x.dss:100: StepSize=-1h"),
+  EXPECT_NE(ts::dss_case_error("held_shape.dss", {"Set stepsize=-1h"}).find("x.dss:100: StepSize=-1h"),
             std::string::npos);
-  EXPECT_NE(error_of("held_shape.dss", {"Set stepsize=5x"}).find("unit must be h, m or s"),
+  EXPECT_NE(ts::dss_case_error("held_shape.dss", {"Set stepsize=5x"}).find("unit must be h, m or s"),
             std::string::npos);
   for (const char* mode : {"dynamic", "harmonic", "M1", "faultstudy", "direct"}) {
-    const std::string e = error_of("held_shape.dss", {std::string("Set mode=") + mode});
+    const std::string e = ts::dss_case_error("held_shape.dss", {std::string("Set mode=") + mode});
     EXPECT_NE(e.find("x.dss:100: Mode="), std::string::npos) << e;
     EXPECT_NE(e.find("not supported"), std::string::npos) << e;
   }
-  EXPECT_NE(error_of("held_shape.dss", {"Solve mode=harmonic"}).find("x.dss:100"),
+  EXPECT_NE(ts::dss_case_error("held_shape.dss", {"Solve mode=harmonic"}).find("x.dss:100"),
             std::string::npos);
   // npts above the values: refused where the shape was defined.
   const std::string few =
-      error_of("held_shape.dss", {"New LoadShape.few npts=5 interval=1 mult=[1 2 3]",
+      ts::dss_case_error("held_shape.dss", {"New LoadShape.few npts=5 interval=1 mult=[1 2 3]",
                                   "Load.pq.daily=few", "Set mode=daily", "Solve"});
   EXPECT_NE(few.find("x.dss:100"), std::string::npos) << few;
   EXPECT_NE(few.find("npts=5 but mult has only 3 values"), std::string::npos) << few;
   const std::string csv =
-      error_of("held_shape.dss", {"New LoadShape.f npts=3 interval=1 mult=(file=no_such.csv)"});
+      ts::dss_case_error("held_shape.dss", {"New LoadShape.f npts=3 interval=1 mult=(file=no_such.csv)"});
   EXPECT_NE(csv.find("x.dss:100"), std::string::npos) << csv;
   EXPECT_NE(csv.find("no_such.csv"), std::string::npos) << csv;
   const std::string csvfile =
-      error_of("held_shape.dss", {"New LoadShape.f npts=3 interval=1 csvfile=no_such.csv"});
+      ts::dss_case_error("held_shape.dss", {"New LoadShape.f npts=3 interval=1 csvfile=no_such.csv"});
   EXPECT_NE(csvfile.find("x.dss:100"), std::string::npos) << csvfile;
   // Duty turns time control on, as OpenDSS; event-driven control is not run.
-  EXPECT_EQ(error_of("held_shape.dss", {"Set mode=duty number=2", "Solve"}), "");
-  EXPECT_EQ(error_of("held_shape.dss", {"Set mode=duty number=2 controlmode=static", "Solve"}), "");
-  const std::string event = error_of("held_shape.dss", {"Set controlmode=event"});
+  EXPECT_EQ(ts::dss_case_error("held_shape.dss", {"Set mode=duty number=2", "Solve"}), "");
+  EXPECT_EQ(ts::dss_case_error("held_shape.dss", {"Set mode=duty number=2 controlmode=static", "Solve"}), "");
+  const std::string event = ts::dss_case_error("held_shape.dss", {"Set controlmode=event"});
   EXPECT_NE(event.find("x.dss:100"), std::string::npos) << event;
   EXPECT_NE(event.find("ControlMode=event is not supported"), std::string::npos) << event;
   // A PVSystem's shape must exist when it is named (as in OpenDSS); pv_time_test.cc has more.
-  const std::string pv = error_of(
+  const std::string pv = ts::dss_case_error(
       "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=nosuch"});
   EXPECT_NE(pv.find("x.dss:100"), std::string::npos) << pv;
   EXPECT_NE(pv.find("LoadShape.nosuch is not defined"), std::string::npos) << pv;
@@ -249,6 +254,11 @@ TEST(TimeModesOpenDSS, HandMadeShapesMatchOpenDSSAtEveryStep) {
       {"held_shape.dss",
        {"Set tolerance=1e-10 maxiterations=500", "Set mode=yearly stepsize=2h hour=5"},
        10},
+      {"held_shape.dss",
+       {"Set tolerance=1e-10 maxiterations=500",
+        "New LoadShape.norm npts=3 interval=1 mult=[2 4 1] qmult=[1 3 2] action=normalize",
+        "Load.pq.daily=norm", "Set mode=daily stepsize=1h"},
+       6},
       {"held_shape.dss",
        {"Set tolerance=1e-10 maxiterations=500", "Load.pq.duty=actual",
         "Set mode=duty stepsize=600 controlmode=static"},
