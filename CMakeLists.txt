@@ -67,7 +67,7 @@ endfunction()
 # their JSON); report (figures); rl (PPO, needs LibTorch); the gridrl executable on top.
 gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
               src/common/atomic_file.cc src/common/thread_pool.cc src/common/json_file.cc
-              src/common/setting.cc)
+              src/common/setting.cc src/common/suggest.cc)
 target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json)
 # Distributed training (docs/distributed.md): the processes of a run, MPI's world when built
 # with it and launched by mpirun or srun; without it gridrl runs in one process.

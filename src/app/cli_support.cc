@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "common/json_file.h"
 #include "common/strings.h"
+#include "common/suggest.h"
 
 namespace gridrl::app {
 namespace {

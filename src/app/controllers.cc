@@ -6,7 +6,7 @@
 #include "app/cli_support.h"
 #include "app/saved_settings.h"
 #include "common/error.h"
-#include "common/strings.h"
+#include "common/suggest.h"
 #include "common/log.h"
 #include "oracle/oracle_controller.h"
 #include "problem/evaluation_json.h"

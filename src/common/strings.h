@@ -18,8 +18,4 @@ bool parse_double_strict(std::string_view text, double* value);
 // A number as `std::ostream <<` writes it (6 significant digits: "0.5", "1e-04").
 std::string number_text(double x);
 
-// The name among `candidates` closest to `word` (edit distance, at most about a third of its
-// length), or "" when none is close.
-std::string closest_name(const std::string& word, const std::vector<std::string>& candidates);
-
 }  // namespace gridrl

@@ -11,6 +11,7 @@
 
 #include "common/log.h"
 #include "common/strings.h"
+#include "common/suggest.h"
 #include "dss/properties.h"
 #include "model/pv_output.h"
 
