@@ -17,7 +17,8 @@ inline std::string dss_case_error(const std::string& file, const std::vector<std
     session::Session s;
     s.run_file(dss_case_path(file));
     int line = 100;
-    for (const std::string& c : cmds) s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
+    for (const std::string& c : cmds)
+      s.interpreter().run_command(c, SourceLocation{"x.dss", line++});
   } catch (const Error& e) {
     return e.what();
   }

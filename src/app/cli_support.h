@@ -22,7 +22,6 @@ CLI::Validator real_between(double low, double high, const std::string& meaning)
 // low <= x.
 CLI::Validator real_at_least(double low, const std::string& meaning);
 
-
 // One line (without "error: ") for a CLI11 parse error: unknown options with a suggestion,
 // the missing subcommand, a bad value. `argv` locates the subcommand the user was in.
 std::string explain_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc,

@@ -6,8 +6,8 @@
 #include "app/cli_support.h"
 #include "app/saved_settings.h"
 #include "common/error.h"
-#include "common/suggest.h"
 #include "common/log.h"
+#include "common/suggest.h"
 #include "oracle/oracle_controller.h"
 #include "problem/evaluation_json.h"
 #if GRIDRL_WITH_TORCH

@@ -262,8 +262,8 @@ struct LoadShape : ElementCommon {
   int npts = 0;             // 0: not given
   double interval_h = 1.0;  // 0: variable interval (`hour` gives each point's time)
   std::vector<double> mult, qmult, hours;
-  std::string mult_source;  // the data file mult was read from; empty for inline values
-  bool use_actual = false;  // mult (and qmult) are kW (kvar), not multipliers of the load's
+  std::string mult_source;      // the data file mult was read from; empty for inline values
+  bool use_actual = false;      // mult (and qmult) are kW (kvar), not multipliers of the load's
   double pbase = 0, qbase = 0;  // action=normalize divides by these (0: the largest |value|)
 };
 

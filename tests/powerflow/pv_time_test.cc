@@ -204,29 +204,32 @@ TEST(PvTimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
                "LoadShape.nosuch is not defined");
   // A curve with fewer points than npts: refused where the curve was defined.
   expect_error(ts::dss_case_error(f, {"New XYCurve.few npts=5 xarray=[0 1 2] yarray=[1 2 3]",
-                            std::string(kPv) + "EffCurve=few"}),
+                                      std::string(kPv) + "EffCurve=few"}),
                "x.dss:100", "npts=5 but xarray has only 3 values");
   expect_error(ts::dss_case_error(f, {"New XYCurve.few npts=2 xarray=[0 1] yarray=[1]",
-                            std::string(kPv) + "P-TCurve=few"}),
+                                      std::string(kPv) + "P-TCurve=few"}),
                "x.dss:100", "npts=2 but yarray has only 1 values");
-  expect_error(ts::dss_case_error(f, {"New TShape.few npts=4 temp=[1 2 3]", std::string(kPv) + "Tdaily=few",
-                            "Set mode=daily", "Solve"}),
+  expect_error(ts::dss_case_error(f, {"New TShape.few npts=4 temp=[1 2 3]",
+                                      std::string(kPv) + "Tdaily=few", "Set mode=daily", "Solve"}),
                "x.dss:100", "npts=4 but temp has only 3 values");
   expect_error(ts::dss_case_error(f, {"New TShape.t npts=2 interval=0 temp=[1 2]",
-                            std::string(kPv) + "Tdaily=t", "Set mode=daily", "Solve"}),
+                                      std::string(kPv) + "Tdaily=t", "Set mode=daily", "Solve"}),
                "x.dss:100", "no hour= values");
-  expect_error(ts::dss_case_error(f, {"New XYCurve.c csvfile=pv_curves/efficiency.csv"}), "x.dss:100",
-               "give npts before csvfile");
+  expect_error(ts::dss_case_error(f, {"New XYCurve.c csvfile=pv_curves/efficiency.csv"}),
+               "x.dss:100", "give npts before csvfile");
   expect_error(ts::dss_case_error(f, {"New XYCurve.c npts=9 csvfile=" +
-                            ts::dss_case_path("pv_curves/efficiency.csv")}),
+                                      ts::dss_case_path("pv_curves/efficiency.csv")}),
                "x.dss:100", "has only 4 lines");
   expect_error(ts::dss_case_error(f, {"New XYCurve.c points=[0 1 2]"}), "x.dss:100", "x y pairs");
-  expect_error(ts::dss_case_error(f, {std::string(kPv) + "balanced=yes"}), "x.dss:100", "not supported");
-  expect_error(ts::dss_case_error(f, {std::string(kPv) + "%PminNoVars=10"}), "x.dss:100", "not supported");
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "balanced=yes"}), "x.dss:100",
+               "not supported");
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "%PminNoVars=10"}), "x.dss:100",
+               "not supported");
   // %cutin below %cutout with the panel between them: OpenDSS's state flips at every
   // evaluation. The edit is taken (one evaluation, as OpenDSS's); the solve is refused.
-  expect_error(ts::dss_case_error(f, {std::string(kPv) + "irradiance=0.2 %cutin=10 %cutout=30", "Solve"}),
-               "x.dss:100", "give %cutin >= %cutout");
+  expect_error(
+      ts::dss_case_error(f, {std::string(kPv) + "irradiance=0.2 %cutin=10 %cutout=30", "Solve"}),
+      "x.dss:100", "give %cutin >= %cutout");
 }
 
 TEST(PvTimeModes, XyCurvePointsAndCsvFileGiveTheSameCurveAsArrays) {
@@ -338,9 +341,10 @@ TEST(PvTimeModesOpenDSS, Ieee13WithPvSystemsMatchesOpenDSSAtEveryStep) {
     EXPECT_LE(c.max_dv_pu, 1e-6) << mode << ": worst at " << c.worst;
     EXPECT_EQ(c.tap_mismatches, 0) << mode;
     EXPECT_GT(c.tap_changes, 0) << mode << ": the PV must move the regulators to test them";
-    std::printf("IEEE 13 with 4 PVSystems, daily 24 h, %s control: max |dV| %.3g pu (at %s), "
-                "%d taps by OpenDSS\n",
-                mode, c.max_dv_pu, c.worst.c_str(), c.tap_changes);
+    std::printf(
+        "IEEE 13 with 4 PVSystems, daily 24 h, %s control: max |dV| %.3g pu (at %s), "
+        "%d taps by OpenDSS\n",
+        mode, c.max_dv_pu, c.worst.c_str(), c.tap_changes);
   }
 }
 

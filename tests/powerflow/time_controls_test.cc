@@ -142,15 +142,15 @@ TEST(TimeControls, TheQueueCarriesOverFromOneSolveToTheNext) {
 }
 
 TEST(TimeControls, WhatTimeModeCannotRunIsAnErrorNamingTheControl) {
-  const std::string rev =
-      ts::dss_case_error("timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
+  const std::string rev = ts::dss_case_error(
+      "timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
   EXPECT_NE(rev.find("RegControl.reg: reversible=yes is not supported in ControlMode=Time"),
             std::string::npos)
       << rev;
   EXPECT_NE(rev.find("x.dss:102"), std::string::npos) << rev;
   const std::string pf =
       ts::dss_case_error("timed_capacitor.dss",
-               {"CapControl.bank.type=pf", "Set mode=daily controlmode=time", "Solve"});
+                         {"CapControl.bank.type=pf", "Set mode=daily controlmode=time", "Solve"});
   EXPECT_NE(pf.find("CapControl.bank: type PF is not supported"), std::string::npos) << pf;
 }
 

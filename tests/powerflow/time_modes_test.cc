@@ -176,10 +176,12 @@ TEST(TimeModes, ASnapshotAfterADailyRunDrawsTheSnapshotPowersExactly) {
 }
 
 TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
-  EXPECT_NE(ts::dss_case_error("held_shape.dss", {"Set stepsize=-1h"}).find("x.dss:100: StepSize=-1h"),
-            std::string::npos);
-  EXPECT_NE(ts::dss_case_error("held_shape.dss", {"Set stepsize=5x"}).find("unit must be h, m or s"),
-            std::string::npos);
+  EXPECT_NE(
+      ts::dss_case_error("held_shape.dss", {"Set stepsize=-1h"}).find("x.dss:100: StepSize=-1h"),
+      std::string::npos);
+  EXPECT_NE(
+      ts::dss_case_error("held_shape.dss", {"Set stepsize=5x"}).find("unit must be h, m or s"),
+      std::string::npos);
   for (const char* mode : {"dynamic", "harmonic", "M1", "faultstudy", "direct"}) {
     const std::string e = ts::dss_case_error("held_shape.dss", {std::string("Set mode=") + mode});
     EXPECT_NE(e.find("x.dss:100: Mode="), std::string::npos) << e;
@@ -190,19 +192,21 @@ TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   // npts above the values: refused where the shape was defined.
   const std::string few =
       ts::dss_case_error("held_shape.dss", {"New LoadShape.few npts=5 interval=1 mult=[1 2 3]",
-                                  "Load.pq.daily=few", "Set mode=daily", "Solve"});
+                                            "Load.pq.daily=few", "Set mode=daily", "Solve"});
   EXPECT_NE(few.find("x.dss:100"), std::string::npos) << few;
   EXPECT_NE(few.find("npts=5 but mult has only 3 values"), std::string::npos) << few;
-  const std::string csv =
-      ts::dss_case_error("held_shape.dss", {"New LoadShape.f npts=3 interval=1 mult=(file=no_such.csv)"});
+  const std::string csv = ts::dss_case_error(
+      "held_shape.dss", {"New LoadShape.f npts=3 interval=1 mult=(file=no_such.csv)"});
   EXPECT_NE(csv.find("x.dss:100"), std::string::npos) << csv;
   EXPECT_NE(csv.find("no_such.csv"), std::string::npos) << csv;
-  const std::string csvfile =
-      ts::dss_case_error("held_shape.dss", {"New LoadShape.f npts=3 interval=1 csvfile=no_such.csv"});
+  const std::string csvfile = ts::dss_case_error(
+      "held_shape.dss", {"New LoadShape.f npts=3 interval=1 csvfile=no_such.csv"});
   EXPECT_NE(csvfile.find("x.dss:100"), std::string::npos) << csvfile;
   // Duty turns time control on, as OpenDSS; event-driven control is not run.
   EXPECT_EQ(ts::dss_case_error("held_shape.dss", {"Set mode=duty number=2", "Solve"}), "");
-  EXPECT_EQ(ts::dss_case_error("held_shape.dss", {"Set mode=duty number=2 controlmode=static", "Solve"}), "");
+  EXPECT_EQ(
+      ts::dss_case_error("held_shape.dss", {"Set mode=duty number=2 controlmode=static", "Solve"}),
+      "");
   const std::string event = ts::dss_case_error("held_shape.dss", {"Set controlmode=event"});
   EXPECT_NE(event.find("x.dss:100"), std::string::npos) << event;
   EXPECT_NE(event.find("ControlMode=event is not supported"), std::string::npos) << event;
