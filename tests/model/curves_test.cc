@@ -7,21 +7,16 @@
 #include <vector>
 
 #include "common/error.h"
+#include "curve_examples.h"
 #include "model/elements.h"
 
 namespace gridrl::model {
 namespace {
 
-XYCurve curve(std::vector<double> x, std::vector<double> y) {
-  XYCurve c;
-  c.name = "c";
-  c.x = std::move(x);
-  c.y = std::move(y);
-  return c;
-}
-
-// An efficiency curve (pu of the panel's kW against panel kW / kVA), as OpenDSS's examples.
-XYCurve eff() { return curve({0.1, 0.2, 0.4, 1.0}, {0.86, 0.9, 0.93, 0.97}); }
+using examples::curve;
+using examples::eff;
+using examples::p_t;
+using examples::tshape;
 
 TEST(XYCurveLookup, InterpolatesBetweenPointsAndExtrapolatesBeyondBothEnds) {
   const XYCurve e = eff();
@@ -57,15 +52,6 @@ TEST(XYCurveLookup, ACurveThatCannotBeUsedIsAnErrorAtItsDefinition) {
   EXPECT_THROW(check_curve(curve({0, 2, 1}, {1, 2, 3})), Error) << "x not increasing";
   EXPECT_THROW(check_curve(curve({}, {})), Error) << "no points";
   EXPECT_NO_THROW(check_curve(eff()));
-}
-
-TShape tshape(double interval_h, std::vector<double> temp, std::vector<double> hours = {}) {
-  TShape t;
-  t.name = "t";
-  t.interval_h = interval_h;
-  t.temp = std::move(temp);
-  t.hours = std::move(hours);
-  return t;
 }
 
 TEST(TShapeLookup, AVariableIntervalInterpolatesWrapsAndExtrapolatesBeforeTheFirstHour) {
