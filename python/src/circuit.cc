@@ -147,7 +147,7 @@ class Circuit {
     for (const model::RegControl& rc : c.regcontrols.items()) {
       const model::Transformer* t = c.transformers.find(rc.transformer);
       if (t == nullptr || !rc.enabled) continue;
-      const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+      const int w = powerflow::regulated_winding(rc);
       out.push_back(
           {rc.name, powerflow::tap_position(*t, w), t->windings[static_cast<size_t>(w)].tap});
     }
@@ -176,7 +176,7 @@ class Circuit {
         for (int n = 0; n < nodes; ++n) volts.push_back(pf.vmag_pu(n));
         for (const model::RegControl& rc : pf.circuit().regcontrols.items()) {
           const model::Transformer* t = pf.circuit().transformers.find(rc.transformer);
-          const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+          const int w = powerflow::regulated_winding(rc);
           taps.push_back(t == nullptr ? 0 : powerflow::tap_position(*t, w));
         }
         for (const model::Capacitor& cap : pf.circuit().capacitors.items()) {

@@ -119,7 +119,7 @@ void print_summary(session::Session& s) {
     const model::RegControl& rc = circuit.regcontrols.items()[k];
     const model::Transformer* t = circuit.transformers.find(rc.transformer);
     if (t == nullptr || !rc.enabled) continue;
-    const int w = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+    const int w = powerflow::regulated_winding(rc);
     std::printf("regulator    %s: tap %+d (%.5f pu), sees %.2f V for vreg %.1f +- %.1f\n",
                 rc.name.c_str(), powerflow::tap_position(*t, w),
                 t->windings[static_cast<size_t>(w)].tap, powerflow::regulator_sensed_voltage(pf, k),

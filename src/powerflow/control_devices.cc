@@ -129,10 +129,6 @@ double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc, 
   throw Error(cc.defined_at, "CapControl." + cc.name + ": type PF/time is not supported");
 }
 
-int tap_winding_index(const model::RegControl& rc) {
-  return (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
-}
-
 // The monitored element's primitive, or null when the element is not in the power flow.
 const Primitive* monitored_primitive(const PowerFlow& pf, const model::CapControl& cc,
                                      ElementClass* cls, size_t* index) {
@@ -164,7 +160,7 @@ TapNeed regulator_need(const PowerFlow& pf, size_t k) {
     throw Error(rc.defined_at, "RegControl." + rc.name + ": winding out of range");
   }
   need.active = true;
-  const int tap_w = tap_winding_index(rc);
+  const int tap_w = regulated_winding(rc);
   const model::Winding& tw = t.windings[static_cast<size_t>(tap_w)];
   const double vactual = std::abs(regulator_voltage(pf, rc, t, t_index));
   need.v_control = vactual;
@@ -188,7 +184,7 @@ double regulator_tap_increment(const model::Circuit& c, size_t k) {
   const model::RegControl& rc = c.regcontrols.items()[k];
   size_t t_index = 0;
   const model::Transformer& t = controlled_transformer(c, rc, &t_index);
-  return tap_increment(t.windings[static_cast<size_t>(tap_winding_index(rc))]);
+  return tap_increment(t.windings[static_cast<size_t>(regulated_winding(rc))]);
 }
 
 TapMove move_tap(PowerFlow* pf, size_t k, double change_pu) {
@@ -197,7 +193,7 @@ TapMove move_tap(PowerFlow* pf, size_t k, double change_pu) {
   size_t t_index = 0;
   controlled_transformer(c, rc, &t_index);
   model::Winding& w =
-      c.transformers.items()[t_index].windings[static_cast<size_t>(tap_winding_index(rc))];
+      c.transformers.items()[t_index].windings[static_cast<size_t>(regulated_winding(rc))];
   TapMove m;
   m.before = w.tap;
   w.tap = std::clamp(w.tap + change_pu, w.min_tap, w.max_tap);
@@ -270,6 +266,10 @@ bool switch_capacitor(PowerFlow* pf, size_t k, CapChange change) {
   }
   pf->refresh_primitive(ElementClass::kCapacitor, cap_index);
   return changed;
+}
+
+int regulated_winding(const model::RegControl& rc) {
+  return (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
 }
 
 double regulator_sensed_voltage(const PowerFlow& pf, size_t k) {

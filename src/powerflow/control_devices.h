@@ -43,6 +43,9 @@ enum class CapChange { kNone, kOpen, kClose };
 // The voltage RegControl `k` sees (120 V scale, after line-drop compensation).
 double regulator_sensed_voltage(const PowerFlow& pf, size_t k);
 
+// The winding (0-based) whose tap RegControl `rc` moves: tapwinding, else its winding.
+[[nodiscard]] int regulated_winding(const model::RegControl& rc);
+
 // Tap position of a regulated winding in steps from the centre of its range.
 int tap_position(const model::Transformer& t, int winding);
 

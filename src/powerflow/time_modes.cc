@@ -55,9 +55,7 @@ DeviceState device_state(const model::Circuit& c) {
   DeviceState d;
   for (const model::RegControl& rc : c.regcontrols.items()) {
     const model::Transformer* t = c.transformers.find(rc.transformer);
-    d.taps.push_back(
-        t == nullptr ? 0
-                     : tap_position(*t, (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1));
+    d.taps.push_back(t == nullptr ? 0 : tap_position(*t, regulated_winding(rc)));
   }
   for (const model::Capacitor& cap : c.capacitors.items()) {
     d.capacitor_steps.push_back(capacitor_steps_in(cap));

@@ -145,7 +145,7 @@ void expect_taps_in_range(const model::Circuit& circuit, std::string* report) {
   for (const model::RegControl& rc : circuit.regcontrols.items()) {
     const model::Transformer* t = circuit.transformers.find(rc.transformer);
     ASSERT_NE(t, nullptr) << "RegControl." << rc.name;
-    const int tapped = (rc.tap_winding > 0 ? rc.tap_winding : rc.winding) - 1;
+    const int tapped = regulated_winding(rc);
     const model::Winding& w = t->windings[static_cast<size_t>(tapped)];
     EXPECT_GE(w.tap, w.min_tap - 1e-12) << "RegControl." << rc.name;
     EXPECT_LE(w.tap, w.max_tap + 1e-12) << "RegControl." << rc.name;

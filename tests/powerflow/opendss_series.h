@@ -153,7 +153,7 @@ inline void compare_row(PowerFlow& pf, const Reference& ref, size_t row, Compari
     const model::RegControl* rc = circuit.regcontrols.find(ts::lower(ref.taps.names[k]));
     ASSERT_NE(rc, nullptr) << ref.taps.names[k];
     const model::Transformer* t = circuit.transformers.find(rc->transformer);
-    const int w = (rc->tap_winding > 0 ? rc->tap_winding : rc->winding) - 1;
+    const int w = regulated_winding(*rc);
     const int tap = tap_position(*t, w);
     if (tap != static_cast<int>(ref.taps.rows[row][k])) {
       ++c->tap_mismatches;

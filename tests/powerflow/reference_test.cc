@@ -165,7 +165,7 @@ TEST_P(ReferenceTest, RegulatorTapsMatchOpenDss) {
     ASSERT_NE(rc, nullptr) << "RegControl." << name;
     const model::Transformer* t = circuit.transformers.find(rc->transformer);
     ASSERT_NE(t, nullptr) << "RegControl." << name << " controls " << rc->transformer;
-    const int tapped = (rc->tap_winding > 0 ? rc->tap_winding : rc->winding) - 1;  // 0-based
+    const int tapped = regulated_winding(*rc);
     const int tap = tap_position(*t, tapped);
     EXPECT_EQ(tap, expected) << "RegControl." << name;
     measured += " " + name + "=" + std::to_string(tap);
