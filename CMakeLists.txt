@@ -105,11 +105,12 @@ target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders gridrl_mod
 gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
               src/env/hourly_controls.cc src/env/feeder_loads.cc src/env/instance.cc
               src/env/pv_env.cc src/env/vector_env.cc
-              src/env/step_metrics.cc)
+              src/env/step_metrics.cc src/env/cloud_process.cc)
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
                       gridrl_model gridrl_common)
 gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines.cc
-              src/control/stability.cc src/control/evaluate.cc src/control/comparison.cc)
+              src/control/stability.cc src/control/evaluate.cc src/control/comparison.cc
+              src/control/series_metrics.cc src/control/simulation.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
 # The oracle (the per-step optimum, docs/oracle.md): linear programs with COIN-OR CLP.
 find_package(PkgConfig REQUIRED)

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   gridrl::app::register_solve(app, &exit_code);
   gridrl::app::register_evaluate(app, &exit_code);
   gridrl::app::register_compare(app, &exit_code);
+  gridrl::app::register_simulate(app, &exit_code);
 #if GRIDRL_WITH_TORCH
   gridrl::app::register_train(app, &exit_code);
 #endif

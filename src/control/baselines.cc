@@ -58,7 +58,7 @@ class Curves : public Controller {
   void act(const env::PvEnv& env, double* p_kw, double* q_kvar) override {
     for (int i = 0; i < env.num_agents(); ++i) {
       const double s = env.s_kva(i);
-      const double v = env.v_pu(i);
+      const double v = env.measured_v_pu(i);
       double p = env.p_env_kw(i);
       if (vw_) p = std::min(p, volt_watt_p_pu(o_.volt_watt, v) * env.p_rated_kw(i));
       double q = vv_ ? volt_var_q_pu(o_.volt_var, v) * s : 0.0;
@@ -96,7 +96,7 @@ class IntegralVoltVar : public Controller {
     const double q_floor = std::min(c.q4, 0.0), q_ceiling = std::max(c.q1, 0.0);
     for (int i = 0; i < env.num_agents(); ++i) {
       const double s = env.s_kva(i);
-      const double v = env.v_pu(i);
+      const double v = env.measured_v_pu(i);
       // Error toward the dead band: positive when V is low (inject), negative when high.
       const double error = v < c.v2 ? c.v2 - v : (v > c.v3 ? c.v3 - v : 0.0);
       const double step = std::clamp(gain(i) * error, -o_.integral_max_step, o_.integral_max_step);

@@ -27,13 +27,9 @@ struct ControllerOutputs {
   std::vector<double> actions, p_kw, q_kvar;
 };
 
-env::StepResult controller_step(env::PvEnv* env, Controller* controller, ControllerOutputs* out) {
-  if (controller->incremental()) {
-    controller->act_incremental(*env, out->actions.data());
-    return env->step(out->actions.data());
-  }
-  controller->act(*env, out->p_kw.data(), out->q_kvar.data());
-  return env->step_setpoints(out->p_kw.data(), out->q_kvar.data());
+env::StepResult run_controller_step(env::PvEnv* env, Controller* controller,
+                                    ControllerOutputs* out) {
+  return controller_step(env, controller, &out->actions, &out->p_kw, &out->q_kvar);
 }
 
 // The certificate at the episode's start (MPPT, unity power factor), or NaN.
@@ -57,7 +53,7 @@ EpisodeRecord run_episode(env::PvEnv* env, Controller* controller, const Evaluat
   rec.hour = env->hour();
   rec.loop_spectral_radius = certificate(env, *controller, o, e);
   for (bool done = false; !done;) {
-    const env::StepResult r = controller_step(env, controller, scratch);
+    const env::StepResult r = run_controller_step(env, controller, scratch);
     ++*env_steps;
     rec.reward += r.reward;
     done = r.done;
@@ -92,6 +88,17 @@ BusRecord bus_record(const env::PvEnv& env, int i, const env::AgentStepTally& b,
 }
 
 }  // namespace
+
+env::StepResult controller_step(env::PvEnv* env, Controller* controller,
+                                std::vector<double>* actions, std::vector<double>* p_kw,
+                                std::vector<double>* q_kvar) {
+  if (controller->incremental()) {
+    controller->act_incremental(*env, actions->data());
+    return env->step(actions->data());
+  }
+  controller->act(*env, p_kw->data(), q_kvar->data());
+  return env->step_setpoints(p_kw->data(), q_kvar->data());
+}
 
 EvaluationResult evaluate(env::PvEnv* env, Controller* controller, const EvaluationOptions& o) {
   const auto start = std::chrono::steady_clock::now();

@@ -13,6 +13,13 @@
 
 namespace gridrl::control {
 
+// One step of the environment under a controller: its setpoints, or its incremental actions
+// through the environment's integral controller. `actions` holds 2 per agent, `p_kw` and
+// `q_kvar` one (scratch the caller allocates once).
+env::StepResult controller_step(env::PvEnv* env, Controller* controller,
+                                std::vector<double>* actions, std::vector<double>* p_kw,
+                                std::vector<double>* q_kvar);
+
 struct EvaluationOptions {
   int episodes = 10;
   std::uint64_t seed = 1;  // episode e starts with env.reset(seed + e)

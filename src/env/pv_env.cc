@@ -95,17 +95,31 @@ void PvEnv::build_agents() {
   q_target_.assign(n, 0);
   prev_load_p_.assign(n, 0);
   prev_load_q_.assign(n, 0);
+  agent_load_p_.assign(n, 0);
+  agent_load_q_.assign(n, 0);
+  v_seen_pu_.assign(n, 1.0);
+  offline_.assign(n, 0);
   observation_.assign(2 * n, 0.0);
   agent_rewards_.assign(n, 0.0);
   agent_voltage_terms_.assign(n, 0.0);
 }
 
-double PvEnv::load_p_kw(int i) const {
-  const Agent& a = agents_[static_cast<size_t>(i)];
-  return loads_.series[a.load_index]->p_kw[static_cast<size_t>(hour_)];
+double PvEnv::load_p_kw(int i) const { return agent_load_p_[static_cast<size_t>(i)]; }
+
+void PvEnv::set_agent_loads(const RowBlend& blend) {
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const data::LoadSeries& series = *loads_.series[agents_[i].load_index];
+    agent_load_p_[i] = blend.value(series.p_kw);
+    agent_load_q_[i] = blend.value(series.q_kvar);
+  }
 }
 
-void PvEnv::set_hour_loads(int hour) { loads_.set_row(&session_->powerflow(), hour); }
+void PvEnv::set_hour_loads(int hour) {
+  loads_.set_row(&session_->powerflow(), hour);
+  RowBlend row;
+  row.row0 = row.row1 = hour;
+  set_agent_loads(row);
+}
 
 double PvEnv::row_middle_hours() const {
   return (hour_ + 0.5) * data_.minutes_per_row / 60.0;  // exactly hour_ + 0.5 for hourly data
@@ -142,9 +156,27 @@ bool PvEnv::solve_state() {
 
 void PvEnv::update_observation() {
   for (size_t i = 0; i < agents_.size(); ++i) {
+    v_seen_pu_[i] = v_pu_[i];
+    if (noise_sigma_pu_ > 0) v_seen_pu_[i] += noise_sigma_pu_ * noise_rng_.normal();
     observation_[2 * i] = p_kw_[i] / agents_[i].p_rated_kw - 1.0;
-    observation_[2 * i + 1] = (1.0 - v_pu_[i]) / 0.05;
+    observation_[2 * i + 1] = (1.0 - v_seen_pu_[i]) / 0.05;
   }
+}
+
+void PvEnv::set_measurement_noise(double sigma_pu, std::uint64_t seed) {
+  noise_sigma_pu_ = sigma_pu;
+  noise_rng_.seed(seed);
+}
+
+void PvEnv::set_offline(int i, bool offline) {
+  const size_t k = static_cast<size_t>(i);
+  if ((offline_[k] != 0) == offline) return;
+  offline_[k] = offline ? 1 : 0;
+  if (!offline) {  // reconnects at MPPT, unity power factor
+    p_kw_[k] = p_env_kw_[k];
+    q_kvar_[k] = 0;
+  }
+  apply_setpoints(p_kw_.data(), q_kvar_.data());
 }
 
 void PvEnv::reset(std::uint64_t seed) {
@@ -170,8 +202,8 @@ void PvEnv::reset() {
       p_kw_[i] = p_env_kw_[i];  // inverters start at MPPT, unity power factor
       q_kvar_[i] = 0;
       pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
-      prev_load_p_[i] = load_p_kw(static_cast<int>(i));
-      prev_load_q_[i] = loads_.series[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+      prev_load_p_[i] = agent_load_p_[i];
+      prev_load_q_[i] = agent_load_q_[i];
     }
     if (!solve_state()) {
       ++failures_;
@@ -191,8 +223,9 @@ void PvEnv::apply_setpoints(const double* p_kw, const double* q_kvar) {
   for (size_t i = 0; i < agents_.size(); ++i) {
     const double s = agents_[i].s_kva;
     // Project onto the inverter limits: P into [0, p_env] first, then Q into the circle.
-    const double p = std::clamp(std::isfinite(p_kw[i]) ? p_kw[i] : 0.0, 0.0, p_env_kw_[i]);
-    const double q_max = std::sqrt(std::max(0.0, s * s - p * p));
+    const double p_max = offline_[i] ? 0.0 : p_env_kw_[i];
+    const double p = std::clamp(std::isfinite(p_kw[i]) ? p_kw[i] : 0.0, 0.0, p_max);
+    const double q_max = offline_[i] ? 0.0 : std::sqrt(std::max(0.0, s * s - p * p));
     const double q = std::clamp(std::isfinite(q_kvar[i]) ? q_kvar[i] : 0.0, -q_max, q_max);
     p_kw_[i] = p;
     q_kvar_[i] = q;
@@ -216,15 +249,72 @@ StepResult PvEnv::finish_step() {
     return r;  // the observation keeps the last valid state
   }
   update_observation();
-  double sum = 0;
+  score_state();
+  r.reward = reward_now();
+  r.done = t_ >= config_.episode_steps;
+  return r;
+}
+
+void PvEnv::score_state() {
   for (size_t i = 0; i < agents_.size(); ++i) {
     agent_voltage_terms_[i] = voltage_term(i);
     agent_rewards_[i] = agent_voltage_terms_[i] + solar_term(i);
-    sum += agent_rewards_[i];
   }
-  r.reward = sum / static_cast<double>(agents_.size());
-  r.done = t_ >= config_.episode_steps;
-  return r;
+}
+
+void PvEnv::begin_series(double hours, const double* p_env_kw, bool settled, double load_scale) {
+  powerflow::PowerFlow& pf = session_->powerflow();
+  hour_ = row_at(hours, data_.rows, data_.minutes_per_row);
+  apply_control_state(
+      settled && hourly_ ? hourly_->states[static_cast<size_t>(hour_)] : initial_state_,
+      controlled_, &session_->circuit(), &pf);
+  pf.reinitialize();
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    p_kw_[i] = std::max(0.0, p_env_kw[i]);  // MPPT, unity power factor (set_conditions limits)
+    q_kvar_[i] = 0;
+  }
+  set_conditions(hours, p_env_kw, load_scale);
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    prev_load_p_[i] = agent_load_p_[i];
+    prev_load_q_[i] = agent_load_q_[i];
+  }
+  if (!solve_state()) {
+    throw Error("the power flow of the feeder at hour " + std::to_string(hours) +
+                " of the data (inverters at MPPT) does not converge");
+  }
+  t_ = 0;
+  last_failed_ = false;
+  update_observation();
+  score_state();
+}
+
+void PvEnv::set_conditions(double hours, const double* p_env_kw, double load_scale) {
+  const RowBlend blend = row_blend(hours, data_.rows, data_.minutes_per_row);
+  hour_ = row_at(hours, data_.rows, data_.minutes_per_row);
+  loads_.set_blend(&session_->powerflow(), blend, load_scale);
+  set_agent_loads(blend);
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    agent_load_p_[i] *= load_scale;
+    agent_load_q_[i] *= load_scale;
+  }
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    p_env_kw_[i] = std::max(0.0, p_env_kw[i]);
+  }
+  // An inverter cannot deliver more than the sun gives: the present setpoints, cut to the
+  // new limits, hold until the controller moves them.
+  apply_setpoints(p_kw_.data(), q_kvar_.data());
+}
+
+bool PvEnv::remeasure() {
+  const powerflow::PowerFlow& pf = session_->powerflow();
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const double v = measure_voltage_pu(pf, agents_[i]);
+    if (!std::isfinite(v)) return false;
+    v_pu_[i] = v;
+  }
+  update_observation();
+  score_state();
+  return true;
 }
 
 StepResult PvEnv::step(const double* actions) {
@@ -233,8 +323,8 @@ StepResult PvEnv::step(const double* actions) {
     const double a_q =
         std::clamp(std::isfinite(actions[2 * i + 1]) ? actions[2 * i + 1] : 0.0, -1.0, 1.0);
     // Integral controller (paper eq. 9): increments plus the observed change in load.
-    const double load_p = load_p_kw(static_cast<int>(i));
-    const double load_q = loads_.series[agents_[i].load_index]->q_kvar[static_cast<size_t>(hour_)];
+    const double load_p = agent_load_p_[i];
+    const double load_q = agent_load_q_[i];
     const double s = agents_[i].s_kva;
     p_target_[i] = config_.q_only
                        ? p_env_kw_[i]

@@ -75,6 +75,8 @@ class PvEnv {
   const std::vector<double>& observation() const { return observation_; }
   // Per-agent quantities of the present state.
   double v_pu(int i) const { return v_pu_[static_cast<size_t>(i)]; }
+  // The voltage agent i's controller sees: v_pu(i) plus the measurement noise, if any.
+  double measured_v_pu(int i) const { return v_seen_pu_[static_cast<size_t>(i)]; }
   double p_kw(int i) const { return p_kw_[static_cast<size_t>(i)]; }
   double q_kvar(int i) const { return q_kvar_[static_cast<size_t>(i)]; }
   double p_env_kw(int i) const { return p_env_kw_[static_cast<size_t>(i)]; }
@@ -116,6 +118,29 @@ class PvEnv {
   double solar_term_per_kw(int i) const;
   bool violates(int i) const;  // |1 - V_i| > delta
 
+  // Time series (control/simulation.h): the feeder at moments of the data, the inverters'
+  // setpoints carried from one moment to the next instead of reset.
+  // Starts at `hours` since the data's start: the regulators and capacitors as the pass
+  // through the data left them at that row (hourly_controls.h; the script's own state with
+  // `settled` false or without the pass), the conditions set, the inverters at MPPT with unity
+  // power factor, solved from the sources-only voltages. Throws Error when that fails.
+  void begin_series(double hours, const double* p_env_kw, bool settled, double load_scale = 1.0);
+  // New conditions, nothing solved: every load with data at `hours` (feeder_loads.h's
+  // RowBlend) times load_scale, each agent's available PV p_env_kw; the setpoints cut to the
+  // new limits.
+  void set_conditions(double hours, const double* p_env_kw, double load_scale = 1.0);
+  // Agent i's inverter disconnected (P = Q = 0 whatever is asked) or back, restarting at
+  // MPPT with unity power factor. Nothing is solved.
+  void set_offline(int i, bool offline);
+  bool offline(int i) const { return offline_[static_cast<size_t>(i)] != 0; }
+  // Gaussian noise of sigma_pu on every voltage a controller sees (measured_v_pu and the
+  // observation), drawn anew at each measurement from its own seeded stream; 0: none.
+  void set_measurement_noise(double sigma_pu, std::uint64_t seed);
+  // Measures and scores the present power-flow solution again (after the time-mode controls
+  // re-solved it); false when an agent's voltage is not finite.
+  bool remeasure();
+  session::Session& session() { return *session_; }
+
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
   // The per-hour regulator states resets use (null: the script's own, settle_regulators off).
   const HourlyControls* hourly_controls() const { return hourly_; }
@@ -134,6 +159,10 @@ class PvEnv {
   void update_observation();
   void linearize(VoltageSensitivities* out) const;  // at the power flow's present voltages
   StepResult finish_step();
+  void score_state();  // the per-agent rewards of the measured state
+  // Each agent's own load (kW, kvar drawn) at the present conditions, for the integral
+  // controller's feed-forward.
+  void set_agent_loads(const RowBlend& blend);
   // Agent i's reward terms R_V,i and mu_i R_P,i of the present state.
   double voltage_term(size_t i) const;
   double solar_term(size_t i) const;
@@ -158,6 +187,11 @@ class PvEnv {
   std::vector<double> agent_voltage_terms_;
   std::vector<double> p_target_, q_target_;
   std::vector<double> prev_load_p_, prev_load_q_;
+  std::vector<double> agent_load_p_, agent_load_q_;  // at the present conditions
+  std::vector<double> v_seen_pu_;                    // what the controllers see
+  std::vector<char> offline_;
+  double noise_sigma_pu_ = 0;
+  Rng noise_rng_;
   std::vector<powerflow::cplx> probe_voltages_;    // probe(): the voltages to restore
   static constexpr int kProbeMaxIterations = 100;  // a tight probe may need more than a step
   // The elements regulator and capacitor controls move, and their state in the script.

@@ -2,6 +2,7 @@
 // conversions (the <random> distributions are implementation-defined).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -24,9 +25,18 @@ class Rng {
     return x % n;
   }
   std::uint64_t next() { return engine_(); }
+  // A standard normal draw (Box-Muller on two uniforms; the second value is not kept).
+  double normal();
 
  private:
   std::mt19937_64 engine_;
 };
+
+inline double Rng::normal() {
+  constexpr double kTwoPi = 6.283185307179586;
+  const double u1 = 1.0 - uniform();  // (0, 1]: the log is finite
+  const double u2 = uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+}
 
 }  // namespace gridrl::env

@@ -47,41 +47,6 @@ double actual_q_from_pf(const Load& load, double p_kw) {
   return load.pf < 0 ? -q : q;
 }
 
-// Where every regulated tap and every capacitor stands, for counting operations.
-struct DeviceState {
-  std::vector<int> taps, capacitor_steps;
-};
-DeviceState device_state(const model::Circuit& c) {
-  DeviceState d;
-  for (const model::RegControl& rc : c.regcontrols.items()) {
-    const model::Transformer* t = c.transformers.find(rc.transformer);
-    d.taps.push_back(t == nullptr ? 0 : tap_position(*t, regulated_winding(rc)));
-  }
-  for (const model::Capacitor& cap : c.capacitors.items()) {
-    d.capacitor_steps.push_back(capacitor_steps_in(cap));
-  }
-  return d;
-}
-
-void count_operations(const DeviceState& before, const DeviceState& after,
-                      TimeSeriesSummary* summary) {
-  for (size_t k = 0; k < after.taps.size(); ++k) {
-    summary->tap_operations[k] += std::abs(after.taps[k] - before.taps[k]);
-  }
-  for (size_t k = 0; k < after.capacitor_steps.size(); ++k) {
-    summary->capacitor_switchings[k] +=
-        std::abs(after.capacitor_steps[k] - before.capacitor_steps[k]);
-  }
-}
-
-void advance(model::SolutionTime* time, double step_s) {
-  time->sec += step_s;
-  while (time->sec >= 3600.0) {
-    ++time->hour;
-    time->sec -= 3600.0;
-  }
-}
-
 }  // namespace
 
 LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode_(mode) {
@@ -139,42 +104,80 @@ void LoadSchedule::apply_snapshot(PowerFlow* pf) {
   }
 }
 
-TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
-                                    TimeControls* time_controls, const StepObserver& on_step) {
-  model::Circuit& c = pf->circuit();
-  model::SolutionSettings& s = c.settings;
-  if (s.mode == SolveMode::kSnapshot) throw Error("solve_time_series: the mode is snapshot");
+TimeStepper::TimeStepper(PowerFlow* pf, TimeControls* time_controls)
+    : pf_(pf), time_controls_(time_controls) {
+  const model::SolutionSettings& s = pf->circuit().settings;
+  if (s.mode == SolveMode::kSnapshot) throw Error("a time series in the snapshot mode");
   if (s.control_mode == model::ControlMode::kEvent) {
     throw Error(std::string("ControlMode=Event in a ") + model::solve_mode_name(s.mode) +
                 " solution is not supported (use Static or Time)");
   }
-  const bool timed = s.control_mode == model::ControlMode::kTime;
-  if (timed && time_controls == nullptr) {
-    throw Error("solve_time_series: ControlMode=Time needs the circuit's TimeControls");
+  timed_ = s.control_mode == model::ControlMode::kTime;
+  if (timed_ && time_controls == nullptr) {
+    throw Error("a time series in ControlMode=Time needs the circuit's TimeControls");
   }
   if (!(s.step_s > 0)) throw Error("the step size must be positive");
-  const LoadSchedule schedule(c, s.mode);
-  TimeSeriesSummary summary;
-  DeviceState state = device_state(c);
-  summary.tap_operations.assign(state.taps.size(), 0);
-  summary.capacitor_switchings.assign(state.capacitor_steps.size(), 0);
-  // Number=0 solves nothing, which is no failure.
-  if (s.number == 0) summary.last.last.status = SolveStatus::kConverged;
-  for (int n = 1; n <= s.number; ++n) {
-    advance(&s.time, s.step_s);
-    schedule.apply(pf, s.time.hours());
-    summary.last =
-        timed ? time_controls->solve_step(pf, options, s.time) : solve_with_controls(pf, options);
-    summary.total_iterations += summary.last.total_iterations;
-    if (!summary.last.last.converged()) return summary;
-    const DeviceState now = device_state(c);
-    count_operations(state, now, &summary);
-    state = now;
-    ++summary.steps;
-    if (!summary.last.controls_settled) ++summary.unsettled_steps;
-    if (on_step) on_step(TimeStep{n, s.time, &summary.last});
+  state_ = device_state();
+  summary_.tap_operations.assign(state_.taps.size(), 0);
+  summary_.capacitor_switchings.assign(state_.capacitor_steps.size(), 0);
+  summary_.last.last.status = SolveStatus::kConverged;  // no step yet is no failure
+}
+
+TimeStepper::DeviceState TimeStepper::device_state() const {
+  const model::Circuit& c = pf_->circuit();
+  DeviceState d;
+  for (const model::RegControl& rc : c.regcontrols.items()) {
+    const model::Transformer* t = c.transformers.find(rc.transformer);
+    d.taps.push_back(t == nullptr ? 0 : tap_position(*t, regulated_winding(rc)));
   }
-  return summary;
+  for (const model::Capacitor& cap : c.capacitors.items()) {
+    d.capacitor_steps.push_back(capacitor_steps_in(cap));
+  }
+  return d;
+}
+
+void TimeStepper::advance() {
+  model::SolutionSettings& s = pf_->circuit().settings;
+  s.time.sec += s.step_s;
+  while (s.time.sec >= 3600.0) {
+    ++s.time.hour;
+    s.time.sec -= 3600.0;
+  }
+}
+
+const ControlSummary& TimeStepper::solve(const SolveOptions& options) {
+  model::SolutionSettings& s = pf_->circuit().settings;
+  summary_.last =
+      timed_ ? time_controls_->solve_step(pf_, options, s.time) : solve_with_controls(pf_, options);
+  summary_.total_iterations += summary_.last.total_iterations;
+  if (!summary_.last.last.converged()) return summary_.last;
+  // Operations from one step's state to the next (the state before the first step included).
+  const DeviceState now = device_state();
+  for (size_t k = 0; k < now.taps.size(); ++k) {
+    summary_.tap_operations[k] += std::abs(now.taps[k] - state_.taps[k]);
+  }
+  for (size_t k = 0; k < now.capacitor_steps.size(); ++k) {
+    summary_.capacitor_switchings[k] +=
+        std::abs(now.capacitor_steps[k] - state_.capacitor_steps[k]);
+  }
+  state_ = now;
+  ++summary_.steps;
+  if (!summary_.last.controls_settled) ++summary_.unsettled_steps;
+  return summary_.last;
+}
+
+TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
+                                    TimeControls* time_controls, const StepObserver& on_step) {
+  model::Circuit& c = pf->circuit();
+  TimeStepper stepper(pf, time_controls);
+  const LoadSchedule schedule(c, c.settings.mode);
+  for (int n = 1; n <= c.settings.number; ++n) {
+    stepper.advance();
+    schedule.apply(pf, c.settings.time.hours());
+    if (!stepper.solve(options).last.converged()) break;
+    if (on_step) on_step(TimeStep{n, c.settings.time, &stepper.summary().last});
+  }
+  return stepper.summary();
 }
 
 }  // namespace gridrl::powerflow

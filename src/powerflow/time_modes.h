@@ -72,12 +72,41 @@ class LoadSchedule {
   std::vector<Entry> entries_;
 };
 
+// Time steps one at a time, for a caller that sets the injections itself between the clock's
+// advance and the solve (gridrl simulate: loads from its data, inverters from its controller);
+// solve_time_series is its loop with a LoadSchedule. Controls run as ControlMode says:
+// Static (and Off) as in a snapshot at every step, Time on `time_controls` (the circuit's
+// control queue, kept from one run to the next).
+class TimeStepper {
+ public:
+  // Throws Error for the snapshot mode, ControlMode=Event, a non-positive step size, and
+  // ControlMode=Time without time_controls.
+  TimeStepper(PowerFlow* pf, TimeControls* time_controls);
+  // The clock (circuit.settings.time) one step size on, whole hours carried.
+  void advance();
+  // Solves at the present clock with the controls; a converged step is counted in summary()
+  // with the operations since the last one. May be called again at the same clock (the
+  // controls then sample the new state: their timers still count from when they armed).
+  const ControlSummary& solve(const SolveOptions& options);
+  const TimeSeriesSummary& summary() const { return summary_; }
+
+ private:
+  struct DeviceState {
+    std::vector<int> taps, capacitor_steps;
+  };
+  DeviceState device_state() const;
+
+  PowerFlow* pf_;
+  TimeControls* time_controls_;
+  bool timed_ = false;
+  DeviceState state_;
+  TimeSeriesSummary summary_;
+};
+
 // Runs circuit.settings.number steps of circuit.settings.mode (not snapshot), advancing
-// circuit.settings.time; calls on_step after each converged step. Controls run as
-// ControlMode says: Static (and Off) as in a snapshot at every step, Time on `time_controls`
-// (the circuit's control queue, kept from one Solve to the next). Throws Error for
-// ControlMode=Event, a non-positive step size and the LoadSchedule's errors; a step that does
-// not converge ends the run (summary.last says so).
+// circuit.settings.time, with TimeStepper's controls; calls on_step after each converged step.
+// Throws TimeStepper's and the LoadSchedule's errors; a step that does not converge ends the
+// run (summary.last says so).
 [[nodiscard]] TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
                                                   TimeControls* time_controls,
                                                   const StepObserver& on_step);

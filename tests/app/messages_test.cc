@@ -24,9 +24,10 @@ TEST(CliMessages, VersionAndMissingCommand) {
   EXPECT_EQ(r.out.rfind("gridrl ", 0), 0u) << r.out;
   r = run_cli(d, "");
   EXPECT_TRUE(one_line_error(r));
-  EXPECT_TRUE(
-      has(r.err,
-          "a command is required (solve, evaluate, compare, train, report, sweep, shapes, bench)"))
+  EXPECT_TRUE(has(
+      r.err,
+      "a command is required (solve, evaluate, compare, simulate, train, report, sweep, shapes, "
+      "bench)"))
       << r.err;
   r = run_cli(d, "bench");
   EXPECT_TRUE(one_line_error(r));
