@@ -126,9 +126,10 @@ target_link_libraries(gridrl_problem PUBLIC gridrl_control gridrl_env gridrl_dat
 gridrl_module(gridrl_report report src/report/csv_readers.cc src/report/gnuplot.cc
               src/report/discover.cc src/report/sensitivity_figures.cc
               src/report/training_figure.cc src/report/evaluation_figures.cc
-              src/report/feeder_map.cc src/report/run_settings.cc)
+              src/report/feeder_map.cc src/report/run_settings.cc
+              src/report/simulation_figures.cc)
 target_link_libraries(gridrl_report PUBLIC gridrl_session gridrl_model
-                      PRIVATE gridrl_data gridrl_common nlohmann_json::nlohmann_json)
+                      PRIVATE gridrl_control gridrl_data gridrl_common nlohmann_json::nlohmann_json)
 
 # The learning (PPO in LibTorch). Only this module and the commands that train or run a
 # policy need Torch; with -DGRIDRL_WITH_TORCH=OFF everything else builds, and gridrl has no

@@ -1,5 +1,6 @@
 // gridrl simulate: a controller over days (or the year) of the load data, the loads and the
 // sun moving, regulators and capacitors acting in time (control/simulation.h).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -112,7 +113,8 @@ class StepWriter {
              int every)
       : steps_(dir + "/steps.csv"), agents_(dir + "/agents.csv"), every_(every) {
     std::string head =
-        "step,time_h,day,hour_of_day,failed,cloud_factor,v_min_pu,v_mean_pu,v_max_pu,"
+        "step,time_h,day,hour_of_day,failed,cloud_factor,v_min_pu,v_p05_pu,v_mean_pu,v_p95_pu,"
+        "v_max_pu,"
         "agents_outside_range_a,p_env_kw,p_kw,q_kvar,source_kw,losses_kw,reward";
     for (const model::RegControl& rc : circuit.regcontrols.items()) head += ",tap_" + rc.name;
     steps_.write(head + "\n");
@@ -126,12 +128,12 @@ class StepWriter {
     if ((s.index - 1) % every_ != 0) return;
     const env::PvEnv& env = *s.env;
     const int n = env.num_agents();
-    double vmin = 1e9, vmax = -1e9, vsum = 0, pe = 0, p = 0, q = 0;
+    double vsum = 0, pe = 0, p = 0, q = 0;
     int outside = 0;
+    sorted_v_.resize(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
       const double v = env.v_pu(i);
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
+      sorted_v_[static_cast<size_t>(i)] = v;
       vsum += v;
       outside += control::kAnsiRangeA.outside(v) ? 1 : 0;
       pe += env.p_env_kw(i);
@@ -143,10 +145,12 @@ class StepWriter {
                        fmt(std::fmod(s.hours, 24.0)) + "," + (s.failed ? "1" : "0") + "," +
                        fmt(s.cloud_factor);
     if (s.failed) {
-      line += ",,,,,,,,,,";  // no state to report
+      line += ",,,,,,,,,,,,";  // no state to report
     } else {
-      line += "," + fmt(vmin) + "," + fmt(vsum / n) + "," + fmt(vmax) + "," +
-              std::to_string(outside) + "," + fmt(pe) + "," + fmt(p) + "," + fmt(q) + "," +
+      std::sort(sorted_v_.begin(), sorted_v_.end());
+      line += "," + fmt(sorted_v_.front()) + "," + fmt(quantile(sorted_v_, 0.05)) + "," +
+              fmt(vsum / n) + "," + fmt(quantile(sorted_v_, 0.95)) + "," + fmt(sorted_v_.back()) +
+              "," + std::to_string(outside) + "," + fmt(pe) + "," + fmt(p) + "," + fmt(q) + "," +
               fmt(s.source_kw) + "," + fmt(s.losses_kw) + "," + fmt(env.reward_now());
     }
     for (int tap : *s.taps) line += "," + std::to_string(tap);
@@ -167,15 +171,25 @@ class StepWriter {
   }
 
  private:
+  // Linear between order statistics (numpy's default).
+  static double quantile(const std::vector<double>& sorted, double q) {
+    const double pos = q * static_cast<double>(sorted.size() - 1);
+    const size_t lo = static_cast<size_t>(pos);
+    const size_t hi = std::min(lo + 1, sorted.size() - 1);
+    return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+  }
+
   AtomicFileWriter steps_, agents_;
   int every_;
+  std::vector<double> sorted_v_;
 };
 
 nlohmann::json figures_json(const control::SimulationResult& r) {
   const control::SeriesFigures& f = r.figures;
   nlohmann::json taps = nlohmann::json::object(), caps = nlohmann::json::object();
   for (size_t k = 0; k < r.regcontrols.size(); ++k) taps[r.regcontrols[k]] = f.tap_operations[k];
-  for (size_t k = 0; k < r.capacitors.size(); ++k) caps[r.capacitors[k]] = f.capacitor_switchings[k];
+  for (size_t k = 0; k < r.capacitors.size(); ++k)
+    caps[r.capacitors[k]] = f.capacitor_switchings[k];
   auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
   return {{"steps", f.steps},
           {"failed_steps", f.failed_steps},
@@ -224,9 +238,10 @@ nlohmann::json summary_json(const control::SimulationResult& r, const SimulateOp
 
 void print_summary(const control::SimulationResult& r, const control::SimulationOptions& so) {
   const control::SeriesFigures& f = r.figures;
-  std::printf("controller               %s (%d agents; %lld steps of %s s, %d control steps each)\n",
-              r.controller.c_str(), r.agents, f.steps + f.failed_steps, fmt(so.step_s).c_str(),
-              r.control_steps);
+  std::printf(
+      "controller               %s (%d agents; %lld steps of %s s, %d control steps each)\n",
+      r.controller.c_str(), r.agents, f.steps + f.failed_steps, fmt(so.step_s).c_str(),
+      r.control_steps);
   std::printf("period                   hours %.4g .. %.4g of the data (%.4g days)\n",
               so.start_hours, r.end_hours, f.hours / 24);
   std::printf("outside Range A          %.1f agent-minutes (0.95-1.05 pu)\n",
@@ -234,9 +249,9 @@ void print_summary(const control::SimulationResult& r, const control::Simulation
   std::printf("outside Range B          %.1f agent-minutes (0.917-1.058 pu)\n",
               f.agent_minutes_outside_b);
   std::printf("voltage range            %.4f .. %.4f pu\n", f.v_min_pu, f.v_max_pu);
-  std::printf("PV energy                %.1f kWh available, %.1f delivered, %.1f curtailed (%.2f%%)\n",
-              f.pv_available_kwh, f.pv_delivered_kwh, f.pv_curtailed_kwh(),
-              100 * f.curtailment_fraction());
+  std::printf(
+      "PV energy                %.1f kWh available, %.1f delivered, %.1f curtailed (%.2f%%)\n",
+      f.pv_available_kwh, f.pv_delivered_kwh, f.pv_curtailed_kwh(), 100 * f.curtailment_fraction());
   std::printf("reactive energy          %.1f kvarh injected, %.1f absorbed\n", f.q_injected_kvarh,
               f.q_absorbed_kvarh);
   std::printf("feeder                   %.1f kWh from the source, %.1f kWh losses\n", f.source_kwh,
@@ -355,8 +370,9 @@ void register_simulate(CLI::App& app, int* exit_code) {
     const long long steps = control::simulation_steps(so);
     log::info("simulating " + controller->name() + " on " + std::to_string(env.num_agents()) +
               " agents: " + std::to_string(steps) + " steps of " + number_text(so.step_s) + " s");
-    say_on_interrupt("gridrl simulate: interrupted; nothing was written (results are written "
-                     "at the end). Run again, or split a long period with --start and --days.");
+    say_on_interrupt(
+        "gridrl simulate: interrupted; nothing was written (results are written "
+        "at the end). Run again, or split a long period with --start and --days.");
     std::unique_ptr<StepWriter> writer;
     if (!o->out.empty()) {
       std::filesystem::create_directories(o->out);

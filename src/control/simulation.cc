@@ -39,7 +39,8 @@ void tap_positions(const model::Circuit& c, std::vector<int>* taps) {
   taps->clear();
   for (const model::RegControl& rc : c.regcontrols.items()) {
     const model::Transformer* t = c.transformers.find(rc.transformer);
-    taps->push_back(t == nullptr ? 0 : powerflow::tap_position(*t, powerflow::regulated_winding(rc)));
+    taps->push_back(t == nullptr ? 0
+                                 : powerflow::tap_position(*t, powerflow::regulated_winding(rc)));
   }
 }
 
@@ -111,8 +112,7 @@ const char* regulator_mode_name(RegulatorMode mode) {
   return "frozen";
 }
 
-OutageProcess::OutageProcess(int inverters, double fraction, double mean_hours,
-                             std::uint64_t seed)
+OutageProcess::OutageProcess(int inverters, double fraction, double mean_hours, std::uint64_t seed)
     : fraction_(fraction), mean_hours_(mean_hours), rng_(seed) {
   offline_.assign(static_cast<size_t>(inverters), 0);
   if (fraction_ <= 0) return;
@@ -187,8 +187,10 @@ SimulationResult simulate(env::PvEnv* env, Controller* controller, const Simulat
 
   session::Session& session = env->session();
   model::Circuit& circuit = session.circuit();
-  for (const model::RegControl& rc : circuit.regcontrols.items()) result.regcontrols.push_back(rc.name);
-  for (const model::Capacitor& cap : circuit.capacitors.items()) result.capacitors.push_back(cap.name);
+  for (const model::RegControl& rc : circuit.regcontrols.items())
+    result.regcontrols.push_back(rc.name);
+  for (const model::Capacitor& cap : circuit.capacitors.items())
+    result.capacitors.push_back(cap.name);
   const model::SolutionSettings settings_before = circuit.settings;
   set_clock(&circuit.settings, o);
   // A fresh control queue: nothing armed before the run carries into it.

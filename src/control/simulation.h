@@ -99,8 +99,8 @@ struct SimulationResult {
   int control_steps = 0;
   SeriesFigures figures;
   std::vector<std::string> regcontrols, capacitors;  // names, as figures' counts
-  bool stopped = false;    // progress() asked to stop
-  double end_hours = 0;    // the clock at the last step taken
+  bool stopped = false;                              // progress() asked to stop
+  double end_hours = 0;                              // the clock at the last step taken
   double wall_s = 0;
 };
 

@@ -150,12 +150,14 @@ bool read_json_object(const std::string& path, nlohmann::json* j) {
 double read_json_number(const std::string& path, const std::string& key, double fallback) {
   nlohmann::json j;
   if (!read_json_object(path, &j)) return fallback;
-  const auto found = j.find(key);
-  if (found == j.end()) return fallback;
-  if (!found->is_number()) {
-    throw Error(SourceLocation{path, 0}, "'" + key + "' is not a number: " + found->dump());
+  const nlohmann::json::json_pointer at("/" + key);
+  if (!j.contains(at)) return fallback;
+  const nlohmann::json& found = j.at(at);
+  if (found.is_null()) return fallback;
+  if (!found.is_number()) {
+    throw Error(SourceLocation{path, 0}, "'" + key + "' is not a number: " + found.dump());
   }
-  return found->get<double>();
+  return found.get<double>();
 }
 
 std::string read_json_string(const std::string& path, const std::string& key,

@@ -45,8 +45,9 @@ struct SensitivityRow {
 // optimality_gap when present.
 std::vector<SensitivityRow> read_sensitivity_csv(const std::string& path);
 
-// The number under `key` in a JSON object file (summary.json), or `fallback` when the file
-// does not exist or has no such key. Malformed JSON or a non-number value is an Error.
+// The number under `key` in a JSON object file (summary.json; "figures/v_min_pu" reaches into
+// an object), or `fallback` when the file does not exist or has no such key (or it is null).
+// Malformed JSON or a non-number value is an Error.
 double read_json_number(const std::string& path, const std::string& key, double fallback);
 // The same for a string value.
 std::string read_json_string(const std::string& path, const std::string& key,

@@ -91,6 +91,21 @@ std::vector<EvaluationRun> find_evaluations(const std::string& dir) {
   return runs;
 }
 
+std::vector<SimulationRun> find_simulations(const std::string& dir) {
+  std::vector<SimulationRun> runs;
+  if (is_file(fs::path(dir) / "steps.csv")) {
+    runs.push_back({name_of(dir), dir});
+    return runs;
+  }
+  for (const fs::path& c : subdirectories(dir)) {
+    if (is_file(c / "steps.csv")) runs.push_back({c.filename().string(), c.string()});
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const SimulationRun& a, const SimulationRun& b) {
+    return controller_rank(a.name) < controller_rank(b.name);
+  });
+  return runs;
+}
+
 ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error("report: no such directory: " + dir);
@@ -107,13 +122,20 @@ ReportSummary report_directory(const std::string& dir, const std::string& out, c
   }
   const std::vector<TrainingRun> training = find_training_runs(dir);
   const std::vector<EvaluationRun> evaluations = find_evaluations(dir);
-  if (training.empty() && evaluations.empty()) {
+  const std::vector<SimulationRun> simulations = find_simulations(dir);
+  if (training.empty() && evaluations.empty() && simulations.empty()) {
     throw Error(dir +
                 ": nothing to report: expected metrics.csv, <label>/<seed>/metrics.csv, "
-                "final_states.csv or <controller>/final_states.csv (see docs/report.md)");
+                "final_states.csv, <controller>/final_states.csv, steps.csv or "
+                "<controller>/steps.csv (see docs/report.md)");
   }
   fs::create_directories(figures);
   ReportSummary summary;
+  if (!simulations.empty()) {
+    for (const Figure& f : plot_simulations(simulations, figures, gp)) {
+      summary.figures.push_back(f);
+    }
+  }
   if (!training.empty()) summary.figures.push_back(plot_training_curves(training, figures, gp));
   if (!evaluations.empty()) {
     summary.figures.push_back(plot_voltage_profile(evaluations, figures, gp));

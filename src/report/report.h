@@ -24,6 +24,18 @@ struct EvaluationRun {
 // In the paper's order (none, voltvar, voltvar-integral, ...), then by name.
 std::vector<EvaluationRun> find_evaluations(const std::string& dir);
 
+// A gridrl simulate run: DIR/steps.csv (name = DIR's name) or DIR/<controller>/steps.csv,
+// with summary.json next to it when present.
+struct SimulationRun {
+  std::string name, dir;
+};
+// In the paper's order (none, voltvar, voltvar-integral, ...), then by name.
+std::vector<SimulationRun> find_simulations(const std::string& dir);
+// day_voltages, day_taps (when the feeder has regulators) and day_pv, the runs one above the
+// other. Throws Error naming a steps.csv without the columns they draw.
+std::vector<Figure> plot_simulations(const std::vector<SimulationRun>& runs,
+                                     const std::string& figures_dir, const Gnuplot& gp);
+
 // Each draws one figure into `figures_dir` and returns it.
 Figure plot_training_curves(const std::vector<TrainingRun>& runs, const std::string& figures_dir,
                             const Gnuplot& gp);

@@ -25,8 +25,9 @@ int lines(const std::string& text) {
 
 TEST(CliSimulate, WritesTheDaysStepsAgentsAndSummary) {
   ScriptDir d;
-  const CliRun r = run_cli(d, "simulate --start 172:6 --days 0.5 --step 30min --agents 5 "
-                              "--controller voltvar-integral --out out --json");
+  const CliRun r = run_cli(d,
+                           "simulate --start 172:6 --days 0.5 --step 30min --agents 5 "
+                           "--controller voltvar-integral --out out --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string steps = slurp(d.path("out/steps.csv"));
   const std::string agents = slurp(d.path("out/agents.csv"));
@@ -50,12 +51,42 @@ TEST(CliSimulate, WritesTheDaysStepsAgentsAndSummary) {
 
 TEST(CliSimulate, BadOptionsAreOneLineErrors) {
   ScriptDir d;
-  for (const char* args : {"simulate --step 0s", "simulate --step fast", "simulate --start 0",
-                           "simulate --start 3:25", "simulate --start 9999",
-                           "simulate --days 0.3 --step 1h"}) {
+  for (const char* args :
+       {"simulate --step 0s", "simulate --step fast", "simulate --start 0", "simulate --start 3:25",
+        "simulate --start 9999", "simulate --days 0.3 --step 1h"}) {
     const CliRun r = run_cli(d, args);
     EXPECT_TRUE(one_line_error(r)) << args;
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliSimulate, ReportDrawsTheControllersSideBySide) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "gnuplot not installed; figures skipped";
+  }
+  ScriptDir d;
+  for (const char* c : {"none", "voltvar-integral"}) {
+    const CliRun r = run_cli(
+        d, std::string("simulate --start 172 --agents 5 --controller ") + c + " --out day/" + c);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const CliRun r = run_cli(d, "report day");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"day_voltages", "day_taps", "day_pv"}) {
+    EXPECT_FALSE(slurp(d.path(std::string("day/figures/") + f + ".png")).empty()) << f;
+    const std::string gp = slurp(d.path(std::string("day/figures/") + f + ".gp"));
+    EXPECT_NE(gp.find("voltvar-integral/steps.csv"), std::string::npos) << f;
+  }
+  // A steps.csv without the columns the figures draw is named.
+  std::system(("mkdir -p '" + d.path("bad/x") + "' && echo 'step,time_h' > '" +
+               d.path("bad/x/steps.csv") + "'")
+                  .c_str());
+  const CliRun bad = run_cli(d, "report bad");
+  EXPECT_TRUE(one_line_error(bad));
+  EXPECT_NE(bad.err.find("steps.csv:1: no column 'v_min_pu'"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -291,12 +291,11 @@ TEST(Simulation, WithoutControlItIsTheTimeSeriesEnginesRunOfTheScript) {
     }
     engine_taps.push_back(taps);
   };
-  for (const std::string& cmd :
-       {"Redirect " + shapes.script,
-        "Set mode=yearly stepsize=1h number=" + std::to_string(kSteps) +
-            " hour=" + std::to_string(kStartHour) +
-            " controlmode=time tolerance=1e-10 maxiterations=100",
-        std::string("Solve")}) {
+  for (const std::string& cmd : {"Redirect " + shapes.script,
+                                 "Set mode=yearly stepsize=1h number=" + std::to_string(kSteps) +
+                                     " hour=" + std::to_string(kStartHour) +
+                                     " controlmode=time tolerance=1e-10 maxiterations=100",
+                                 std::string("Solve")}) {
     engine.interpreter().run_command(cmd, SourceLocation{"test", 1});
   }
   ASSERT_EQ(engine_v.size(), static_cast<size_t>(kSteps));
