@@ -37,13 +37,13 @@ const ClassName kClasses[] = {
     {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
     {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
     {"monitor", ElementClass::kMonitor},         {"xycurve", ElementClass::kXYCurve},
-    {"tshape", ElementClass::kTShape},
+    {"tshape", ElementClass::kTShape},           {"energymeter", ElementClass::kEnergyMeter},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "energymeter", "fuse",        "relay",     "recloser", "swtcontrol",
-    "sensor",      "growthshape", "tcc_curve", "spectrum", "priceshape",
+    "fuse",        "relay",     "recloser", "swtcontrol", "sensor",
+    "growthshape", "tcc_curve", "spectrum", "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
@@ -76,6 +76,8 @@ enum class Verb {
   kClose,
   kIgnored,
   kSetkVBase,
+  kSample,
+  kReset,
   kUnknown
 };
 
@@ -112,8 +114,8 @@ const VerbName kVerbs[] = {
     {"help", Verb::kIgnored},
     {"cleanup", Verb::kIgnored},
     {"closedi", Verb::kIgnored},
-    {"sample", Verb::kIgnored},
-    {"reset", Verb::kIgnored},
+    {"sample", Verb::kSample},
+    {"reset", Verb::kReset},
     {"totals", Verb::kIgnored},
     {"summary", Verb::kIgnored},
     {"latlongcoords", Verb::kIgnored},
@@ -267,6 +269,8 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.linegeometries, linegeometry_properties());
     case ElementClass::kMonitor:
       return fn(c.monitors, monitor_properties());
+    case ElementClass::kEnergyMeter:
+      return fn(c.energymeters, energymeter_properties());
     case ElementClass::kXYCurve:
       return fn(c.xycurves, xycurve_properties());
     case ElementClass::kTShape:
@@ -351,6 +355,9 @@ void set_mode(model::SolutionSettings* s, model::SolveMode mode) {
   s->mode = mode;
   s->time = model::SolutionTime{};
   s->control_mode = s->default_control_mode;
+  // TSolutionObj.Set_Mode: only the daily and yearly modes sample the meters; Euler again.
+  s->sample_meters = mode == model::SolveMode::kDaily || mode == model::SolveMode::kYearly;
+  s->trapezoidal = false;
   switch (mode) {
     case model::SolveMode::kSnapshot:
       s->number = 1;
@@ -648,6 +655,19 @@ void Interpreter::execute(const std::vector<Param>& params, const SourceLocation
     case Verb::kSetkVBase:
       cmd_setkvbase(params, where);
       break;
+    case Verb::kSample:
+      // OpenDSS samples every Monitor and EnergyMeter here; gridrl samples them after every
+      // time step only, which is the same unless a meter would take this extra sample.
+      if (circuit_.energymeters.size() > 0) {
+        throw Error(where, "'" + head.value +
+                               "' with EnergyMeters defined is not supported (gridrl samples "
+                               "the meters after every step of a daily or yearly Solve)");
+      }
+      ignored_.push_back(where.str() + ": " + head.value);
+      break;
+    case Verb::kReset:
+      cmd_reset(params, where);
+      break;
     case Verb::kIgnored:
       ignored_.push_back(where.str() + ": " + head.value);
       log::debug(where.str() + ": '" + head.value + "' has no effect in gridrl; skipped");
@@ -675,8 +695,10 @@ void Interpreter::execute_implicit_edit(const std::vector<Param>& params,
 void Interpreter::cmd_clear() {
   // Keep the revision counter growing: a solver built on the old circuit must notice.
   const int revision = circuit_.revision + 1;
+  const int generation = circuit_.generation + 1;
   circuit_ = model::Circuit{};
   circuit_.revision = revision;
+  circuit_.generation = generation;
   has_circuit_ = false;
   target_ = Target{};
 }
@@ -688,6 +710,16 @@ void Interpreter::cmd_solve(const std::vector<Param>& params, const SourceLocati
   check_connected(where);
   ++solve_count_;
   if (on_solve) on_solve(circuit_, where);
+}
+
+void Interpreter::cmd_reset(const std::vector<Param>& params, const SourceLocation& where) {
+  // OpenDSS: Reset alone resets monitors, meters, faults and controls; `Reset Meters` (`me...`)
+  // the meters only. gridrl resets the meters; the rest has no effect here (as before).
+  const std::string what = params.size() > 1 ? to_lower(params[1].value) : "";
+  if (what.empty() || what.rfind("me", 0) == 0) {
+    ++circuit_.meter_resets;
+  }
+  if (what.rfind("me", 0) != 0) ignored_.push_back(where.str() + ": " + params[0].value);
 }
 
 void Interpreter::cmd_setkvbase(const std::vector<Param>& params, const SourceLocation& where) {
@@ -719,6 +751,8 @@ void Interpreter::cmd_new(const std::vector<Param>& params, size_t first,
   if (name.empty()) throw Error(where, "New " + object + ": the element needs a name (Class.name)");
   if (cls == "circuit") {
     new_circuit(name, params, first + 1, where);
+    // OpenDSS names its export files after the circuit as the script spells it.
+    circuit_.name_as_written = trim(object.substr(object.find('.') + 1));
     return;
   }
   cmd_edit(object, params, first + 1, where, true);
@@ -728,9 +762,11 @@ void Interpreter::new_circuit(const std::string& name, const std::vector<Param>&
                               size_t first, const SourceLocation& where) {
   const double base_frequency = circuit_.base_frequency_hz;
   const int revision = circuit_.revision + 1;
+  const int generation = circuit_.generation + 1;
   circuit_ = model::Circuit{};
   circuit_.base_frequency_hz = base_frequency;
   circuit_.revision = revision;
+  circuit_.generation = generation;
   circuit_.name = name;
   has_circuit_ = true;
   // The circuit's properties are those of its Vsource "source" on bus "sourcebus".
@@ -876,6 +912,25 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       circuit_.settings.default_control_mode = circuit_.settings.control_mode;
     } else if (opt == "mode") {
       set_mode(&circuit_.settings, parse_solve_mode(p.value, where));
+      ++circuit_.meter_resets;  // OpenDSS resets every meter when the mode is set
+    } else if (opt == "year") {
+      const int y = to_int(p, opt, where);
+      if (y < 0) throw Error(where, "Set year=" + p.value + ": the year must be >= 0");
+      // TSolutionObj.Set_Year: the clock starts over and every meter is reset; gridrl has no
+      // growth shapes, so the year changes nothing else.
+      circuit_.settings.year = y;
+      circuit_.settings.time = model::SolutionTime{};
+      ++circuit_.meter_resets;
+      log::warn(where.str() + ": Set year=" + p.value +
+                " restarts the clock and resets the meters; gridrl has no growth shapes");
+    } else if (opt == "trapezoidal") {
+      circuit_.settings.trapezoidal = to_bool(p, opt, where);
+    } else if (opt == "sampleenergymeters") {
+      circuit_.settings.sample_meters = to_bool(p, opt, where);
+    } else if (opt == "normvminpu") {
+      circuit_.settings.norm_vmin_pu = to_double(p, opt, where);
+    } else if (opt == "emergvminpu") {
+      circuit_.settings.emerg_vmin_pu = to_double(p, opt, where);
     } else if (opt == "stepsize" || opt == "h") {
       circuit_.settings.step_s = parse_step_size(p, where);
     } else if (opt == "number") {

@@ -58,6 +58,7 @@ class Interpreter {
   void cmd_clear();
   void cmd_solve(const std::vector<Param>& params, const SourceLocation& where);
   void cmd_setkvbase(const std::vector<Param>& params, const SourceLocation& where);
+  void cmd_reset(const std::vector<Param>& params, const SourceLocation& where);
   void include(const std::string& path_text, bool is_compile, const SourceLocation& where);
   void cmd_new(const std::vector<Param>& params, size_t first, const SourceLocation& where);
   void cmd_edit(const std::string& object, const std::vector<Param>& params, size_t first,

@@ -100,6 +100,7 @@ const PropertyTable<model::PVSystem>& pvsystem_properties();
 const PropertyTable<model::RegControl>& regcontrol_properties();
 const PropertyTable<model::CapControl>& capcontrol_properties();
 const PropertyTable<model::Monitor>& monitor_properties();
+const PropertyTable<model::EnergyMeter>& energymeter_properties();
 const PropertyTable<model::LoadShape>& loadshape_properties();
 const PropertyTable<model::XYCurve>& xycurve_properties();
 const PropertyTable<model::TShape>& tshape_properties();

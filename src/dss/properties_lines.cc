@@ -91,8 +91,8 @@ const PropertyTable<LineCode>& linecode_properties() {
       matrix<LineCode>("xmatrix", &ImpedanceData::xmatrix),
       matrix<LineCode>("cmatrix", &ImpedanceData::cmatrix),
       real_prop<LineCode>("basefreq", &ImpedanceData::base_frequency_hz),
-      no_effect<LineCode>("normamps"),
-      no_effect<LineCode>("emergamps"),
+      real_prop<LineCode>("normamps", &ImpedanceData::normamps),
+      real_prop<LineCode>("emergamps", &ImpedanceData::emergamps),
       no_effect<LineCode>("faultrate"),
       no_effect<LineCode>("pctperm"),
       no_effect<LineCode>("repair"),
@@ -172,6 +172,8 @@ const PropertyTable<Line>& line_properties() {
          }
          o.geometry = g;
          o.nphases = geo->nphases;
+         o.normamps = geo->normamps;
+         o.emergamps = geo->emergamps;
          o.linecode.clear();
          o.impedance_given_directly = false;
        }},
@@ -203,8 +205,8 @@ const PropertyTable<Line>& line_properties() {
       no_effect<Line>("seasons"),
       no_effect<Line>("ratings"),
       no_effect<Line>("linetype"),
-      no_effect<Line>("normamps"),
-      no_effect<Line>("emergamps"),
+      real_prop<Line>("normamps", &ImpedanceData::normamps),
+      real_prop<Line>("emergamps", &ImpedanceData::emergamps),
       no_effect<Line>("faultrate"),
       no_effect<Line>("pctperm"),
       no_effect<Line>("repair"),
@@ -241,6 +243,14 @@ const PropertyTable<model::WireData>& wiredata_properties() {
   return table;
 }
 
+namespace {
+// OpenDSS's geometry takes the ratings of the first wire that has them, unless given.
+void take_wire_ratings(model::LineGeometry& g, const model::WireData& w) {
+  if (g.normamps == 0 && w.normamps > 0) g.normamps = w.normamps;
+  if (g.emergamps == 0 && w.emergamps > 0) g.emergamps = w.emergamps;
+}
+}  // namespace
+
 const PropertyTable<model::LineGeometry>& linegeometry_properties() {
   using model::LineGeometry;
   auto per_cond = [](LineGeometry& o) -> size_t {
@@ -276,6 +286,7 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties() {
            throw Error(c.where, "WireData '" + p.value + "' is not defined");
          }
          o.wires[per_cond(o)] = w;
+         take_wire_ratings(o, *c.circuit->wiredata.find(w));
        }},
       {"x", [per_cond](LineGeometry& o, const Param& p,
                        PropContext& c) { o.x[per_cond(o)] = to_double(p, "x", c.where); }},
@@ -283,8 +294,8 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties() {
                        PropContext& c) { o.h[per_cond(o)] = to_double(p, "h", c.where); }},
       {"units", [](LineGeometry& o, const Param& p,
                    PropContext& c) { o.units = model::parse_length_unit(p.value, c.where); }},
-      no_effect<LineGeometry>("normamps"),
-      no_effect<LineGeometry>("emergamps"),
+      real_prop<LineGeometry>("normamps", &LineGeometry::normamps),
+      real_prop<LineGeometry>("emergamps", &LineGeometry::emergamps),
       bool_prop<LineGeometry>("reduce", &LineGeometry::reduce),
       no_effect<LineGeometry>("spacing"),
       {"wires",
@@ -296,6 +307,7 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties() {
              throw Error(c.where, "WireData '" + w + "' is not defined");
            }
            o.wires.push_back(wl);
+           take_wire_ratings(o, *c.circuit->wiredata.find(wl));
          }
        }},
       {"cncable",

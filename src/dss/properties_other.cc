@@ -76,6 +76,7 @@ namespace {
 
 using model::Capacitor;
 using model::CapControl;
+using model::EnergyMeter;
 using model::Load;
 using model::LoadShape;
 using model::Monitor;
@@ -407,8 +408,8 @@ const PropertyTable<Load>& load_properties() {
       no_effect<Load>("class"),
       real_prop<Load>("vminpu", &Load::vminpu),
       real_prop<Load>("vmaxpu", &Load::vmaxpu),
-      no_effect<Load>("vminnorm"),
-      no_effect<Load>("vminemerg"),
+      real_prop<Load>("vminnorm", &Load::vmin_normal),
+      real_prop<Load>("vminemerg", &Load::vmin_emerg),
       no_effect<Load>("xfkva"),
       no_effect<Load>("allocationfactor"),
       {"kva",
@@ -629,6 +630,106 @@ const PropertyTable<Monitor>& monitor_properties() {
       bool_prop<Monitor>("ppolar", &Monitor::p_polar),
       no_effect<Monitor>("basefreq"),
       enabled_prop<Monitor>(),
+  };
+  return table;
+}
+
+namespace {
+
+// The metered element must exist when the meter names it (OpenDSS's object reference) and be
+// a line or a transformer (a power-delivery branch).
+void set_metered_element(EnergyMeter& o, const Param& p, PropContext& c) {
+  const std::string e = to_lower(trim(p.value));
+  const size_t dot = e.find('.');
+  const std::string kind = e.substr(0, dot),
+                    name = dot == std::string::npos ? "" : e.substr(dot + 1);
+  const bool exists = (kind == "line" && c.circuit->lines.find(name) != nullptr) ||
+                      (kind == "transformer" && c.circuit->transformers.find(name) != nullptr);
+  if (!exists) {
+    if (kind == "line" || kind == "transformer") {
+      throw Error(c.where, c.element + ": element '" + p.value +
+                               "' does not exist (define it "
+                               "before the meter)");
+    }
+    throw Error(c.where, c.element + ": element '" + p.value +
+                             "' is not supported (gridrl meters a Line or a Transformer)");
+  }
+  o.element = e;
+}
+
+void set_meter_options(EnergyMeter& o, const Param& p, PropContext& c) {
+  for (const std::string& w : to_words(p)) {
+    switch (std::tolower(static_cast<unsigned char>(w.empty() ? ' ' : w[0]))) {
+      case 'e':
+        o.excess = true;
+        break;
+      case 't':
+        o.excess = false;
+        break;
+      case 'r':
+        o.radial = true;
+        break;
+      case 'm':
+        o.radial = false;
+        break;
+      case 'c':
+        o.voltage_ue_only = false;
+        break;
+      case 'v':
+        o.voltage_ue_only = true;
+        break;
+      default:
+        throw Error(c.where, c.element + ": option '" + w +
+                                 "' (expected Excess/Total, Radial/Mesh, Combined/Voltage)");
+    }
+  }
+}
+
+}  // namespace
+
+const PropertyTable<EnergyMeter>& energymeter_properties() {
+  static const PropertyTable<EnergyMeter> table = {
+      {"element", set_metered_element},
+      int_prop<EnergyMeter>("terminal", &EnergyMeter::terminal),
+      {"action",
+       [](EnergyMeter& o, const Param& p, PropContext& c) {
+         const std::string a = to_lower(trim(p.value));
+         if (!a.empty() && (a[0] == 'c' || a[0] == 'r')) {  // Clear (Reset in OpenDSS's help)
+           ++o.clears;
+           return;
+         }
+         throw Error(c.where, c.element + ": action=" + p.value +
+                                  " is not supported (clear is; gridrl solve --meters DIR "
+                                  "writes the registers after the run)");
+       }},
+      {"option", set_meter_options},
+      real_prop<EnergyMeter>("kvanormal", &EnergyMeter::kva_normal),
+      real_prop<EnergyMeter>("kvaemerg", &EnergyMeter::kva_emerg),
+      no_effect<EnergyMeter>("peakcurrent"),  // load allocation
+      {"zonelist",
+       [](EnergyMeter&, const Param&, PropContext& c) {
+         throw Error(c.where, c.element +
+                                  ": zonelist is not supported (the zone is everything "
+                                  "downstream of the metered terminal)");
+       }},
+      bool_prop<EnergyMeter>("localonly", &EnergyMeter::local_only),
+      no_effect<EnergyMeter>("mask"),  // totals across meters only
+      bool_prop<EnergyMeter>("losses", &EnergyMeter::losses),
+      bool_prop<EnergyMeter>("linelosses", &EnergyMeter::line_losses),
+      bool_prop<EnergyMeter>("xfmrlosses", &EnergyMeter::xfmr_losses),
+      bool_prop<EnergyMeter>("seqlosses", &EnergyMeter::seq_losses),
+      bool_prop<EnergyMeter>("3phaselosses", &EnergyMeter::three_phase_losses),
+      bool_prop<EnergyMeter>("vbaselosses", &EnergyMeter::vbase_losses),
+      no_effect<EnergyMeter>("phasevoltagereport"),  // a report file, no register
+      no_effect<EnergyMeter>("int_rate"),            // reliability
+      no_effect<EnergyMeter>("int_duration"),
+      no_effect<EnergyMeter>("saifi"),  // read-only in OpenDSS
+      no_effect<EnergyMeter>("saifikw"),
+      no_effect<EnergyMeter>("saidi"),
+      no_effect<EnergyMeter>("caidi"),
+      no_effect<EnergyMeter>("custinterrupts"),
+      no_effect<EnergyMeter>("basefreq"),
+      enabled_prop<EnergyMeter>(),
   };
   return table;
 }

@@ -57,9 +57,13 @@ Property<Transformer> reactance(const char* name, double Transformer::*field) {
           }};
 }
 
+// OpenDSS sets the ratings back to 1.1 and 1.5 x winding 1's kVA whenever that is given.
+void default_ratings(Transformer& t) { t.norm_hkva = t.emerg_hkva = -1; }
+
 void set_kva(Transformer& t, double kva) {
   active(t).kva = kva;
   if (t.active_winding == 0) {
+    default_ratings(t);
     for (Winding& w : t.windings) w.kva = kva;
   } else if (t.windings.size() == 2) {
     t.windings[0].kva = kva;
@@ -126,8 +130,11 @@ PropertyTable<Transformer> make_table(bool is_code) {
                                     PropContext& c) { w.conn = parse_connection(one, c.where); }),
       per_winding_array("kvs", [](Transformer&, Winding& w, size_t, const Param& one,
                                   PropContext& c) { w.kv = to_double(one, "kvs", c.where); }),
-      per_winding_array("kvas", [](Transformer&, Winding& w, size_t, const Param& one,
-                                   PropContext& c) { w.kva = to_double(one, "kvas", c.where); }),
+      per_winding_array("kvas",
+                        [](Transformer& t, Winding& w, size_t, const Param& one, PropContext& c) {
+                          w.kva = to_double(one, "kvas", c.where);
+                          default_ratings(t);
+                        }),
       per_winding_array("taps", [](Transformer&, Winding& w, size_t, const Param& one,
                                    PropContext& c) { w.tap = to_double(one, "taps", c.where); }),
       reactance("xhl", &Transformer::xhl),
@@ -150,8 +157,8 @@ PropertyTable<Transformer> make_table(bool is_code) {
          t.windings[1].pct_r = v / 2;
        }},
       real_prop<Transformer>("%noloadloss", &Transformer::pct_noloadloss),
-      no_effect<Transformer>("normhkva"),
-      no_effect<Transformer>("emerghkva"),
+      real_prop<Transformer>("normhkva", &Transformer::norm_hkva),
+      real_prop<Transformer>("emerghkva", &Transformer::emerg_hkva),
       bool_prop<Transformer>("sub", &Transformer::sub),
       winding_real("maxtap", &Winding::max_tap),
       winding_real("mintap", &Winding::min_tap),

@@ -66,6 +66,7 @@ enum class ElementClass {
   kMonitor,
   kXYCurve,
   kTShape,
+  kEnergyMeter,
   kPassive
 };
 // How many classes there are (kPassive is the last), for tables indexed by class.
@@ -106,6 +107,14 @@ struct SolutionSettings {
   int number = 100;                  // steps per Solve (Set Number)
   SolutionTime time;                 // advanced by h before each step
   std::string algorithm = "normal";  // "normal" (fixed point) or "newton"
+  // EnergyMeters: sampled after every step when sample_meters (Set Mode=Daily/Yearly turn it
+  // on, any other mode off; Set SampleEnergyMeters); trapezoidal integration instead of
+  // Euler's (Set Trapezoidal; Set Mode= turns it off); the load voltage limits of unserved
+  // energy (Set NormVminpu / EmergVminpu).
+  bool sample_meters = false;
+  int year = 0;  // Set Year (the clock restarts and the meters reset; no growth shapes)
+  bool trapezoidal = false;
+  double norm_vmin_pu = 0.95, emerg_vmin_pu = 0.90;
 };
 
 struct BusCoordinate {
@@ -114,6 +123,7 @@ struct BusCoordinate {
 
 struct Circuit {
   std::string name;
+  std::string name_as_written;  // the name's case as New Circuit gave it (export file names)
   double base_frequency_hz = 60;
   SolutionSettings settings;
   std::vector<double> voltage_bases_kv;  // line-to-line, as listed by Set VoltageBases
@@ -136,12 +146,18 @@ struct Circuit {
   ElementList<WireData> wiredata;
   ElementList<LineGeometry> linegeometries;
   ElementList<Monitor> monitors;
+  ElementList<EnergyMeter> energymeters;
   ElementList<XYCurve> xycurves;
   ElementList<TShape> tshapes;
-  ElementList<PassiveElement> passives;  // EnergyMeter, Monitor, Fuse, ...: no power-flow effect
+  ElementList<PassiveElement> passives;  // Fuse, Relay, ...: no power-flow effect
+
+  // Counts the commands that reset every EnergyMeter's registers (Set Mode=, Set Year=, Reset,
+  // Reset Meters); the meters' recorder resets when it sees the count change.
+  int meter_resets = 0;
 
   std::vector<DeviceRef> device_order;  // circuit elements (not codes) in creation order
   int revision = 0;                     // bumped on every change that may alter the network
+  int generation = 0;                   // bumped by every New Circuit (a different circuit)
 };
 
 // A bus that carries a load or PV system but that no enabled element connects to a source:

@@ -54,6 +54,8 @@ struct ImpedanceData {
   double rho_ohm_m = 100.0;
   bool kron = false;
   int neutral = 0;  // conductor that is the neutral for Kron reduction (0 = last)
+  // Ratings (amps): an EnergyMeter's overload registers compare the branch current with them.
+  double normamps = 400, emergamps = 600;
 };
 
 struct LineCode : ElementCommon, ImpedanceData {};
@@ -77,6 +79,9 @@ struct LineGeometry : ElementCommon {
   LengthUnit units = LengthUnit::kFoot;
   bool reduce = false;
   int active_cond = 1;
+  // Ratings a Line with this geometry takes: given, else the first wire's with a positive one
+  // (OpenDSS's TLineGeometryObj); 0 until then.
+  double normamps = 0, emergamps = 0;
 };
 
 struct Line : ElementCommon, ImpedanceData {
@@ -117,6 +122,9 @@ struct Transformer : ElementCommon {
   std::string bank, xfmrcode;
   bool sub = false;
   bool lead = false;  // LeadLag=lead (Euro): reverses the delta direction
+  // Ratings in kVA (normhkva, emerghkva); negative: 1.1 and 1.5 x winding 1's kVA, what
+  // OpenDSS sets again whenever winding 1's kVA is given.
+  double norm_hkva = -1, emerg_hkva = -1;
 };
 
 struct XfmrCode : Transformer {};
@@ -180,6 +188,8 @@ struct Load : ShuntDevice {
   enum class Spec { kKwPf, kKwKvar, kKvaPf } spec = Spec::kKwPf;
   int model = 1;
   double vminpu = 0.95, vmaxpu = 1.05, vlowpu = 0.5;
+  // Unserved-energy limits (vminnorm, vminemerg); 0: the circuit's NormVminpu / EmergVminpu.
+  double vmin_normal = 0, vmin_emerg = 0;
   double cvr_watts = 1, cvr_vars = 2;
   std::vector<double> zipv;
   // Shape names. Setting daily while yearly is unset also sets yearly (OpenDSS's yearly
@@ -337,6 +347,23 @@ void check_tshape_for_time(const TShape& shape);
 // round(hour / interval) as LoadShapes do; a variable one wraps modulo the last hour and
 // interpolates, extrapolating before the first point from the first two.
 double temperature_at(const TShape& shape, double hour);
+
+// An EnergyMeter integrates the power into its element's terminal and over its zone (every
+// branch downstream of that terminal) after every sampled time step (OpenDSS's
+// TEnergyMeterObj; powerflow/energy_meters.h).
+struct EnergyMeter : ElementCommon {
+  std::string element;  // "line.l1": class and name, lower case ("" until given)
+  int terminal = 1;
+  double kva_normal = 0, kva_emerg = 0;  // zone limits (kVAnormal, kVAemerg); 0: branch ratings
+  bool local_only = false;               // overloads of the metered element only, no zone load
+  bool excess = true;  // option E (default): EEN/UE is the excess load, T: all of it
+  bool radial = true;  // option R (default): largest overload in the zone, M: sum
+  bool voltage_ue_only =
+      false;  // option V: load EEN/UE from voltage only, C (default): also overloads
+  bool losses = true, line_losses = true, xfmr_losses = true, seq_losses = true,
+       three_phase_losses = true, vbase_losses = true;
+  int clears = 0;  // action=clear count: the recorder resets this meter when it changes
+};
 
 // Classes parsed for completeness that do not change a snapshot power flow.
 struct PassiveElement : ElementCommon {
