@@ -326,6 +326,17 @@ CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt) {
   return y;
 }
 
+CMatrix transformer_noload_yprim(const model::Transformer& t) {
+  const int nw = winding_count(t);
+  const int nc = t.phases + 1;
+  const double va_per_phase = t.windings[0].kva * 1000.0 / t.phases;
+  if (nw < 2 || !(va_per_phase > 0)) return CMatrix::Zero(nw * nc, nw * nc);
+  const double zbase = 1.0 / va_per_phase;
+  CMatrix y1v = CMatrix::Zero(nw, nw);
+  y1v(1, 1) = cplx(t.pct_noloadloss / 100.0 / zbase, -t.pct_imag / 100.0 / zbase);
+  return stamp_phases(t, phase_terminal_admittance(t, y1v, AntiFloat{}));
+}
+
 CMatrix vsource_yprim(const model::Vsource& v, CVector* source_voltages) {
   const int n = v.phases;
   const double kv = v.base_kv;

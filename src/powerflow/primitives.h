@@ -23,6 +23,9 @@ CMatrix line_series_z(const model::Line& line, const model::Circuit& circuit);
 // Yprim of a transformer: windings x (phases + 1) conductors. `include_shunt` adds the
 // magnetizing branch (the power flow uses it; the zero-load voltage-base solve does not).
 CMatrix transformer_yprim(const model::Transformer& t, bool include_shunt);
+// The magnetizing branch's part of transformer_yprim alone (OpenDSS's YPrim_Shunt of a
+// transformer): what its no-load losses flow through.
+CMatrix transformer_noload_yprim(const model::Transformer& t);
 // Winding voltage base in volts (tap not included), as OpenDSS defines it.
 double winding_vbase_v(const model::Transformer& t, int winding);
 
