@@ -66,6 +66,28 @@ void write_monitors(session::Session& s, const std::string& dir) {
                dir.c_str());
 }
 
+// The EnergyMeters' registers as OpenDSS's Export Meters writes them, in `dir`.
+void write_meters(session::Session& s, const std::string& dir) {
+  const powerflow::EnergyMeterRecorder* m = s.meters();
+  if (m == nullptr) {
+    if (s.circuit().energymeters.size() > 0) {
+      log::warn(
+          "--meters: no daily or yearly time step was solved, so no EnergyMeter has "
+          "registers");
+    }
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("--meters: cannot create " + dir + ": " + ec.message());
+  const model::Circuit& c = s.circuit();
+  const std::string file = powerflow::EnergyMeterRecorder::file_name(
+      c.name_as_written.empty() ? c.name : c.name_as_written);
+  write_file_atomic((std::filesystem::path(dir) / file).string(), m->export_csv(s.circuit()));
+  std::fprintf(stderr, "wrote %zu meter(s), %d sample(s), to %s\n", m->size(), m->samples(),
+               (std::filesystem::path(dir) / file).string().c_str());
+}
+
 // Tap changes per RegControl and steps switched per Capacitor over the last time-mode Solve.
 void print_operations(const model::Circuit& circuit, const powerflow::TimeSeriesSummary& ts) {
   for (size_t k = 0; k < ts.tap_operations.size(); ++k) {
@@ -145,6 +167,7 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto commands = std::make_shared<std::vector<std::string>>();
   auto series = std::make_shared<std::string>();
   auto monitors = std::make_shared<std::string>();
+  auto meters = std::make_shared<std::string>();
   cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
   cmd->add_flag("--builtin", *builtin,
                 "Use gridrl's built-in synthetic feeder instead of a script");
@@ -164,6 +187,10 @@ void register_solve(CLI::App& app, int* exit_code) {
                   "After the run, write every Monitor's samples to DIR as OpenDSS's Export "
                   "Monitors does (<circuit>_Mon_<name>_1.csv: hour, t(sec), its channels; modes "
                   "0, 1, 2, 6), atomically");
+  cmd->add_option("--meters", *meters,
+                  "After the run, write every EnergyMeter's registers to DIR as OpenDSS's Export "
+                  "Meters does (<circuit>_EXP_METERS.csv: Year, LDCurve, Hour, Meter, then its "
+                  "registers), atomically");
   cmd->add_option("-c,--command", *commands,
                   "OpenDSS command to run after the script (repeatable), e.g. "
                   "\"Transformer.reg1.taps=[1 1.05]\"");
@@ -199,6 +226,7 @@ void register_solve(CLI::App& app, int* exit_code) {
     warn_if_implausible(session);
     if (series_csv) series_csv->finish(session.powerflow(), session.circuit().settings.time);
     if (!monitors->empty()) write_monitors(session, *monitors);
+    if (!meters->empty()) write_meters(session, *meters);
     if (*csv) {
       print_csv(session);
     } else {

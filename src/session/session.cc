@@ -75,6 +75,7 @@ void Session::rebuild_if_needed() {
   pf_ = std::make_unique<PowerFlow>(circuit());
   time_controls_ = std::make_unique<powerflow::TimeControls>(circuit());
   monitors_.reset();
+  meters_stale_ = true;
   built_revision_ = circuit().revision;
   shaped_ = false;
 }
@@ -93,11 +94,18 @@ const ControlSummary& Session::solve() {
     PowerFlow& pf = *pf_;
     // Made at the first time step, so that a snapshot study never trips on a Monitor.
     if (!monitors_) monitors_ = std::make_unique<powerflow::MonitorRecorder>(pf);
-    series_ = powerflow::solve_time_series(pf_.get(), options(), time_controls_.get(),
-                                           [this, &pf](const powerflow::TimeStep& step) {
-                                             monitors_->sample(pf, step.time);
-                                             if (on_step) on_step(step, pf);
-                                           });
+    refresh_meters();
+    const double interval_h = circuit().settings.step_s / 3600.0;  // OpenDSS's IntervalHrs
+    series_ =
+        powerflow::solve_time_series(pf_.get(), options(), time_controls_.get(),
+                                     [this, &pf, interval_h](const powerflow::TimeStep& step) {
+                                       monitors_->sample(pf, step.time);
+                                       if (circuit().settings.sample_meters) {
+                                         meters_->apply_resets(circuit());
+                                         meters_->sample(pf, interval_h);
+                                       }
+                                       if (on_step) on_step(step, pf);
+                                     });
     last_ = series_.last;
   }
   solved_ = true;
@@ -121,6 +129,21 @@ void Session::ensure_solved() {
     calc_voltage_bases(&circuit());
   }
   if (!solved_ || built_revision_ != circuit().revision) solve();
+}
+
+void Session::refresh_meters() {
+  if (meters_ && !meters_stale_ && meters_generation_ == circuit().generation) return;
+  auto fresh = std::make_unique<powerflow::EnergyMeterRecorder>(*pf_);
+  if (meters_ && meters_generation_ == circuit().generation) fresh->carry_over(*meters_);
+  meters_ = std::move(fresh);
+  meters_stale_ = false;
+  meters_generation_ = circuit().generation;
+}
+
+const powerflow::EnergyMeterRecorder* Session::meters() {
+  if (!meters_ || meters_generation_ != circuit().generation) return nullptr;
+  meters_->apply_resets(circuit());
+  return meters_.get();
 }
 
 PowerFlow& Session::powerflow() {

@@ -10,6 +10,7 @@
 
 #include "dss/interpreter.h"
 #include "powerflow/controls.h"
+#include "powerflow/energy_meters.h"
 #include "powerflow/monitors.h"
 #include "powerflow/solver.h"
 #include "powerflow/time_modes.h"
@@ -50,10 +51,15 @@ class Session {
   const powerflow::TimeControls* time_controls() const { return time_controls_.get(); }
   // The Monitors' samples (null before the first time step).
   const powerflow::MonitorRecorder* monitors() const { return monitors_.get(); }
+  // The EnergyMeters' registers (null before the first time step), resets the script asked
+  // for since the last sample applied.
+  const powerflow::EnergyMeterRecorder* meters();
   SolveOptions options() const;
 
  private:
   void rebuild_if_needed();
+  // Makes meters_ for the present power flow (at a time step), keeping the registers.
+  void refresh_meters();
 
   dss::Interpreter interpreter_;
   std::string origin_;  // the script (or text origin) last run, for messages
@@ -62,6 +68,11 @@ class Session {
   std::unique_ptr<powerflow::TimeControls> time_controls_;
   // Sampled after every time step (made at the first one; reset when the circuit is rebuilt).
   std::unique_ptr<powerflow::MonitorRecorder> monitors_;
+  // Made at the first time step; remade (registers kept) when the circuit is rebuilt, dropped
+  // with a new circuit.
+  std::unique_ptr<powerflow::EnergyMeterRecorder> meters_;
+  bool meters_stale_ = false;  // the circuit was rebuilt since meters_ was made
+  int meters_generation_ = -1;
   int built_revision_ = -1;
   bool solved_ = false;
   bool shaped_ = false;  // injections hold a time step's powers, not the snapshot's
