@@ -119,7 +119,8 @@ gridrl_module(gridrl_oracle oracle src/oracle/linear_program.cc src/oracle/step_
               src/oracle/oracle_controller.cc)
 target_link_libraries(gridrl_oracle PUBLIC gridrl_control gridrl_env PRIVATE gridrl_common
                       PkgConfig::CLP)
-gridrl_module(gridrl_problem problem src/problem/problem.cc src/problem/evaluation_json.cc)
+gridrl_module(gridrl_problem problem src/problem/problem.cc src/problem/evaluation_json.cc
+              src/problem/simulation_json.cc)
 target_link_libraries(gridrl_problem PUBLIC gridrl_control gridrl_env gridrl_data gridrl_session
                       nlohmann_json::nlohmann_json PRIVATE gridrl_feeders gridrl_common)
 # Figures with gnuplot (gridrl report).

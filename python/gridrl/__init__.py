@@ -16,12 +16,12 @@ See docs/python.md.
 from ._core import Circuit, Error, Regulator, SolveResult, baseline_names
 from .controllers import Baseline
 from .env import ENV_ID, SETTINGS, Env, VectorEnv, register
-from .evaluation import compare, evaluate
+from .evaluation import compare, evaluate, simulate
 from .parallel import GridParallelEnv, parallel_env
 from .policy import Policy
 from .spaces import Box
 
 __all__ = ["Baseline", "Box", "Circuit", "ENV_ID", "Env", "Error", "GridParallelEnv", "Policy", "Regulator",
-           "SETTINGS", "SolveResult", "VectorEnv", "baseline_names", "compare", "evaluate", "parallel_env"]
+           "SETTINGS", "SolveResult", "VectorEnv", "baseline_names", "compare", "evaluate", "parallel_env", "simulate"]
 
 register()  # gymnasium.make(gridrl.ENV_ID, ...) when gymnasium is installed

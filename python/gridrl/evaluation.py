@@ -1,5 +1,5 @@
-"""gridrl.evaluate and gridrl.compare: `gridrl evaluate --json`'s and `gridrl compare --json`'s
-figures, from Python."""
+"""gridrl.evaluate, gridrl.compare and gridrl.simulate: `gridrl evaluate --json`'s, `gridrl
+compare --json`'s and `gridrl simulate --json`'s figures, from Python."""
 
 import json
 
@@ -34,6 +34,38 @@ def evaluate(env_kwargs=None, controller="none", episodes=10, seed=1, priority="
         given = {k: v for k, v in settings.items() if k in env_kwargs or k == "hours"}
         settings = {**saved, **given}
     text = _core.evaluate(json.dumps(settings), controller, int(episodes), int(seed), priority)
+    return json.loads(text)
+
+
+def simulate(env_kwargs=None, controller="none", start_day=1, start_hour=0.0, days=1.0,
+             step_s=3600.0, control_steps=0, regulators="time", initial_controls="settled",
+             cloud_minutes=15.0, seed=1, measurement_noise=0.0, load_scale=1.0, outage=0.0,
+             outage_hours=2.0, priority="reactive"):
+    """Runs `controller` over `days` days of the load data from day `start_day` (1 is the
+    data's first) at `start_hour`, in steps of `step_s` seconds, as `gridrl simulate` does
+    (docs/simulate.md), and returns the dict `gridrl simulate --json` prints: the settings,
+    then the figures under "figures" (agent_minutes_outside_range_a, pv_curtailed_kwh,
+    losses_kwh, tap_operations, ...).
+
+    controller: as gridrl.evaluate's (a baseline name, "oracle", a Python policy, or a
+    gridrl.Policy, whose saved problem settings are the defaults). control_steps: controller
+    steps per time step (0: one per simulated second, at most the episode length). regulators:
+    "time", "static" or "frozen"; initial_controls: "settled" or "script".
+    """
+    env_kwargs = dict(env_kwargs or {})
+    settings = problem_settings(**env_kwargs)
+    saved = getattr(controller, "problem", None)
+    if isinstance(controller, Policy) and saved is not None:
+        settings = {**saved, **{k: v for k, v in settings.items() if k in env_kwargs}}
+    if initial_controls not in ("settled", "script"):
+        raise ValueError("initial_controls must be 'settled' or 'script', not %r" % initial_controls)
+    if int(start_day) != start_day or start_day < 1 or not 0 <= start_hour < 24:
+        raise ValueError("start_day is a whole number from 1, start_hour in [0, 24)")
+    text = _core.simulate(json.dumps(settings), controller, 24.0 * (start_day - 1) + start_hour,
+                          24.0 * days, float(step_s), int(control_steps), regulators,
+                          initial_controls == "settled", float(cloud_minutes), int(seed),
+                          float(measurement_noise), float(load_scale), float(outage),
+                          float(outage_hours), priority)
     return json.loads(text)
 
 

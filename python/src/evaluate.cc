@@ -1,5 +1,6 @@
-// gridrl._core.evaluate: control::evaluate, the figures of `gridrl evaluate`, from Python, for
-// a baseline by name or for a Python policy acting on the environment's observations.
+// gridrl._core.evaluate and simulate: control::evaluate and control::simulate, the figures of
+// `gridrl evaluate` and `gridrl simulate`, from Python, for a baseline by name or for a Python
+// policy acting on the environment's observations.
 #include "control/evaluate.h"
 
 #include <pybind11/stl.h>
@@ -13,11 +14,13 @@
 #include "common/error.h"
 #include "control/baselines.h"
 #include "control/comparison.h"
+#include "control/simulation.h"
 #include "control/stability.h"
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
 #include "problem/evaluation_json.h"
 #include "problem/problem.h"
+#include "problem/simulation_json.h"
 
 namespace gridrl::python {
 namespace {
@@ -109,9 +112,45 @@ std::string evaluate(const std::string& settings_json, const py::object& control
   return out;
 }
 
+// gridrl.simulate: control::simulate over a period of the load data (docs/simulate.md).
+std::string simulate(const std::string& settings_json, const py::object& controller,
+                     double start_hours, double hours, double step_s, int control_steps,
+                     const std::string& regulators, bool settled_start, double cloud_minutes,
+                     std::uint64_t seed, double measurement_noise_pu, double load_scale,
+                     double outage_fraction, double outage_hours, const std::string& priority) {
+  const problem::ProblemSettings p = settings_from_json(settings_json);
+  control::SimulationOptions so;
+  so.start_hours = start_hours;
+  so.hours = hours;
+  so.step_s = step_s;
+  so.control_steps = control_steps;
+  so.regulators = control::parse_regulator_mode(regulators);
+  so.settled_start = settled_start;
+  so.cloud_tau_s = 60 * cloud_minutes;
+  so.seed = seed;
+  so.measurement_noise_pu = measurement_noise_pu;
+  so.load_scale = load_scale;
+  so.outage_fraction = outage_fraction;
+  so.outage_hours = outage_hours;
+  (void)control::simulation_steps(so);  // bad periods fail before the set-up
+  std::unique_ptr<control::Controller> c = make_controller(controller, priority);
+  py::gil_scoped_release release;
+  env::PvEnv env(problem::build_instance(p));
+  if (!c) c = std::make_unique<oracle::OracleController>(&env);
+  const control::SimulationResult r = control::simulate(&env, c.get(), so);
+  std::string out = problem::simulation_json(r, p, so).dump();
+  c.reset();  // with the GIL, as in evaluate
+  return out;
+}
+
 }  // namespace
 
 void register_evaluate(py::module_& m) {
+  m.def("simulate", &simulate, py::arg("settings_json"), py::arg("controller"),
+        py::arg("start_hours"), py::arg("hours"), py::arg("step_s"), py::arg("control_steps"),
+        py::arg("regulators"), py::arg("settled_start"), py::arg("cloud_minutes"), py::arg("seed"),
+        py::arg("measurement_noise_pu"), py::arg("load_scale"), py::arg("outage_fraction"),
+        py::arg("outage_hours"), py::arg("priority"));
   m.def("evaluate", &evaluate, py::arg("settings_json"), py::arg("controller"),
         py::arg("episodes") = 10, py::arg("seed") = 1, py::arg("priority") = "reactive");
   m.def("baseline_names", &control::baseline_names);

@@ -18,6 +18,7 @@
 #include "common/log.h"
 #include "common/strings.h"
 #include "control/simulation.h"
+#include "problem/simulation_json.h"
 
 namespace gridrl::app {
 namespace {
@@ -184,58 +185,6 @@ class StepWriter {
   std::vector<double> sorted_v_;
 };
 
-nlohmann::json figures_json(const control::SimulationResult& r) {
-  const control::SeriesFigures& f = r.figures;
-  nlohmann::json taps = nlohmann::json::object(), caps = nlohmann::json::object();
-  for (size_t k = 0; k < r.regcontrols.size(); ++k) taps[r.regcontrols[k]] = f.tap_operations[k];
-  for (size_t k = 0; k < r.capacitors.size(); ++k)
-    caps[r.capacitors[k]] = f.capacitor_switchings[k];
-  auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
-  return {{"steps", f.steps},
-          {"failed_steps", f.failed_steps},
-          {"hours", f.hours},
-          {"agent_minutes_outside_range_a", f.agent_minutes_outside_a},
-          {"agent_minutes_outside_range_b", f.agent_minutes_outside_b},
-          {"v_min_pu", number(f.v_min_pu)},
-          {"v_max_pu", number(f.v_max_pu)},
-          {"pv_available_kwh", f.pv_available_kwh},
-          {"pv_delivered_kwh", f.pv_delivered_kwh},
-          {"pv_curtailed_kwh", f.pv_curtailed_kwh()},
-          {"curtailment_fraction", f.curtailment_fraction()},
-          {"q_injected_kvarh", f.q_injected_kvarh},
-          {"q_absorbed_kvarh", f.q_absorbed_kvarh},
-          {"losses_kwh", f.losses_kwh},
-          {"source_kwh", f.source_kwh},
-          {"mean_reward", f.mean_reward},
-          {"violation_fraction", f.violation_fraction},
-          {"tap_operations", taps},
-          {"capacitor_switchings", caps}};
-}
-
-nlohmann::json summary_json(const control::SimulationResult& r, const SimulateOptions& o,
-                            const control::SimulationOptions& so) {
-  nlohmann::json j = problem::to_json(o.problem);
-  j["controller"] = r.controller;
-  j["agents"] = r.agents;
-  j["start_hours"] = so.start_hours;
-  j["period_hours"] = so.hours;
-  j["step_s"] = so.step_s;
-  j["control_steps"] = r.control_steps;
-  j["regulators"] = control::regulator_mode_name(so.regulators);
-  j["initial_controls"] = so.settled_start ? "settled" : "script";
-  j["cloud_minutes"] = so.cloud_tau_s / 60;
-  j["seed"] = so.seed;
-  j["measurement_noise_pu"] = so.measurement_noise_pu;
-  j["load_scale"] = so.load_scale;
-  j["outage_fraction"] = so.outage_fraction;
-  j["outage_hours"] = so.outage_hours;
-  j["stopped"] = r.stopped;
-  j["end_hours"] = r.end_hours;
-  j["wall_s"] = r.wall_s;
-  j["figures"] = figures_json(r);
-  return j;
-}
-
 void print_summary(const control::SimulationResult& r, const control::SimulationOptions& so) {
   const control::SeriesFigures& f = r.figures;
   std::printf(
@@ -392,10 +341,11 @@ void register_simulate(CLI::App& app, int* exit_code) {
     }
     if (writer) {
       writer->commit();
-      write_file_atomic(o->out + "/summary.json", summary_json(r, *o, so).dump(2) + "\n");
+      write_file_atomic(o->out + "/summary.json",
+                        problem::simulation_json(r, o->problem, so).dump(2) + "\n");
     }
     print_summary(r, so);
-    if (o->json) std::printf("%s\n", summary_json(r, *o, so).dump().c_str());
+    if (o->json) std::printf("%s\n", problem::simulation_json(r, o->problem, so).dump().c_str());
     *exit_code = 0;
   });
 }

@@ -22,8 +22,8 @@
 namespace gridrl::report {
 namespace {
 
-const char* const kRequired[] = {"time_h", "v_min_pu", "v_p05_pu", "v_p95_pu", "v_max_pu",
-                                 "p_env_kw", "p_kw"};
+const char* const kRequired[] = {"time_h",   "v_min_pu", "v_p05_pu", "v_p95_pu",
+                                 "v_max_pu", "p_env_kw", "p_kw"};
 
 // The header of a steps.csv, checked for the columns the figures draw.
 std::vector<std::string> read_header(const std::string& path) {
@@ -82,12 +82,11 @@ Figure voltages(const std::vector<SimulationRun>& runs, const std::string& dir, 
     if (i + 1 == runs.size()) s << "set xlabel 'day of the data'\n";
     const std::string color = series_color(i);
     s << "plot " << file_of(runs[i])
-      << " using (day(column('time_h'))):'v_p05_pu':'v_p95_pu' with filledcurves fc rgb '"
-      << color << "' fs transparent solid 0.3 title '5-95% of agents', \\\n  " << file_of(runs[i])
+      << " using (day(column('time_h'))):'v_p05_pu':'v_p95_pu' with filledcurves fc rgb '" << color
+      << "' fs transparent solid 0.3 title '5-95% of agents', \\\n  " << file_of(runs[i])
       << " using (day(column('time_h'))):'v_min_pu' with lines lc rgb '" << color
       << "' title 'min, max', \\\n  " << file_of(runs[i])
-      << " using (day(column('time_h'))):'v_max_pu' with lines lc rgb '" << color
-      << "' notitle\n";
+      << " using (day(column('time_h'))):'v_max_pu' with lines lc rgb '" << color << "' notitle\n";
   }
   s << "unset multiplot\n";
   return gp.render(dir, "day_voltages", s.str(), gp.width(),
@@ -124,8 +123,9 @@ bool taps(const std::vector<SimulationRun>& runs, const std::string& dir, const 
 Figure pv(const std::vector<SimulationRun>& runs, const std::string& dir, const Gnuplot& gp) {
   std::ostringstream s;
   s << kPrologue << "set ylabel 'PV power, MW'\nset xlabel 'day of the data'\n"
-    << "set title " << gp_string("PV available (the sky of the " + label_of(runs[0]) +
-                                 " run) and delivered") << "\n"
+    << "set title "
+    << gp_string("PV available (the sky of the " + label_of(runs[0]) + " run) and delivered")
+    << "\n"
     << "plot " << file_of(runs[0])
     << " using (day(column('time_h'))):(column('p_env_kw') / 1000) with lines lw 3 "
        "lc rgb '#bbbbbb' title 'available'";
