@@ -49,6 +49,10 @@ class Controller {
   virtual void design(env::PvEnv* env) { (void)env; }
   // Called after env.reset().
   virtual void reset(const env::PvEnv& env) { (void)env; }
+  // Called in runs over time (simulation.h) when the loads, the sun and the taps have moved
+  // on, before the controller's steps at the new conditions. A local rule or policy needs
+  // nothing (its state is the setpoints the environment carries); the oracle solves anew.
+  virtual void conditions_changed(const env::PvEnv& env) { (void)env; }
   // The law linearized at its steepest, per agent (stability.h); false when the controller
   // cannot say (the oracle: it is not a local feedback law).
   virtual bool loop_slopes(const env::PvEnv& env, LoopSlopes* out) const {

@@ -212,6 +212,7 @@ SimulationResult simulate(env::PvEnv* env, Controller* controller, const Simulat
     env->set_conditions(now, p_env.data(), o.load_scale);
     outages.advance(step_h);
     for (int i = 0; i < env->num_agents(); ++i) env->set_offline(i, outages.offline(i));
+    controller->conditions_changed(*env);
     bool failed = false;
     for (int c = 0; c < result.control_steps && !failed; ++c) {
       failed = controller_step(env, controller, &actions, &p_kw, &q_kvar).powerflow_failed;

@@ -34,6 +34,8 @@ class OracleController : public control::Controller {
   explicit OracleController(env::PvEnv* env, const OracleOptions& options = {});
   std::string name() const override { return "oracle"; }
   void reset(const env::PvEnv& env) override;
+  // Over time: each new moment is a new problem, solved as an episode's start is.
+  void conditions_changed(const env::PvEnv& env) override { reset(env); }
   void act(const env::PvEnv& env, double* p_kw, double* q_kvar) override;
   const OracleStats& stats() const { return stats_; }
   const StepOptimum& last_optimum() const { return optimum_; }

@@ -59,5 +59,4 @@ nlohmann::json simulation_json(const control::SimulationResult& r, const Problem
   return j;
 }
 
-
 }  // namespace gridrl::problem

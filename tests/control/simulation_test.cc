@@ -20,6 +20,7 @@
 #include "env/cloud_process.h"
 #include "env/feeder_loads.h"
 #include "env/pv_env.h"
+#include "oracle/oracle_controller.h"
 #include "powerflow/control_devices.h"
 #include "session/session.h"
 #include "test_support.h"
@@ -241,6 +242,26 @@ TEST(Simulation, EachRobustnessOptionChangesWhatItShould) {
   EXPECT_EQ(none_grown.pv_available_kwh, none0.pv_available_kwh);
   // And the environment is left as episodes expect it: the same run again, the same figures.
   EXPECT_EQ(simulate(&env, vv.get(), base).figures.q_absorbed_kvarh, vv0.q_absorbed_kvarh);
+}
+
+TEST(Simulation, TheOracleSolvesEachMomentAnew) {
+  env::EnvConfig c = day_config();
+  c.agents = "6";
+  env::PvEnv env(env::FeederSpec{}, testing::builtin_load_data(180), c);
+  oracle::OracleController o(&env);
+  SimulationOptions so = day_at(24 * 171 + 10);
+  so.hours = 3;
+  so.control_steps = 1;
+  std::vector<double> delivered;
+  simulate(&env, &o, so, [&](const SimulationStep& s) {
+    double p = 0;
+    for (int i = 0; i < s.env->num_agents(); ++i) p += s.env->p_kw(i);
+    delivered.push_back(p);
+  });
+  EXPECT_EQ(o.stats().episodes, 1 + 3);  // the start, then every step's conditions
+  ASSERT_EQ(delivered.size(), 3u);
+  EXPECT_NE(delivered[0], delivered[1]);
+  EXPECT_NE(delivered[1], delivered[2]);
 }
 
 TEST(Simulation, BadOptionsAreErrors) {
