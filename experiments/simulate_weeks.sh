@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Seven summer and seven winter test days on Iowa 240 (docs/simulate.md, "Seven summer and
 # seven winter days"): gridrl simulate at hourly steps for MPPT, each IEEE 1547 rule and the
-# learned default (trained on the training days in the solar scenario), each day from the
+# learned default (trained on the training days in the solar scenario: on frozen hours, and on
+# 100-minute windows of the day, --episode-time-step 60), each day from the
 # regulators' settled state, summed per season; then the summer days again with measurement
 # noise and with outages. Writes $OUT/<season>/day<D>/<controller>/ (gridrl report on a
 # day's folder draws its controllers side by side) and $OUT/table.md.
 #   SUMMER, WINTER  the days (1-based day of the data; default: test days, every 5th)
-#   ITERATIONS      training iterations of the learned default (default 40)
+#   ITERATIONS      training iterations of the learned policies (default 40)
 source "$(dirname "$0")/common.sh"
 OUT=${OUT:-$ROOT/out/simulate_weeks}
 SUMMER=${SUMMER:-"160 165 170 175 180 185 190"}
@@ -16,16 +17,19 @@ mkdir -p "$OUT"
 
 train_run "$OUT/policy" "${FEEDER[@]}" --scenario solar --iterations "$ITERATIONS" --quiet \
   "${TRAIN_EXTRA[@]}"
+train_run "$OUT/policy-days" "${FEEDER[@]}" --scenario solar --episode-time-step 60 \
+  --iterations "$ITERATIONS" --quiet "${TRAIN_EXTRA[@]}"
 CONTROLLERS=(none voltvar voltvar-integral voltvar-stable voltwatt voltvar-voltwatt
-             "policy:$OUT/policy")
+             "policy:$OUT/policy" "policy:$OUT/policy-days")
 
 # run SEASON DAYS EXTRA...: one simulate per day into $OUT/SEASON/day<D>/<controller>.
 run() {
   local season=$1 days=$2 c name
   shift 2
   for c in "${CONTROLLERS[@]}"; do
-    name=${c#policy:}
-    [ "$name" != "$c" ] && name=learned
+    name=$c
+    [ "$c" = "policy:$OUT/policy" ] && name=learned
+    [ "$c" = "policy:$OUT/policy-days" ] && name=learned-days
     for d in $days; do
       launch "$GRIDRL" -q simulate "${FEEDER[@]}" --controller "$c" --start "$d" --days 1 \
         "$@" --out "$OUT/$season/day$d/$name" > /dev/null
@@ -43,7 +47,7 @@ run summer-outage "$SUMMER" --outage 0.1
 import json, pathlib, sys
 out = pathlib.Path(sys.argv[1])
 order = ["none", "voltvar", "voltvar-integral", "voltvar-stable", "voltwatt",
-         "voltvar-voltwatt", "learned"]
+         "voltvar-voltwatt", "learned", "learned-days"]
 lines = []
 for season in ["summer", "winter", "summer-noise", "summer-outage"]:
     lines += [f"**{season}**", "",

@@ -7,7 +7,6 @@
 #include "common/strings.h"
 #include "control/evaluate.h"
 #include "env/cloud_process.h"
-#include "env/solar.h"
 #include "powerflow/control_devices.h"
 #include "powerflow/time_modes.h"
 
@@ -41,16 +40,6 @@ void tap_positions(const model::Circuit& c, std::vector<int>* taps) {
     const model::Transformer* t = c.transformers.find(rc.transformer);
     taps->push_back(t == nullptr ? 0
                                  : powerflow::tap_position(*t, powerflow::regulated_winding(rc)));
-  }
-}
-
-// Every inverter's available power at the moment `sun_hours`.
-void available_pv(const env::PvEnv& env, double sun_hours, double cloud,
-                  std::vector<double>* p_env_kw) {
-  const double irradiance =
-      env::clear_sky_irradiance_at(sun_hours, env.config().latitude_deg) * cloud;
-  for (int i = 0; i < env.num_agents(); ++i) {
-    (*p_env_kw)[static_cast<size_t>(i)] = env.p_rated_kw(i) * irradiance;
   }
 }
 
@@ -180,7 +169,7 @@ SimulationResult simulate(env::PvEnv* env, Controller* controller, const Simulat
   OutageProcess outages(env->num_agents(), o.outage_fraction, o.outage_hours,
                         o.seed ^ 0x6f75746167657300ULL);
   env->set_measurement_noise(o.measurement_noise_pu, o.seed ^ 0x6e6f697365000000ULL);
-  available_pv(*env, o.start_hours, sky.factor(), &p_env);
+  env->solar_p_env(o.start_hours, sky.factor(), p_env.data());
   for (int i = 0; i < env->num_agents(); ++i) env->set_offline(i, outages.offline(i));
   env->begin_series(o.start_hours, p_env.data(), o.settled_start, o.load_scale);
   controller->reset(*env);
@@ -208,7 +197,7 @@ SimulationResult simulate(env::PvEnv* env, Controller* controller, const Simulat
     stepper.advance();
     const double now = circuit.settings.time.hours();
     const double cloud = sky.advance(o.step_s);
-    available_pv(*env, now - step_h / 2, cloud, &p_env);
+    env->solar_p_env(now - step_h / 2, cloud, p_env.data());
     env->set_conditions(now, p_env.data(), o.load_scale);
     outages.advance(step_h);
     for (int i = 0; i < env->num_agents(); ++i) env->set_offline(i, outages.offline(i));

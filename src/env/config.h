@@ -37,7 +37,10 @@ struct EnvConfig {
   // R: inverters sized S = R p_rated; R >= 1 so that S covers the largest p_env (= p_rated).
   double inverter_ratio = kDefaultInverterRatio;
   ScenarioMode scenario = ScenarioMode::kPaper;
-  int episode_steps = 100;         // 10 ms steps: one second per episode
+  int episode_steps = 100;  // 10 ms steps: one second per episode
+  // Seconds the clock moves at each step of an episode (0: the hour is frozen, the paper's
+  // problem). Above 0 the loads follow the data and the PV the sun under the episode.
+  double episode_time_step_s = 0;
   double dp_max_frac = 0.09;       // largest P setpoint change per step, fraction of S
   double dq_max_frac = 0.2;        // largest Q setpoint change per step, fraction of S
   double failure_penalty = -20.0;  // reward of a step whose power flow fails (episode ends)
@@ -102,6 +105,14 @@ void visit_config(Config& c, Field&& field) {
             .cli("--episode-steps", "Steps (10 ms) per episode")
             .at_least(1, "steps per episode"),
         c.episode_steps);
+  field(Setting("episode_time_step_s")
+            .cli("--episode-time-step",
+                 "Seconds the clock moves at each step of an episode: 0 holds the row's load and "
+                 "sun (the paper's problem); above 0 the loads follow the data (linear between "
+                 "rows) and the PV the sun and passing clouds from the drawn row's start, "
+                 "whatever --scenario says; regulators hold")
+            .at_least(0, "the clock's step in an episode, seconds"),
+        c.episode_time_step_s);
   field(Setting("q_only").cli("--q-only",
                               "Hold P at MPPT (p_env) and control Q only (learned policies' a_P "
                               "is ignored)"),

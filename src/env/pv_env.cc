@@ -98,6 +98,7 @@ void PvEnv::build_agents() {
   agent_load_p_.assign(n, 0);
   agent_load_q_.assign(n, 0);
   v_seen_pu_.assign(n, 1.0);
+  moving_p_env_.assign(n, 0.0);
   offline_.assign(n, 0);
   observation_.assign(2 * n, 0.0);
   agent_rewards_.assign(n, 0.0);
@@ -185,6 +186,7 @@ void PvEnv::reset(std::uint64_t seed) {
 }
 
 void PvEnv::reset() {
+  clock_external_ = false;
   powerflow::PowerFlow& pf = session_->powerflow();
   constexpr int kHourTries = 20;
   for (int attempt = 0; attempt < kHourTries; ++attempt) {
@@ -192,6 +194,18 @@ void PvEnv::reset() {
     if (hourly_ && hourly_->failed[static_cast<size_t>(hour_)]) {
       ++failures_;  // this hour's load alone does not solve
       continue;
+    }
+    if (config_.episode_time_step_s > 0) {
+      // From the row's start, the sky drawn for the episode; the regulators as the pass
+      // left them at that row, held through the episode.
+      clock_hours_ = hour_ * data_.minutes_per_row / 60.0;
+      sky_ = CloudProcess(config_.cloud_min, kEpisodeCloudTauS, rng_.next());
+      solar_p_env(clock_hours_, sky_.factor(), moving_p_env_.data());
+      if (!start_series(clock_hours_, moving_p_env_.data(), true, 1.0)) {
+        ++failures_;
+        continue;
+      }
+      return;
     }
     // Regulators as the year's pass left them for this hour (settled on its load without
     // PV, hourly_controls.h); they stay frozen for the episode.
@@ -262,7 +276,20 @@ void PvEnv::score_state() {
   }
 }
 
+void PvEnv::solar_p_env(double sun_hours, double cloud, double* p_env_kw) const {
+  const double irradiance = clear_sky_irradiance_at(sun_hours, config_.latitude_deg) * cloud;
+  for (size_t i = 0; i < agents_.size(); ++i) p_env_kw[i] = agents_[i].p_rated_kw * irradiance;
+}
+
 void PvEnv::begin_series(double hours, const double* p_env_kw, bool settled, double load_scale) {
+  clock_external_ = true;
+  if (!start_series(hours, p_env_kw, settled, load_scale)) {
+    throw Error("the power flow of the feeder at hour " + std::to_string(hours) +
+                " of the data (inverters at MPPT) does not converge");
+  }
+}
+
+bool PvEnv::start_series(double hours, const double* p_env_kw, bool settled, double load_scale) {
   powerflow::PowerFlow& pf = session_->powerflow();
   hour_ = row_at(hours, data_.rows, data_.minutes_per_row);
   apply_control_state(
@@ -278,14 +305,20 @@ void PvEnv::begin_series(double hours, const double* p_env_kw, bool settled, dou
     prev_load_p_[i] = agent_load_p_[i];
     prev_load_q_[i] = agent_load_q_[i];
   }
-  if (!solve_state()) {
-    throw Error("the power flow of the feeder at hour " + std::to_string(hours) +
-                " of the data (inverters at MPPT) does not converge");
-  }
+  if (!solve_state()) return false;
   t_ = 0;
   last_failed_ = false;
   update_observation();
   score_state();
+  return true;
+}
+
+void PvEnv::advance_clock() {
+  const double dt_s = config_.episode_time_step_s;
+  clock_hours_ += dt_s / 3600.0;
+  const double cloud = sky_.advance(dt_s);
+  solar_p_env(clock_hours_ - dt_s / 7200.0, cloud, moving_p_env_.data());
+  set_conditions(clock_hours_, moving_p_env_.data());
 }
 
 void PvEnv::set_conditions(double hours, const double* p_env_kw, double load_scale) {
@@ -318,6 +351,7 @@ bool PvEnv::remeasure() {
 }
 
 StepResult PvEnv::step(const double* actions) {
+  if (config_.episode_time_step_s > 0 && !clock_external_) advance_clock();
   for (size_t i = 0; i < agents_.size(); ++i) {
     const double a_p = std::clamp(std::isfinite(actions[2 * i]) ? actions[2 * i] : 0.0, -1.0, 1.0);
     const double a_q =
@@ -338,6 +372,7 @@ StepResult PvEnv::step(const double* actions) {
 }
 
 StepResult PvEnv::step_setpoints(const double* p_kw, const double* q_kvar) {
+  if (config_.episode_time_step_s > 0 && !clock_external_) advance_clock();
   apply_setpoints(p_kw, q_kvar);
   return finish_step();
 }

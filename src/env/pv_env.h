@@ -19,6 +19,7 @@
 
 #include "data/load_data.h"
 #include "env/agents.h"
+#include "env/cloud_process.h"
 #include "env/config.h"
 #include "env/feeder_loads.h"
 #include "env/hourly_controls.h"
@@ -125,6 +126,9 @@ class PvEnv {
   // `settled` false or without the pass), the conditions set, the inverters at MPPT with unity
   // power factor, solved from the sources-only voltages. Throws Error when that fails.
   void begin_series(double hours, const double* p_env_kw, bool settled, double load_scale = 1.0);
+  // Every agent's available PV at the moment `sun_hours` under a sky of `cloud`:
+  // p_rated x clear-sky irradiance (solar.h) x cloud, into p_env_kw (one per agent).
+  void solar_p_env(double sun_hours, double cloud, double* p_env_kw) const;
   // New conditions, nothing solved: every load with data at `hours` (feeder_loads.h's
   // RowBlend) times load_scale, each agent's available PV p_env_kw; the setpoints cut to the
   // new limits.
@@ -160,6 +164,11 @@ class PvEnv {
   void linearize(VoltageSensitivities* out) const;  // at the power flow's present voltages
   StepResult finish_step();
   void score_state();  // the per-agent rewards of the measured state
+  // begin_series without the throw: false when the start's power flow fails.
+  bool start_series(double hours, const double* p_env_kw, bool settled, double load_scale);
+  // Episodes that move through time (config.episode_time_step_s > 0): the clock one step on,
+  // the loads and the sun with it.
+  void advance_clock();
   // Each agent's own load (kW, kvar drawn) at the present conditions, for the integral
   // controller's feed-forward.
   void set_agent_loads(const RowBlend& blend);
@@ -190,10 +199,17 @@ class PvEnv {
   std::vector<double> agent_load_p_, agent_load_q_;  // at the present conditions
   std::vector<double> v_seen_pu_;                    // what the controllers see
   std::vector<char> offline_;
+  // Episodes over time: the clock (hours since the data's start) and the sky.
+  double clock_hours_ = 0;
+  // begin_series: a run over time drives the clock (set_conditions), not the episode's steps.
+  bool clock_external_ = false;
+  CloudProcess sky_{0.2, 0, 1};
+  std::vector<double> moving_p_env_;
   double noise_sigma_pu_ = 0;
   Rng noise_rng_;
-  std::vector<powerflow::cplx> probe_voltages_;    // probe(): the voltages to restore
-  static constexpr int kProbeMaxIterations = 100;  // a tight probe may need more than a step
+  std::vector<powerflow::cplx> probe_voltages_;     // probe(): the voltages to restore
+  static constexpr int kProbeMaxIterations = 100;   // a tight probe may need more than a step
+  static constexpr double kEpisodeCloudTauS = 900;  // as gridrl simulate's default
   // The elements regulator and capacitor controls move, and their state in the script.
   ControlledElements controlled_;
   ControlState initial_state_;
