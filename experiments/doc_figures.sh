@@ -23,3 +23,5 @@ copy out/study_learning/paper-d0.03-k2/compare/figures/voltage_profile.png \
 copy out/study_learning/paper-d0.03-k2/compare/figures/p_over_penv_histogram.png \
   learning_p_over_penv_histogram.png
 copy out/study_stability/figures/sensitivity_gap.png stability_gap.png
+copy out/simulate_weeks/summer/day175/figures/day_voltages.png simulate_summer_day175_voltages.png
+copy out/simulate_weeks/summer/day175/figures/day_taps.png simulate_summer_day175_taps.png
