@@ -264,7 +264,9 @@ StepResult PvEnv::finish_step() {
   }
   update_observation();
   score_state();
-  r.reward = reward_now();
+  double sum = 0;  // the mean of the terms score_state just computed, not computed again
+  for (double a : agent_rewards_) sum += a;
+  r.reward = sum / static_cast<double>(agents_.size());
   r.done = t_ >= config_.episode_steps;
   return r;
 }
