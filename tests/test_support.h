@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,6 +68,32 @@ inline std::string shared_path(const std::string& relative) {
   const std::string path = dir + "/" + relative;
   return path_exists(path) ? path : "";
 }
+
+// Whether a test whose data lives in ../shared (or whose reference is the OpenDSS engine
+// scripts/setup installs) may skip when that is missing. Not where the data must be there: under
+// CI (CI=true) or scripts/test (GRIDRL_REQUIRE_DATA_TESTS=1) with ../shared beside the checkout
+// a skip would turn a broken path or a missing engine into a silent pass, so it fails instead.
+inline bool data_skips_allowed() {
+  const char* ci = std::getenv("CI");
+  const char* required = std::getenv("GRIDRL_REQUIRE_DATA_TESTS");
+  const bool strict = (ci != nullptr && lower(ci) == "true") ||
+                      (required != nullptr && std::string(required) == "1");
+  return !(strict && !shared_dir().empty());
+}
+
+// In a test body (or SetUp): skips, streaming `why` as GTEST_SKIP does, where
+// data_skips_allowed(), and fails saying so where not. Every data-dependent test skips this way.
+#define GRIDRL_SKIP_DATA_TEST(why)                                                   \
+  do {                                                                               \
+    if (::gridrl::test_support::data_skips_allowed()) GTEST_SKIP() << why;           \
+    FAIL() << "../shared is present and this run requires every data test: " << why; \
+  } while (0)
+
+// Declares `var` as `relative`'s path under ../shared, skipping (GRIDRL_SKIP_DATA_TEST) when it
+// is absent.
+#define GRIDRL_SHARED_PATH_OR_SKIP(var, relative)                        \
+  const std::string var = ::gridrl::test_support::shared_path(relative); \
+  if (var.empty()) GRIDRL_SKIP_DATA_TEST("../shared/" << (relative) << " is absent")
 
 // A one-feature circuit of tests/dss_cases (part of the repository, so always present).
 inline std::string dss_case_path(const std::string& file) {

@@ -19,9 +19,24 @@ def gridrl_cli():
     return str(cli)
 
 
+def data_skips_allowed():
+    """As the C++ tests' rule (tests/test_support.h): where ../shared is present under CI
+    (CI=true) or scripts/test (GRIDRL_REQUIRE_DATA_TESTS=1), a data test may not skip."""
+    strict = (os.environ.get("CI", "").lower() == "true"
+              or os.environ.get("GRIDRL_REQUIRE_DATA_TESTS") == "1")
+    return not (strict and SHARED_DIR.is_dir())
+
+
+def skip_data_test(why):
+    """Skips saying why, or fails where data_skips_allowed() says the test must run."""
+    if data_skips_allowed():
+        pytest.skip(why)
+    pytest.fail(f"../shared is present and this run requires every data test: {why}")
+
+
 def shared_path(relative):
-    """A file under ../shared, or a skip saying it is absent."""
+    """A file under ../shared, or a skip (skip_data_test) saying it is absent."""
     path = SHARED_DIR / relative
     if not path.exists():
-        pytest.skip(f"{path} is absent (the shared feeders and data live in ../shared)")
+        skip_data_test(f"{path} is absent (the shared feeders and data live in ../shared)")
     return str(path)

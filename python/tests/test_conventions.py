@@ -33,6 +33,7 @@ def test_gymnasium_make_builds_a_checked_env():
     check_env(env.unwrapped)
     obs, _ = env.reset(seed=4)
     assert obs.shape == (6, 2)
+    env.action_space.seed(4)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert isinstance(reward, float) and info["v_pu"].shape == (6,)
 

@@ -92,6 +92,7 @@ def check_vector_env(env, steps=12):
     assert obs.shape == (E, n, 2) and obs.dtype == np.float64
     assert all(so.contains(o) for o in obs)
     ended = np.zeros(E, dtype=bool)
+    sa.seed(0)  # the same actions on every run
     for _ in range(steps):
         action = np.stack([sa.sample() for _ in range(E)])
         obs, reward, terminated, truncated, info = env.step(action)

@@ -92,10 +92,17 @@ void setup_measure(const powerflow::PowerFlow& pf, Agent* agent) {
                 "VoltageBases and CalcVoltageBases)");
   }
   agent->vbase_v = vbase_ln;
+  // A single-phase load across two live conductors: delta, or wye whose "neutral" end sits on
+  // another phase or leg (bus1=x.1.2 phases=1 conn=wye, OpenDSS's usual 240 V load), which is
+  // the same element. A true neutral carries a small fraction of the phase voltage.
+  const bool across_two =
+      agent->phases == 1 && nodes.size() >= 2 && nodes[1] >= 0 &&
+      (delta || std::abs(node_v(pf, nodes[1])) > 0.5 * std::abs(node_v(pf, first)));
   if (agent->phases == 3) {
     agent->measure = VoltageMeasure::kPositiveSequence;
-  } else if (delta && agent->phases == 1 && nodes.size() >= 2 && nodes[1] >= 0) {
+  } else if (across_two) {
     agent->nodes[1] = nodes[1];
+    agent->reference = -1;
     agent->phases = 2;  // both nodes are measured
     const double angle = std::fabs(std::arg(node_v(pf, nodes[0]) / node_v(pf, nodes[1])));
     // Legs of a split-phase secondary are 180 degrees apart; two phases of a 3-phase system 120.

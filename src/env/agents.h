@@ -13,9 +13,11 @@ namespace gridrl::env {
 // How the controller's V_i is formed from the bus's node voltages.
 enum class VoltageMeasure {
   kPositiveSequence,  // three-phase load: |V1| of the three phase-to-neutral voltages, pu
-  kMeanPhase,         // fewer phases (incl. a split-phase 120/240 V secondary): mean |V_ph|, pu
-  kLineToLine,        // single-phase delta across two phases of a 3-phase system: |V_ab| on
-                      // the line-to-line base (sqrt(3) x line-to-neutral base)
+  kMeanPhase,         // fewer phases (incl. a 240 V load across a split-phase 120/240 V
+                      // secondary's two legs): mean |V_ph|, pu
+  kLineToLine,        // single-phase load across two phases of a 3-phase system (delta, or
+                      // wye with its other end on a phase): |V_ab| on the line-to-line base
+                      // (sqrt(3) x line-to-neutral base)
 };
 
 struct Agent {

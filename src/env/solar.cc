@@ -42,6 +42,15 @@ double yearly_peak_intensity(double latitude_deg) {
   return peak;
 }
 
+// The elevation (radians) at `hours` since midnight, January 1st (wrapped to the year).
+double elevation_at(double hours, double latitude_deg) {
+  constexpr double kHoursPerYear = 8760;
+  const double hour_of_year = std::fmod(hours, kHoursPerYear);
+  const double day = std::floor(hour_of_year / 24.0) + 1.0;
+  const double solar_hour = std::fmod(hour_of_year, 24.0);
+  return elevation(day, solar_hour, latitude_deg);
+}
+
 }  // namespace
 
 double clear_sky_irradiance(int hour_of_year, double latitude_deg) {
@@ -49,13 +58,13 @@ double clear_sky_irradiance(int hour_of_year, double latitude_deg) {
 }
 
 double clear_sky_irradiance_at(double hours, double latitude_deg) {
-  constexpr double kHoursPerYear = 8760;
-  const double hour_of_year = std::fmod(hours, kHoursPerYear);
-  const double day = std::floor(hour_of_year / 24.0) + 1.0;
-  const double solar_hour = std::fmod(hour_of_year, 24.0);
   const double peak = yearly_peak_intensity(latitude_deg);
   if (peak <= 0) return 0.0;
-  return intensity(elevation(day, solar_hour, latitude_deg)) / peak;
+  return intensity(elevation_at(hours, latitude_deg)) / peak;
+}
+
+double solar_elevation_deg(double hours, double latitude_deg) {
+  return elevation_at(hours, latitude_deg) / kDeg;
 }
 
 }  // namespace gridrl::env

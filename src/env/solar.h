@@ -10,5 +10,7 @@ namespace gridrl::env {
 double clear_sky_irradiance(int hour_of_year, double latitude_deg);
 // The irradiance at an instant: `hours` since midnight, January 1st (wrapped to the year).
 double clear_sky_irradiance_at(double hours, double latitude_deg);
+// The sun's elevation above the horizon at that instant, degrees (negative at night).
+double solar_elevation_deg(double hours, double latitude_deg);
 
 }  // namespace gridrl::env

@@ -61,7 +61,7 @@ TEST(ShapeExport, EveryYearlyStepDrawsTheDatasKwAndKvar) {
 TEST(CliShapes, WritesTheIowaYearAndBenchQstsRunsItInBothEngines) {
   const std::string index = ts::shared_path("data/iowa240/loads/csv/load_index.csv");
   const std::string master = ts::shared_path("data/iowa240/opendss/Master.dss");
-  if (index.empty() || master.empty()) GTEST_SKIP() << "../shared/data/iowa240 is absent";
+  if (index.empty() || master.empty()) GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   ScriptDir d;
   const CliRun w = run_cli(d, "shapes --loads '" + index + "' --out '" + d.path("year") + "'");
   ASSERT_EQ(w.status, 0) << w.err;
@@ -75,7 +75,7 @@ TEST(CliShapes, WritesTheIowaYearAndBenchQstsRunsItInBothEngines) {
   EXPECT_EQ(j["steps"], 168);
   EXPECT_GT(j["gridrl"]["run_s"].get<double>(), 0);
   if (j["opendss"].contains("unavailable")) {
-    GTEST_SKIP() << "OpenDSS not available: " << j["opendss"]["unavailable"];
+    GRIDRL_SKIP_DATA_TEST("OpenDSS not available: " << j["opendss"]["unavailable"]);
   }
   EXPECT_GT(j["nodes_compared"].get<int>(), 900);
   EXPECT_LE(j["max_dv_pu_last_step"].get<double>(), 1e-6);

@@ -292,7 +292,7 @@ TEST(Simulation, WithoutControlItIsTheTimeSeriesEnginesRunOfTheScript) {
   namespace ts = test_support;
   const std::string index = ts::shared_path("data/iowa240/loads/csv/load_index.csv");
   const std::string master = ts::shared_path("data/iowa240/opendss/Master.dss");
-  if (index.empty() || master.empty()) GTEST_SKIP() << "../shared/data/iowa240 is absent";
+  if (index.empty() || master.empty()) GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   const auto data = std::make_shared<data::LoadData>(data::read_load_index(index));
   constexpr int kSteps = 24;
   constexpr int kStartHour = 24 * 199;  // July 19th

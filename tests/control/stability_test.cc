@@ -175,7 +175,7 @@ EvaluationResult evaluate_rule(const problem::ProblemSettings& p, const std::str
 
 TEST(Stability, FlagsIntegralVoltVarOnTheLvCaseAndNotTheStableRule) {
   if (test_support::shared_path("feeders/LVTestCase/Master.dss").empty()) {
-    GTEST_SKIP() << "../shared/feeders/LVTestCase/Master.dss not found";
+    GRIDRL_SKIP_DATA_TEST("../shared/feeders/LVTestCase/Master.dss not found");
   }
   problem::ProblemSettings p;
   p.feeder.script_path = std::string(GRIDRL_SOURCE_DIR) + "/experiments/lv_vsource_1pu.dss";
@@ -196,7 +196,7 @@ TEST(Stability, PassesIntegralVoltVarOnIowa) {
   p.feeder.script_path = test_support::shared_path("data/iowa240/opendss/Master.dss");
   p.loads = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
   if (p.feeder.script_path.empty() || p.loads.empty()) {
-    GTEST_SKIP() << "../shared/data/iowa240 is absent";
+    GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   }
   p.config.pv_scale = 4;
   const EvaluationResult r = evaluate_rule(p, "voltvar-integral", 3);

@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "data/csv_table.h"
 #include "data/q_synthesis.h"
+#include "test_support.h"
 
 namespace gridrl::data {
 namespace {
@@ -381,16 +382,10 @@ TEST(LoadDataBuiltin, MatchesTheBuiltinFeeder) {
 
 // ---- the real ISU 240-node data, when present ----
 
-std::string iowa_index() {
-  return GRIDRL_SOURCE_DIR "/../shared/data/iowa240/loads/csv/load_index.csv";
-}
-
 TEST(LoadDataIowa, ReadsTheIsuYear) {
-  if (!fs::exists(iowa_index())) {
-    GTEST_SKIP() << "../shared/data/iowa240 not found: " << iowa_index();
-  }
+  GRIDRL_SHARED_PATH_OR_SKIP(iowa_index, "data/iowa240/loads/csv/load_index.csv");
   const auto start = std::chrono::steady_clock::now();
-  const LoadData data = read_load_index(iowa_index());
+  const LoadData data = read_load_index(iowa_index);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
@@ -432,11 +427,9 @@ TEST(LoadDataIowa, ReadsTheIsuYear) {
 // With an index (written to a temp dir, pointing at the shared files) that gives feeder C the
 // partial Q file, the known hours (1 and 1512..1535) come from it and the rest are synthesized.
 TEST(LoadDataIowa, UsesThePartialFeederCQ) {
-  if (!fs::exists(iowa_index())) {
-    GTEST_SKIP() << "../shared/data/iowa240 not found: " << iowa_index();
-  }
-  const fs::path csv_dir = fs::path(iowa_index()).parent_path();
-  std::ifstream in(iowa_index());
+  GRIDRL_SHARED_PATH_OR_SKIP(iowa_index, "data/iowa240/loads/csv/load_index.csv");
+  const fs::path csv_dir = fs::path(iowa_index).parent_path();
+  std::ifstream in(iowa_index);
   std::ostringstream out;
   std::string line;
   std::getline(in, line);
@@ -473,10 +466,7 @@ namespace gridrl::data {
 namespace {
 
 TEST(LoadIndexGroups, FeederColumnBecomesTheGroup) {
-  const std::string index = GRIDRL_SOURCE_DIR "/../shared/data/iowa240/loads/csv/load_index.csv";
-  if (!std::ifstream(index)) {
-    GTEST_SKIP() << "../shared/data/iowa240 not found: the feeder-column check needs the ISU index";
-  }
+  GRIDRL_SHARED_PATH_OR_SKIP(index, "data/iowa240/loads/csv/load_index.csv");
   const LoadData data = read_load_index(index);
   ASSERT_NE(data.find("Load_1003"), nullptr);
   EXPECT_EQ(data.find("Load_1003")->group, "a");

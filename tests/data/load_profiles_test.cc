@@ -215,8 +215,9 @@ TEST(LoadProfileSettings, SourceAndSeedAreSavedOnlyForSynthesizedData) {
 TEST(LoadProfilesIeee13, LoadsAsAnEnvWithBuiltinAndIowaProfiles) {
   const std::string script = test_support::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
   if (script.empty()) {
-    GTEST_SKIP() << "../shared/feeders/13Bus/IEEE13Nodeckt.dss not found: the IEEE 13 feeder "
-                    "is shared data outside the repository";
+    GRIDRL_SKIP_DATA_TEST(
+        "../shared/feeders/13Bus/IEEE13Nodeckt.dss not found: the IEEE 13 feeder "
+        "is shared data outside the repository");
   }
   problem::ProblemSettings p;
   p.feeder.script_path = script;
@@ -230,7 +231,8 @@ TEST(LoadProfilesIeee13, LoadsAsAnEnvWithBuiltinAndIowaProfiles) {
     EXPECT_EQ(data->find(a.load)->peak_p_kw(), a.peak_kw) << a.load;
   }
   const std::string iowa = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
-  if (iowa.empty()) GTEST_SKIP() << "../shared/data/iowa240 not found: Iowa profiles skipped";
+  if (iowa.empty())
+    GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 not found: Iowa profiles skipped");
   p.load_profiles = "iowa:" + iowa;
   EXPECT_EQ(problem::load_problem_data(p)->rows, 8760);
 }

@@ -172,7 +172,7 @@ TEST_F(LoadShapesInput, UnshapedLoadsAreConstantAndKvarClearsActualPf) {
 // The European LV test case: 55 loads on 1-minute shapes (one day) as an environment.
 TEST(LoadShapesLvCase, LoadsAsAnEnvWith55AgentsAndSteps) {
   const std::string script = test_support::shared_path("feeders/LVTestCase/Master.dss");
-  if (script.empty()) GTEST_SKIP() << "../shared/feeders/LVTestCase/Master.dss not found";
+  if (script.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/LVTestCase/Master.dss not found");
   problem::ProblemSettings p;
   p.feeder.script_path = script;
   p.loads = kLoadShapesKeyword;

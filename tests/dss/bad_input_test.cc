@@ -180,14 +180,17 @@ TEST(BadInput, IsolatedLoadBusIsReportedAtSolve) {
   expect_names(m2, "off.dss:4:", {"'b'", "load.ld"});
 }
 
-// The power flow of hopeless circuits: a clean Error or a finite answer, never NaN or a crash.
-TEST(BadInput, HopelessPowerFlowNeverGivesNaN) {
+// A hopeless power flow: a 1 GW constant-power load behind a mile of line, with vminpu=0 and
+// vlowpu=0 so that it never turns into an impedance (by default OpenDSS, and gridrl, let a load
+// below vlowpu draw constant impedance, which always has a solution), has none at all. It must be
+// reported as a failure naming the script, never as a converged answer, NaN or a crash.
+TEST(BadInput, HopelessPowerFlowIsReportedAsAFailure) {
   ScriptDir d;
   const std::string path =
       d.write("big.dss", std::string(kCircuit) +
                              "New Line.l bus1=sourcebus bus2=b length=1 units=mi\n"
-                             "New Load.ld bus1=b kw=1e9 kv=12.47\nSet voltagebases=[12.47]\n"
-                             "CalcVoltageBases\nSolve\n");
+                             "New Load.ld bus1=b kw=1e9 kv=12.47 model=1 vminpu=0 vlowpu=0\n"
+                             "Set voltagebases=[12.47]\nCalcVoltageBases\nSolve\n");
   session::Session s;
   try {
     s.run_file(path);
@@ -195,12 +198,13 @@ TEST(BadInput, HopelessPowerFlowNeverGivesNaN) {
   } catch (const InternalError& e) {
     FAIL() << e.what();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("big.dss"), std::string::npos) << e.what();
+    const std::string m = e.what();
+    EXPECT_NE(m.find("big.dss"), std::string::npos) << m;
+    EXPECT_NE(m.find("converge"), std::string::npos) << m;
     return;
   }
-  for (const auto& v : s.powerflow().voltages()) {
-    EXPECT_TRUE(std::isfinite(v.real()) && std::isfinite(v.imag()));
-  }
+  FAIL() << "a circuit without a solution was reported solved (converged: "
+         << s.last().last.converged() << ")";
 }
 
 }  // namespace

@@ -9,7 +9,6 @@
 
 #include "builtin_data.h"
 #include "common/error.h"
-#include "control/baselines.h"
 #include "data/load_data.h"
 #include "env/pv_env.h"
 #include "env/vector_env.h"
@@ -252,25 +251,6 @@ TEST(VectorEnv, NextStepAutoresetMeetsTheSameEpisodesOneStepLater) {
     }
   }
   EXPECT_GE(episodes_ended, 2);
-}
-
-TEST(Baselines, VoltVarAbsorbsAtHighVoltage) {
-  EnvConfig c = small_config("all");
-  c.pv_scale = 4;
-  PvEnv env(FeederSpec{}, builtin_data(), c);
-  env.reset(2);
-  control::BaselineOptions o;
-  auto vv = control::make_baseline("voltvar", o);
-  const int n = env.num_agents();
-  std::vector<double> p(n), q(n);
-  vv->act(env, p.data(), q.data());
-  for (int i = 0; i < n; ++i) {
-    const double expected = control::volt_var_q_pu(o.volt_var, env.v_pu(i)) * env.s_kva(i);
-    EXPECT_NEAR(q[i], expected, 1e-9);
-    // Reactive priority: P yields to make room for Q.
-    EXPECT_LE(p[i] * p[i] + q[i] * q[i], env.s_kva(i) * env.s_kva(i) * (1 + 1e-12));
-  }
-  EXPECT_THROW(control::make_baseline("nonsense", o), Error);
 }
 
 }  // namespace

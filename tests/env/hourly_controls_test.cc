@@ -174,8 +174,9 @@ TEST(HourlyControls, FactorReuseGivesTheSameStatesOnTheBuiltinFeeder) {
 TEST(HourlyControls, FactorReuseGivesTheSameStatesOnIeee13) {
   const std::string script = test_support::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
   if (script.empty()) {
-    GTEST_SKIP() << "../shared/feeders/13Bus/IEEE13Nodeckt.dss not found: the IEEE 13 feeder "
-                    "is shared data outside the repository";
+    GRIDRL_SKIP_DATA_TEST(
+        "../shared/feeders/13Bus/IEEE13Nodeckt.dss not found: the IEEE 13 feeder "
+        "is shared data outside the repository");
   }
   problem::ProblemSettings p;
   p.feeder.script_path = script;
@@ -188,8 +189,9 @@ TEST(HourlyControls, FactorReuseGivesTheSameStatesOnIeee13) {
 TEST(HourlyControls, FactorReuseGivesTheSameStatesOn8500Node) {
   const std::string script = test_support::shared_path("feeders/8500-Node/Master.dss");
   if (script.empty()) {
-    GTEST_SKIP() << "../shared/feeders/8500-Node/Master.dss not found: the IEEE 8500-Node "
-                    "feeder is shared data outside the repository";
+    GRIDRL_SKIP_DATA_TEST(
+        "../shared/feeders/8500-Node/Master.dss not found: the IEEE 8500-Node "
+        "feeder is shared data outside the repository");
   }
   problem::ProblemSettings p;
   p.feeder.script_path = script;

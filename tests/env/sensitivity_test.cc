@@ -97,7 +97,7 @@ TEST(Sensitivity, ExactMatchesFiniteDifferencesForALineToLineAgent) {
 TEST(Sensitivity, ExactMatchesFiniteDifferencesOnIowa) {
   const std::string model = test_support::shared_path("data/iowa240/opendss/Master.dss");
   const std::string index = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
-  if (model.empty() || index.empty()) GTEST_SKIP() << "../shared/data/iowa240 is absent";
+  if (model.empty() || index.empty()) GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   EnvConfig c;
   c.pv_scale = 4;
   PvEnv env(FeederSpec{model}, std::make_shared<data::LoadData>(data::read_load_index(index)), c);

@@ -303,16 +303,5 @@ TEST(BuiltinFeederTest, RejectsOutOfRangeOptions) {
   EXPECT_THROW(make_builtin_feeder(options), Error);
 }
 
-// Not a check: leaves the seed-1 script where a developer can load it into OpenDSS by hand.
-TEST(BuiltinFeederTest, WritesSeedOneScriptForInspection) {
-  const char* path = std::getenv("GRIDRL_BUILTIN_DSS_OUT");
-  if (path == nullptr) GTEST_SKIP() << "set GRIDRL_BUILTIN_DSS_OUT to write the script";
-  FILE* file = std::fopen(path, "w");
-  ASSERT_NE(file, nullptr);
-  const std::string script = make(1).dss_script;
-  EXPECT_EQ(std::fwrite(script.data(), 1, script.size(), file), script.size());
-  std::fclose(file);
-}
-
 }  // namespace
 }  // namespace gridrl::feeders

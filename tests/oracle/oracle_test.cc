@@ -1,11 +1,15 @@
 // The oracle (src/oracle): on a two-bus circuit against the optimum found by hand from the
-// problem's structure; its voltages and reward re-checked by the environment's own step; never
-// below a baseline on the same episodes; the environment left as it was by its probes.
+// problem's structure, on two agents against a brute-force grid, and on the built-in feeder
+// against seeded feasible perturbations (each solved exactly through probe()); its voltages and
+// reward re-checked by the environment's own step; never below a baseline on the same episodes;
+// the environment left as it was by its probes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "builtin_data.h"
@@ -195,6 +199,138 @@ TEST(Oracle, NoBaselineBeatsItOnTheSameEpisodes) {
   }
 }
 
+// The oracle's objective written out here: the mean over agents of the voltage term on the
+// band it keeps (delta less its margin) plus the solar term, at setpoints (p, q) solved by
+// probe(). False when the power flow fails.
+bool merit_by_hand(PvEnv* env, double band_pu, const std::vector<double>& p,
+                   const std::vector<double>& q, double* merit) {
+  const int n = env->num_agents();
+  std::vector<double> v(static_cast<size_t>(n));
+  double reward = 0;
+  if (!env->probe(p.data(), q.data(), 1e-11, v.data(), &reward)) return false;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double vi = v[static_cast<size_t>(i)];
+    sum += std::min(band_pu - std::fabs(1 - vi), 0.0) / 0.05 +
+           env->solar_term_per_kw(i) * p[static_cast<size_t>(i)];
+  }
+  *merit = sum / n;
+  return true;
+}
+
+// (p, q) moved into the inverter's limits: 0 <= P <= p_env, P^2 + Q^2 <= S^2 (Q shortened).
+void into_limits(const PvEnv& env, int i, double* p, double* q) {
+  const double s = env.s_kva(i);
+  *p = std::clamp(*p, 0.0, env.p_env_kw(i));
+  const double room = std::sqrt(std::max(0.0, s * s - (*p) * (*p)));
+  *q = std::clamp(*q, -room, room);
+}
+
+// No feasible move nearby does better: seeded random perturbations of a few agents' setpoints
+// (up to 1% and 5% of S), each solved exactly, never raise the oracle's own objective.
+TEST(Oracle, NoFeasiblePerturbationImprovesItsOptimum) {
+  EnvConfig c;
+  c.agents = "10";
+  c.pv_scale = 4;
+  c.delta = 0.02;
+  PvEnv env(env::FeederSpec{}, testing::builtin_load_data(28), c);
+  OracleOptions o;
+  const double band = c.delta - o.band_margin_pu;
+  std::mt19937_64 rng(19);
+  for (std::uint64_t seed : {3u, 8u}) {
+    env.reset(seed);
+    const StepOptimum opt = optimize_step(&env, o);
+    double best = 0;
+    ASSERT_TRUE(merit_by_hand(&env, band, opt.p_kw, opt.q_kvar, &best));
+    const int n = env.num_agents();
+    std::vector<double> mppt_p(static_cast<size_t>(n)), zeros(mppt_p.size(), 0.0);
+    for (int i = 0; i < n; ++i) mppt_p[static_cast<size_t>(i)] = env.p_env_kw(i);
+    double mppt = 0;
+    ASSERT_TRUE(merit_by_hand(&env, band, mppt_p, zeros, &mppt));
+    ASSERT_LT(mppt, best - 1e-3) << "the episode needs control: MPPT violates the band";
+    int tried = 0;
+    for (double size : {0.01, 0.05}) {
+      std::uniform_real_distribution<double> move(-size, size);
+      std::uniform_int_distribution<int> agent(0, n - 1);
+      for (int k = 0; k < 60; ++k) {
+        std::vector<double> p = opt.p_kw, q = opt.q_kvar;
+        for (int m = 0; m < 3; ++m) {
+          const int i = agent(rng);
+          const size_t u = static_cast<size_t>(i);
+          p[u] += move(rng) * env.s_kva(i);
+          q[u] += move(rng) * env.s_kva(i);
+          into_limits(env, i, &p[u], &q[u]);
+        }
+        double m = 0;
+        if (!merit_by_hand(&env, band, p, q, &m)) continue;
+        ++tried;
+        EXPECT_LE(m, best + 1e-6) << "seed " << seed << ", move of " << size << " S, try " << k;
+      }
+    }
+    EXPECT_GT(tried, 100);
+  }
+}
+
+// Two agents on a resistive cable, one behind the other: every point of a grid over both
+// inverters' feasible sets (13 P levels x 13 Q levels each) is no better than the oracle.
+TEST(Oracle, NoPointOfABruteForceGridOfTwoAgentsBeatsIt) {
+  testing::ScriptDir d;
+  const std::string script =
+      d.write("two_agents.dss",
+              "Clear\nNew Circuit.two basekV=12.47 pu=1.0 phases=3 bus1=src MVAsc3=200000 "
+              "MVAsc1=200000\n"
+              "New Line.a bus1=src bus2=near phases=3 R1=12 X1=4 R0=12 X0=4 length=1 units=none\n"
+              "New Line.b bus1=near bus2=far phases=3 R1=12 X1=4 R0=12 X0=4 length=1 units=none\n"
+              "New Load.near bus1=near phases=3 kV=12.47 kW=100 kvar=20 model=1\n"
+              "New Load.far bus1=far phases=3 kV=12.47 kW=80 kvar=10 model=1\n"
+              "Set VoltageBases=[12.47]\nCalcVoltageBases\nSolve\n");
+  std::vector<feeders::BuiltinLoadProfile> profiles(2);
+  profiles[0].load_name = "near";
+  profiles[1].load_name = "far";
+  for (auto& p : profiles) {
+    p.p_kw.assign(28 * 24, p.load_name == "near" ? 100.0 : 80.0);
+    p.q_kvar.assign(28 * 24, p.load_name == "near" ? 20.0 : 10.0);
+  }
+  auto data = std::make_shared<data::LoadData>(data::from_builtin_profiles(profiles));
+  EnvConfig c = two_bus_config(6);
+  PvEnv env(env::FeederSpec{script}, data, c);
+  ASSERT_EQ(env.num_agents(), 2);
+  std::uint64_t seed = 1;
+  env.reset(seed);
+  while (env.p_env_kw(0) < 0.7 * env.p_rated_kw(0) || env.p_env_kw(1) < 0.7 * env.p_rated_kw(1)) {
+    env.reset(++seed);
+  }
+  OracleOptions o;
+  const double band = c.delta - o.band_margin_pu;
+  const StepOptimum opt = optimize_step(&env, o);
+  double best = 0;
+  ASSERT_TRUE(merit_by_hand(&env, band, opt.p_kw, opt.q_kvar, &best));
+  // Each agent's grid: P at 13 levels of [0, p_env], Q at 13 levels across what the circle
+  // leaves at that P.
+  const int levels = 13;
+  auto point = [&](int i, int k, double* p, double* q) {
+    const double s = env.s_kva(i);
+    *p = env.p_env_kw(i) * (k / levels) / (levels - 1);
+    const double room = std::sqrt(std::max(0.0, s * s - (*p) * (*p)));
+    *q = -room + 2 * room * (k % levels) / (levels - 1);
+  };
+  double grid_best = -1e300, mppt = 0;
+  ASSERT_TRUE(merit_by_hand(&env, band, {env.p_env_kw(0), env.p_env_kw(1)}, {0, 0}, &mppt));
+  std::vector<double> p(2), q(2);
+  for (int a = 0; a < levels * levels; ++a) {
+    point(0, a, &p[0], &q[0]);
+    for (int b = 0; b < levels * levels; ++b) {
+      point(1, b, &p[1], &q[1]);
+      double m = 0;
+      if (merit_by_hand(&env, band, p, q, &m)) grid_best = std::max(grid_best, m);
+    }
+  }
+  EXPECT_GT(grid_best, mppt + 1e-3) << "the grid finds better than MPPT: the case needs control";
+  EXPECT_GE(best, grid_best - 1e-9) << "oracle " << best << ", grid " << grid_best;
+  std::printf("[ measured ] two agents: oracle %.6f, best of the grid %.6f, MPPT %.6f\n", best,
+              grid_best, mppt);
+}
+
 // The exact sensitivities (the default) and the finite-difference reference lead the search to
 // the same optimum: the same reward to 1e-6 relative, episode by episode.
 void expect_exact_equals_finite_differences(PvEnv* env, int episodes) {
@@ -243,7 +379,7 @@ TEST(Oracle, ACarriedBasisReachesTheColdStartOptimum) {
 TEST(Oracle, ExactSensitivitiesReachTheFiniteDifferenceOptimumOnIowa) {
   const std::string model = test_support::shared_path("data/iowa240/opendss/Master.dss");
   const std::string index = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
-  if (model.empty() || index.empty()) GTEST_SKIP() << "../shared/data/iowa240 is absent";
+  if (model.empty() || index.empty()) GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   EnvConfig c;
   c.pv_scale = 4;
   PvEnv env(env::FeederSpec{model}, std::make_shared<data::LoadData>(data::read_load_index(index)),

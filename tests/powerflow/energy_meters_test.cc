@@ -298,14 +298,14 @@ void report(const char* label, const Agreement& a) {
 
 TEST(EnergyMetersOpenDSS, HandMadeLineMatchesOpenDSS) {
   const Agreement a = compare_meters(ts::dss_case_path("meter_line.dss"), kDaily);
-  if (a.skipped) GTEST_SKIP() << "OpenDSS (dss-python) is absent: " << a.worst;
+  if (a.skipped) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << a.worst);
   EXPECT_LE(a.max_rel, 1e-6) << a.worst;
   report("meter_line", a);
 }
 
 TEST(EnergyMetersOpenDSS, Ieee13DailyStaticAndTimeEveryRegisterMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/13Bus is absent in this checkout");
   const std::vector<std::string> common = {
       kDay, "BatchEdit Load..* daily=day",
       // No-load losses in the zone, and one load rated to be served at a tighter voltage.
@@ -332,7 +332,7 @@ TEST(EnergyMetersOpenDSS, Ieee13DailyStaticAndTimeEveryRegisterMatchesOpenDSS) {
     std::vector<std::string> cmds = common;
     cmds.insert(cmds.end(), k.cmds.begin(), k.cmds.end());
     const Agreement a = compare_meters(feeder, cmds);
-    if (a.skipped) GTEST_SKIP() << "OpenDSS (dss-python) is absent: " << a.worst;
+    if (a.skipped) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << a.worst);
     EXPECT_LE(a.max_rel, 1e-6) << k.label << ": " << a.worst;
     report(k.label, a);
   }
@@ -340,12 +340,12 @@ TEST(EnergyMetersOpenDSS, Ieee13DailyStaticAndTimeEveryRegisterMatchesOpenDSS) {
 
 TEST(EnergyMetersOpenDSS, Ieee123DailyEveryRegisterMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/123Bus/IEEE123Master.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/123Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/123Bus is absent in this checkout");
   const Agreement a = compare_meters(
       feeder, {kDay, "BatchEdit Load..* daily=day", "Set tolerance=1e-10 maxiterations=500",
                "New EnergyMeter.feeder element=Line.sw1 terminal=1", "Set mode=daily stepsize=1h",
                "Set controlmode=time", "Solve"});
-  if (a.skipped) GTEST_SKIP() << "OpenDSS (dss-python) is absent: " << a.worst;
+  if (a.skipped) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << a.worst);
   EXPECT_LE(a.max_rel, 1e-6) << a.worst;
   report("IEEE 123 daily time", a);
 }

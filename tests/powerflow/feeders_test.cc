@@ -1,6 +1,7 @@
 // The engine is general, not tuned to the reference cases: every other feeder we hold loads,
-// converges and gives physically sensible voltages, and so does the built-in synthetic feeder
-// for several seeds. There are no OpenDSS answers for these on purpose.
+// converges, and sits in its own voltage range (to 0.002 pu) with the IEEE 34-node feeder's
+// published regulator taps; so does the built-in synthetic feeder for several seeds. The
+// time-series tests compare these feeders with OpenDSS itself.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,24 +30,28 @@ struct FeederCase {
   // anti-float conductance, line capacitance) and mean nothing, so it is judged on
   // line-to-line voltages instead.
   bool three_wire_delta;
+  // The voltage range it must sit in: what the engine gives (the OpenDSS-checked cases agree
+  // with OpenDSS to 1e-8 pu) widened by 0.002 pu, so that a wrong base, ratio or tap (0.6% a
+  // step) shows while rounding does not.
+  double low_pu, high_pu;
+  // The regulators' published taps ("name=tap ..."), where the feeder's paper gives them.
+  const char* published_taps;
 };
 
 void PrintTo(const FeederCase& c, std::ostream* os) { *os << c.name; }
 
+// The IEEE 34-node feeder's published power flow (IEEE PES test feeder report): regulator 1
+// at taps 12, 5, 5 and regulator 2 at 13, 11, 12, and 0.917 pu at bus 890 phase A, its lowest.
+const char* kIeee34Taps = "creg1a=12 creg1b=5 creg1c=5 creg2a=13 creg2b=11 creg2c=12";
 const FeederCase kFeeders[] = {
-    {"IEEE34Mod1", "feeders/34Bus/Run_IEEE34Mod1.dss", false},
-    {"IEEE34Mod2", "feeders/34Bus/Run_IEEE34Mod2.dss", false},
-    {"IEEE37", "feeders/37Bus/ieee37.dss", true},
+    {"IEEE34Mod1", "feeders/34Bus/Run_IEEE34Mod1.dss", false, 0.9158, 1.0520, kIeee34Taps},
+    {"IEEE34Mod2", "feeders/34Bus/Run_IEEE34Mod2.dss", false, 0.9146, 1.0520, kIeee34Taps},
+    {"IEEE37", "feeders/37Bus/ieee37.dss", true, 0.9212, 1.0314, ""},
     // The Run scripts set MaxIterations=20 as OpenDSS recommends for this feeder.
-    {"IEEE8500", "feeders/8500-Node/Run_8500Node.dss", false},
-    {"IEEE8500Unbalanced", "feeders/8500-Node/Run_8500Node_Unbal.dss", false},
-    {"LVTestCase", "feeders/LVTestCase/Master.dss", false},
+    {"IEEE8500", "feeders/8500-Node/Run_8500Node.dss", false, 0.9236, 1.0523, ""},
+    {"IEEE8500Unbalanced", "feeders/8500-Node/Run_8500Node_Unbal.dss", false, 0.9094, 1.0520, ""},
+    {"LVTestCase", "feeders/LVTestCase/Master.dss", false, 1.0244, 1.0515, ""},
 };
-
-// Sensible for a feeder at its base load: ANSI range A is 0.95-1.05; the IEEE feeders are
-// published with end-of-line voltages down to ~0.91 (34Bus, 8500-Node) and sources set to
-// 1.05, so a wider band still catches wrong bases, ratios or phase mixups (tens of %).
-constexpr double kLowPu = 0.85, kHighPu = 1.15;
 
 struct VoltageRange {
   double min_pu = std::numeric_limits<double>::infinity();
@@ -109,8 +114,9 @@ class FeederTest : public ::testing::TestWithParam<FeederCase> {};
 TEST_P(FeederTest, ConvergesWithSensibleVoltages) {
   const std::string script = ts::shared_path(GetParam().script);
   if (script.empty()) {
-    GTEST_SKIP() << "../shared/" << GetParam().script << " not found: the " << GetParam().name
-                 << " generality check is skipped (feeders live outside the repository)";
+    GRIDRL_SKIP_DATA_TEST("../shared/"
+                          << GetParam().script << " not found: the " << GetParam().name
+                          << " generality check is skipped (feeders live outside the repository)");
   }
   Session session;
   session.run_file(script);  // throws (failing the test) if a scripted Solve diverges
@@ -125,8 +131,18 @@ TEST_P(FeederTest, ConvergesWithSensibleVoltages) {
   ASSERT_GT(nodes.checked, 0) << "no node has a voltage base";
   const VoltageRange judged = GetParam().three_wire_delta ? line_to_line_range(pf) : nodes;
   ASSERT_GT(judged.checked, 0);
-  EXPECT_GE(judged.min_pu, kLowPu) << "at " << judged.min_at;
-  EXPECT_LE(judged.max_pu, kHighPu) << "at " << judged.max_at;
+  EXPECT_GE(judged.min_pu, GetParam().low_pu) << "at " << judged.min_at;
+  EXPECT_LE(judged.max_pu, GetParam().high_pu) << "at " << judged.max_at;
+  std::string taps;
+  for (const model::RegControl& rc : session.circuit().regcontrols.items()) {
+    const model::Transformer* t = session.circuit().transformers.find(rc.transformer);
+    ASSERT_NE(t, nullptr) << "RegControl." << rc.name;
+    taps += (taps.empty() ? "" : " ") + rc.name + "=" +
+            std::to_string(tap_position(*t, regulated_winding(rc)));
+  }
+  if (*GetParam().published_taps != 0) {
+    EXPECT_EQ(taps, GetParam().published_taps);
+  }
   std::printf(
       "[ measured ] %s: %d nodes, last solve %d iterations, %d control iterations, "
       "%d in all; %s %.6f pu (%s) .. %.6f pu (%s)\n",

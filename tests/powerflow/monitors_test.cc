@@ -99,7 +99,8 @@ TEST(MonitorsOpenDSS, ExportedFilesMatchOpenDSSsToTheirPrintedDigits) {
                     " " + quote(ts::dss_case_path("timed_regulator.dss")) + " --out " + quote(dir);
   for (const std::string& c : kMonitors) cmd += " -c " + quote(c);
   const int rc = std::system((cmd + " 2>" + quote(dir + ".err")).c_str());
-  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3) GTEST_SKIP() << "OpenDSS (dss-python) is absent";
+  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3)
+    GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent");
   ASSERT_EQ(rc, 0) << ts::read_lines(dir + ".err").size();
   const auto s = run_monitors(kMonitors);
   const MonitorRecorder* m = s->monitors();

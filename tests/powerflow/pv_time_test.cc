@@ -259,7 +259,7 @@ void expect_matches_opendss(const Case& k, bool snapshot = false) {
   const Comparison c =
       snapshot ? compare_snapshots_with_opendss(ts::dss_case_path(k.file), k.cmds, k.steps)
                : compare_with_opendss(ts::dss_case_path(k.file), k.cmds, k.steps);
-  if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+  if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   EXPECT_EQ(c.steps, k.steps) << k.file;
   EXPECT_LE(c.max_dv_pu, 1e-6) << k.file << ": worst at " << c.worst;
   std::printf("%s (%s, %d steps): max |dV| %.3g pu (at %s)\n", k.file, k.cmds.back().c_str(),
@@ -310,7 +310,7 @@ TEST(PvTimeModesOpenDSS, SnapshotsMatchOpenDSS) {
 
 TEST(PvTimeModesOpenDSS, Ieee13WithPvSystemsMatchesOpenDSSAtEveryStep) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/13Bus is absent in this checkout");
   const std::vector<std::string> cmds = {
       "New LoadShape.day npts=24 interval=1 mult=[0.45 0.42 0.40 0.40 0.42 0.50 0.62 0.72 0.80 "
       "0.85 0.88 0.90 0.91 0.92 0.94 0.97 1.00 1.05 1.10 1.08 1.00 0.85 0.65 0.52]",
@@ -336,7 +336,7 @@ TEST(PvTimeModesOpenDSS, Ieee13WithPvSystemsMatchesOpenDSSAtEveryStep) {
     std::vector<std::string> run = cmds;
     run.push_back(std::string("Set controlmode=") + mode);
     const Comparison c = compare_with_opendss(feeder, run, 24);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     EXPECT_EQ(c.steps, 24) << mode;
     EXPECT_LE(c.max_dv_pu, 1e-6) << mode << ": worst at " << c.worst;
     EXPECT_EQ(c.tap_mismatches, 0) << mode;

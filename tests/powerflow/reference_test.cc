@@ -3,6 +3,8 @@
 // the exact commands OpenDSS ran (summary.txt's recipe_commands), then re-solves at tolerance
 // 1e-10 as the reference answers were made, and must agree within 1e-6 pu and 1e-4 degrees.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -26,10 +28,44 @@ namespace ts = test_support;
 
 constexpr double kVoltageTolerancePu = 1e-6;
 constexpr double kAngleToleranceDeg = 1e-4;
-// summary.txt prints source power for the default tolerance (1e-4) only; the tight re-solve
-// moves voltages by at most 1.2e-5 pu (its own line), i.e. power by ~2e-5 relative, far
-// inside this bound.
-constexpr double kPowerRelativeTolerance = 5e-4;
+// Source power and losses at the tight tolerance, against OpenDSS's own at the same tolerance
+// (summary.txt prints the source power at the default tolerance only, where the two engines'
+// iterations stop at different points: 0.2 kW apart on the 13-bus feeder with fixed taps), as
+// fractions of the source's |S|. The losses to a ten-millionth (0.4 W of the 13-bus feeder's
+// 3.9 MVA, 3e-6 of its losses; measured 1e-8). The source power to a millionth: it sums a stiff
+// source's currents, which a voltage difference of 1e-9 pu moves by ~2e-7 of |S| (Iowa:
+// measured 2.6e-7, the others below 2e-9).
+constexpr double kLossesRelativeTolerance = 1e-7;
+constexpr double kSourceRelativeTolerance = 1e-6;
+
+// OpenDSS's source power (delivered) and total losses, kW and kvar, at tolerance 1e-10 after the
+// recipe (tests/opendss/totals_reference.py); empty where dss-python is absent (`why` says so).
+std::vector<double> opendss_totals(const std::vector<std::string>& recipe, std::string* why) {
+  std::string command = std::string(GRIDRL_OPENDSS_PYTHON) + " '" + GRIDRL_SOURCE_DIR +
+                        "/tests/opendss/totals_reference.py'";
+  for (const std::string& line : recipe) {
+    std::string c = line;
+    const size_t open = c.find('['), close = c.rfind(']');
+    if (ts::lower(c).rfind("compile", 0) == 0 && open != std::string::npos) {
+      c = "compile \"" + ts::shared_root() + "/" + c.substr(open + 1, close - open - 1) + "\"";
+    }
+    command += " -c '" + c + "'";
+  }
+  const std::string out = ::testing::TempDir() + "/gridrl_totals_" + std::to_string(getpid());
+  const int rc = std::system((command + " >" + out + " 2>" + out + ".err").c_str());
+  std::vector<double> totals;
+  if (rc == 0) {
+    for (const std::string& f : ts::split(ts::trim(ts::read_lines(out).at(0)), ' ')) {
+      totals.push_back(ts::parse_double(f, out));
+    }
+  } else {
+    for (const std::string& l : ts::read_lines(out + ".err")) *why += l + " ";
+    if (!(WIFEXITED(rc) && WEXITSTATUS(rc) == 3)) *why = "FAILED: " + *why;
+  }
+  std::remove(out.c_str());
+  std::remove((out + ".err").c_str());
+  return totals;
+}
 
 struct ReferenceCase {
   const char* name;    // test name suffix
@@ -49,13 +85,8 @@ const ReferenceCase kCases[] = {
 struct Summary {
   std::vector<std::string> recipe;  // commands, in order
   std::map<std::string, int> taps;  // RegControl name (lower case) -> final tap position
-  double total_power_kw = NAN, total_power_kvar = NAN;  // OpenDSS sign: negative = delivered
+  double tight_losses_kw = NAN, tight_losses_kvar = NAN;  // at tolerance 1e-10
 };
-
-// "key: value   (comment)" -> value as a number.
-double summary_number(const std::string& line) {
-  return ts::parse_double(ts::trim(line.substr(line.find(':') + 1)), line);
-}
 
 // Reads the parts of summary.txt the tests use. Blocks ("recipe_commands:",
 // "regulator_taps:") are the indented lines after their key.
@@ -65,8 +96,16 @@ Summary read_summary(const std::string& path) {
   for (const std::string& line : ts::read_lines(path)) {
     const bool indented = !line.empty() && (line[0] == ' ' || line[0] == '\t');
     if (!indented) block = ts::lower(ts::trim(line.substr(0, line.find(':'))));
-    if (!indented && block == "total_power_kw") s.total_power_kw = summary_number(line);
-    if (!indented && block == "total_power_kvar") s.total_power_kvar = summary_number(line);
+    // "tight_tolerance_variant (...): ...; losses kW kvar at tight tolerance: 112.391420
+    // 327.859954"
+    const std::string losses_key = "losses kW kvar at tight tolerance:";
+    if (!indented && block.rfind("tight_tolerance_variant", 0) == 0 &&
+        line.find(losses_key) != line.npos) {
+      const std::vector<std::string> f =
+          ts::split(ts::trim(line.substr(line.find(losses_key) + losses_key.size())), ' ');
+      s.tight_losses_kw = ts::parse_double(f.at(0), line);
+      s.tight_losses_kvar = ts::parse_double(f.at(1), line);
+    }
     if (!indented || ts::trim(line).empty()) continue;
     if (block == "recipe_commands") s.recipe.push_back(ts::trim(line));
     if (block == "regulator_taps") {
@@ -101,9 +140,10 @@ class ReferenceTest : public ::testing::TestWithParam<ReferenceCase> {
   void SetUp() override {
     folder_ = ts::shared_path(GetParam().folder);
     if (folder_.empty()) {
-      GTEST_SKIP() << "../shared/" << GetParam().folder
-                   << " not found: the OpenDSS reference comparison for " << GetParam().name
-                   << " is skipped (the reference answers live outside the repository)";
+      GRIDRL_SKIP_DATA_TEST(
+          "../shared/" << GetParam().folder << " not found: the OpenDSS reference comparison for "
+                       << GetParam().name
+                       << " is skipped (the reference answers live outside the repository)");
     }
     summary_ = read_summary(folder_ + "/summary.txt");
     ASSERT_FALSE(summary_.recipe.empty()) << folder_ << "/summary.txt has no recipe_commands";
@@ -127,6 +167,29 @@ class ReferenceTest : public ::testing::TestWithParam<ReferenceCase> {
   std::unique_ptr<Session> session_;
   int tight_iterations_ = 0;
 };
+
+std::complex<double> node_voltage(const PowerFlow& pf, int node) {
+  return node < 0 ? 0.0 : pf.voltages()[static_cast<size_t>(node)];
+}
+
+// OpenDSS's total losses (TDSSCircuit.Get_Losses: every enabled PD element that is not a shunt):
+// here the power into all conductors of every line (switches included) and transformer, from
+// each one's Yprim and the node voltages, kVA.
+std::complex<double> series_losses_kva(const PowerFlow& pf) {
+  std::complex<double> total = 0;
+  for (const Primitive& p : pf.network().primitives()) {
+    if (p.cls != model::ElementClass::kLine && p.cls != model::ElementClass::kTransformer) continue;
+    const Eigen::Index m = static_cast<Eigen::Index>(p.nodes.size());
+    for (Eigen::Index r = 0; r < m; ++r) {
+      std::complex<double> current = 0;
+      for (Eigen::Index c = 0; c < m; ++c) {
+        current += p.y(r, c) * node_voltage(pf, p.nodes[static_cast<size_t>(c)]);
+      }
+      total += node_voltage(pf, p.nodes[static_cast<size_t>(r)]) * std::conj(current);
+    }
+  }
+  return total * 1e-3;
+}
 
 TEST_P(ReferenceTest, EveryNodeMatchesOpenDss) {
   const std::vector<ts::ReferenceNode> ref = ts::read_reference_nodes(folder_ + "/nodes.csv");
@@ -173,20 +236,28 @@ TEST_P(ReferenceTest, RegulatorTapsMatchOpenDss) {
   std::printf("[ measured ] %s: taps%s\n", GetParam().name, measured.c_str());
 }
 
-TEST_P(ReferenceTest, SourcePowerMatchesOpenDss) {
-  ASSERT_FALSE(std::isnan(summary_.total_power_kw)) << "summary.txt has no total_power_kW";
-  ASSERT_FALSE(std::isnan(summary_.total_power_kvar)) << "summary.txt has no total_power_kvar";
-  const std::complex<double> s = pf().source_power_kva();
-  // OpenDSS prints the source injection (negative = delivered); ours is positive delivered.
-  const double want_p = -summary_.total_power_kw, want_q = -summary_.total_power_kvar;
-  EXPECT_NEAR(s.real(), want_p, kPowerRelativeTolerance * std::abs(want_p));
-  EXPECT_NEAR(s.imag(), want_q, kPowerRelativeTolerance * std::abs(want_q));
+TEST_P(ReferenceTest, SourcePowerAndLossesMatchOpenDss) {
+  // The losses at the tight tolerance are also in summary.txt: OpenDSS's own numbers twice over.
+  ASSERT_FALSE(std::isnan(summary_.tight_losses_kw)) << "summary.txt has no tight losses";
+  const std::complex<double> losses = series_losses_kva(pf());
+  const std::complex<double> source = pf().source_power_kva();
+  const double scale = std::abs(source);
+  EXPECT_NEAR(losses.real(), summary_.tight_losses_kw, kLossesRelativeTolerance * scale);
+  EXPECT_NEAR(losses.imag(), summary_.tight_losses_kvar, kLossesRelativeTolerance * scale);
+  std::string why;
+  const std::vector<double> opendss = opendss_totals(summary_.recipe, &why);
+  ASSERT_EQ(why.rfind("FAILED", 0), std::string::npos) << why;
+  if (opendss.empty()) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << why);
+  ASSERT_EQ(opendss.size(), 4u);
+  EXPECT_NEAR(source.real(), opendss[0], kSourceRelativeTolerance * scale);
+  EXPECT_NEAR(source.imag(), opendss[1], kSourceRelativeTolerance * scale);
+  EXPECT_NEAR(losses.real(), opendss[2], kLossesRelativeTolerance * scale);
+  EXPECT_NEAR(losses.imag(), opendss[3], kLossesRelativeTolerance * scale);
   std::printf(
-      "[ measured ] %s: source %.6f kW %.6f kvar (OpenDSS %.6f %.6f), rel. diff %.2e "
-      "%.2e\n",
-      GetParam().name, s.real(), s.imag(), want_p, want_q,
-      std::abs(s.real() - want_p) / std::abs(want_p),
-      std::abs(s.imag() - want_q) / std::abs(want_q));
+      "[ measured ] %s: source %.6f kW %.6f kvar (OpenDSS %.6f %.6f), losses %.6f kW %.6f kvar "
+      "(OpenDSS %.6f %.6f)\n",
+      GetParam().name, source.real(), source.imag(), opendss[0], opendss[1], losses.real(),
+      losses.imag(), opendss[2], opendss[3]);
 }
 
 INSTANTIATE_TEST_SUITE_P(OpenDss, ReferenceTest, ::testing::ValuesIn(kCases),

@@ -1,6 +1,6 @@
 // The optimized solve paths give the same answers as the plain ones: the triangular solves on
-// factors extracted from KLU against klu_z_solve, on a real feeder's admittance matrix; the
-// Anderson-accelerated fixed point against the plain one.
+// factors extracted from KLU against klu_z_solve, on a feeder's admittance matrix (the built-in
+// one); the Anderson-accelerated fixed point against the plain one.
 #include "powerflow/solver.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "feeders/builtin_feeder.h"
 #include "powerflow/sparse_lu.h"
 #include "session/session.h"
 
@@ -19,12 +20,14 @@ namespace {
 
 using session::Session;
 
-const std::string kIowa =
-    std::string(GRIDRL_SOURCE_DIR) + "/../shared/data/iowa240/opendss/Master.dss";
+// The built-in feeder (a realistic one, on every machine), read and solved.
+void load_feeder(Session* session) {
+  session->run_text(feeders::make_builtin_feeder({}).dss_script, "built-in feeder", ".");
+}
 
-// Iowa's Y, analyzed and factored; returns its size.
-size_t factor_iowa(Session* session, SparseLU* lu) {
-  session->run_file(kIowa);
+// Its Y, analyzed and factored; returns its size.
+size_t factor_feeder(Session* session, SparseLU* lu) {
+  load_feeder(session);
   const Network& net = session->powerflow().network();
   std::vector<std::complex<double>> y;
   net.assemble(&y);
@@ -36,7 +39,7 @@ size_t factor_iowa(Session* session, SparseLU* lu) {
 TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
   Session session;
   SparseLU lu;
-  const size_t n = factor_iowa(&session, &lu);
+  const size_t n = factor_feeder(&session, &lu);
   std::vector<std::complex<double>> a(n), b(n);
   for (size_t k = 0; k < n; ++k) {
     a[k] = b[k] = std::complex<double>(std::sin(1.0 + static_cast<double>(k)),
@@ -58,7 +61,7 @@ TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
 TEST(SparseLU, SolveManyIsBitwiseTheSingleSolve) {
   Session session;
   SparseLU lu;
-  const size_t n = factor_iowa(&session, &lu);
+  const size_t n = factor_feeder(&session, &lu);
   for (bool klu : {false, true}) {
     lu.set_use_klu_solve(klu);
     for (int k = 1; k <= 7; ++k) {
@@ -86,18 +89,19 @@ TEST(SparseLU, SolveManyIsBitwiseTheSingleSolve) {
 
 TEST(PowerFlow, RandomLoadStepsConvergeAndRestore) {
   Session session;
-  session.run_file(kIowa);
+  load_feeder(&session);
   PowerFlow& pf = session.powerflow();
-  const std::vector<std::complex<double>> base = pf.voltages();
   const SolveOptions options = session.options();
+  SolveOptions tight = options;
+  tight.tolerance = 1e-12;
+  tight.max_iterations = 100;
+  ASSERT_TRUE(pf.solve(tight).converged());
+  const std::vector<std::complex<double>> base = pf.voltages();
   const int k = pf.load_injection(0);
   const double p = pf.injection_p_kw(k), q = pf.injection_q_kvar(k);
   pf.set_injection_power(k, 1.2 * p, 0.8 * q);
   ASSERT_TRUE(pf.solve(options).converged());
   pf.set_injection_power(k, p, q);
-  SolveOptions tight = options;
-  tight.tolerance = 1e-12;
-  tight.max_iterations = 100;
   ASSERT_TRUE(pf.solve(tight).converged());
   for (size_t i = 0; i < base.size(); ++i) {
     EXPECT_LE(
@@ -142,7 +146,7 @@ TEST(AndersonMixer, AcceleratesALinearContraction) {
 // node agrees; and at the RL tolerance both stop within the tolerance of each other.
 TEST(PowerFlow, AccelerationReachesTheSameFixedPoint) {
   Session session;
-  session.run_file(kIowa);
+  load_feeder(&session);
   PowerFlow& pf = session.powerflow();
   const int k = pf.load_injection(0);
   pf.set_injection_power(k, 3 * pf.injection_p_kw(k), 3 * pf.injection_q_kvar(k));

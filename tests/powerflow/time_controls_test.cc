@@ -160,7 +160,7 @@ void expect_matches_opendss(const std::string& script, const std::vector<std::st
                             int steps, const char* label, bool expect_taps,
                             bool expect_switchings) {
   const Comparison c = compare_with_opendss(script, cmds, steps);
-  if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+  if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   EXPECT_EQ(c.steps, steps) << label;
   EXPECT_LE(c.max_dv_pu, 1e-6) << label << ": worst at " << c.worst;
   EXPECT_EQ(c.tap_mismatches, 0) << label;
@@ -192,7 +192,7 @@ const char* const kDay =
 
 TEST(TimeControlsOpenDSS, Ieee13HourlyAndTwoSecondStepsMatchOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/13Bus is absent in this checkout");
   expect_matches_opendss(
       feeder,
       {kDay, "BatchEdit Load..* daily=day", kTight, "Set mode=daily stepsize=1h controlmode=time"},
@@ -208,7 +208,7 @@ TEST(TimeControlsOpenDSS, Ieee13HourlyAndTwoSecondStepsMatchOpenDSS) {
 
 TEST(TimeControlsOpenDSS, Ieee34WithDelayedRegulatorsMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/34Bus/ieee34Mod2.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/34Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/34Bus is absent in this checkout");
   expect_matches_opendss(feeder,
                          {kDay, "BatchEdit Load..* daily=day", kTight,
                           "Set mode=daily stepsize=15m number=96 controlmode=time"},
@@ -217,7 +217,7 @@ TEST(TimeControlsOpenDSS, Ieee34WithDelayedRegulatorsMatchesOpenDSS) {
 
 TEST(TimeControlsOpenDSS, Ieee123DailyInTimeModeMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/123Bus/IEEE123Master.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/123Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/123Bus is absent in this checkout");
   expect_matches_opendss(feeder,
                          {kDay, "BatchEdit Load..* daily=day", kTight, "Solve",
                           "Set mode=daily stepsize=30m number=48 controlmode=time"},
@@ -227,7 +227,8 @@ TEST(TimeControlsOpenDSS, Ieee123DailyInTimeModeMatchesOpenDSS) {
 TEST(TimeControlsOpenDSS, Ieee37AndIowaDailyInBothControlModesMatchOpenDSS) {
   const std::string ieee37 = ts::shared_path("feeders/37Bus/ieee37.dss");
   const std::string iowa = ts::shared_path("data/iowa240/opendss/Master.dss");
-  if (ieee37.empty() || iowa.empty()) GTEST_SKIP() << "../shared's 37Bus or iowa240 is absent";
+  if (ieee37.empty() || iowa.empty())
+    GRIDRL_SKIP_DATA_TEST("../shared's 37Bus or iowa240 is absent");
   for (const char* mode : {"static", "time"}) {
     const std::string set = std::string("Set mode=daily stepsize=1h controlmode=") + mode;
     expect_matches_opendss(ieee37, {kDay, "BatchEdit Load..* daily=day", kTight, "Solve", set}, 24,
@@ -241,7 +242,8 @@ TEST(TimeControlsOpenDSS, Ieee37AndIowaDailyInBothControlModesMatchOpenDSS) {
 
 TEST(TimeControlsOpenDSS, EuropeanLvDayOfMinutesMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/LVTestCase/Master.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/LVTestCase is absent in this checkout";
+  if (feeder.empty())
+    GRIDRL_SKIP_DATA_TEST("../shared/feeders/LVTestCase is absent in this checkout");
   // The case's own commented-out study: its 55 loads follow 1-minute yearly shapes (useactual).
   // Every 5th minute of the day (the shapes are held between their points).
   expect_matches_opendss(feeder, {kTight, "Set mode=yearly number=288 stepsize=5m"}, 288,
@@ -250,7 +252,8 @@ TEST(TimeControlsOpenDSS, EuropeanLvDayOfMinutesMatchesOpenDSS) {
 
 TEST(TimeControlsOpenDSS, Ieee8500RegulatorsAndVoltOverrideCapacitorsMatchOpenDSSOverADay) {
   const std::string feeder = ts::shared_path("feeders/8500-Node/Master.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/8500-Node is absent in this checkout";
+  if (feeder.empty())
+    GRIDRL_SKIP_DATA_TEST("../shared/feeders/8500-Node is absent in this checkout");
   // The master file does not solve: a static snapshot first settles taps and banks, then a
   // day in time mode with the kvar controls' voltage override and four regulators.
   expect_matches_opendss(feeder,

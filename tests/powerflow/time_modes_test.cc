@@ -228,13 +228,13 @@ const char* const kDay =
 
 TEST(TimeModesOpenDSS, Ieee13DailyHourlyStaticControlsMatchOpenDSSAtEveryStep) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/13Bus is absent in this checkout");
   const Comparison c = compare_with_opendss(
       feeder,
       {kDay, "BatchEdit Load..* daily=day", "Set tolerance=1e-10 maxiterations=500",
        "Set mode=daily stepsize=1h", "Set controlmode=static"},
       24);
-  if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+  if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   EXPECT_EQ(c.steps, 24);
   EXPECT_LE(c.max_dv_pu, 1e-6) << "worst at " << c.worst;
   EXPECT_EQ(c.tap_mismatches, 0);
@@ -270,7 +270,7 @@ TEST(TimeModesOpenDSS, HandMadeShapesMatchOpenDSSAtEveryStep) {
   };
   for (const Case& k : cases) {
     const Comparison c = compare_with_opendss(ts::dss_case_path(k.file), k.cmds, k.steps);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     EXPECT_EQ(c.steps, k.steps) << k.file;
     EXPECT_LE(c.max_dv_pu, 1e-6) << k.file << ": worst at " << c.worst;
   }

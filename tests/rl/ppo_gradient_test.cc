@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
+
+#include "rl/ppo_update.h"
 
 namespace gridrl::rl {
 namespace {
@@ -128,6 +131,62 @@ TEST(PpoGradient, RowsWiderThanABatchOfOne) {
   PpoGradient gradient(3);
   gradient.compute(rows.data_ptr<float>(), 2, *actor, critic, o);
   expect_close(actor->block().flat_grad(), ref, "actor gradient, batch 2");
+}
+
+// PPO's clipped surrogate mean(min(r A, clip(r, 1 - c, 1 + c) A)) of `rows` under the actor's
+// present policy, the Gaussian density written out here (not ppo.h's), and the critic's mean
+// squared error against the returns.
+struct Objective {
+  double surrogate = 0, value_error = 0;
+};
+Objective objective(const torch::Tensor& rows, const Actor& actor, const Critic& critic, int n,
+                    double clip_coef) {
+  torch::NoGradGuard no_grad;
+  const RowLayout at(n, 1);
+  const torch::Tensor obs = rows.narrow(1, at.obs, 2 * n), act = rows.narrow(1, at.action, 2 * n);
+  const torch::Tensor mean = actor.mean(obs).to(torch::kDouble);
+  const torch::Tensor log_std = actor.log_std().to(torch::kDouble);
+  const torch::Tensor z = (act.to(torch::kDouble) - mean) / torch::exp(log_std);
+  const torch::Tensor logp = (-0.5 * z.square() - log_std - 0.5 * std::log(2 * M_PI)).sum(1);
+  const torch::Tensor ratio =
+      torch::exp(logp - rows.narrow(1, at.logprob, 1).squeeze(1).to(torch::kDouble));
+  const torch::Tensor adv = rows.narrow(1, at.adv, 1).squeeze(1).to(torch::kDouble);
+  const torch::Tensor clipped = torch::clamp(ratio, 1 - clip_coef, 1 + clip_coef);
+  Objective o;
+  o.surrogate = torch::min(ratio * adv, clipped * adv).mean().item<double>();
+  const torch::Tensor v = critic.values(obs).to(torch::kDouble).reshape({-1});
+  const torch::Tensor ret = rows.narrow(1, at.ret, 1).squeeze(1).to(torch::kDouble);
+  o.value_error = (v - ret).square().mean().item<double>();
+  return o;
+}
+
+TEST(PpoUpdate, StepsOnAFixedBatchRaiseTheSurrogateAndLowerTheValueError) {
+  torch::manual_seed(8);
+  const int n = 4;
+  const int64_t batch = 64;
+  auto actor = make_actor(PolicyKind::kDecentralized, n, -0.5);
+  Critic critic(n);
+  torch::Tensor rows = random_rows(*actor, batch);
+  const RowLayout at(n, 1);
+  {  // the batch as just collected: old log-probabilities are the present ones (ratio 1)
+    torch::NoGradGuard no_grad;
+    const torch::Tensor mean = actor->mean(rows.narrow(1, at.obs, 2 * n));
+    rows.narrow(1, at.logprob, 1)
+        .copy_(gaussian_log_prob_per_head(rows.narrow(1, at.action, 2 * n), mean, actor->log_std(),
+                                          1));
+  }
+  PpoOptions o;
+  o.norm_adv = false;  // the surrogate above uses the advantages as they are
+  const Objective before = objective(rows, *actor, critic, n, o.clip_coef);
+  EXPECT_NEAR(before.surrogate, rows.narrow(1, at.adv, 1).mean().item<double>(), 1e-5)
+      << "ratio 1 at the start";
+  PpoUpdate update(o, actor.get(), &critic);
+  for (int k = 0; k < 10; ++k) update.minibatch_step(rows.data_ptr<float>(), batch, at);
+  const Objective after = objective(rows, *actor, critic, n, o.clip_coef);
+  EXPECT_GT(after.surrogate, before.surrogate + 1e-3)
+      << "before " << before.surrogate << ", after " << after.surrogate;
+  EXPECT_LT(after.value_error, before.value_error)
+      << "before " << before.value_error << ", after " << after.value_error;
 }
 
 }  // namespace

@@ -88,12 +88,18 @@ TEST(Ppo, ClippedSurrogateByHand) {
 }
 
 TEST(Ppo, ValueLossPlainAndClipped) {
-  const torch::Tensor v = torch::tensor({1.0f, 3.0f});
-  const torch::Tensor ret = torch::tensor({0.0f, 1.0f});
-  const torch::Tensor old = torch::tensor({1.0f, 1.0f});
-  EXPECT_NEAR(value_loss(v, ret, old, 0).item<float>(), 0.5 * (1 + 4) / 2, 1e-6);
-  // Clipped: v2 = 1 + clamp(2, -0.2, 0.2) = 1.2 -> max(4, 0.04) = 4; v1 unchanged: 1.
-  EXPECT_NEAR(value_loss(v, ret, old, 0.2).item<float>(), 0.5 * (1 + 4) / 2, 1e-6);
+  // By hand: V 1.5, return 2, old value 1. Plain: 0.5 (1.5 - 2)^2 = 0.125. Clipped at 0.2:
+  // V moves at most 0.2 from the old value, 1.2, and the larger of (1.5 - 2)^2 = 0.25 and
+  // (1.2 - 2)^2 = 0.64 is taken: 0.5 x 0.64 = 0.32, the clipped term winning.
+  const torch::Tensor v = torch::tensor({1.5f}), ret = torch::tensor({2.0f});
+  const torch::Tensor old = torch::tensor({1.0f});
+  EXPECT_NEAR(value_loss(v, ret, old, 0).item<float>(), 0.125, 1e-6);
+  EXPECT_NEAR(value_loss(v, ret, old, 0.2).item<float>(), 0.32, 1e-6);
+  // Where the unclipped term is the larger (V 0.7, old 1, return 2: (0.7 - 2)^2 = 1.69 against
+  // the clipped (0.8 - 2)^2 = 1.44) it is kept, 0.845; the mean with the first sample follows.
+  const torch::Tensor v2 = torch::tensor({1.5f, 0.7f}), ret2 = torch::tensor({2.0f, 2.0f});
+  const torch::Tensor old2 = torch::tensor({1.0f, 1.0f});
+  EXPECT_NEAR(value_loss(v2, ret2, old2, 0.2).item<float>(), (0.32 + 0.845) / 2, 1e-6);
 }
 
 TEST(Ppo, GaussianLogProbMatchesTheDensity) {
