@@ -143,7 +143,8 @@ if(GRIDRL_WITH_TORCH)
                 src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc
                 src/rl/rollout_collector.cc src/rl/rollout_gather.cc src/rl/neighbour_reward.cc
                 src/rl/ppo_update.cc src/rl/checkpoint.cc src/rl/training_log.cc
-                src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc)
+                src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc
+                src/rl/policy_export.cc src/rl/policy_export_c.cc)
   target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
   target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env gridrl_problem
                         ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
@@ -152,7 +153,7 @@ endif()
 
 file(GLOB GRIDRL_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cc)
 if(NOT GRIDRL_WITH_TORCH)
-  list(FILTER GRIDRL_APP_SOURCES EXCLUDE REGEX "cmd_(train|bench_train)\\.cc$")
+  list(FILTER GRIDRL_APP_SOURCES EXCLUDE REGEX "cmd_(train|bench_train|export)\\.cc$")
 endif()
 add_executable(gridrl ${GRIDRL_APP_SOURCES})
 gridrl_include_root(gridrl app PRIVATE)

@@ -16,6 +16,7 @@ void register_report(CLI::App& app, int* exit_code);
 void register_sweep(CLI::App& app, int* exit_code);
 void register_shapes(CLI::App& app, int* exit_code);
 void register_simulate(CLI::App& app, int* exit_code);
+void register_export(CLI::App& app, int* exit_code);
 // Subcommands of `gridrl bench` (each in its own file).
 void register_bench_env(CLI::App& bench, int* exit_code);
 void register_bench_train(CLI::App& bench, int* exit_code);

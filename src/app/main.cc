@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   gridrl::app::register_simulate(app, &exit_code);
 #if GRIDRL_WITH_TORCH
   gridrl::app::register_train(app, &exit_code);
+  gridrl::app::register_export(app, &exit_code);
 #endif
   gridrl::app::register_report(app, &exit_code);
   gridrl::app::register_sweep(app, &exit_code);

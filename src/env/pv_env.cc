@@ -106,6 +106,7 @@ void PvEnv::build_agents() {
 }
 
 double PvEnv::load_p_kw(int i) const { return agent_load_p_[static_cast<size_t>(i)]; }
+double PvEnv::load_q_kvar(int i) const { return agent_load_q_[static_cast<size_t>(i)]; }
 
 void PvEnv::set_agent_loads(const RowBlend& blend) {
   for (size_t i = 0; i < agents_.size(); ++i) {

@@ -83,7 +83,8 @@ class PvEnv {
   double p_env_kw(int i) const { return p_env_kw_[static_cast<size_t>(i)]; }
   double s_kva(int i) const { return agents_[static_cast<size_t>(i)].s_kva; }
   double p_rated_kw(int i) const { return agents_[static_cast<size_t>(i)].p_rated_kw; }
-  double load_p_kw(int i) const;
+  double load_p_kw(int i) const;  // agent i's load at the present conditions
+  double load_q_kvar(int i) const;
   int hour() const { return hour_; }  // the episode's row of the load data (an hour if hourly)
   int steps_taken() const { return t_; }
   long long powerflow_failures() const { return failures_; }

@@ -26,7 +26,8 @@ TEST(CliMessages, VersionAndMissingCommand) {
   EXPECT_TRUE(one_line_error(r));
   EXPECT_TRUE(has(
       r.err,
-      "a command is required (solve, evaluate, compare, simulate, train, report, sweep, shapes, "
+      "a command is required (solve, evaluate, compare, simulate, train, export, report, sweep, "
+      "shapes, "
       "bench)"))
       << r.err;
   r = run_cli(d, "bench");
