@@ -4,6 +4,8 @@
 
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "data/load_data.h"
 #include "feeders/builtin_feeder.h"
@@ -20,6 +22,25 @@ inline std::shared_ptr<const data::LoadData> builtin_load_data(int days = 28) {
         data::from_builtin_profiles(feeders::make_builtin_feeder(o).profiles));
   }
   return data;
+}
+
+// Load data holding each named load at a constant kW and kvar, every hour of 28 days: for the
+// small circuits tests write themselves.
+struct ConstantLoad {
+  std::string name;
+  double kw, kvar;
+};
+inline std::shared_ptr<const data::LoadData> constant_load_data(
+    const std::vector<ConstantLoad>& loads) {
+  std::vector<feeders::BuiltinLoadProfile> profiles;
+  for (const ConstantLoad& l : loads) {
+    feeders::BuiltinLoadProfile p;
+    p.load_name = l.name;
+    p.p_kw.assign(28 * 24, l.kw);
+    p.q_kvar.assign(28 * 24, l.kvar);
+    profiles.push_back(p);
+  }
+  return std::make_shared<data::LoadData>(data::from_builtin_profiles(profiles));
 }
 
 }  // namespace gridrl::testing

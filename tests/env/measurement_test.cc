@@ -14,33 +14,16 @@
 #include <string>
 #include <vector>
 
+#include "builtin_data.h"
 #include "data/load_data.h"
 #include "dss/script_dir.h"
 #include "env/pv_env.h"
-#include "feeders/builtin_feeder.h"
 #include "session/session.h"
 
 namespace gridrl::env {
 namespace {
 
 using cplx = std::complex<double>;
-
-// Constant data for `loads` ({name, kW, kvar}): every hour of 28 days the same.
-struct LoadValue {
-  std::string name;
-  double kw, kvar;
-};
-std::shared_ptr<const data::LoadData> constant_data(const std::vector<LoadValue>& loads) {
-  std::vector<feeders::BuiltinLoadProfile> profiles;
-  for (const LoadValue& l : loads) {
-    feeders::BuiltinLoadProfile p;
-    p.load_name = l.name;
-    p.p_kw.assign(28 * 24, l.kw);
-    p.q_kvar.assign(28 * 24, l.kvar);
-    profiles.push_back(p);
-  }
-  return std::make_shared<data::LoadData>(data::from_builtin_profiles(profiles));
-}
 
 EnvConfig exact_config() {
   EnvConfig c;
@@ -84,7 +67,7 @@ TEST(EnvPhysics, TwoBusVoltageIsTheClosedFormWithTheInverterInjecting) {
       "units=none\n"
       "New Load.ld bus1=b phases=3 kV=12.47 kW=900 kvar=300 model=1 vminpu=0.5 vmaxpu=1.5\n"
       "Set VoltageBases=[12.47]\nCalcVoltageBases\n");
-  PvEnv env(FeederSpec{script}, constant_data({{"ld", 900, 300}}), exact_config());
+  PvEnv env(FeederSpec{script}, testing::constant_load_data({{"ld", 900, 300}}), exact_config());
   ASSERT_EQ(env.num_agents(), 1);
   EXPECT_EQ(env.agents()[0].measure, VoltageMeasure::kPositiveSequence);
   std::uint64_t seed = 1;  // a sunny episode (p_env ~ U[0, k x])
@@ -151,11 +134,11 @@ TEST(EnvPhysics, EveryMeasureAndInjectionAgreesWithThePlainSolveOfTheSameScript)
   testing::ScriptDir d;
   const std::string script = d.write("mixed.dss", kMixedFeeder);
   PvEnv env(FeederSpec{script},
-            constant_data({{"three", 600, 200},
-                           {"one", 150, 50},
-                           {"delta", 250, 80},
-                           {"house", 12, 4},
-                           {"house2", 7, 2}}),
+            testing::constant_load_data({{"three", 600, 200},
+                                         {"one", 150, 50},
+                                         {"delta", 250, 80},
+                                         {"house", 12, 4},
+                                         {"house2", 7, 2}}),
             exact_config());
   ASSERT_EQ(env.num_agents(), 5);
   EXPECT_EQ(env.agents()[0].measure, VoltageMeasure::kPositiveSequence);

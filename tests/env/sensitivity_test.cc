@@ -77,14 +77,7 @@ TEST(Sensitivity, ExactMatchesFiniteDifferencesForALineToLineAgent) {
       "New Load.ab bus1=b.1.2 phases=1 conn=delta kV=12.47 kW=300 kvar=60 model=1\n"
       "New Load.c bus1=b.3 phases=1 kV=7.2 kW=200 kvar=40 model=1\n"
       "Set VoltageBases=[12.47]\nCalcVoltageBases\nSolve\n");
-  std::vector<feeders::BuiltinLoadProfile> profiles(2);
-  profiles[0].load_name = "ab";
-  profiles[1].load_name = "c";
-  for (auto& p : profiles) {
-    p.p_kw.assign(28 * 24, p.load_name == "ab" ? 300.0 : 200.0);
-    p.q_kvar.assign(28 * 24, p.load_name == "ab" ? 60.0 : 40.0);
-  }
-  auto data = std::make_shared<data::LoadData>(data::from_builtin_profiles(profiles));
+  auto data = testing::constant_load_data({{"ab", 300, 60}, {"c", 200, 40}});
   EnvConfig c;
   c.pv_scale = 3;
   PvEnv env(FeederSpec{script}, data, c);

@@ -46,11 +46,7 @@ const std::string kQSuffices = two_bus_script(1.03, 10, 10);
 const std::string kCurtails = two_bus_script(1.0, 30, 7.5);
 
 std::shared_ptr<const data::LoadData> constant_load_data() {
-  feeders::BuiltinLoadProfile p;
-  p.load_name = "house";
-  p.p_kw.assign(28 * 24, 100.0);
-  p.q_kvar.assign(28 * 24, 20.0);
-  return std::make_shared<data::LoadData>(data::from_builtin_profiles({p}));
+  return testing::constant_load_data({{"house", 100, 20}});
 }
 
 EnvConfig two_bus_config(double pv_scale) {
@@ -284,16 +280,9 @@ TEST(Oracle, NoPointOfABruteForceGridOfTwoAgentsBeatsIt) {
               "New Load.near bus1=near phases=3 kV=12.47 kW=100 kvar=20 model=1\n"
               "New Load.far bus1=far phases=3 kV=12.47 kW=80 kvar=10 model=1\n"
               "Set VoltageBases=[12.47]\nCalcVoltageBases\nSolve\n");
-  std::vector<feeders::BuiltinLoadProfile> profiles(2);
-  profiles[0].load_name = "near";
-  profiles[1].load_name = "far";
-  for (auto& p : profiles) {
-    p.p_kw.assign(28 * 24, p.load_name == "near" ? 100.0 : 80.0);
-    p.q_kvar.assign(28 * 24, p.load_name == "near" ? 20.0 : 10.0);
-  }
-  auto data = std::make_shared<data::LoadData>(data::from_builtin_profiles(profiles));
   EnvConfig c = two_bus_config(6);
-  PvEnv env(env::FeederSpec{script}, data, c);
+  PvEnv env(env::FeederSpec{script},
+            testing::constant_load_data({{"near", 100, 20}, {"far", 80, 10}}), c);
   ASSERT_EQ(env.num_agents(), 2);
   std::uint64_t seed = 1;
   env.reset(seed);
