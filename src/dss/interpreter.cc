@@ -33,7 +33,8 @@ const ClassName kClasses[] = {
     {"transformer", ElementClass::kTransformer}, {"capacitor", ElementClass::kCapacitor},
     {"reactor", ElementClass::kReactor},         {"load", ElementClass::kLoad},
     {"pvsystem", ElementClass::kPVSystem},       {"regcontrol", ElementClass::kRegControl},
-    {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
+    {"capcontrol", ElementClass::kCapControl},   {"invcontrol", ElementClass::kInvControl},
+    {"linecode", ElementClass::kLineCode},
     {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
     {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
     {"monitor", ElementClass::kMonitor},         {"xycurve", ElementClass::kXYCurve},
@@ -49,7 +50,7 @@ const char* const kPassiveClasses[] = {
 // Classes that change the power flow and that gridrl does not model (yet).
 const char* const kUnsupportedClasses[] = {
     "generator",        "storage",        "storagecontroller",
-    "isource",          "invcontrol",     "expcontrol",
+    "isource",          "expcontrol",
     "linespacing",      "cndata",         "tsdata",
     "indmach012",       "upfc",           "upfccontrol",
     "gicline",          "gictransformer", "vccs",
@@ -190,7 +191,16 @@ std::vector<std::string> split_lines(const std::string& text) {
 template <class T>
 T copy_like(const T& self, const T& other) {
   T copy = other;
-  if constexpr (std::is_same_v<T, model::PVSystem>) copy.inverter_on = self.inverter_on;
+  if constexpr (std::is_same_v<T, model::PVSystem>) {
+    copy.inverter_on = self.inverter_on;
+    copy.vw_mode = self.vw_mode;
+    copy.kw_requested = self.kw_requested;
+  }
+  // An InvControl's controlled elements and their state are its own (made at its edit's end).
+  if constexpr (std::is_same_v<T, model::InvControl>) {
+    copy.resolved = false;
+    copy.ders.clear();
+  }
   return copy;
 }
 
@@ -257,6 +267,8 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.regcontrols, regcontrol_properties());
     case ElementClass::kCapControl:
       return fn(c.capcontrols, capcontrol_properties());
+    case ElementClass::kInvControl:
+      return fn(c.invcontrols, invcontrol_properties());
     case ElementClass::kLineCode:
       return fn(c.linecodes, linecode_properties());
     case ElementClass::kXfmrCode:
@@ -834,6 +846,8 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     // PVSystems finish each edit with OpenDSS's evaluation of their output, which moves the
     // inverter's cut-in/cut-out state.
     if constexpr (std::is_same_v<model::PVSystem, T>) model::end_pvsystem_edit(obj, circuit_);
+    // InvControls resolve the PVSystems they control.
+    if constexpr (std::is_same_v<model::InvControl, T>) end_invcontrol_edit(obj, circuit_, where);
   });
 }
 

@@ -99,6 +99,7 @@ const PropertyTable<model::Load>& load_properties();
 const PropertyTable<model::PVSystem>& pvsystem_properties();
 const PropertyTable<model::RegControl>& regcontrol_properties();
 const PropertyTable<model::CapControl>& capcontrol_properties();
+const PropertyTable<model::InvControl>& invcontrol_properties();
 const PropertyTable<model::Monitor>& monitor_properties();
 const PropertyTable<model::EnergyMeter>& energymeter_properties();
 const PropertyTable<model::LoadShape>& loadshape_properties();
@@ -112,5 +113,11 @@ const PropertyTable<model::LineGeometry>& linegeometry_properties();
 namespace gridrl::dss {
 // Runs after each command that edited a transformer (OpenDSS's end-of-edit recalculation);
 // `edit` is the context the command's properties were applied with.
+// Ends an edit of an InvControl as TInvControlObj.RecalcElementData does: a new or re-listed
+// InvControl resolves the PVSystems it controls (DERList, else every enabled PVSystem); one
+// that is not defined, or none at all, is an Error at `where`. Its PVSystems lose PFPriority
+// unless the mode is VOLTWATT.
+void end_invcontrol_edit(model::InvControl& ic, model::Circuit& circuit,
+                         const SourceLocation& where);
 void end_transformer_edit(model::Transformer& t, const PropContext& edit);
 }  // namespace gridrl::dss

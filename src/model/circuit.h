@@ -58,6 +58,7 @@ enum class ElementClass {
   kPVSystem,
   kRegControl,
   kCapControl,
+  kInvControl,
   kLineCode,
   kXfmrCode,
   kLoadShape,
@@ -140,6 +141,7 @@ struct Circuit {
   ElementList<PVSystem> pvsystems;
   ElementList<RegControl> regcontrols;
   ElementList<CapControl> capcontrols;
+  ElementList<InvControl> invcontrols;
   ElementList<LineCode> linecodes;
   ElementList<XfmrCode> xfmrcodes;
   ElementList<LoadShape> loadshapes;

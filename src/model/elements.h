@@ -237,6 +237,11 @@ struct PVSystem : ShuntDevice {
   // OpenDSS's InverterON: every evaluation of the output (end of an edit, each solve and time
   // step) moves it through the cut-in/cut-out hysteresis; it starts on.
   bool inverter_on = true;
+  // Set by an InvControl in volt-watt mode (OpenDSS's VWmode and kWRequested): the AC power is
+  // then min(panel x efficiency, kw_requested), not capped at Pmpp x %Pmpp. The InvControl
+  // sets vw_mode when it samples and clears it at the end of each time step.
+  bool vw_mode = false;
+  double kw_requested = 0;
 };
 
 struct RegControl : ElementCommon {
@@ -252,6 +257,58 @@ struct RegControl : ElementCommon {
   int pt_phase = 1;  // 1..n, or -1 = max, -2 = min
   bool reversible = false;
   int tap_winding = 0;  // 0: same as `winding`
+};
+
+// What an InvControl keeps per controlled PVSystem between control iterations and time steps
+// (dss_capi's TInvVars, the fields volt-var and volt-watt use), with OpenDSS's initial values.
+struct InvControlState {
+  size_t pv = 0;  // index into Circuit::pvsystems
+  double v_prior_pu = 0, v_present_pu = 0;  // FAvgpVpuPrior, FPresentVpu
+  double q_old_kvar = -1;                   // QOldVV
+  double q_desired_kvar = 0;                // QDesiredVV
+  double q_output_pu = 0;                   // Qoutputpu (= QoutputVVpu)
+  double q_desire_end_pu = 0, q_desire_vv_pu = 0, q_desire_limited_pu = 0;
+  double q_headroom = 0, q_headroom_neg = 0;
+  double p_base = 0, p_limit_vw_pu = 0, p_limit_limited_pu = 0, p_limit_end_pu = 0;
+  double p_limit_vw_kw = 0, p_old_vw_pu = 0;
+  double kw_out_desired = 0;
+  double delta_q_factor = 0.5, delta_p_factor = 0.5;  // the adaptive factors
+  double delta_v_old = -1;                            // shared by both adaptive factors
+  bool flag_vw_operates = false;
+  bool pending = false;
+  // The PVSystem as the last sample read it (UpdateDERParameters).
+  double kw = 0, kvar = 0, kva = 0, kvar_limit = 0, kvar_limit_neg = 0;
+  double pmpp = 0, pu_pmpp = 0, panel_kw = 0, eff_factor = 1, vbase_v = 0;
+  bool inverter_on = true, var_follow_inverter = false, watt_priority = false;
+  // The rolling average of the monitored voltage (volts) over the time steps (TRollAvgWindow:
+  // samples and their durations, running sums, full once the window is covered).
+  std::vector<double> window_v, window_s;
+  double window_sum = 0, window_time_sum = 0;
+  bool window_full = false;
+};
+
+// An InvControl (dss_capi's InvControl.pas) on PVSystems: volt-var, volt-watt, or both
+// (CombiMode=VV_VW). powerflow/inv_controls.h runs it.
+struct InvControl : ElementCommon {
+  // The PVSystems named (lower case, without the class), as given; empty: every PVSystem
+  // enabled when the InvControl is defined.
+  std::vector<std::string> der_list;
+  enum class Mode { kNone, kVoltVar, kVoltWatt } mode = Mode::kNone;
+  bool vv_vw = false;  // CombiMode=VV_VW (Mode= clears it)
+  std::string vvc_curve, voltwatt_curve;  // XYCurve names
+  enum class CurveXRef { kRated, kAvg, kRavg } curve_x_ref = CurveXRef::kRated;
+  int avg_window_s = 1;                             // avgwindowlen, whole seconds
+  double delta_q_factor = -1, delta_p_factor = -1;  // -1: OpenDSS's adaptive factor
+  double voltage_change_tolerance = 1e-4, var_change_tolerance = 0.025;
+  double active_p_change_tolerance = 0.01;
+  bool ref_var_max = false;  // RefReactivePower=VARMAX (else VARAVAL)
+  enum class WattAxis { kPAvailable, kPmpp, kPctPmpp, kKvaRating } watt_axis = WattAxis::kPmpp;
+  int mon_phase = -1;  // monVoltageCalc: -1 AVG, -2 MAX, -3 MIN, else the phase (1-based)
+  bool event_log = false;
+  // Run-time state: the controlled PVSystems (resolved at the end of the edit that made or
+  // re-listed them) and what the control keeps for each.
+  bool resolved = false;
+  std::vector<InvControlState> ders;
 };
 
 struct CapControl : ElementCommon {

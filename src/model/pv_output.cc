@@ -76,7 +76,8 @@ double inverter_kw(const PVSystem& pv, const Circuit& c, double panel) {
   const XYCurve* eff = named(c.xycurves, pv.eff_curve, "XYCurve", pv);
   const double eff_factor = eff != nullptr ? curve_y_at(*eff, panel / pv.kva) : 1.0;
   const double pac = panel * eff_factor;
-  const double limit_kw = pv.pmpp * pv.pu_pmpp;
+  // Under an InvControl's volt-watt function the limit is its request, not %Pmpp.
+  const double limit_kw = pv.vw_mode ? pv.kw_requested : pv.pmpp * pv.pu_pmpp;
   return pac > limit_kw ? limit_kw : pac;
 }
 
@@ -162,6 +163,11 @@ PvOutput pv_output(const PVSystem& pv, const Circuit& c, const PvConditions& at)
   out.panel_kw = panel_kw(pv, c, at);
   out.inverter_on = next_inverter_state(pv, out.panel_kw);
   double kw = out.inverter_on ? inverter_kw(pv, c, out.panel_kw) : 0.0;
+  if (out.inverter_on) {
+    if (const XYCurve* eff = named(c.xycurves, pv.eff_curve, "XYCurve", pv)) {
+      out.eff_factor = curve_y_at(*eff, out.panel_kw / pv.kva);
+    }
+  }
   double kvar = 0.0, temp_pf = 0.0;
   if (pv.kvar_given) {
     given_kvar(pv, &kw, &kvar, &temp_pf);

@@ -35,6 +35,7 @@ PvConditions pv_conditions(const PVSystem& pv, const Circuit& circuit, SolveMode
 
 struct PvOutput {
   double panel_kw = 0;          // DC power of the panel
+  double eff_factor = 1;        // the EffCurve's efficiency while on (OpenDSS's EffFactor)
   double p_kw = 0, q_kvar = 0;  // delivered by the inverter (generation positive)
   bool inverter_on = true;      // the inverter's state after this evaluation
 };

@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/strings.h"
+#include "powerflow/inv_controls.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -14,7 +15,7 @@ using model::ElementClass;
 
 struct PendingAction {
   double delay_s = 0;
-  enum class Kind { kTap, kCapacitor } kind = Kind::kTap;
+  enum class Kind { kTap, kCapacitor, kInvControl } kind = Kind::kTap;
   size_t control = 0;
   double amount = 0;  // tap change in per unit (taps), or +1/-1 capacitor step
 };
@@ -79,6 +80,15 @@ ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options) {
       PendingAction a;
       if (sample_capcontrol(*pf, k, &a)) pending.push_back(a);
     }
+    // InvControls act without delay (TControlElem's TimeDelay 0).
+    for (size_t k = 0; k < c.invcontrols.size(); ++k) {
+      if (sample_invcontrol(pf, k, round) > 0) {
+        PendingAction a;
+        a.kind = PendingAction::Kind::kInvControl;
+        a.control = k;
+        pending.push_back(a);
+      }
+    }
     if (pending.empty()) return summary;
     if (round >= max_rounds) {
       summary.controls_settled = false;
@@ -88,6 +98,10 @@ ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options) {
     for (const PendingAction& a : pending) soonest = std::min(soonest, a.delay_s);
     for (const PendingAction& a : pending) {
       if (a.delay_s != soonest) continue;
+      if (a.kind == PendingAction::Kind::kInvControl) {
+        act_invcontrol(pf, a.control, round, &summary.actions);
+        continue;
+      }
       summary.actions.push_back(a.kind == PendingAction::Kind::kTap ? apply_tap(pf, a)
                                                                     : apply_capacitor(pf, a));
     }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "powerflow/inv_controls.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -183,6 +184,8 @@ bool TimeControls::do_due_actions(PowerFlow* pf, const model::SolutionTime& now,
     queue_.erase(queue_.begin());
     if (a.device == Device::kRegControl) {
       act_regcontrol(pf, a.control, now, summary);
+    } else if (a.device == Device::kInvControl) {
+      act_invcontrol(pf, a.control, iteration_, &summary->actions);
     } else {
       act_capcontrol(pf, a.control, now, summary);
     }
@@ -209,6 +212,11 @@ ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& optio
     if (round >= max_rounds) break;
     for (size_t k = 0; k < regs_.size(); ++k) sample_regcontrol(*pf, k, now);
     for (size_t k = 0; k < caps_.size(); ++k) sample_capcontrol(*pf, k, now);
+    iteration_ = round;
+    for (size_t k = 0; k < c.invcontrols.size(); ++k) {
+      const int pushes = sample_invcontrol(pf, k, round);
+      for (int n = 0; n < pushes; ++n) push(now, 0, Device::kInvControl, k);
+    }
     done = !do_due_actions(pf, now, &summary);
   }
   summary.controls_settled = done;

@@ -11,7 +11,8 @@
 // after its last opening) or `delayoff` (out); when due it switches one step with the change
 // wanted then (none: nothing). With hourly steps and the default delays (15 s, 2 s) this is
 // at most one tap per regulator per step, which is what makes a day in time mode differ from
-// one in static mode.
+// one in static mode. An InvControl queues its action (powerflow/inv_controls.h) without delay,
+// so that it acts in the same control iteration.
 //
 //   TimeControls controls(circuit);
 //   ControlSummary s = controls.solve_step(&pf, options, circuit.settings.time);
@@ -37,7 +38,7 @@ class TimeControls {
   size_t queued_actions() const { return queue_.size(); }
 
  private:
-  enum class Device { kRegControl, kCapControl };
+  enum class Device { kRegControl, kCapControl, kInvControl };
   struct Action {
     double time_s = 0;  // hour x 3600 + seconds, as OpenDSS's TimeRecToTime
     int handle = 0;
@@ -67,6 +68,7 @@ class TimeControls {
   void act_capcontrol(PowerFlow* pf, size_t k, const model::SolutionTime& now,
                       ControlSummary* summary);
 
+  int iteration_ = 0;          // the control iteration of the step being solved (1 first)
   std::vector<Action> queue_;  // in time order; an action goes before others due at its time
   int next_handle_ = 0;
   std::vector<RegState> regs_;

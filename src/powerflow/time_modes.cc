@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "common/strings.h"
 #include "model/pv_output.h"
+#include "powerflow/inv_controls.h"
 #include "powerflow/pv_injections.h"
 
 namespace gridrl::powerflow {
@@ -136,7 +137,14 @@ TimeStepper::DeviceState TimeStepper::device_state() const {
   return d;
 }
 
+void TimeStepper::finish_step() {
+  if (!step_open_) return;
+  step_open_ = false;
+  end_invcontrol_step(pf_, pf_->circuit().settings.step_s);
+}
+
 void TimeStepper::advance() {
+  finish_step();
   model::SolutionSettings& s = pf_->circuit().settings;
   s.time.sec += s.step_s;
   while (s.time.sec >= 3600.0) {
@@ -151,6 +159,7 @@ const ControlSummary& TimeStepper::solve(const SolveOptions& options) {
       timed_ ? time_controls_->solve_step(pf_, options, s.time) : solve_with_controls(pf_, options);
   summary_.total_iterations += summary_.last.total_iterations;
   if (!summary_.last.last.converged()) return summary_.last;
+  step_open_ = true;
   // Operations from one step's state to the next (the state before the first step included).
   const DeviceState now = device_state();
   for (size_t k = 0; k < now.taps.size(); ++k) {
@@ -177,6 +186,7 @@ TimeSeriesSummary solve_time_series(PowerFlow* pf, const SolveOptions& options,
     if (!stepper.solve(options).last.converged()) break;
     if (on_step) on_step(TimeStep{n, c.settings.time, &stepper.summary().last});
   }
+  stepper.finish_step();
   return stepper.summary();
 }
 

@@ -82,8 +82,12 @@ class TimeStepper {
   // Throws Error for the snapshot mode, ControlMode=Event, a non-positive step size, and
   // ControlMode=Time without time_controls.
   TimeStepper(PowerFlow* pf, TimeControls* time_controls);
-  // The clock (circuit.settings.time) one step size on, whole hours carried.
+  // The clock (circuit.settings.time) one step size on, whole hours carried (after
+  // finish_step for the step solved before).
   void advance();
+  // Ends the step last solved, once (OpenDSS's EndOfTimeStepCleanup: the InvControls' end of
+  // step, powerflow/inv_controls.h); nothing when no step is open.
+  void finish_step();
   // Solves at the present clock with the controls; a converged step is counted in summary()
   // with the operations since the last one. May be called again at the same clock (the
   // controls then sample the new state: their timers still count from when they armed).
@@ -99,6 +103,7 @@ class TimeStepper {
   PowerFlow* pf_;
   TimeControls* time_controls_;
   bool timed_ = false;
+  bool step_open_ = false;  // a step was solved and not yet finished
   DeviceState state_;
   TimeSeriesSummary summary_;
 };

@@ -1,0 +1,408 @@
+#include "powerflow/inv_controls.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+#include "common/strings.h"
+#include "model/pv_output.h"
+
+namespace gridrl::powerflow {
+namespace {
+
+using model::InvControl;
+using model::InvControlState;
+using model::PVSystem;
+
+// Pascal's Math.Sign.
+double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+
+std::string label(const InvControl& ic) { return "InvControl." + ic.name; }
+
+bool volt_var(const InvControl& ic) {
+  return ic.vv_vw || ic.mode == InvControl::Mode::kVoltVar;
+}
+bool volt_watt(const InvControl& ic) {
+  return ic.vv_vw || ic.mode == InvControl::Mode::kVoltWatt;
+}
+
+const model::XYCurve& curve(const model::Circuit& c, const InvControl& ic,
+                            const std::string& name, const char* prop) {
+  const model::XYCurve* xy = name.empty() ? nullptr : c.xycurves.find(name);
+  if (xy == nullptr) {
+    throw Error(ic.defined_at, label(ic) + ": " +
+                                   (ic.vv_vw ? std::string("CombiMode=VV_VW")
+                                             : std::string("Mode=") +
+                                                   (ic.mode == InvControl::Mode::kVoltVar
+                                                        ? "VOLTVAR"
+                                                        : "VOLTWATT")) +
+                                   " needs " + prop + " (an XYCurve)");
+  }
+  model::check_curve(*xy);
+  return *xy;
+}
+
+// The conditions the PVSystem's output is evaluated at in the present solution.
+model::PvConditions conditions(const PVSystem& pv, const model::Circuit& c) {
+  return model::pv_conditions(pv, c, c.settings.mode, c.settings.time.hours());
+}
+
+// The PVSystem's rated line-to-neutral voltage (TPVsystemObj's VBase), volts.
+double pv_vbase_v(const PVSystem& pv) {
+  return (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0) : pv.kv * 1000.0;
+}
+
+// GetMonVoltage: the PVSystem's terminal voltages (each phase conductor to ground), volts,
+// reduced by monVoltageCalc.
+double monitored_voltage(const PowerFlow& pf, const InvControl& ic, const PVSystem& pv,
+                         int injection) {
+  const Injection& inj = pf.injection(injection);
+  const std::vector<cplx>& v = pf.voltages();
+  const int n = pv.phases;
+  auto vmag = [&](int j) {
+    const int node = inj.from[static_cast<size_t>(j)];
+    return node == kGround ? 0.0 : std::abs(v[static_cast<size_t>(node)]);
+  };
+  if (ic.mon_phase == -1) {
+    double sum = 0;
+    for (int j = 0; j < n; ++j) sum += vmag(j);
+    return sum / n;
+  }
+  if (ic.mon_phase == -2) {
+    double m = 0;
+    for (int j = 0; j < n; ++j) m = std::max(m, vmag(j));
+    return m;
+  }
+  if (ic.mon_phase == -3) {
+    double m = 1.0e50;
+    for (int j = 0; j < n; ++j) m = std::min(m, vmag(j));
+    return m;
+  }
+  if (ic.mon_phase > n) {
+    throw Error(ic.defined_at, label(ic) + ": monVoltageCalc=" + std::to_string(ic.mon_phase) +
+                                   " but PVSystem." + pv.name + " has " + std::to_string(n) +
+                                   " phase(s)");
+  }
+  return vmag(ic.mon_phase - 1);
+}
+
+double window_average(const InvControlState& s) {
+  return s.window_v.empty() ? 0.0 : s.window_sum / static_cast<double>(s.window_v.size());
+}
+
+// TRollAvgWindow.Add with the window length `len_s` (whole seconds: the buffer length too).
+void window_add(InvControlState* s, double v, double h, int len_s) {
+  if (len_s == 0) v = 0.0;
+  if (!s->window_v.empty() && s->window_full) {
+    s->window_sum -= s->window_v.front();
+    s->window_v.erase(s->window_v.begin());
+    s->window_v.push_back(v);
+    s->window_s.erase(s->window_s.begin());
+    s->window_s.push_back(h);
+    s->window_sum += v;
+    s->window_time_sum = s->window_time_sum - s->window_s.front() + h;
+    return;
+  }
+  s->window_v.push_back(v);
+  s->window_s.push_back(h);
+  s->window_sum += v;
+  s->window_time_sum += h;
+  if (s->window_time_sum > len_s) s->window_full = true;
+  if (static_cast<int>(s->window_v.size()) == len_s) s->window_full = true;
+}
+
+// UpdateDERParameters: the PVSystem as it is now.
+void read_pvsystem(const model::Circuit& c, const PVSystem& pv, InvControlState* s) {
+  const model::PvOutput out = model::pv_output(pv, c, conditions(pv, c));
+  s->vbase_v = pv_vbase_v(pv);
+  s->var_follow_inverter = pv.var_follow_inverter;
+  s->inverter_on = pv.inverter_on;
+  s->kw = out.p_kw;
+  s->kvar = out.q_kvar;
+  s->kva = pv.kva;
+  s->kvar_limit = pv.kvar_max;
+  s->kvar_limit_neg = pv.kvar_max_abs;
+  s->pmpp = pv.pmpp;
+  s->pu_pmpp = pv.pu_pmpp;
+  s->eff_factor = out.eff_factor;
+  s->panel_kw = out.panel_kw;
+  s->watt_priority = pv.watt_priority;
+}
+
+// Calc_QHeadRoom.
+void q_headroom(const InvControl& ic, InvControlState* s) {
+  if (!ic.ref_var_max) {
+    s->q_headroom = std::fabs(s->kw) < s->kva ? std::sqrt(s->kva * s->kva - s->kw * s->kw) : 0.0;
+    s->q_headroom_neg = s->q_headroom;
+  } else {
+    s->q_headroom = s->kvar_limit;
+    s->q_headroom_neg = s->kvar_limit_neg;
+  }
+  if (s->q_headroom == 0.0) s->q_headroom = s->kvar_limit;
+  if (s->q_headroom_neg == 0.0) s->q_headroom_neg = s->kvar_limit_neg;
+}
+
+// Calc_PBase.
+void p_base(const InvControl& ic, InvControlState* s) {
+  switch (ic.watt_axis) {
+    case InvControl::WattAxis::kPAvailable:
+      s->p_base = s->panel_kw * s->eff_factor;
+      break;
+    case InvControl::WattAxis::kPmpp:
+      s->p_base = s->pmpp;
+      break;
+    case InvControl::WattAxis::kPctPmpp:
+      s->p_base = s->pmpp * s->pu_pmpp;
+      break;
+    case InvControl::WattAxis::kKvaRating:
+      s->p_base = s->kva;
+      break;
+  }
+}
+
+// Check_Qlimits: the largest per-unit kvar the limits leave for the desired q.
+void q_limits(const InvControl& ic, InvControlState* s, double q) {
+  s->q_desire_limited_pu = 1.0;
+  double limit_pu = s->kvar_limit / s->q_headroom;
+  double limit_neg_pu = s->kvar_limit_neg / s->q_headroom_neg;
+  if (limit_pu > s->q_desire_limited_pu) limit_pu = s->q_desire_limited_pu;
+  if (limit_neg_pu > s->q_desire_limited_pu) limit_neg_pu = s->q_desire_limited_pu;
+  if (q > 0.0 && std::fabs(q) >= std::fabs(limit_pu)) {
+    s->q_desire_limited_pu = limit_pu * sign(q);
+  } else if (q < 0.0 && std::fabs(q) >= std::fabs(limit_neg_pu)) {
+    s->q_desire_limited_pu = limit_neg_pu * sign(q);
+  }
+  if (s->watt_priority && ic.ref_var_max) {
+    const double avail = std::sqrt(s->kva * s->kva - s->kw * s->kw);
+    const double q_p = q >= 0.0 ? avail / s->q_headroom : avail / s->q_headroom_neg;
+    if (std::fabs(q_p) < std::fabs(s->q_desire_limited_pu) && std::fabs(q_p) < std::fabs(q)) {
+      s->q_desire_limited_pu = q_p * sign(q);
+    }
+  }
+}
+
+// Check_Plimits: the largest per-unit kW the limits leave for the desired p.
+void p_limits(InvControlState* s, double p) {
+  s->p_limit_limited_pu = 1.0;
+  const double pct_limit = s->pu_pmpp * s->pmpp;
+  if (!s->watt_priority) {
+    const double p_left = std::sqrt(s->kva * s->kva - s->kvar * s->kvar);
+    if (p_left < std::fabs(p) * s->p_base) s->p_limit_limited_pu = p_left / s->p_base * sign(p);
+  }
+  if (std::fabs(p) * s->p_base > pct_limit) {
+    s->p_limit_limited_pu = pct_limit / s->p_base * sign(p);
+  }
+}
+
+// Change_deltaQ_factor and Change_deltaP_factor (which share the previous voltage change).
+void adapt_delta_q(InvControlState* s) {
+  const double dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  double& f = s->delta_q_factor;
+  if (s->delta_v_old >= 0.0) {
+    if (std::fabs(dv) > 0.8 * s->delta_v_old && f > 0.2) {
+      f -= 0.1;
+    } else if (std::fabs(dv) > 0.6 * s->delta_v_old && f > 0.2) {
+      f -= 0.05;
+    } else if (std::fabs(dv) < 0.2 * s->delta_v_old && f < 0.9) {
+      f += 0.1;
+    } else if (std::fabs(dv) < 0.4 * s->delta_v_old && f < 0.9) {
+      f += 0.05;
+    }
+  }
+  s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
+}
+
+void adapt_delta_p(InvControlState* s) {
+  const double dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  double& f = s->delta_p_factor;
+  if (s->delta_v_old >= 0.0) {
+    if (std::fabs(dv) > 0.9 * s->delta_v_old && f > 0.2) {
+      f -= 0.1;
+    } else if (std::fabs(dv) > 0.8 * s->delta_v_old && f > 0.1) {
+      f -= 0.05;
+    } else if (std::fabs(dv) < 0.2 * s->delta_v_old && f < 0.9) {
+      f += 0.05;
+    } else if (std::fabs(dv) < 0.1 * s->delta_v_old && f < 0.9) {
+      f += 0.1;
+    }
+  }
+  s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
+}
+
+// CalcVoltVar_vars (the linear model, no hysteresis).
+void volt_var_kvar(const InvControl& ic, InvControlState* s) {
+  double dq = s->q_desire_end_pu >= 0.0 ? s->q_desire_end_pu * s->q_headroom
+                                        : s->q_desire_end_pu * s->q_headroom_neg;
+  dq -= s->q_old_kvar;
+  if (ic.delta_q_factor == -1.0) {
+    adapt_delta_q(s);
+  } else {
+    s->delta_q_factor = ic.delta_q_factor;
+  }
+  s->q_desired_kvar = s->q_old_kvar + dq * s->delta_q_factor;
+}
+
+// CalcVoltWatt_watts.
+void volt_watt_kw(const InvControl& ic, InvControlState* s, int iteration) {
+  const double desired_pu = s->kw_out_desired / s->p_base;
+  if ((s->p_limit_end_pu < 1.0 && s->p_limit_end_pu <= std::fabs(desired_pu)) ||
+      s->flag_vw_operates) {
+    if (iteration == 1) s->p_old_vw_pu = std::fabs(desired_pu);
+    s->flag_vw_operates = true;
+    const double dp = s->p_limit_end_pu - s->p_old_vw_pu;
+    if (ic.delta_p_factor == -1.0) {
+      adapt_delta_p(s);
+    } else {
+      s->delta_p_factor = ic.delta_p_factor;
+    }
+    s->p_limit_vw_kw = (s->p_old_vw_pu + dp * s->delta_p_factor) * s->p_base;
+  } else {
+    s->p_limit_vw_kw = s->p_limit_end_pu * s->p_base;
+  }
+}
+
+}  // namespace
+
+bool has_invcontrols(const model::Circuit& circuit) {
+  for (const InvControl& ic : circuit.invcontrols.items()) {
+    if (ic.enabled && !ic.ders.empty()) return true;
+  }
+  return false;
+}
+
+int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
+  model::Circuit& c = pf->circuit();
+  InvControl& ic = c.invcontrols.items()[k];
+  if (!ic.enabled) return 0;
+  int pushes = 0;
+  for (InvControlState& s : ic.ders) {
+    PVSystem& pv = c.pvsystems.items()[s.pv];
+    const int injection = pf->pv_injection(s.pv);
+    if (injection < 0) continue;  // disabled since
+    read_pvsystem(c, pv, &s);
+    const double v = monitored_voltage(*pf, ic, pv, injection);
+    if (iteration == 1) s.v_prior_pu = s.v_present_pu;
+    s.kw_out_desired = s.kw;
+    const double avg = window_average(s);
+    if (ic.curve_x_ref == InvControl::CurveXRef::kAvg && avg != 0.0) {
+      s.v_present_pu = v / avg;
+    } else if (ic.curve_x_ref == InvControl::CurveXRef::kRavg && avg != 0.0) {
+      s.v_present_pu = avg / s.vbase_v;
+    } else {
+      s.v_present_pu = v / s.vbase_v;
+    }
+    const bool first = iteration == 1;
+    const bool v_moved = std::fabs(s.v_present_pu - s.v_prior_pu) > ic.voltage_change_tolerance;
+    if (ic.vv_vw) {
+      if (!s.inverter_on && s.var_follow_inverter) continue;
+      curve(c, ic, ic.voltwatt_curve, "voltwatt_curve");
+      curve(c, ic, ic.vvc_curve, "vvc_curve1");
+      pv.vw_mode = true;
+      if (v_moved ||
+          std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance || first) {
+        s.pending = true;
+        ++pushes;
+      }
+      if (v_moved ||
+          std::fabs(std::fabs(s.q_output_pu) - std::fabs(s.q_desire_end_pu)) >
+              ic.var_change_tolerance ||
+          first) {
+        s.pending = true;
+        ++pushes;
+      }
+    } else if (ic.mode == InvControl::Mode::kVoltWatt) {
+      if (!s.inverter_on) continue;
+      curve(c, ic, ic.voltwatt_curve, "voltwatt_curve");
+      pv.vw_mode = true;
+      if (v_moved ||
+          std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance || first) {
+        s.pending = true;
+        ++pushes;
+      }
+    } else if (ic.mode == InvControl::Mode::kVoltVar) {
+      if (!s.inverter_on && s.var_follow_inverter) continue;
+      curve(c, ic, ic.vvc_curve, "vvc_curve1");
+      if (v_moved ||
+          std::fabs(std::fabs(s.q_output_pu) - std::fabs(s.q_desire_end_pu)) >
+              ic.var_change_tolerance ||
+          first) {
+        s.pending = true;
+        ++pushes;
+      }
+    }
+  }
+  return pushes;
+}
+
+void act_invcontrol(PowerFlow* pf, size_t k, int iteration, std::vector<std::string>* actions) {
+  model::Circuit& c = pf->circuit();
+  InvControl& ic = c.invcontrols.items()[k];
+  for (InvControlState& s : ic.ders) {
+    q_headroom(ic, &s);
+    p_base(ic, &s);
+    if (!s.pending) continue;
+    s.pending = false;
+    PVSystem& pv = c.pvsystems.items()[s.pv];
+    const int injection = pf->pv_injection(s.pv);
+    if (injection < 0) continue;
+    const bool vv = volt_var(ic), vw = volt_watt(ic);
+    if (vv) {
+      s.q_desire_vv_pu = model::curve_y_at(curve(c, ic, ic.vvc_curve, "vvc_curve1"), s.v_present_pu);
+      q_limits(ic, &s, s.q_desire_vv_pu);
+      s.q_desire_end_pu = std::min(std::fabs(s.q_desire_vv_pu), std::fabs(s.q_desire_limited_pu)) *
+                          sign(s.q_desire_vv_pu);
+    }
+    if (vw) {
+      s.p_limit_vw_pu =
+          model::curve_y_at(curve(c, ic, ic.voltwatt_curve, "voltwatt_curve"), s.v_present_pu);
+      p_limits(&s, s.p_limit_vw_pu);
+      s.p_limit_end_pu =
+          std::min(std::fabs(s.p_limit_limited_pu), std::fabs(s.p_limit_vw_pu)) *
+          sign(s.p_limit_vw_pu);
+      volt_watt_kw(ic, &s, iteration);
+    }
+    if (vv) volt_var_kvar(ic, &s);
+    // The PVSystem's requests, then its output at them (SetNominalDEROutput).
+    pv.vw_mode = vw;
+    if (vv) {
+      pv.kvar_given = true;  // varMode KVAR
+      pv.kvar = s.q_desired_kvar;
+    }
+    if (vw) pv.kw_requested = s.p_limit_vw_kw;
+    const model::PvOutput out = model::pv_solve_output(pv, c, conditions(pv, c));
+    pv.inverter_on = out.inverter_on;
+    pf->set_injection_power(injection, -out.p_kw, -out.q_kvar);
+    s.v_prior_pu = s.v_present_pu;
+    std::string line = label(ic) + ": PVSystem." + pv.name;
+    if (vv) {
+      s.q_output_pu = s.q_desired_kvar >= 0.0 ? out.q_kvar / s.q_headroom
+                                              : out.q_kvar / s.q_headroom_neg;
+      s.q_old_kvar = out.q_kvar;
+      line += " kvar " + number_text(out.q_kvar);
+    }
+    if (vw) {
+      s.p_old_vw_pu = s.p_limit_vw_kw / s.p_base;
+      line += " kW " + number_text(out.p_kw) + " (limit " + number_text(s.p_limit_vw_kw) + ")";
+    }
+    if (actions != nullptr) actions->push_back(line);
+  }
+}
+
+void end_invcontrol_step(PowerFlow* pf, double step_s) {
+  model::Circuit& c = pf->circuit();
+  for (InvControl& ic : c.invcontrols.items()) {
+    if (!ic.enabled) continue;
+    for (InvControlState& s : ic.ders) {
+      PVSystem& pv = c.pvsystems.items()[s.pv];
+      pv.vw_mode = false;
+      s.flag_vw_operates = false;
+      s.delta_p_factor = 0.5;
+      const int injection = pf->pv_injection(s.pv);
+      if (injection < 0) continue;
+      window_add(&s, monitored_voltage(*pf, ic, pv, injection), step_s, ic.avg_window_s);
+    }
+  }
+}
+
+}  // namespace gridrl::powerflow
