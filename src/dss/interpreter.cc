@@ -29,16 +29,16 @@ struct ClassName {
 };
 
 const ClassName kClasses[] = {
-    {"vsource", ElementClass::kVsource},         {"line", ElementClass::kLine},
-    {"transformer", ElementClass::kTransformer}, {"capacitor", ElementClass::kCapacitor},
-    {"reactor", ElementClass::kReactor},         {"load", ElementClass::kLoad},
-    {"pvsystem", ElementClass::kPVSystem},       {"regcontrol", ElementClass::kRegControl},
-    {"capcontrol", ElementClass::kCapControl},   {"invcontrol", ElementClass::kInvControl},
-    {"linecode", ElementClass::kLineCode},
-    {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
-    {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
-    {"monitor", ElementClass::kMonitor},         {"xycurve", ElementClass::kXYCurve},
-    {"tshape", ElementClass::kTShape},           {"energymeter", ElementClass::kEnergyMeter},
+    {"vsource", ElementClass::kVsource},           {"line", ElementClass::kLine},
+    {"transformer", ElementClass::kTransformer},   {"capacitor", ElementClass::kCapacitor},
+    {"reactor", ElementClass::kReactor},           {"load", ElementClass::kLoad},
+    {"pvsystem", ElementClass::kPVSystem},         {"regcontrol", ElementClass::kRegControl},
+    {"capcontrol", ElementClass::kCapControl},     {"invcontrol", ElementClass::kInvControl},
+    {"linecode", ElementClass::kLineCode},         {"xfmrcode", ElementClass::kXfmrCode},
+    {"loadshape", ElementClass::kLoadShape},       {"wiredata", ElementClass::kWireData},
+    {"linegeometry", ElementClass::kLineGeometry}, {"monitor", ElementClass::kMonitor},
+    {"xycurve", ElementClass::kXYCurve},           {"tshape", ElementClass::kTShape},
+    {"energymeter", ElementClass::kEnergyMeter},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
@@ -49,14 +49,14 @@ const char* const kPassiveClasses[] = {
 
 // Classes that change the power flow and that gridrl does not model (yet).
 const char* const kUnsupportedClasses[] = {
-    "generator",        "storage",        "storagecontroller",
-    "isource",          "expcontrol",
-    "linespacing",      "cndata",         "tsdata",
-    "indmach012",       "upfc",           "upfccontrol",
-    "gicline",          "gictransformer", "vccs",
-    "windgen",          "gendispatcher",  "esppvcontrol",
-    "vsconverter",      "fault",          "autotrans",
-    "genericpccontrol", "dynamicexp",
+    "generator",      "storage",      "storagecontroller",
+    "isource",        "expcontrol",   "linespacing",
+    "cndata",         "tsdata",       "indmach012",
+    "upfc",           "upfccontrol",  "gicline",
+    "gictransformer", "vccs",         "windgen",
+    "gendispatcher",  "esppvcontrol", "vsconverter",
+    "fault",          "autotrans",    "genericpccontrol",
+    "dynamicexp",
 };
 
 enum class Verb {
@@ -846,6 +846,9 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     // PVSystems finish each edit with OpenDSS's evaluation of their output, which moves the
     // inverter's cut-in/cut-out state.
     if constexpr (std::is_same_v<model::PVSystem, T>) model::end_pvsystem_edit(obj, circuit_);
+    // An XYCurve's lookups start from its first point again (OpenDSS resets LastValueAccessed
+    // when the points are given).
+    if constexpr (std::is_same_v<model::XYCurve, T>) obj.last_accessed = 0;
     // InvControls resolve the PVSystems they control.
     if constexpr (std::is_same_v<model::InvControl, T>) end_invcontrol_edit(obj, circuit_, where);
   });

@@ -92,7 +92,8 @@ Property<InvControl> unused_curve_ref(const char* name) {
 // A number of a function gridrl does not run (DRC, AVR, the rate-of-change filters): checked
 // to be a number, no effect while that function is off.
 Property<InvControl> unused_number(const char* name) {
-  return {name, [name](InvControl&, const Param& p, PropContext& c) { to_double(p, name, c.where); }};
+  return {name,
+          [name](InvControl&, const Param& p, PropContext& c) { to_double(p, name, c.where); }};
 }
 
 // avgwindowlen: whole seconds, or a whole number ending in h, m or s (IntervalUnits).
@@ -120,7 +121,8 @@ int interval_seconds(const Param& p, const char* name, const PropContext& c) {
 }
 
 Property<InvControl> unused_interval(const char* name) {
-  return {name, [name](InvControl&, const Param& p, PropContext& c) { interval_seconds(p, name, c); }};
+  return {name,
+          [name](InvControl&, const Param& p, PropContext& c) { interval_seconds(p, name, c); }};
 }
 
 // DERList entries: "PVSystem.name" (PVSystemList: bare names, which it takes as PVSystems).
@@ -137,9 +139,8 @@ void set_der_list(InvControl& o, const Param& p, PropContext& c, bool bare_names
       name = w;
     }
     if (cls.empty()) {
-      throw Error(c.where, c.element + " DERList: '" + word +
-                               "' needs its class (PVSystem." + word +
-                               "): OpenDSS skips an entry without one and controls nothing");
+      throw Error(c.where, c.element + " DERList: '" + word + "' needs its class (PVSystem." +
+                               word + "): OpenDSS skips an entry without one and controls nothing");
     }
     if (cls == "storage") {
       throw Error(c.where, c.element + " DERList: '" + word +
@@ -161,7 +162,8 @@ void set_der_list(InvControl& o, const Param& p, PropContext& c, bool bare_names
 // of any other mode lose it.
 void drop_pf_priority(const InvControl& ic, model::Circuit& circuit) {
   if (ic.mode == InvControl::Mode::kVoltWatt && !ic.vv_vw) return;
-  for (const model::InvControlState& s : ic.ders) circuit.pvsystems.items()[s.pv].pf_priority = false;
+  for (const model::InvControlState& s : ic.ders)
+    circuit.pvsystems.items()[s.pv].pf_priority = false;
 }
 
 }  // namespace
@@ -297,7 +299,8 @@ const PropertyTable<InvControl>& invcontrol_properties() {
          int k = enum_index(p.value, names);
          if (k < 0) {
            double v = -1;
-           if (parse_double_strict(trim(p.value), &v) && (v == 0 || v == 1)) k = static_cast<int>(v);
+           if (parse_double_strict(trim(p.value), &v) && (v == 0 || v == 1))
+             k = static_cast<int>(v);
          }
          if (k < 0) unknown_value(c, "ControlModel", p, names);
          if (k != 0) unsupported_value(c, "ControlModel", p, "Linear (0)");

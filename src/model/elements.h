@@ -262,7 +262,7 @@ struct RegControl : ElementCommon {
 // What an InvControl keeps per controlled PVSystem between control iterations and time steps
 // (dss_capi's TInvVars, the fields volt-var and volt-watt use), with OpenDSS's initial values.
 struct InvControlState {
-  size_t pv = 0;  // index into Circuit::pvsystems
+  size_t pv = 0;                            // index into Circuit::pvsystems
   double v_prior_pu = 0, v_present_pu = 0;  // FAvgpVpuPrior, FPresentVpu
   double q_old_kvar = -1;                   // QOldVV
   double q_desired_kvar = 0;                // QDesiredVV
@@ -294,7 +294,7 @@ struct InvControl : ElementCommon {
   // enabled when the InvControl is defined.
   std::vector<std::string> der_list;
   enum class Mode { kNone, kVoltVar, kVoltWatt } mode = Mode::kNone;
-  bool vv_vw = false;  // CombiMode=VV_VW (Mode= clears it)
+  bool vv_vw = false;                     // CombiMode=VV_VW (Mode= clears it)
   std::string vvc_curve, voltwatt_curve;  // XYCurve names
   enum class CurveXRef { kRated, kAvg, kRavg } curve_x_ref = CurveXRef::kRated;
   int avg_window_s = 1;                             // avgwindowlen, whole seconds
@@ -374,6 +374,9 @@ struct XYCurve : ElementCommon {
   int npts = 0;  // 0: not given
   std::vector<double> x, y;
   std::string source;  // the csvfile the points were read from; empty for inline values
+  // OpenDSS's LastValueAccessed (0-based): the point the next curve_y_resuming starts from;
+  // back to the first point whenever the curve's points are given.
+  size_t last_accessed = 0;
 };
 
 // The number of points a lookup uses: npts when given, else the number of x values.
@@ -386,6 +389,11 @@ void check_curve(const XYCurve& curve);
 // through them; beyond the first or last point the line through the first or last two
 // (extrapolated); within 1e-5 of a point (after the first) that point's y.
 double curve_y_at(const XYCurve& curve, double x);
+// y at `x` exactly as TXYcurveObj.GetYValue with its memory (what InvControls read their
+// curves with): the search resumes after the point the last lookup ended at unless x is below
+// that point, so a point just below x is not snapped to (the line through it and the next is
+// taken); curve.last_accessed moves to where this lookup ends.
+double curve_y_resuming(XYCurve& curve, double x);
 
 // A TShape (dss_capi's TempShape.pas): temperatures in time, C.
 struct TShape : ElementCommon {

@@ -233,6 +233,30 @@ double curve_y_at(const XYCurve& curve, double x) {
   return interpolate_points(xs, ys, n - 1, n - 2, x);
 }
 
+double curve_y_resuming(XYCurve& curve, double x) {
+  const size_t n = curve_points(curve);
+  if (n == 0) return 0.0;
+  if (n == 1) return curve.y[0];
+  const std::vector<double>& xs = curve.x;
+  const std::vector<double>& ys = curve.y;
+  size_t& last = curve.last_accessed;
+  if (last >= n || xs[last] > x) last = 0;
+  if (last == 0 && xs[0] > x) return interpolate_points(xs, ys, 0, 1, x);
+  for (size_t i = last + 1; i < n; ++i) {
+    // 0.00001 is an 80-bit constant in dss_capi's Free Pascal build.
+    if (std::fabs(xs[i] - x) < 0.00001L) {
+      last = i;
+      return ys[i];
+    }
+    if (xs[i] > x) {
+      last = i - 1;
+      return interpolate_points(xs, ys, i, last, x);
+    }
+  }
+  last = n - 2;
+  return interpolate_points(xs, ys, n - 1, last, x);
+}
+
 size_t tshape_points(const TShape& shape) {
   return shape.npts > 0 ? static_cast<size_t>(shape.npts) : shape.temp.size();
 }

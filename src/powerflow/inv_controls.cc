@@ -20,24 +20,20 @@ double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
 
 std::string label(const InvControl& ic) { return "InvControl." + ic.name; }
 
-bool volt_var(const InvControl& ic) {
-  return ic.vv_vw || ic.mode == InvControl::Mode::kVoltVar;
-}
-bool volt_watt(const InvControl& ic) {
-  return ic.vv_vw || ic.mode == InvControl::Mode::kVoltWatt;
-}
+bool volt_var(const InvControl& ic) { return ic.vv_vw || ic.mode == InvControl::Mode::kVoltVar; }
+bool volt_watt(const InvControl& ic) { return ic.vv_vw || ic.mode == InvControl::Mode::kVoltWatt; }
 
-const model::XYCurve& curve(const model::Circuit& c, const InvControl& ic,
-                            const std::string& name, const char* prop) {
-  const model::XYCurve* xy = name.empty() ? nullptr : c.xycurves.find(name);
+model::XYCurve& curve(model::Circuit& c, const InvControl& ic, const std::string& name,
+                      const char* prop) {
+  model::XYCurve* xy = name.empty() ? nullptr : c.xycurves.find(name);
   if (xy == nullptr) {
-    throw Error(ic.defined_at, label(ic) + ": " +
-                                   (ic.vv_vw ? std::string("CombiMode=VV_VW")
-                                             : std::string("Mode=") +
-                                                   (ic.mode == InvControl::Mode::kVoltVar
-                                                        ? "VOLTVAR"
-                                                        : "VOLTWATT")) +
-                                   " needs " + prop + " (an XYCurve)");
+    throw Error(
+        ic.defined_at,
+        label(ic) + ": " +
+            (ic.vv_vw ? std::string("CombiMode=VV_VW")
+                      : std::string("Mode=") +
+                            (ic.mode == InvControl::Mode::kVoltVar ? "VOLTVAR" : "VOLTWATT")) +
+            " needs " + prop + " (an XYCurve)");
   }
   model::check_curve(*xy);
   return *xy;
@@ -196,35 +192,43 @@ void p_limits(InvControlState* s, double p) {
 }
 
 // Change_deltaQ_factor and Change_deltaP_factor (which share the previous voltage change).
+// Free Pascal gives real constants such as 0.1 or 0.8 the 80-bit Extended type on x86-64
+// Linux, where dss_capi is built: the comparisons and steps below are made in that precision
+// (a factor of 0.2 held as a double is above the constant 0.2, so it steps down to 0.1), and
+// only the stored factor is rounded to double. long double is that type here.
+using Ext = long double;
+
 void adapt_delta_q(InvControlState* s) {
-  const double dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  const Ext dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  const Ext old = s->delta_v_old;
   double& f = s->delta_q_factor;
   if (s->delta_v_old >= 0.0) {
-    if (std::fabs(dv) > 0.8 * s->delta_v_old && f > 0.2) {
-      f -= 0.1;
-    } else if (std::fabs(dv) > 0.6 * s->delta_v_old && f > 0.2) {
-      f -= 0.05;
-    } else if (std::fabs(dv) < 0.2 * s->delta_v_old && f < 0.9) {
-      f += 0.1;
-    } else if (std::fabs(dv) < 0.4 * s->delta_v_old && f < 0.9) {
-      f += 0.05;
+    if (dv > 0.8L * old && f > 0.2L) {
+      f = static_cast<double>(f - 0.1L);
+    } else if (dv > 0.6L * old && f > 0.2L) {
+      f = static_cast<double>(f - 0.05L);
+    } else if (dv < 0.2L * old && f < 0.9L) {
+      f = static_cast<double>(f + 0.1L);
+    } else if (dv < 0.4L * old && f < 0.9L) {
+      f = static_cast<double>(f + 0.05L);
     }
   }
   s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
 }
 
 void adapt_delta_p(InvControlState* s) {
-  const double dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  const Ext dv = std::fabs(s->v_present_pu - s->v_prior_pu);
+  const Ext old = s->delta_v_old;
   double& f = s->delta_p_factor;
   if (s->delta_v_old >= 0.0) {
-    if (std::fabs(dv) > 0.9 * s->delta_v_old && f > 0.2) {
-      f -= 0.1;
-    } else if (std::fabs(dv) > 0.8 * s->delta_v_old && f > 0.1) {
-      f -= 0.05;
-    } else if (std::fabs(dv) < 0.2 * s->delta_v_old && f < 0.9) {
-      f += 0.05;
-    } else if (std::fabs(dv) < 0.1 * s->delta_v_old && f < 0.9) {
-      f += 0.1;
+    if (dv > 0.9L * old && f > 0.2L) {
+      f = static_cast<double>(f - 0.1L);
+    } else if (dv > 0.8L * old && f > 0.1L) {
+      f = static_cast<double>(f - 0.05L);
+    } else if (dv < 0.2L * old && f < 0.9L) {
+      f = static_cast<double>(f + 0.05L);
+    } else if (dv < 0.1L * old && f < 0.9L) {
+      f = static_cast<double>(f + 0.1L);
     }
   }
   s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
@@ -299,8 +303,8 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
       curve(c, ic, ic.voltwatt_curve, "voltwatt_curve");
       curve(c, ic, ic.vvc_curve, "vvc_curve1");
       pv.vw_mode = true;
-      if (v_moved ||
-          std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance || first) {
+      if (v_moved || std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance ||
+          first) {
         s.pending = true;
         ++pushes;
       }
@@ -315,8 +319,8 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
       if (!s.inverter_on) continue;
       curve(c, ic, ic.voltwatt_curve, "voltwatt_curve");
       pv.vw_mode = true;
-      if (v_moved ||
-          std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance || first) {
+      if (v_moved || std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance ||
+          first) {
         s.pending = true;
         ++pushes;
       }
@@ -348,18 +352,18 @@ void act_invcontrol(PowerFlow* pf, size_t k, int iteration, std::vector<std::str
     if (injection < 0) continue;
     const bool vv = volt_var(ic), vw = volt_watt(ic);
     if (vv) {
-      s.q_desire_vv_pu = model::curve_y_at(curve(c, ic, ic.vvc_curve, "vvc_curve1"), s.v_present_pu);
+      s.q_desire_vv_pu =
+          model::curve_y_resuming(curve(c, ic, ic.vvc_curve, "vvc_curve1"), s.v_present_pu);
       q_limits(ic, &s, s.q_desire_vv_pu);
       s.q_desire_end_pu = std::min(std::fabs(s.q_desire_vv_pu), std::fabs(s.q_desire_limited_pu)) *
                           sign(s.q_desire_vv_pu);
     }
     if (vw) {
-      s.p_limit_vw_pu =
-          model::curve_y_at(curve(c, ic, ic.voltwatt_curve, "voltwatt_curve"), s.v_present_pu);
+      s.p_limit_vw_pu = model::curve_y_resuming(curve(c, ic, ic.voltwatt_curve, "voltwatt_curve"),
+                                                s.v_present_pu);
       p_limits(&s, s.p_limit_vw_pu);
-      s.p_limit_end_pu =
-          std::min(std::fabs(s.p_limit_limited_pu), std::fabs(s.p_limit_vw_pu)) *
-          sign(s.p_limit_vw_pu);
+      s.p_limit_end_pu = std::min(std::fabs(s.p_limit_limited_pu), std::fabs(s.p_limit_vw_pu)) *
+                         sign(s.p_limit_vw_pu);
       volt_watt_kw(ic, &s, iteration);
     }
     if (vv) volt_var_kvar(ic, &s);
@@ -376,8 +380,8 @@ void act_invcontrol(PowerFlow* pf, size_t k, int iteration, std::vector<std::str
     s.v_prior_pu = s.v_present_pu;
     std::string line = label(ic) + ": PVSystem." + pv.name;
     if (vv) {
-      s.q_output_pu = s.q_desired_kvar >= 0.0 ? out.q_kvar / s.q_headroom
-                                              : out.q_kvar / s.q_headroom_neg;
+      s.q_output_pu =
+          s.q_desired_kvar >= 0.0 ? out.q_kvar / s.q_headroom : out.q_kvar / s.q_headroom_neg;
       s.q_old_kvar = out.q_kvar;
       line += " kvar " + number_text(out.q_kvar);
     }
