@@ -325,6 +325,7 @@ TEST(InvControlOpenDSS, Ieee13WithPvSystemsUnderOneInvControlMatchesOpenDSSAtEve
     const Comparison c = expect_matches_opendss({feeder, run, 24});
     if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
     EXPECT_EQ(c.tap_mismatches, 0) << mode;
+    std::printf("IEEE 13 with an InvControl, %s: %d taps by OpenDSS\n", mode, c.tap_changes);
   }
 }
 
