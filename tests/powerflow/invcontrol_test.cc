@@ -154,6 +154,29 @@ TEST(InvControl, VvVwDoesBothAndFixedFactorsAndVarmaxChangeTheSteps) {
   EXPECT_LT(b.q_kvar, a.q_kvar - 50);  // more absorption against 2200 kvar than 917
 }
 
+TEST(InvControl, CurvesAreReadWithOpenDSSsMemoryOfTheLastPoint) {
+  auto s = run_case("invcontrol_circuit.dss", {});
+  model::XYCurve& vv = *s->circuit().xycurves.find("vv");
+  EXPECT_EQ(vv.last_accessed, 0u);
+  // Between 1.01 and 1.05: the search ends at 1.01's point (index 3).
+  EXPECT_DOUBLE_EQ(model::curve_y_resuming(vv, 1.03), -0.5);
+  EXPECT_EQ(vv.last_accessed, 3u);
+  // Just above 1.01: resuming after it, the point is not taken as is (the stateless lookup
+  // takes it: within 1e-5).
+  EXPECT_DOUBLE_EQ(model::curve_y_at(vv, 1.010001), 0.0);
+  EXPECT_NEAR(model::curve_y_resuming(vv, 1.010001), -0.000025, 1e-12);
+  // Below that point the search starts over, and then the point is taken as is.
+  EXPECT_DOUBLE_EQ(model::curve_y_resuming(vv, 0.97), 0.5);
+  EXPECT_EQ(vv.last_accessed, 1u);
+  EXPECT_DOUBLE_EQ(model::curve_y_resuming(vv, 1.010001), 0.0);
+  EXPECT_EQ(vv.last_accessed, 3u);
+  // Beyond the last point: the line through the last two; an edit starts over.
+  EXPECT_DOUBLE_EQ(model::curve_y_resuming(vv, 1.6), -1.0);
+  EXPECT_EQ(vv.last_accessed, 4u);
+  s->interpreter().run_command("XYCurve.vv.npts=6", SourceLocation{"x.dss", 1});
+  EXPECT_EQ(s->circuit().xycurves.find("vv")->last_accessed, 0u);
+}
+
 void expect_error(const std::string& error, const std::string& where, const std::string& what) {
   EXPECT_NE(error.find(where), std::string::npos) << error;
   EXPECT_NE(error.find(what), std::string::npos) << error;
@@ -284,12 +307,35 @@ TEST(InvControlOpenDSS, ReferencesFactorsAndAxesMatchOpenDSS) {
 
 TEST(InvControlOpenDSS, RollingAverageReferencesMatchOpenDSSAtEveryStep) {
   for (const char* ref : {"avg", "ravg"}) {
-    const Comparison c = expect_matches_opendss(
-        {"invcontrol_voltvar.dss",
-         {kTight, std::string("InvControl.vv.voltage_curvex_ref=") + ref,
-          "InvControl.vv.avgwindowlen=3h", "Set mode=daily stepsize=1h controlmode=static"},
-         24});
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    for (const char* mode : {"static", "time"}) {
+      const Comparison c =
+          expect_matches_opendss({"invcontrol_voltvar.dss",
+                                  {kTight, std::string("InvControl.vv.voltage_curvex_ref=") + ref,
+                                   "InvControl.vv.avgwindowlen=3h",
+                                   std::string("Set mode=daily stepsize=1h controlmode=") + mode},
+                                  24});
+      if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    }
+  }
+}
+
+TEST(InvControlOpenDSS, TwoInvControlsAndVarFollowInverterMatchOpenDSSAtEveryStep) {
+  // One InvControl per PVSystem, each its own mode; then volt-var skipping the PVSystems
+  // at night (varFollowInverter=yes), with a fixed deltaQ_factor.
+  const std::vector<std::vector<std::string>> runs = {
+      {"New InvControl.a DERList=[PVSystem.pv3] mode=voltvar vvc_curve1=vv",
+       "New InvControl.b PVSystemList=[pv1] mode=voltwatt voltwatt_curve=vw"},
+      {"New InvControl.a mode=voltvar vvc_curve1=vv deltaQ_factor=0.4",
+       "BatchEdit PVSystem..* varFollowInverter=yes"},
+  };
+  for (const auto& r : runs) {
+    for (const char* mode : {"static", "time"}) {
+      std::vector<std::string> cmds = {kTight};
+      cmds.insert(cmds.end(), r.begin(), r.end());
+      cmds.push_back(std::string("Set mode=daily stepsize=1h controlmode=") + mode);
+      const Comparison c = expect_matches_opendss({"invcontrol_circuit.dss", cmds, 24});
+      if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    }
   }
 }
 
