@@ -195,6 +195,7 @@ T copy_like(const T& self, const T& other) {
     copy.inverter_on = self.inverter_on;
     copy.vw_mode = self.vw_mode;
     copy.kw_requested = self.kw_requested;
+    copy.kvar_out = self.kvar_out;
   }
   // An InvControl's controlled elements and their state are its own (made at its edit's end).
   if constexpr (std::is_same_v<T, model::InvControl>) {

@@ -160,16 +160,6 @@ Property<T> refused_when_yes(const char* name, const char* why) {
           }};
 }
 
-// A percentage gridrl does not model: 0 (OpenDSS's default, the feature off) is accepted.
-template <class T>
-Property<T> refused_unless_zero(const char* name) {
-  return {name, [name](T&, const Param& p, PropContext& c) {
-            if (to_double(p, name, c.where) != 0) {
-              throw Error(c.where, c.element + ": " + name + " is not supported (only 0, off)");
-            }
-          }};
-}
-
 }  // namespace
 
 const PropertyTable<Vsource>& vsource_properties() {
@@ -507,8 +497,8 @@ const PropertyTable<PVSystem>& pvsystem_properties() {
        }},
       bool_prop<PVSystem>("wattpriority", &PVSystem::watt_priority),
       bool_prop<PVSystem>("pfpriority", &PVSystem::pf_priority),
-      refused_unless_zero<PVSystem>("%pminnovars"),
-      refused_unless_zero<PVSystem>("%pminkvarmax"),
+      real_prop<PVSystem>("%pminnovars", &PVSystem::pct_pmin_no_vars),
+      real_prop<PVSystem>("%pminkvarmax", &PVSystem::pct_pmin_kvar_max),
       {"kvarmax",
        [](PVSystem& o, const Param& p, PropContext& c) {
          o.kvar_max = std::fabs(to_double(p, "kvarmax", c.where));

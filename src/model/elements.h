@@ -226,6 +226,9 @@ struct PVSystem : ShuntDevice {
   bool kvar_max_given = false, kvar_max_abs_given = false;
   bool var_follow_inverter = false;  // no kvar while the inverter is off
   bool watt_priority = false, pf_priority = false;
+  // %PminNoVars: no kvar below this kW (percent of Pmpp); %PminkvarMax: below this kW the kvar
+  // limits ramp down in proportion to kW. 0 (the default): off.
+  double pct_pmin_no_vars = 0, pct_pmin_kvar_max = 0;
   double vminpu = 0.9, vmaxpu = 1.1;
   int model = 1;
   // Irradiance shapes (LoadShape names): daily; yearly and duty fall back to daily when empty.
@@ -242,6 +245,9 @@ struct PVSystem : ShuntDevice {
   // sets vw_mode when it samples and clears it at the end of each time step.
   bool vw_mode = false;
   double kw_requested = 0;
+  // OpenDSS's kvar_out after the last evaluation: in kvar mode below %PminkvarMax and under
+  // both %PminNoVars and the cut-out's AC power, OpenDSS leaves kvar_out as it was.
+  double kvar_out = 0;
 };
 
 struct RegControl : ElementCommon {
@@ -278,6 +284,7 @@ struct InvControlState {
   bool pending = false;
   // The PVSystem as the last sample read it (UpdateDERParameters).
   double kw = 0, kvar = 0, kva = 0, kvar_limit = 0, kvar_limit_neg = 0;
+  double current_kvar_limit = 0, current_kvar_limit_neg = 0;  // in force (PvOutput's)
   double pmpp = 0, pu_pmpp = 0, panel_kw = 0, eff_factor = 1, vbase_v = 0;
   bool inverter_on = true, var_follow_inverter = false, watt_priority = false;
   // The rolling average of the monitored voltage (volts) over the time steps (TRollAvgWindow:

@@ -1,5 +1,6 @@
 #include "model/pv_output.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -81,15 +82,43 @@ double inverter_kw(const PVSystem& pv, const Circuit& c, double panel) {
   return pac > limit_kw ? limit_kw : pac;
 }
 
+// The straight-line limits below %PminkvarMax (-1: off), as ComputeInverterPower reads them.
+struct PminLimits {
+  double no_vars = -1, kvar_ramp = -1;  // kW
+  double cutout_ac_kw = 0;              // the cut-out's AC power (after the EffCurve)
+};
+
+// The kvar limit of the ramp at kW `kw` for a kvar of sign `s` (0 when s is 0), setting the
+// limit in force of that sign.
+double ramp_limit(const PVSystem& pv, const PminLimits& m, double kw, double s, PvOutput* out) {
+  double q = 0.0;
+  if (s > 0.0) {
+    q = pv.kvar_max / m.kvar_ramp * std::fabs(kw);
+    out->kvar_limit = q;
+  } else if (s < 0.0) {
+    q = pv.kvar_max_abs / m.kvar_ramp * std::fabs(kw);
+    out->kvar_limit_neg = q;
+  }
+  return q;
+}
+
 // ComputeInverterPower's pf rule (varMode PF). A kvar beyond either limit becomes the limit of
 // its own sign, as OpenDSS writes the test: a positive kvar that exceeds only kvarMaxAbs is
-// set to kvarMax. PFpriority then sets kW from that kvar at the pf.
-void pf_kvar(const PVSystem& pv, double* kw, double* kvar) {
+// set to kvarMax. PFpriority then sets kW from that kvar at the pf. Below %PminkvarMax the
+// ramp limits it instead (no PFpriority).
+void pf_kvar(const PVSystem& pv, const PminLimits& m, double* kw, double* kvar, PvOutput* out) {
   if (pv.pf == 1.0) {
     *kvar = 0.0;
     return;
   }
   *kvar = *kw * std::sqrt(1.0 / (pv.pf * pv.pf) - 1.0) * sign(pv.pf);
+  if (std::fabs(*kw) < m.kvar_ramp) {
+    if (std::fabs(*kw) >= std::max(m.no_vars, m.cutout_ac_kw)) {
+      const double q = ramp_limit(pv, m, *kw, *kvar, out);
+      if (std::fabs(*kvar) > q) *kvar = q * sign(*kw) * sign(pv.pf);
+    }
+    return;
+  }
   if (std::fabs(*kvar) > pv.kvar_max || std::fabs(*kvar) > pv.kvar_max_abs) {
     *kvar = (*kvar > 0.0 ? pv.kvar_max : pv.kvar_max_abs) * sign(*kw) * sign(pv.pf);
     if (pv.pf_priority) *kw = *kvar * std::sqrt(1.0 / (1.0 - pv.pf * pv.pf) - 1.0) * sign(pv.pf);
@@ -98,9 +127,20 @@ void pf_kvar(const PVSystem& pv, double* kw, double* kvar) {
 
 // ComputeInverterPower's kvar rule (varMode KVAR): the kvar given, limited to kvarMax or
 // kvarMaxAbs; with PFpriority kW is reduced to the pf the given kvar had (temp_pf, also used
-// by the kVA limit).
-void given_kvar(const PVSystem& pv, double* kw, double* kvar, double* temp_pf) {
+// by the kVA limit). Below %PminkvarMax the ramp limits it; under both %PminNoVars and the
+// cut-out's AC power OpenDSS leaves the kvar of the last evaluation.
+void given_kvar(const PVSystem& pv, const PminLimits& m, double* kw, double* kvar, double* temp_pf,
+                PvOutput* out) {
   const double req = pv.kvar;
+  if (std::fabs(*kw) < m.kvar_ramp) {
+    if (std::fabs(*kw) >= std::max(m.no_vars, m.cutout_ac_kw)) {
+      const double q = ramp_limit(pv, m, *kw, req, out);
+      *kvar = std::fabs(req) > q ? q * sign(req) : req;
+    } else {
+      *kvar = pv.kvar_out;
+    }
+    return;
+  }
   const bool over = (req > 0.0 && std::fabs(req) >= pv.kvar_max) ||
                     (req < 0.0 && std::fabs(req) >= pv.kvar_max_abs);
   if (!over) {
@@ -169,10 +209,23 @@ PvOutput pv_output(const PVSystem& pv, const Circuit& c, const PvConditions& at)
     }
   }
   double kvar = 0.0, temp_pf = 0.0;
-  if (pv.kvar_given) {
-    given_kvar(pv, &kw, &kvar, &temp_pf);
+  out.kvar_limit = pv.kvar_max;
+  out.kvar_limit_neg = pv.kvar_max_abs;
+  PminLimits m;
+  if (pv.pct_pmin_no_vars > 0) m.no_vars = pv.pct_pmin_no_vars * pv.pmpp / 100.0;
+  if (pv.pct_pmin_kvar_max > 0) m.kvar_ramp = pv.pct_pmin_kvar_max * pv.pmpp / 100.0;
+  m.cutout_ac_kw = cutout_kw(pv);
+  if (const XYCurve* eff = named(c.xycurves, pv.eff_curve, "XYCurve", pv)) {
+    m.cutout_ac_kw *= curve_y_at(*eff, std::fabs(m.cutout_ac_kw) / pv.kva);
+  }
+  if (std::fabs(kw) < m.no_vars) {
+    kvar = 0.0;
+    out.kvar_limit = 0.0;
+    out.kvar_limit_neg = 0.0;
+  } else if (pv.kvar_given) {
+    given_kvar(pv, m, &kw, &kvar, &temp_pf, &out);
   } else {
-    pf_kvar(pv, &kw, &kvar);
+    pf_kvar(pv, m, &kw, &kvar, &out);
   }
   const bool no_vars = !out.inverter_on && pv.var_follow_inverter;
   if (no_vars) kvar = 0.0;
@@ -216,8 +269,9 @@ void check_pv_inputs(const PVSystem& pv, const Circuit& c, SolveMode mode) {
 void end_pvsystem_edit(PVSystem& pv, const Circuit& c) {
   const SolveMode mode = c.settings.mode;
   check_pv_inputs(pv, c, mode);
-  pv.inverter_on =
-      pv_output(pv, c, pv_conditions(pv, c, mode, c.settings.time.hours())).inverter_on;
+  const PvOutput out = pv_output(pv, c, pv_conditions(pv, c, mode, c.settings.time.hours()));
+  pv.inverter_on = out.inverter_on;
+  pv.kvar_out = out.q_kvar;
 }
 
 }  // namespace gridrl::model

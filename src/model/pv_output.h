@@ -10,6 +10,9 @@
 //   kVA limit : when |S| > kVA, kvar is kept and kW reduced (default), kW kept and kvar
 //               reduced (wattPriority), or pf kept (PFpriority)
 //   varFollowInverter: no kvar while the inverter is off.
+//   %PminNoVars: no kvar while kW is below it (x Pmpp / 100); %PminkvarMax: while kW is below
+//               it (and at least %PminNoVars and the cut-out's AC power) the kvar limits are
+//               kvarMax (kvarMaxAbs) x kW / (%PminkvarMax x Pmpp / 100).
 //
 // The shape's value and the temperature depend on the solution mode (pv_conditions): a
 // snapshot takes irradiance and Temperature as given.
@@ -34,8 +37,11 @@ struct PvConditions {
 PvConditions pv_conditions(const PVSystem& pv, const Circuit& circuit, SolveMode mode, double hour);
 
 struct PvOutput {
-  double panel_kw = 0;          // DC power of the panel
-  double eff_factor = 1;        // the EffCurve's efficiency while on (OpenDSS's EffFactor)
+  double panel_kw = 0;    // DC power of the panel
+  double eff_factor = 1;  // the EffCurve's efficiency while on (OpenDSS's EffFactor)
+  // The kvar limits in force (OpenDSS's CurrentkvarLimit and CurrentkvarLimitNeg): kvarMax
+  // and kvarMaxAbs, 0 below %PminNoVars, ramped below %PminkvarMax.
+  double kvar_limit = 0, kvar_limit_neg = 0;
   double p_kw = 0, q_kvar = 0;  // delivered by the inverter (generation positive)
   bool inverter_on = true;      // the inverter's state after this evaluation
 };

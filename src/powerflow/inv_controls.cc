@@ -119,6 +119,8 @@ void read_pvsystem(const model::Circuit& c, const PVSystem& pv, InvControlState*
   s->kva = pv.kva;
   s->kvar_limit = pv.kvar_max;
   s->kvar_limit_neg = pv.kvar_max_abs;
+  s->current_kvar_limit = out.kvar_limit;
+  s->current_kvar_limit_neg = out.kvar_limit_neg;
   s->pmpp = pv.pmpp;
   s->pu_pmpp = pv.pu_pmpp;
   s->eff_factor = out.eff_factor;
@@ -160,8 +162,8 @@ void p_base(const InvControl& ic, InvControlState* s) {
 // Check_Qlimits: the largest per-unit kvar the limits leave for the desired q.
 void q_limits(const InvControl& ic, InvControlState* s, double q) {
   s->q_desire_limited_pu = 1.0;
-  double limit_pu = s->kvar_limit / s->q_headroom;
-  double limit_neg_pu = s->kvar_limit_neg / s->q_headroom_neg;
+  double limit_pu = s->current_kvar_limit / s->q_headroom;
+  double limit_neg_pu = s->current_kvar_limit_neg / s->q_headroom_neg;
   if (limit_pu > s->q_desire_limited_pu) limit_pu = s->q_desire_limited_pu;
   if (limit_neg_pu > s->q_desire_limited_pu) limit_neg_pu = s->q_desire_limited_pu;
   if (q > 0.0 && std::fabs(q) >= std::fabs(limit_pu)) {
@@ -376,6 +378,7 @@ void act_invcontrol(PowerFlow* pf, size_t k, int iteration, std::vector<std::str
     if (vw) pv.kw_requested = s.p_limit_vw_kw;
     const model::PvOutput out = model::pv_solve_output(pv, c, conditions(pv, c));
     pv.inverter_on = out.inverter_on;
+    pv.kvar_out = out.q_kvar;
     pf->set_injection_power(injection, -out.p_kw, -out.q_kvar);
     s.v_prior_pu = s.v_present_pu;
     std::string line = label(ic) + ": PVSystem." + pv.name;

@@ -16,6 +16,7 @@ void apply_pvsystems(PowerFlow* pf, model::SolveMode mode, double hour) {
     const model::PvOutput out =
         model::pv_solve_output(pv, c, model::pv_conditions(pv, c, mode, hour));
     pv.inverter_on = out.inverter_on;
+    pv.kvar_out = out.q_kvar;
     pf->set_injection_power(k, -out.p_kw, -out.q_kvar);
   }
 }

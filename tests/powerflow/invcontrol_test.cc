@@ -339,6 +339,30 @@ TEST(InvControlOpenDSS, TwoInvControlsAndVarFollowInverterMatchOpenDSSAtEverySte
   }
 }
 
+TEST(InvControlOpenDSS, PminNoVarsAndPminkvarMaxMatchOpenDSSAtEveryStep) {
+  // pv3 (Pmpp 2000 kW, cut-out 440 kW): no kvar below 200 kW, the kvar limits ramp below
+  // 1000 kW; pv1 (380 kW) likewise at 19 and 228 kW. First without an InvControl (pf and kvar
+  // modes), then under volt-var in both control modes.
+  const std::vector<std::vector<std::string>> runs = {
+      {"PVSystem.pv3.pf=0.9 %PminNoVars=10 %PminkvarMax=50",
+       "PVSystem.pv1.kvar=-50 %PminNoVars=5 %PminkvarMax=60", "Set controlmode=static"},
+      // %PminkvarMax alone in kvar mode: while off (0 kW, below the cut-out's AC power) the
+      // kvar stays what the last evaluation left (OpenDSS does not assign it there).
+      {"PVSystem.pv1.kvar=-50 %PminkvarMax=60", "PVSystem.pv3.kvar=100 %PminkvarMax=40",
+       "Set controlmode=static"},
+      {"BatchEdit PVSystem..* %PminNoVars=10 %PminkvarMax=50",
+       "New InvControl.vv mode=voltvar vvc_curve1=vv", "Set controlmode=static"},
+      {"BatchEdit PVSystem..* %PminNoVars=10 %PminkvarMax=50",
+       "New InvControl.vv mode=voltvar vvc_curve1=vv", "Set controlmode=time"},
+  };
+  for (const auto& r : runs) {
+    std::vector<std::string> cmds = {kTight, "Set mode=daily stepsize=1h"};
+    cmds.insert(cmds.end(), r.begin(), r.end());
+    const Comparison c = expect_matches_opendss({"invcontrol_circuit.dss", cmds, 24});
+    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+  }
+}
+
 TEST(InvControlOpenDSS, Ieee13WithPvSystemsUnderOneInvControlMatchesOpenDSSAtEveryStep) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
   if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";

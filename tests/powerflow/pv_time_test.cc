@@ -223,7 +223,7 @@ TEST(PvTimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   expect_error(ts::dss_case_error(f, {"New XYCurve.c points=[0 1 2]"}), "x.dss:100", "x y pairs");
   expect_error(ts::dss_case_error(f, {std::string(kPv) + "balanced=yes"}), "x.dss:100",
                "not supported");
-  expect_error(ts::dss_case_error(f, {std::string(kPv) + "%PminNoVars=10"}), "x.dss:100",
+  expect_error(ts::dss_case_error(f, {std::string(kPv) + "limitcurrent=yes"}), "x.dss:100",
                "not supported");
   // %cutin below %cutout with the panel between them: OpenDSS's state flips at every
   // evaluation. The edit is taken (one evaluation, as OpenDSS's); the solve is refused.
