@@ -267,7 +267,7 @@ const char* const kModes[] = {"invcontrol_voltvar.dss", "invcontrol_voltwatt.dss
 TEST(InvControlOpenDSS, SnapshotsMatchOpenDSS) {
   for (const char* f : kModes) {
     const Comparison c = expect_matches_opendss({f, {kTight}, 1}, true);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
 }
 
@@ -276,7 +276,7 @@ TEST(InvControlOpenDSS, DailyStaticAndTimeMatchOpenDSSAtEveryStep) {
     for (const char* mode : {"static", "time"}) {
       const Comparison c = expect_matches_opendss(
           {f, {kTight, std::string("Set mode=daily stepsize=1h controlmode=") + mode}, 24});
-      if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+      if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     }
   }
 }
@@ -292,7 +292,7 @@ TEST(InvControlOpenDSS, ReferencesFactorsAndAxesMatchOpenDSS) {
     std::vector<std::string> cmds = {kTight};
     cmds.insert(cmds.end(), e.begin(), e.end());
     const Comparison c = expect_matches_opendss({"invcontrol_voltvar.dss", cmds, 1}, true);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
   for (const char* axis : {"PAVAILABLEPU", "PCTPMPPPU", "KVARATINGPU"}) {
     const Comparison c = expect_matches_opendss(
@@ -301,7 +301,7 @@ TEST(InvControlOpenDSS, ReferencesFactorsAndAxesMatchOpenDSS) {
           "InvControl.vvvw.deltaP_factor=0.6"},
          1},
         true);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
 }
 
@@ -314,7 +314,7 @@ TEST(InvControlOpenDSS, RollingAverageReferencesMatchOpenDSSAtEveryStep) {
                                    "InvControl.vv.avgwindowlen=3h",
                                    std::string("Set mode=daily stepsize=1h controlmode=") + mode},
                                   24});
-      if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+      if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     }
   }
 }
@@ -334,7 +334,7 @@ TEST(InvControlOpenDSS, TwoInvControlsAndVarFollowInverterMatchOpenDSSAtEverySte
       cmds.insert(cmds.end(), r.begin(), r.end());
       cmds.push_back(std::string("Set mode=daily stepsize=1h controlmode=") + mode);
       const Comparison c = expect_matches_opendss({"invcontrol_circuit.dss", cmds, 24});
-      if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+      if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     }
   }
 }
@@ -359,13 +359,12 @@ TEST(InvControlOpenDSS, PminNoVarsAndPminkvarMaxMatchOpenDSSAtEveryStep) {
     std::vector<std::string> cmds = {kTight, "Set mode=daily stepsize=1h"};
     cmds.insert(cmds.end(), r.begin(), r.end());
     const Comparison c = expect_matches_opendss({"invcontrol_circuit.dss", cmds, 24});
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
 }
 
 TEST(InvControlOpenDSS, Ieee13WithPvSystemsUnderOneInvControlMatchesOpenDSSAtEveryStep) {
-  const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
-  if (feeder.empty()) GTEST_SKIP() << "../shared/feeders/13Bus is absent in this checkout";
+  GRIDRL_SHARED_PATH_OR_SKIP(feeder, "feeders/13Bus/IEEE13Nodeckt.dss");
   const std::vector<std::string> cmds = {
       "New LoadShape.day npts=24 interval=1 mult=[0.45 0.42 0.40 0.40 0.42 0.50 0.62 0.72 0.80 "
       "0.85 0.88 0.90 0.91 0.92 0.94 0.97 1.00 1.05 1.10 1.08 1.00 0.85 0.65 0.52]",
@@ -387,13 +386,13 @@ TEST(InvControlOpenDSS, Ieee13WithPvSystemsUnderOneInvControlMatchesOpenDSSAtEve
   {
     std::vector<std::string> snap(cmds.begin(), cmds.end() - 1);
     const Comparison c = expect_matches_opendss({feeder, snap, 1}, true);
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
   for (const char* mode : {"static", "time"}) {
     std::vector<std::string> run = cmds;
     run.push_back(std::string("Set controlmode=") + mode);
     const Comparison c = expect_matches_opendss({feeder, run, 24});
-    if (c.steps < 0) GTEST_SKIP() << "OpenDSS is not available: " << c.worst;
+    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
     EXPECT_EQ(c.tap_mismatches, 0) << mode;
     std::printf("IEEE 13 with an InvControl, %s: %d taps by OpenDSS\n", mode, c.tap_changes);
   }
