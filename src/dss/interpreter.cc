@@ -29,15 +29,16 @@ struct ClassName {
 };
 
 const ClassName kClasses[] = {
-    {"vsource", ElementClass::kVsource},         {"line", ElementClass::kLine},
-    {"transformer", ElementClass::kTransformer}, {"capacitor", ElementClass::kCapacitor},
-    {"reactor", ElementClass::kReactor},         {"load", ElementClass::kLoad},
-    {"pvsystem", ElementClass::kPVSystem},       {"regcontrol", ElementClass::kRegControl},
-    {"capcontrol", ElementClass::kCapControl},   {"linecode", ElementClass::kLineCode},
-    {"xfmrcode", ElementClass::kXfmrCode},       {"loadshape", ElementClass::kLoadShape},
-    {"wiredata", ElementClass::kWireData},       {"linegeometry", ElementClass::kLineGeometry},
-    {"monitor", ElementClass::kMonitor},         {"xycurve", ElementClass::kXYCurve},
-    {"tshape", ElementClass::kTShape},           {"energymeter", ElementClass::kEnergyMeter},
+    {"vsource", ElementClass::kVsource},           {"line", ElementClass::kLine},
+    {"transformer", ElementClass::kTransformer},   {"capacitor", ElementClass::kCapacitor},
+    {"reactor", ElementClass::kReactor},           {"load", ElementClass::kLoad},
+    {"pvsystem", ElementClass::kPVSystem},         {"regcontrol", ElementClass::kRegControl},
+    {"capcontrol", ElementClass::kCapControl},     {"invcontrol", ElementClass::kInvControl},
+    {"linecode", ElementClass::kLineCode},         {"xfmrcode", ElementClass::kXfmrCode},
+    {"loadshape", ElementClass::kLoadShape},       {"wiredata", ElementClass::kWireData},
+    {"linegeometry", ElementClass::kLineGeometry}, {"monitor", ElementClass::kMonitor},
+    {"xycurve", ElementClass::kXYCurve},           {"tshape", ElementClass::kTShape},
+    {"energymeter", ElementClass::kEnergyMeter},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
@@ -48,14 +49,14 @@ const char* const kPassiveClasses[] = {
 
 // Classes that change the power flow and that gridrl does not model (yet).
 const char* const kUnsupportedClasses[] = {
-    "generator",        "storage",        "storagecontroller",
-    "isource",          "invcontrol",     "expcontrol",
-    "linespacing",      "cndata",         "tsdata",
-    "indmach012",       "upfc",           "upfccontrol",
-    "gicline",          "gictransformer", "vccs",
-    "windgen",          "gendispatcher",  "esppvcontrol",
-    "vsconverter",      "fault",          "autotrans",
-    "genericpccontrol", "dynamicexp",
+    "generator",      "storage",      "storagecontroller",
+    "isource",        "expcontrol",   "linespacing",
+    "cndata",         "tsdata",       "indmach012",
+    "upfc",           "upfccontrol",  "gicline",
+    "gictransformer", "vccs",         "windgen",
+    "gendispatcher",  "esppvcontrol", "vsconverter",
+    "fault",          "autotrans",    "genericpccontrol",
+    "dynamicexp",
 };
 
 enum class Verb {
@@ -190,7 +191,17 @@ std::vector<std::string> split_lines(const std::string& text) {
 template <class T>
 T copy_like(const T& self, const T& other) {
   T copy = other;
-  if constexpr (std::is_same_v<T, model::PVSystem>) copy.inverter_on = self.inverter_on;
+  if constexpr (std::is_same_v<T, model::PVSystem>) {
+    copy.inverter_on = self.inverter_on;
+    copy.vw_mode = self.vw_mode;
+    copy.kw_requested = self.kw_requested;
+    copy.kvar_out = self.kvar_out;
+  }
+  // An InvControl's controlled elements and their state are its own (made at its edit's end).
+  if constexpr (std::is_same_v<T, model::InvControl>) {
+    copy.resolved = false;
+    copy.ders.clear();
+  }
   return copy;
 }
 
@@ -257,6 +268,8 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.regcontrols, regcontrol_properties());
     case ElementClass::kCapControl:
       return fn(c.capcontrols, capcontrol_properties());
+    case ElementClass::kInvControl:
+      return fn(c.invcontrols, invcontrol_properties());
     case ElementClass::kLineCode:
       return fn(c.linecodes, linecode_properties());
     case ElementClass::kXfmrCode:
@@ -834,6 +847,11 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
     // PVSystems finish each edit with OpenDSS's evaluation of their output, which moves the
     // inverter's cut-in/cut-out state.
     if constexpr (std::is_same_v<model::PVSystem, T>) model::end_pvsystem_edit(obj, circuit_);
+    // An XYCurve's lookups start from its first point again (OpenDSS resets LastValueAccessed
+    // when the points are given).
+    if constexpr (std::is_same_v<model::XYCurve, T>) obj.last_accessed = 0;
+    // InvControls resolve the PVSystems they control.
+    if constexpr (std::is_same_v<model::InvControl, T>) end_invcontrol_edit(obj, circuit_, where);
   });
 }
 
