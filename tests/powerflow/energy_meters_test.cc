@@ -26,13 +26,6 @@ namespace {
 namespace ts = test_support;
 using session::Session;
 
-std::unique_ptr<Session> run_case(const std::string& script, const std::vector<std::string>& cmds) {
-  auto s = std::make_unique<Session>();
-  s->run_file(script);
-  for (const std::string& c : cmds) s->interpreter().run_command(c, SourceLocation{"test", 0});
-  return s;
-}
-
 double reg(Session& s, const std::string& name) {
   const EnergyMeterRecorder* m = s.meters();
   if (m == nullptr) throw Error("no meters");
@@ -64,7 +57,7 @@ const std::vector<std::string> kDaily = {"Set tolerance=1e-12 maxiterations=500"
 
 TEST(EnergyMeters, HandMadeLineMatchesItsHandDerivation) {
   const HandLine h;
-  auto s = run_case(ts::dss_case_path("meter_line.dss"), kDaily);
+  auto s = ts::run_dss_case(ts::dss_case_path("meter_line.dss"), kDaily);
   ASSERT_NE(s->meters(), nullptr);
   EXPECT_EQ(s->meters()->samples(), 24);
   const double tol = 1e-9;
@@ -98,14 +91,14 @@ TEST(EnergyMeters, HandMadeLineMatchesItsHandDerivation) {
 
 TEST(EnergyMeters, LowVoltageWithoutOverloadIsUnservedInProportion) {
   const HandLine h;
-  auto s = run_case(ts::dss_case_path("meter_line.dss"),
-                    {"Line.l1.normamps=400", kDaily[0], kDaily[1], kDaily[2]});
+  auto s = ts::run_dss_case(ts::dss_case_path("meter_line.dss"),
+                            {"Line.l1.normamps=400", kDaily[0], kDaily[1], kDaily[2]});
   const double vpu = h.v_load / 1000;
   const double een = (0.95 - vpu) / (0.95 - 0.90);  // TLoadObj.ExceedsNormal
   EXPECT_NEAR(reg(*s, "Load EEN"), 24 * 100 * een, 1e-9 * 2400 * een);
   EXPECT_EQ(reg(*s, "Overload kWh Normal"), 0);
   // Option Total: all of the load counts, not its excess.
-  auto t = run_case(
+  auto t = ts::run_dss_case(
       ts::dss_case_path("meter_line.dss"),
       {"Line.l1.normamps=400", "EnergyMeter.head.option=[T]", kDaily[0], kDaily[1], kDaily[2]});
   EXPECT_NEAR(reg(*t, "Load EEN"), 2400, 1e-9 * 2400);
@@ -114,8 +107,8 @@ TEST(EnergyMeters, LowVoltageWithoutOverloadIsUnservedInProportion) {
 TEST(EnergyMeters, TrapezoidalIntegrationAndResets) {
   const HandLine h;
   // The trapezoid starts at the second sample: 23 intervals of the constant power.
-  auto s = run_case(ts::dss_case_path("meter_line.dss"),
-                    {kDaily[0], kDaily[1], "Set trapezoidal=yes", "Solve"});
+  auto s = ts::run_dss_case(ts::dss_case_path("meter_line.dss"),
+                            {kDaily[0], kDaily[1], "Set trapezoidal=yes", "Solve"});
   EXPECT_NEAR(reg(*s, "kWh"), 23 * h.p_in_kw, 1e-9 * 23 * h.p_in_kw);
   // A second Solve continues; Set Mode= resets (drag hands to OpenDSS's -1e50).
   s->interpreter().run_command("Solve", SourceLocation{"test", 0});
@@ -229,7 +222,7 @@ struct Agreement {
 Agreement compare_meters(const std::string& script, const std::vector<std::string>& cmds) {
   Agreement a;
   const std::string dir = ::testing::TempDir() + "/gridrl_meters_" + std::to_string(::getpid());
-  auto s = run_case(script, cmds);
+  auto s = ts::run_dss_case(script, cmds);
   const EnergyMeterRecorder* m = s->meters();
   if (m == nullptr) {
     ADD_FAILURE() << "gridrl sampled no meter";

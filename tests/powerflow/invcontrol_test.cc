@@ -47,15 +47,6 @@ Comparison expect_matches_opendss(const Case& k, bool snapshot = false) {
   return c;
 }
 
-std::unique_ptr<Session> run_case(const std::string& file, const std::vector<std::string>& cmds) {
-  auto s = std::make_unique<Session>();
-  s->run_file(ts::dss_case_path(file));
-  int line = 1;
-  for (const std::string& c : cmds)
-    s->interpreter().run_command(c, SourceLocation{"x.dss", line++});
-  return s;
-}
-
 // What the curves ask of one PVSystem at the present solution, worked out here from its
 // voltages and output (the mean |V| of its phases over kV/sqrt(3), the curves of
 // tests/dss_cases/invcontrol_circuit.dss).
@@ -96,7 +87,8 @@ double vw_curve(double v) {
 
 TEST(InvControl, VoltVarSettlesOnTheCurveWithinItsTolerance) {
   // pv1's kvarMaxAbs lowered to 40 kvar, below what the curve asks of it.
-  auto s = run_case("invcontrol_voltvar.dss", {kTight, "PVSystem.pv1.kvarMaxAbs=40", "Solve"});
+  auto s =
+      ts::run_dss_case("invcontrol_voltvar.dss", {kTight, "PVSystem.pv1.kvarMaxAbs=40", "Solve"});
   PowerFlow& pf = s->powerflow();
   // pv3: on the slope above 1.01 pu; the kvar is the curve's at the settled voltage within
   // VarChangeTolerance (0.025 of the available kvar) plus the slope (25 pu/pu) times
@@ -121,7 +113,7 @@ TEST(InvControl, VoltVarSettlesOnTheCurveWithinItsTolerance) {
 }
 
 TEST(InvControl, VoltWattLimitsTheKwToTheCurveWithinItsTolerance) {
-  auto s = run_case("invcontrol_voltwatt.dss", {kTight, "Solve"});
+  auto s = ts::run_dss_case("invcontrol_voltwatt.dss", {kTight, "Solve"});
   PowerFlow& pf = s->powerflow();
   for (const char* name : {"pv3", "pv1"}) {
     const PvReading r = reading(pf, name);
@@ -135,7 +127,7 @@ TEST(InvControl, VoltWattLimitsTheKwToTheCurveWithinItsTolerance) {
 }
 
 TEST(InvControl, VvVwDoesBothAndFixedFactorsAndVarmaxChangeTheSteps) {
-  auto s = run_case("invcontrol_vv_vw.dss", {kTight, "Solve"});
+  auto s = ts::run_dss_case("invcontrol_vv_vw.dss", {kTight, "Solve"});
   const PvReading pv3 = reading(s->powerflow(), "pv3");
   EXPECT_LT(pv3.p_kw, 2000 - 1);
   EXPECT_LT(pv3.q_kvar, -100);
@@ -143,10 +135,10 @@ TEST(InvControl, VvVwDoesBothAndFixedFactorsAndVarmaxChangeTheSteps) {
   EXPECT_NEAR(pv3.q_kvar / pv3.headroom_kvar, vv_curve(pv3.v_pu), 0.025 + 25 * 1e-4 + 0.01);
   // deltaQ_factor given: each action moves that share of the way; VARMAX takes kvarMax
   // (kVA here) as the reference.
-  auto fixed =
-      run_case("invcontrol_voltvar.dss", {kTight, "InvControl.vv.deltaQ_factor=0.3", "Solve"});
-  auto varmax = run_case("invcontrol_voltvar.dss",
-                         {kTight, "InvControl.vv.RefReactivePower=VARMAX", "Solve"});
+  auto fixed = ts::run_dss_case("invcontrol_voltvar.dss",
+                                {kTight, "InvControl.vv.deltaQ_factor=0.3", "Solve"});
+  auto varmax = ts::run_dss_case("invcontrol_voltvar.dss",
+                                 {kTight, "InvControl.vv.RefReactivePower=VARMAX", "Solve"});
   const PvReading a = reading(fixed->powerflow(), "pv3");
   const PvReading b = reading(varmax->powerflow(), "pv3");
   EXPECT_NEAR(a.q_kvar / a.headroom_kvar, vv_curve(a.v_pu), 0.025 + 25 * 1e-4);
@@ -155,7 +147,7 @@ TEST(InvControl, VvVwDoesBothAndFixedFactorsAndVarmaxChangeTheSteps) {
 }
 
 TEST(InvControl, CurvesAreReadWithOpenDSSsMemoryOfTheLastPoint) {
-  auto s = run_case("invcontrol_circuit.dss", {});
+  auto s = ts::run_dss_case("invcontrol_circuit.dss", {});
   model::XYCurve& vv = *s->circuit().xycurves.find("vv");
   EXPECT_EQ(vv.last_accessed, 0u);
   // Between 1.01 and 1.05: the search ends at 1.01's point (index 3).
@@ -233,12 +225,13 @@ TEST(InvControl, BadInputIsAnErrorNamingTheFileAndLine) {
 }
 
 TEST(InvControl, ReadsOpenDSSsNamesAndDefaults) {
-  auto s = run_case("invcontrol_circuit.dss",
-                    {"New InvControl.a PVSystemList=[pv1] mode=VOLTWATT voltwatt_curve=vw "
-                     "VoltwattYAxis=PCTPMPPPU deltaP_factor=0.4 EventLog=yes avgwindowlen=2m",
-                     "New InvControl.b mode=v vvc_curve1=vv voltage_curvex_ref=ravg "
-                     "monVoltageCalc=MIN VarChangeTolerance=0.01 VoltageChangeTolerance=0.001 "
-                     "DbVMin=0.9 LPFTau=3 enabled=no"});
+  auto s =
+      ts::run_dss_case("invcontrol_circuit.dss",
+                       {"New InvControl.a PVSystemList=[pv1] mode=VOLTWATT voltwatt_curve=vw "
+                        "VoltwattYAxis=PCTPMPPPU deltaP_factor=0.4 EventLog=yes avgwindowlen=2m",
+                        "New InvControl.b mode=v vvc_curve1=vv voltage_curvex_ref=ravg "
+                        "monVoltageCalc=MIN VarChangeTolerance=0.01 VoltageChangeTolerance=0.001 "
+                        "DbVMin=0.9 LPFTau=3 enabled=no"});
   const model::InvControl& a = *s->circuit().invcontrols.find("a");
   EXPECT_EQ(a.mode, model::InvControl::Mode::kVoltWatt);
   EXPECT_EQ(a.watt_axis, model::InvControl::WattAxis::kPctPmpp);
@@ -255,7 +248,8 @@ TEST(InvControl, ReadsOpenDSSsNamesAndDefaults) {
   EXPECT_FALSE(b.enabled);
   EXPECT_EQ(b.ders.size(), 2u);  // every PVSystem
   // Mode= after CombiMode= clears it (OpenDSS).
-  auto c = run_case("invcontrol_circuit.dss", {"New InvControl.c combimode=vv_vw mode=voltvar"});
+  auto c =
+      ts::run_dss_case("invcontrol_circuit.dss", {"New InvControl.c combimode=vv_vw mode=voltvar"});
   EXPECT_FALSE(c->circuit().invcontrols.find("c")->vv_vw);
 }
 

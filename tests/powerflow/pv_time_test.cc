@@ -26,15 +26,6 @@ using opendss_series::compare_with_opendss;
 using opendss_series::Comparison;
 using session::Session;
 
-std::unique_ptr<Session> run_case(const std::string& file, const std::vector<std::string>& cmds) {
-  auto s = std::make_unique<Session>();
-  s->run_file(ts::dss_case_path(file));
-  int line = 1;
-  for (const std::string& c : cmds)
-    s->interpreter().run_command(c, SourceLocation{"x.dss", line++});
-  return s;
-}
-
 struct PvPower {
   double p_kw, q_kvar;  // generated
 };
@@ -58,7 +49,7 @@ const double kSun[] = {0,   0,    0,    0,   0,   0.05, 0.15, 0.3,  0.5, 0.7, 0.
 
 TEST(PvTimeModes, DailyIrradianceWithCutInAndCutOutCarriedFromStepToStep) {
   std::unique_ptr<Session> s =
-      run_case("pv_daily.dss", {"Set mode=daily stepsize=1h number=24 tolerance=1e-10"});
+      ts::run_dss_case("pv_daily.dss", {"Set mode=daily stepsize=1h number=24 tolerance=1e-10"});
   const auto rows = pv_powers(s.get());
   ASSERT_EQ(rows.size(), 24u);
   // pv3: 0.98 x sun x 500 kW, on at and above 120 kW (20% of 600 kVA), off below it.
@@ -77,8 +68,8 @@ TEST(PvTimeModes, DailyIrradianceWithCutInAndCutOutCarriedFromStepToStep) {
 }
 
 TEST(PvTimeModes, TemperatureCurveEfficiencyCurveAndPmppCapAtEveryHalfHour) {
-  std::unique_ptr<Session> s =
-      run_case("pv_temperature.dss", {"Set mode=daily stepsize=30m number=48 tolerance=1e-10"});
+  std::unique_ptr<Session> s = ts::run_dss_case(
+      "pv_temperature.dss", {"Set mode=daily stepsize=30m number=48 tolerance=1e-10"});
   const auto rows = pv_powers(s.get());
   ASSERT_EQ(rows.size(), 48u);
   // Hour 10.5 (step 21): sun between 9 h (0.6) and 12 h (1.0): 0.6 + 0.4 x 1.5/3 = 0.8;
@@ -103,7 +94,7 @@ TEST(PvTimeModes, TemperatureCurveEfficiencyCurveAndPmppCapAtEveryHalfHour) {
 TEST(PvTimeModes, PmppCapsTheAcPowerWhenTheShapeIsAboveOne) {
   // 1.2 x 500 kW panel at 25 C, 0.9833 efficiency at 1.2 (the last two points' line), 590 kW
   // capped at 90% of Pmpp: 450 kW.
-  std::unique_ptr<Session> s = run_case(
+  std::unique_ptr<Session> s = ts::run_dss_case(
       "pv_temperature.dss", {"New LoadShape.bright npts=1 mult=[1.2]", "PVSystem.pvt.daily=bright",
                              "PVSystem.pvt.Tdaily=none temperature=25",
                              "Set mode=daily stepsize=1h number=2 tolerance=1e-10"});
@@ -114,7 +105,7 @@ TEST(PvTimeModes, PmppCapsTheAcPowerWhenTheShapeIsAboveOne) {
 
 TEST(PvTimeModes, CutInAboveCutOutIsOffOnTheWayUpAndOnOnTheWayDown) {
   std::unique_ptr<Session> s =
-      run_case("pv_cutin.dss", {"Set mode=daily stepsize=0.25h number=12 tolerance=1e-10"});
+      ts::run_dss_case("pv_cutin.dss", {"Set mode=daily stepsize=0.25h number=12 tolerance=1e-10"});
   const auto rows = pv_powers(s.get());
   ASSERT_EQ(rows.size(), 12u);
   // Step k at hour k/4 holds point k of the ramp (of 400 kW). Cut-in 140 kW, cut-out 60 kW:
@@ -135,7 +126,7 @@ TEST(PvTimeModes, CutInAboveCutOutIsOffOnTheWayUpAndOnOnTheWayDown) {
 
 TEST(PvTimeModes, TheKvaLimitFollowsWattOrPfPriority) {
   std::unique_ptr<Session> s =
-      run_case("pv_kva.dss", {"Set mode=daily stepsize=1h number=6 tolerance=1e-10"});
+      ts::run_dss_case("pv_kva.dss", {"Set mode=daily stepsize=1h number=6 tolerance=1e-10"});
   const auto rows = pv_powers(s.get());
   ASSERT_EQ(rows.size(), 6u);
   // Hour 4: full sun, 500 kW at pf 0.9 asks 242.16 kvar: 555.6 kVA of 400.
@@ -156,7 +147,7 @@ TEST(PvTimeModes, TheKvaLimitFollowsWattOrPfPriority) {
 
 TEST(PvTimeModes, EditsAndSnapshotSolvesMoveTheInverterStateToo) {
   // pvp: 400 kVA, cut-in 140 kW, cut-out 60 kW, daily=ramp; snapshot irradiance 1 (400 kW).
-  std::unique_ptr<Session> s = run_case("pv_cutin.dss", {"PVSystem.pvp.irradiance=0.1"});
+  std::unique_ptr<Session> s = ts::run_dss_case("pv_cutin.dss", {"PVSystem.pvp.irradiance=0.1"});
   const model::PVSystem& pvp = *s->circuit().pvsystems.find("pvp");
   EXPECT_FALSE(pvp.inverter_on) << "40 kW after the edit: off";
   s->interpreter().run_command("PVSystem.pvp.irradiance=0.25", SourceLocation{"x", 1});
@@ -176,9 +167,9 @@ TEST(PvTimeModes, ASnapshotNowCutsOutAtCutOutAndCapsAtPmpp) {
   // Before PV output followed OpenDSS's ComputeInverterPower, a snapshot cut off below %cutin
   // (a fresh inverter is on and goes off only below %cutout) and did not cap kW at Pmpp.
   std::unique_ptr<Session> s =
-      run_case("pv_cutin.dss", {"PVSystem.pvp.irradiance=0.25",
-                                "New PVSystem.big phases=3 bus1=pv "
-                                "kV=12.47 kVA=600 Pmpp=500 irradiance=1.2"});
+      ts::run_dss_case("pv_cutin.dss", {"PVSystem.pvp.irradiance=0.25",
+                                        "New PVSystem.big phases=3 bus1=pv "
+                                        "kV=12.47 kVA=600 Pmpp=500 irradiance=1.2"});
   (void)s->solve();
   PowerFlow& pf = s->powerflow();
   EXPECT_NEAR(-pf.injection_p_kw(pf.pv_injection(0)), 100, 1e-9) << "between cut-out and cut-in";
@@ -233,7 +224,7 @@ TEST(PvTimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
 }
 
 TEST(PvTimeModes, XyCurvePointsAndCsvFileGiveTheSameCurveAsArrays) {
-  std::unique_ptr<Session> s = run_case(
+  std::unique_ptr<Session> s = ts::run_dss_case(
       "pv_temperature.dss", {"New XYCurve.pts points=[0.1 0.88 0.3 0.92 0.6 0.95 1 0.96]"});
   const model::XYCurve& csv = *s->circuit().xycurves.find("effcsv");
   const model::XYCurve& pts = *s->circuit().xycurves.find("pts");

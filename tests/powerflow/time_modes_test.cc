@@ -25,13 +25,6 @@ namespace {
 namespace ts = test_support;
 using session::Session;
 
-std::unique_ptr<Session> run_case(const std::string& file, const std::vector<std::string>& cmds) {
-  auto s = std::make_unique<Session>();
-  s->run_file(ts::dss_case_path(file));
-  for (const std::string& c : cmds) s->interpreter().run_command(c, SourceLocation{"test", 0});
-  return s;
-}
-
 model::LoadShape shape(std::vector<double> mult, double interval_h, std::vector<double> hours = {},
                        std::vector<double> qmult = {}) {
   model::LoadShape s;
@@ -96,7 +89,7 @@ struct StepPower {
 // Solves a case in the given mode commands and returns each step's power of every load.
 std::vector<std::vector<StepPower>> load_powers(const std::string& file,
                                                 const std::vector<std::string>& cmds) {
-  std::unique_ptr<Session> s = run_case(file, cmds);
+  std::unique_ptr<Session> s = ts::run_dss_case(file, cmds);
   std::vector<std::vector<StepPower>> rows;
   s->on_step = [&rows](const TimeStep&, PowerFlow& pf) {
     rows.emplace_back();
@@ -141,7 +134,7 @@ TEST(TimeModes, AFixedIntervalShapeIsHeldBetweenPointsAndUseActualGivesKwAndKvar
 
 TEST(TimeModes, TheClockAdvancesBeforeEachStepAndContinuesOverTheNextSolve) {
   std::unique_ptr<Session> s =
-      run_case("held_shape.dss", {"Set mode=daily stepsize=1500 number=3"});
+      ts::run_dss_case("held_shape.dss", {"Set mode=daily stepsize=1500 number=3"});
   std::vector<std::pair<int, double>> clock;
   s->on_step = [&clock](const TimeStep& t, PowerFlow&) {
     clock.emplace_back(t.time.hour, t.time.sec);
@@ -159,10 +152,10 @@ TEST(TimeModes, TheClockAdvancesBeforeEachStepAndContinuesOverTheNextSolve) {
 }
 
 TEST(TimeModes, ASnapshotAfterADailyRunDrawsTheSnapshotPowersExactly) {
-  std::unique_ptr<Session> fresh = run_case("held_shape.dss", {});
+  std::unique_ptr<Session> fresh = ts::run_dss_case("held_shape.dss", {});
   (void)fresh->solve();
   std::unique_ptr<Session> s =
-      run_case("held_shape.dss", {"Set mode=daily number=5", "Solve", "Set mode=snapshot"});
+      ts::run_dss_case("held_shape.dss", {"Set mode=daily number=5", "Solve", "Set mode=snapshot"});
   s->interpreter().run_command("Solve", SourceLocation{"test", 1});
   PowerFlow& a = fresh->powerflow();
   PowerFlow& b = s->powerflow();
