@@ -25,7 +25,12 @@ if(GRIDRL_WERROR)
   list(APPEND GRIDRL_WARNINGS -Werror)
 endif()
 if(GRIDRL_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 (after the build type's flags, so it wins over Debug's -O0): the sanitizers catch the
+  # same errors, and the sanitized test suite runs about twice as fast as at -O0. GCC 12's
+  # maybe-uninitialized warns falsely inside std::regex at -O1 with the sanitizers; the Release
+  # build keeps that warning.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -O1 -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
