@@ -67,8 +67,14 @@ endfunction()
 # their JSON); report (figures); rl (PPO, needs LibTorch); the gridrl executable on top.
 gridrl_module(gridrl_common common src/common/strings.cc src/common/log.cc
               src/common/atomic_file.cc src/common/thread_pool.cc src/common/json_file.cc
-              src/common/setting.cc src/common/suggest.cc)
-target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json)
+              src/common/setting.cc src/common/suggest.cc
+              src/common/digest.cc src/common/build_id.cc)
+# xxHash (Debian libxxhash-dev) for the content digests of common/digest.h.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+target_include_directories(gridrl_common PRIVATE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(gridrl_common PUBLIC Threads::Threads nlohmann_json::nlohmann_json
+                      PRIVATE ${XXHASH_LIBRARY})
 # Distributed training (docs/distributed.md): the processes of a run, MPI's world when built
 # with it and launched by mpirun or srun; without it gridrl runs in one process.
 option(GRIDRL_MPI "Build MPI-distributed training (needs Open MPI: Debian libopenmpi-dev)" OFF)
@@ -103,7 +109,8 @@ gridrl_module(gridrl_data data src/data/load_data.cc src/data/csv_table.cc
 target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders gridrl_model)
 
 gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
-              src/env/hourly_controls.cc src/env/feeder_loads.cc src/env/instance.cc
+              src/env/hourly_controls.cc src/env/hourly_cache.cc src/env/feeder_loads.cc
+              src/env/instance.cc
               src/env/pv_env.cc src/env/vector_env.cc
               src/env/step_metrics.cc src/env/cloud_process.cc)
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data

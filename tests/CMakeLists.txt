@@ -27,7 +27,10 @@ target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_oracle gridrl_e
 if(GRIDRL_WITH_TORCH)
   target_link_libraries(gridrl_tests PRIVATE gridrl_rl)
 endif()
-gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60)
+# The regulator pass's cache in the build tree: the tests share it (a test of the same feeder
+# and data reads what an earlier one computed) and never touch the user's.
+gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "GRIDRL_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
 # The distributed-training tests start `mpirun -np 2 gridrl train` (docs/distributed.md).
 if(GRIDRL_MPI)
   target_compile_definitions(gridrl_tests PRIVATE GRIDRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")

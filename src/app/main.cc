@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
       "gridrl: exact three-phase power flow for OpenDSS feeders, and learned decentralized\n"
       "control of PV smart inverters compared with IEEE 1547 Volt-VAR / Volt-Watt."};
   app.require_subcommand(1);
+  app.footer(
+      "Environment: GRIDRL_CACHE_DIR=DIR keeps the regulator pass of each feeder and load data\n"
+      "(default $XDG_CACHE_HOME/gridrl, else ~/.cache/gridrl; keyed by the script, the data and\n"
+      "this build, so never stale); GRIDRL_CACHE=off computes it every run.");
   app.set_version_flag("--version", std::string("gridrl ") + GRIDRL_VERSION);
   bool verbose = false, quiet = false;
   app.add_flag("-v,--verbose", verbose, "Print progress and informational messages");

@@ -499,6 +499,7 @@ void Interpreter::run_lines(const std::vector<std::string>& lines, const std::st
 }
 
 void Interpreter::run_one(const std::string& line, const SourceLocation& where) {
+  input_digest_.add_bytes(line);
   try {
     // "~kw=5" continues like "~ kw=5": the tilde is a command of its own.
     if (line.size() > 1 && line[0] == '~' && line[1] != ' ') {
@@ -833,6 +834,7 @@ void Interpreter::apply(ElementClass cls, const std::string& name, const std::ve
   ctx.circuit = &circuit_;
   ctx.element = class_label(cls) + "." + name;
   ctx.directory = dir_stack_.empty() ? "." : dir_stack_.back();
+  ctx.input_digest = &input_digest_;
   target_ = Target{cls, name, true};
   ++circuit_.revision;
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/digest.h"
 #include "common/error.h"
 #include "dss/lexer.h"
 #include "model/circuit.h"
@@ -42,6 +43,10 @@ class Interpreter {
   int solve_count() const { return solve_count_; }
   // Commands that were read but have no effect here (Show, Plot, ...), for the summary.
   const std::vector<std::string>& ignored_commands() const { return ignored_; }
+  // A digest of everything the circuit was made from (common/digest.h): every command run, in
+  // order, from files, text and run_command, and the numbers of every data file a property
+  // read. Two interpreters with the same digest hold the same circuit.
+  std::string input_digest() const { return input_digest_.hex(); }
 
  private:
   struct Target {  // the element that `~` / More continues
@@ -94,6 +99,7 @@ class Interpreter {
   std::vector<std::string> dir_stack_;      // directory that relative paths resolve against
   std::vector<std::string> ignored_;
   int solve_count_ = 0;
+  Digest input_digest_;
 };
 
 // Class names OpenDSS knows, mapped to ours; false when the class is unknown.

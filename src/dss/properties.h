@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/digest.h"
 #include "common/strings.h"
 #include "dss/lexer.h"
 #include "model/circuit.h"
@@ -15,8 +16,9 @@ namespace gridrl::dss {
 struct PropContext {
   SourceLocation where;
   model::Circuit* circuit = nullptr;
-  std::string element;    // "Line.l1", for messages
-  std::string directory;  // of the script being read, for file= references
+  std::string element;             // "Line.l1", for messages
+  std::string directory;           // of the script being read, for file= references
+  Digest* input_digest = nullptr;  // the interpreter's: the numbers of each data file read
   // Whether this edit gave XHL/XHT/XLT (or X12/X13/X23): end_transformer_edit then copies
   // them into XSC. Editing state, so it lives here and not in the model.
   bool transformer_x_named = false;

@@ -50,6 +50,9 @@ std::vector<std::vector<double>> read_number_rows(const std::string& spec, PropC
       rows.back().push_back(v);
     }
   }
+  if (c.input_digest != nullptr) {
+    for (const std::vector<double>& r : rows) c.input_digest->add_doubles(r);
+  }
   return rows;
 }
 

@@ -52,6 +52,7 @@ struct HourlyControls {
   std::vector<ControlState> states;  // per hour of the data
   std::vector<char> failed;          // 1 where the hour's power flow did not converge
   int failures = 0;
+  bool from_cache = false;  // read from the disk cache (hourly_cache.h), not computed
 };
 
 // The pass through `hours` hours: set_hour_loads(h) must set every load to hour h (the

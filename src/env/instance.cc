@@ -1,10 +1,13 @@
 #include "env/instance.h"
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "common/error.h"
+#include "common/log.h"
 #include "env/feeder_loads.h"
+#include "env/hourly_cache.h"
 #include "session/session.h"
 
 namespace gridrl::env {
@@ -37,9 +40,20 @@ std::shared_ptr<const HourlyControls> settle_rows(const FeederSpec& feeder,
   if (controlled.transformers.empty() && controlled.capacitors.empty()) return nullptr;
   powerflow::PowerFlow& pf = session.powerflow();
   const FeederLoads loads = bind_feeder_loads(circuit, pf, data);
-  return std::make_shared<const HourlyControls>(settle_hours_in_order(
-      &pf, &circuit, controlled, data.rows, [&](int row) { loads.set_row(&pf, row); },
-      solve_options_for(config)));
+  const powerflow::SolveOptions options = solve_options_for(config);
+  const std::string cache = hourly_cache_directory();
+  const std::string key = hourly_pass_key(session.interpreter().input_digest(), data, options);
+  const ControlState shape = capture_control_state(circuit, controlled);
+  if (std::optional<HourlyControls> cached = read_cached_pass(
+          cache, key, shape.taps.size(), shape.capacitor_steps.size(), data.rows)) {
+    log::info("regulator pass: " + std::to_string(data.rows) + " rows read from the cache in " +
+              cache + " (GRIDRL_CACHE=off recomputes)");
+    return std::make_shared<const HourlyControls>(std::move(*cached));
+  }
+  HourlyControls pass = settle_hours_in_order(
+      &pf, &circuit, controlled, data.rows, [&](int row) { loads.set_row(&pf, row); }, options);
+  write_cached_pass(cache, key, pass);
+  return std::make_shared<const HourlyControls>(std::move(pass));
 }
 
 }  // namespace
