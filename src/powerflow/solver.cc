@@ -12,6 +12,25 @@
 #include "model/pv_output.h"
 
 namespace gridrl::powerflow {
+namespace {
+
+// The conductor a shunt device's phase branch `b` returns by (OpenDSS's
+// StickCurrInTerminalArray): the neutral, after the phases, for wye; the next phase for delta.
+int return_conductor(const model::ShuntDevice& d, int conductors, int b) {
+  return d.conn == model::Connection::kWye ? d.phases : (b + 1) % conductors;
+}
+
+// One branch per phase, from the phase's node to its return conductor's.
+void connect_branches(const model::ShuntDevice& d, const std::vector<int>& nodes, Injection* inj) {
+  const int nc = static_cast<int>(nodes.size());
+  inj->branches = d.phases;
+  for (int b = 0; b < d.phases; ++b) {
+    inj->from[static_cast<size_t>(b)] = nodes[static_cast<size_t>(b)];
+    inj->to[static_cast<size_t>(b)] = nodes[static_cast<size_t>(return_conductor(d, nc, b))];
+  }
+}
+
+}  // namespace
 
 bool SolveOptions::IsValid(std::string* error) const {
   if (!(tolerance > 0)) {
@@ -171,13 +190,7 @@ PowerFlow::PowerFlow(model::Circuit& circuit) : circuit_(circuit), network_(circ
     inj.vminpu = pv.vminpu;
     inj.vmaxpu = pv.vmaxpu;
     const bool delta = pv.conn == model::Connection::kDelta;
-    inj.branches = pv.phases;
-    const int nc = static_cast<int>(nodes.size());
-    for (int i = 0; i < pv.phases; ++i) {
-      inj.from[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
-      inj.to[static_cast<size_t>(i)] =
-          delta ? nodes[static_cast<size_t>((i + 1) % nc)] : nodes[static_cast<size_t>(pv.phases)];
-    }
+    connect_branches(pv, nodes, &inj);
     const double vb_ln =
         (pv.phases == 2 || pv.phases == 3) ? pv.kv * 1000.0 / std::sqrt(3.0) : pv.kv * 1000.0;
     inj.vbase_v = delta && (pv.phases == 2 || pv.phases == 3) ? vb_ln * std::sqrt(3.0) : vb_ln;
@@ -215,20 +228,13 @@ Injection PowerFlow::make_load_injection(const model::Load& load,
                                          const std::vector<int>& nodes) const {
   Injection inj;
   inj.model = load.model;
-  inj.branches = load.phases;
   inj.vbase_v = Network::load_vbase_v(load);
   inj.vminpu = load.vminpu;
   inj.vmaxpu = load.vmaxpu;
   inj.vlowpu = load.vlowpu;
   inj.cvr_watts = load.cvr_watts;
   inj.cvr_vars = load.cvr_vars;
-  const int nc = static_cast<int>(nodes.size());
-  for (int i = 0; i < load.phases; ++i) {
-    inj.from[static_cast<size_t>(i)] = nodes[static_cast<size_t>(i)];
-    inj.to[static_cast<size_t>(i)] = load.conn == model::Connection::kWye
-                                         ? nodes[static_cast<size_t>(load.phases)]
-                                         : nodes[static_cast<size_t>((i + 1) % nc)];
-  }
+  connect_branches(load, nodes, &inj);
   inj.y_in_matrix = Network::load_branch_admittance(load, circuit_.settings.load_mult);
   double kw = 0, kvar = 0;
   model::load_kw_kvar(load, &kw, &kvar);
@@ -525,6 +531,28 @@ std::vector<cplx> PowerFlow::terminal_currents(model::ElementClass cls, size_t i
   return out;
 }
 
+std::vector<cplx> PowerFlow::shunt_terminal_currents(model::ElementClass cls, size_t index) const {
+  const bool load = cls == model::ElementClass::kLoad;
+  if (!load && cls != model::ElementClass::kPVSystem) {
+    throw Error("internal: shunt_terminal_currents is for loads and PV systems");
+  }
+  const int k = load ? load_injection(index) : pv_injection(index);
+  if (k < 0) return {};
+  const model::ShuntDevice& d =
+      load ? static_cast<const model::ShuntDevice&>(circuit_.loads.items()[index])
+           : circuit_.pvsystems.items()[index];
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  const std::vector<int> nodes = network_.element_nodes(cls, index);
+  const int nc = static_cast<int>(nodes.size());
+  std::vector<cplx> out(nodes.size(), cplx(0, 0));
+  for (int b = 0; b < inj.branches; ++b) {
+    const cplx i = inj.current(branch_voltage(inj, b));
+    out[static_cast<size_t>(b)] += i;
+    out[static_cast<size_t>(return_conductor(d, nc, b))] -= i;
+  }
+  return out;
+}
+
 cplx PowerFlow::source_power_kva() const {
   cplx total(0, 0);
   for (size_t k = 0; k < circuit_.vsources.size(); ++k) {
@@ -544,13 +572,17 @@ cplx PowerFlow::injection_power_kva(int k) const {
   const Injection& inj = injections_[static_cast<size_t>(k)];
   cplx total(0, 0);
   for (int b = 0; b < inj.branches; ++b) {
-    const int from = inj.from[static_cast<size_t>(b)];
-    const int to = inj.to[static_cast<size_t>(b)];
-    const cplx vb = (from >= 0 ? v_[static_cast<size_t>(from)] : cplx(0, 0)) -
-                    (to >= 0 ? v_[static_cast<size_t>(to)] : cplx(0, 0));
+    const cplx vb = branch_voltage(inj, b);
     total += vb * std::conj(inj.current(vb));
   }
   return total / 1000.0;
+}
+
+cplx PowerFlow::branch_voltage(const Injection& inj, int b) const {
+  const int from = inj.from[static_cast<size_t>(b)];
+  const int to = inj.to[static_cast<size_t>(b)];
+  return (from >= 0 ? v_[static_cast<size_t>(from)] : cplx(0, 0)) -
+         (to >= 0 ? v_[static_cast<size_t>(to)] : cplx(0, 0));
 }
 
 }  // namespace gridrl::powerflow

@@ -120,12 +120,19 @@ class PowerFlow {
   void reinitialize();
   // Complex currents flowing INTO an element's conductors (Yprim * V, PD elements only).
   std::vector<cplx> terminal_currents(model::ElementClass cls, size_t index) const;
+  // Complex currents flowing INTO the conductors of an enabled Load's or PVSystem's terminal,
+  // as OpenDSS's ITerminal of a PC element: each phase branch draws its model current at the
+  // present voltages (Injection::current: the load's consumption, a PV system's negative
+  // one) in at its phase conductor and out at its return conductor. Nothing of Y enters:
+  // OpenDSS's InjCurrent cancels the Yprim part. Empty for a disabled element.
+  std::vector<cplx> shunt_terminal_currents(model::ElementClass cls, size_t index) const;
   // Power delivered by the sources (kW, kvar) and total load/injection consumption.
   cplx source_power_kva() const;
   cplx injection_power_kva(int k) const;
 
  private:
   Injection make_load_injection(const model::Load& load, const std::vector<int>& nodes) const;
+  cplx branch_voltage(const Injection& inj, int b) const;  // across phase branch b, volts
   void refactor_if_needed();
   void add_compensation(std::vector<cplx>* current) const;
   double convergence_measure(const std::vector<cplx>& v_new, bool* finite);
