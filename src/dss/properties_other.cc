@@ -510,12 +510,16 @@ const PropertyTable<PVSystem>& pvsystem_properties() {
          o.kvar_max_abs = std::fabs(to_double(p, "kvarmaxabs", c.where));
          o.kvar_max_abs_given = true;
        }},
-      no_effect<PVSystem>("kvdc"),  // kVDC ... AmpLimitGain: dynamics only
+      {"kvdc",  // kVDC ... AmpLimitGain: dynamics only (kVDC is a state variable)
+       [](PVSystem& o, const Param& p, PropContext& c) {
+         o.rated_vdc_v = 1000.0 * to_double(p, "kvdc", c.where);
+       }},
       no_effect<PVSystem>("kp"),
       no_effect<PVSystem>("pitol"),
       no_effect<PVSystem>("safevoltage"),
       no_effect<PVSystem>("safemode"),
-      no_effect<PVSystem>("dynamiceq"),
+      {"dynamiceq",
+       [](PVSystem& o, const Param& p, PropContext&) { o.dynamic_eq = to_lower(trim(p.value)); }},
       no_effect<PVSystem>("dynout"),
       {"controlmode",
        [](PVSystem&, const Param& p, PropContext& c) {

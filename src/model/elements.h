@@ -248,6 +248,14 @@ struct PVSystem : ShuntDevice {
   // OpenDSS's kvar_out after the last evaluation: in kvar mode below %PminkvarMax and under
   // both %PminNoVars and the cut-out's AC power, OpenDSS leaves kvar_out as it was.
   double kvar_out = 0;
+  // What the controlling InvControl wrote into the PVSystem's state variables at its last
+  // sample (OpenDSS's Vreg, VVOperation and VWOperation; 9999 until one does, as OpenDSS
+  // starts them): the per-unit voltage on its curves' x axis; volt-var's state (-1 absorbing,
+  // 1 injecting, 0 within 0.005 pu of none, +-0.2 at a kvar limit, +-0.6 held by
+  // wattPriority); volt-watt's (1 limiting, 0 not). A Monitor in mode 3 records them.
+  double reported_vreg_pu = 9999, reported_vv_operation = 9999, reported_vw_operation = 9999;
+  double rated_vdc_v = 8000;  // kVDC: only reported (state variable "Rated VDC")
+  std::string dynamic_eq;     // DynamicEq: a DynamicExp's name; it replaces the state variables
 };
 
 struct RegControl : ElementCommon {
@@ -281,6 +289,9 @@ struct InvControlState {
   double delta_q_factor = 0.5, delta_p_factor = 0.5;  // the adaptive factors
   double delta_v_old = -1;                            // shared by both adaptive factors
   bool flag_vw_operates = false;
+  // FVVOperation and FVWOperation: the state flags the last action left (see
+  // PVSystem::reported_vv_operation), 0 again when a sample queues a change and at each step's end.
+  double vv_operation = 0, vw_operation = 0;
   bool pending = false;
   // The PVSystem as the last sample read it (UpdateDERParameters).
   double kw = 0, kvar = 0, kva = 0, kvar_limit = 0, kvar_limit_neg = 0;

@@ -54,10 +54,14 @@ const TShape* temperature_shape(const PVSystem& pv, const Circuit& c, SolveMode 
   return named(c.tshapes, own.empty() ? pv.tdaily : own, "TShape", pv);
 }
 
-// ComputePanelPower: irradiance x shape x Pmpp x the P-TCurve's factor, in OpenDSS's order.
-double panel_kw(const PVSystem& pv, const Circuit& c, const PvConditions& at) {
+// ComputePanelPower's TempFactor: the P-TCurve at the temperature, 1 without one.
+double temp_factor(const PVSystem& pv, const Circuit& c, const PvConditions& at) {
   const XYCurve* pt = named(c.xycurves, pv.p_t_curve, "XYCurve", pv);
-  const double temp_factor = pt != nullptr ? curve_y_at(*pt, at.temperature_c) : 1.0;
+  return pt != nullptr ? curve_y_at(*pt, at.temperature_c) : 1.0;
+}
+
+// ComputePanelPower: irradiance x shape x Pmpp x the P-TCurve's factor, in OpenDSS's order.
+double panel_kw(const PVSystem& pv, const PvConditions& at, double temp_factor) {
   return pv.irradiance * at.shape_factor * pv.pmpp * temp_factor;
 }
 
@@ -200,7 +204,8 @@ PvConditions pv_conditions(const PVSystem& pv, const Circuit& c, SolveMode mode,
 
 PvOutput pv_output(const PVSystem& pv, const Circuit& c, const PvConditions& at) {
   PvOutput out;
-  out.panel_kw = panel_kw(pv, c, at);
+  out.temp_factor = temp_factor(pv, c, at);
+  out.panel_kw = panel_kw(pv, at, out.temp_factor);
   out.inverter_on = next_inverter_state(pv, out.panel_kw);
   double kw = out.inverter_on ? inverter_kw(pv, c, out.panel_kw) : 0.0;
   if (out.inverter_on) {
@@ -255,6 +260,63 @@ PvOutput pv_solve_output(const PVSystem& pv, const Circuit& c, const PvCondition
                     "evaluates; give %cutin >= %cutout");
   }
   return out;
+}
+
+const std::vector<std::string>& pv_variable_names() {
+  static const std::vector<std::string> names = {"Irradiance",
+                                                 "PanelkW",
+                                                 "P_TFactor",
+                                                 "Efficiency",
+                                                 "Vreg",
+                                                 "Vavg (DRC)",
+                                                 "volt-var",
+                                                 "volt-watt",
+                                                 "DRC",
+                                                 "VV_DRC",
+                                                 "watt-pf",
+                                                 "watt-var",
+                                                 "kW_out_desired",
+                                                 "Grid voltage",
+                                                 "di/dt",
+                                                 "it",
+                                                 "it History",
+                                                 "Rated VDC",
+                                                 "Avg duty cycle",
+                                                 "Target (Amps)",
+                                                 "Series L",
+                                                 "Max. Amps (phase)"};
+  return names;
+}
+
+std::vector<double> pv_variables(const PVSystem& pv, const Circuit& c) {
+  // OpenDSS's initial value of the states only an InvControl mode gridrl does not run sets.
+  constexpr double kNeverSet = 9999;
+  const PvConditions at = pv_conditions(pv, c, c.settings.mode, c.settings.time.hours());
+  // The last evaluation's panel and efficiency: evaluating again at the same conditions gives
+  // them unchanged (the inverter state it starts from is the one that evaluation left).
+  const PvOutput out = pv_output(pv, c, at);
+  return {pv.irradiance * at.shape_factor,
+          out.panel_kw,
+          out.temp_factor,
+          out.eff_factor,
+          pv.reported_vreg_pu,
+          kNeverSet,  // Vavg (DRC)
+          pv.reported_vv_operation,
+          pv.reported_vw_operation,
+          kNeverSet,  // DRC
+          kNeverSet,  // VV_DRC
+          kNeverSet,  // watt-pf
+          kNeverSet,  // watt-var
+          out.panel_kw * out.eff_factor,
+          0,  // the inverter dynamics model's grid voltage, di/dt, it, it History
+          0,
+          0,
+          0,
+          pv.rated_vdc_v,
+          0,  // its duty cycle, target current, series L, current limit
+          0,
+          0,
+          0};
 }
 
 void check_pv_inputs(const PVSystem& pv, const Circuit& c, SolveMode mode) {

@@ -18,6 +18,9 @@
 // snapshot takes irradiance and Temperature as given.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "model/circuit.h"
 
 namespace gridrl::model {
@@ -37,8 +40,9 @@ struct PvConditions {
 PvConditions pv_conditions(const PVSystem& pv, const Circuit& circuit, SolveMode mode, double hour);
 
 struct PvOutput {
-  double panel_kw = 0;    // DC power of the panel
-  double eff_factor = 1;  // the EffCurve's efficiency while on (OpenDSS's EffFactor)
+  double temp_factor = 1;  // the P-TCurve's factor at the temperature (OpenDSS's TempFactor)
+  double panel_kw = 0;     // DC power of the panel
+  double eff_factor = 1;   // the EffCurve's efficiency while on (OpenDSS's EffFactor)
   // The kvar limits in force (OpenDSS's CurrentkvarLimit and CurrentkvarLimitNeg): kvarMax
   // and kvarMaxAbs, 0 below %PminNoVars, ramped below %PminkvarMax.
   double kvar_limit = 0, kvar_limit_neg = 0;
@@ -56,6 +60,16 @@ PvOutput pv_output(const PVSystem& pv, const Circuit& circuit, const PvCondition
 // power between the two switches the inverter at every evaluation: the result would depend on
 // that count, so such a PVSystem is an Error naming it.
 PvOutput pv_solve_output(const PVSystem& pv, const Circuit& circuit, const PvConditions& at);
+
+// The PVSystem's state variables, named and ordered as OpenDSS's (TPVsystemObj.VariableName
+// and Get_Variable: 13 of its own, then 9 of the inverter dynamics model), valued as OpenDSS
+// values them outside dynamics mode: irradiance x shape, panel kW, P-TCurve factor, efficiency
+// and panel kW x efficiency from the output at the circuit's mode and hour; Vreg, volt-var and
+// volt-watt as the InvControl last reported them; the DRC, VV_DRC, watt-pf and watt-var states
+// (InvControl modes gridrl does not run) at their initial 9999; the dynamics' variables 0 but
+// Rated VDC (kVDC). Not for a PVSystem with a DynamicEq, whose variables OpenDSS replaces.
+const std::vector<std::string>& pv_variable_names();
+std::vector<double> pv_variables(const PVSystem& pv, const Circuit& circuit);
 
 // Throws Error (at the definition of what is wrong) unless every LoadShape, TShape and XYCurve
 // the PVSystem uses in `mode` exists and can be used.

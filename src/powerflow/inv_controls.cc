@@ -159,36 +159,51 @@ void p_base(const InvControl& ic, InvControlState* s) {
   }
 }
 
-// Check_Qlimits: the largest per-unit kvar the limits leave for the desired q.
+// Check_Qlimits: the largest per-unit kvar the limits leave for the desired q, and volt-var's
+// state flag: the sign of q beyond 0.005 pu, 0.2 x sign at a kvar limit, 0.6 x sign (0 for a
+// tiny q or none left) when wattPriority holds it.
 void q_limits(const InvControl& ic, InvControlState* s, double q) {
+  constexpr double kIdlePu = 0.005;
+  s->vv_operation = q < -kIdlePu ? -1.0 : (q > kIdlePu ? 1.0 : 0.0);
   s->q_desire_limited_pu = 1.0;
   double limit_pu = s->current_kvar_limit / s->q_headroom;
   double limit_neg_pu = s->current_kvar_limit_neg / s->q_headroom_neg;
   if (limit_pu > s->q_desire_limited_pu) limit_pu = s->q_desire_limited_pu;
   if (limit_neg_pu > s->q_desire_limited_pu) limit_neg_pu = s->q_desire_limited_pu;
   if (q > 0.0 && std::fabs(q) >= std::fabs(limit_pu)) {
+    s->vv_operation = 0.2 * sign(q);
     s->q_desire_limited_pu = limit_pu * sign(q);
   } else if (q < 0.0 && std::fabs(q) >= std::fabs(limit_neg_pu)) {
+    s->vv_operation = 0.2 * sign(q);
     s->q_desire_limited_pu = limit_neg_pu * sign(q);
   }
   if (s->watt_priority && ic.ref_var_max) {
     const double avail = std::sqrt(s->kva * s->kva - s->kw * s->kw);
     const double q_p = q >= 0.0 ? avail / s->q_headroom : avail / s->q_headroom_neg;
     if (std::fabs(q_p) < std::fabs(s->q_desire_limited_pu) && std::fabs(q_p) < std::fabs(q)) {
+      constexpr double kEpsilon = 1e-12;  // OpenDSS's epsilon (DSSGlobals)
+      s->vv_operation =
+          std::fabs(q) < 0.01 / 100 || std::fabs(q_p) < kEpsilon ? 0.0 : 0.6 * sign(q);
       s->q_desire_limited_pu = q_p * sign(q);
     }
   }
 }
 
-// Check_Plimits: the largest per-unit kW the limits leave for the desired p.
+// Check_Plimits: the largest per-unit kW the limits leave for the desired p, and volt-watt's
+// state flag: 1 when the curve asks for less than full power, unless the kVA or %Pmpp limits.
 void p_limits(InvControlState* s, double p) {
   s->p_limit_limited_pu = 1.0;
+  if (p < 1.0) s->vw_operation = 1.0;
   const double pct_limit = s->pu_pmpp * s->pmpp;
   if (!s->watt_priority) {
     const double p_left = std::sqrt(s->kva * s->kva - s->kvar * s->kvar);
-    if (p_left < std::fabs(p) * s->p_base) s->p_limit_limited_pu = p_left / s->p_base * sign(p);
+    if (p_left < std::fabs(p) * s->p_base) {
+      s->p_limit_limited_pu = p_left / s->p_base * sign(p);
+      s->vw_operation = 0.0;
+    }
   }
   if (std::fabs(p) * s->p_base > pct_limit) {
+    s->vw_operation = 0.0;
     s->p_limit_limited_pu = pct_limit / s->p_base * sign(p);
   }
 }
@@ -268,6 +283,26 @@ void volt_watt_kw(const InvControl& ic, InvControlState* s, int iteration) {
   }
 }
 
+// What Sample writes into the PVSystem's state variables (Set_Variable 5, 7, 8), before it
+// decides anything: the voltage on the curves' x axis and the flags of the functions it runs.
+void report_states(const InvControl& ic, const InvControlState& s, PVSystem* pv) {
+  pv->reported_vreg_pu = s.v_present_pu;
+  if (volt_var(ic)) pv->reported_vv_operation = s.vv_operation;
+  if (volt_watt(ic)) pv->reported_vw_operation = s.vw_operation;
+}
+
+// The end of a volt-watt action: the flag drops when the PVSystem delivers more than 0.01%
+// off its kW limit (the limit did not bind). Alone, a zero limit leaves the flag; under VV_VW
+// the ratio is taken anyway (0/0 is NaN: kept; x/0 is infinite: dropped), as OpenDSS does.
+void vw_flag_after_action(const InvControl& ic, const PVSystem& pv, double p_kw,
+                          InvControlState* s) {
+  // TPVsystemObj.PresentkW, from the per-phase power it keeps.
+  const double present_kw = 1000.0 * p_kw / pv.phases * 0.001 * pv.phases;
+  const double limit = s->p_limit_vw_kw;
+  if (!ic.vv_vw && !(std::fabs(limit) > 0.0)) return;
+  if (std::fabs(present_kw - limit) / limit > 0.0001) s->vw_operation = 0;
+}
+
 }  // namespace
 
 bool has_invcontrols(const model::Circuit& circuit) {
@@ -300,6 +335,18 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
     }
     const bool first = iteration == 1;
     const bool v_moved = std::fabs(s.v_present_pu - s.v_prior_pu) > ic.voltage_change_tolerance;
+    report_states(ic, s, &pv);
+    // A queued change clears the function's flag until its action sets it again.
+    const auto queue_vw = [&] {
+      s.vw_operation = 0;
+      s.pending = true;
+      ++pushes;
+    };
+    const auto queue_vv = [&] {
+      s.vv_operation = 0;
+      s.pending = true;
+      ++pushes;
+    };
     if (ic.vv_vw) {
       if (!s.inverter_on && s.var_follow_inverter) continue;
       curve(c, ic, ic.voltwatt_curve, "voltwatt_curve");
@@ -307,15 +354,13 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
       pv.vw_mode = true;
       if (v_moved || std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance ||
           first) {
-        s.pending = true;
-        ++pushes;
+        queue_vw();
       }
       if (v_moved ||
           std::fabs(std::fabs(s.q_output_pu) - std::fabs(s.q_desire_end_pu)) >
               ic.var_change_tolerance ||
           first) {
-        s.pending = true;
-        ++pushes;
+        queue_vv();
       }
     } else if (ic.mode == InvControl::Mode::kVoltWatt) {
       if (!s.inverter_on) continue;
@@ -323,8 +368,7 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
       pv.vw_mode = true;
       if (v_moved || std::fabs(s.p_limit_end_pu - s.p_old_vw_pu) > ic.active_p_change_tolerance ||
           first) {
-        s.pending = true;
-        ++pushes;
+        queue_vw();
       }
     } else if (ic.mode == InvControl::Mode::kVoltVar) {
       if (!s.inverter_on && s.var_follow_inverter) continue;
@@ -333,8 +377,7 @@ int sample_invcontrol(PowerFlow* pf, size_t k, int iteration) {
           std::fabs(std::fabs(s.q_output_pu) - std::fabs(s.q_desire_end_pu)) >
               ic.var_change_tolerance ||
           first) {
-        s.pending = true;
-        ++pushes;
+        queue_vv();
       }
     }
   }
@@ -390,6 +433,7 @@ void act_invcontrol(PowerFlow* pf, size_t k, int iteration, std::vector<std::str
     }
     if (vw) {
       s.p_old_vw_pu = s.p_limit_vw_kw / s.p_base;
+      vw_flag_after_action(ic, pv, out.p_kw, &s);
       line += " kW " + number_text(out.p_kw) + " (limit " + number_text(s.p_limit_vw_kw) + ")";
     }
     if (actions != nullptr) actions->push_back(line);
@@ -404,6 +448,8 @@ void end_invcontrol_step(PowerFlow* pf, double step_s) {
       PVSystem& pv = c.pvsystems.items()[s.pv];
       pv.vw_mode = false;
       s.flag_vw_operates = false;
+      s.vv_operation = 0;
+      s.vw_operation = 0;
       s.delta_p_factor = 0.5;
       const int injection = pf->pv_injection(s.pv);
       if (injection < 0) continue;
