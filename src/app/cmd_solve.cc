@@ -47,6 +47,11 @@ void warn_if_implausible(session::Session& s) {
   }
 }
 
+// The circuit's name in OpenDSS's export file names: as New Circuit spelled it.
+const std::string& export_name(const model::Circuit& c) {
+  return c.name_as_written.empty() ? c.name : c.name_as_written;
+}
+
 // Every Monitor's samples as a CSV in `dir` (created when missing).
 void write_monitors(session::Session& s, const std::string& dir) {
   const powerflow::MonitorRecorder* m = s.monitors();
@@ -59,8 +64,9 @@ void write_monitors(session::Session& s, const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("--monitors: cannot create " + dir + ": " + ec.message());
   for (size_t k = 0; k < m->size(); ++k) {
-    write_file_atomic((std::filesystem::path(dir) / m->file_name(s.circuit().name, k)).string(),
-                      m->csv(k));
+    write_file_atomic(
+        (std::filesystem::path(dir) / m->file_name(export_name(s.circuit()), k)).string(),
+        m->csv(k));
   }
   std::fprintf(stderr, "wrote %zu monitor file(s) of %d sample(s) to %s\n", m->size(), m->samples(),
                dir.c_str());
@@ -81,8 +87,7 @@ void write_meters(session::Session& s, const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("--meters: cannot create " + dir + ": " + ec.message());
   const model::Circuit& c = s.circuit();
-  const std::string file = powerflow::EnergyMeterRecorder::file_name(
-      c.name_as_written.empty() ? c.name : c.name_as_written);
+  const std::string file = powerflow::EnergyMeterRecorder::file_name(export_name(c));
   write_file_atomic((std::filesystem::path(dir) / file).string(), m->export_csv(s.circuit()));
   std::fprintf(stderr, "wrote %zu meter(s), %d sample(s), to %s\n", m->size(), m->samples(),
                (std::filesystem::path(dir) / file).string().c_str());
