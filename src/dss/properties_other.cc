@@ -601,10 +601,11 @@ const PropertyTable<Monitor>& monitor_properties() {
       {"mode",
        [](Monitor& o, const Param& p, PropContext& c) {
          const int m = to_int(p, "mode", c.where);
-         if (m != 0 && m != 1 && m != 2 && m != 6) {
+         if (m != 0 && m != 1 && m != 2 && m != 3 && m != 6) {
            throw Error(c.where, "Monitor mode=" + p.value + " on " + c.element +
                                     " is not supported (0 voltages and currents, 1 powers, 2 "
-                                    "taps, 6 capacitor steps; no sequence or magnitude masks)");
+                                    "taps, 3 PVSystem state variables, 6 capacitor steps; no "
+                                    "sequence or magnitude masks)");
          }
          o.mode = m;
        }},

@@ -378,7 +378,8 @@ void check_shape_for_time(const LoadShape& shape);
 
 // A Monitor records its element's terminal after every time step (OpenDSS's TMonitorObj):
 // mode 0 voltages and currents of each conductor, 1 each conductor's power, 2 the tap of a
-// transformer winding (the terminal), 6 a capacitor's step states.
+// transformer winding (the terminal), 3 a PVSystem's state variables, 6 a capacitor's step
+// states.
 struct Monitor : ElementCommon {
   std::string element;  // "line.l1": class and name, lower case
   int terminal = 1;

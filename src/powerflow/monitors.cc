@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "model/pv_output.h"
 #include "powerflow/control_devices.h"
 
 namespace gridrl::powerflow {
@@ -36,13 +37,34 @@ void find_element(const model::Circuit& c, const model::Monitor& m, ElementClass
   } else if (kind == "reactor" && c.reactors.find(name)) {
     *cls = ElementClass::kReactor;
     *index = c.reactors.position(name);
-  } else if (kind == "line" || kind == "transformer" || kind == "capacitor" || kind == "reactor") {
+  } else if (kind == "load" && c.loads.find(name)) {
+    *cls = ElementClass::kLoad;
+    *index = c.loads.position(name);
+  } else if (kind == "pvsystem" && c.pvsystems.find(name)) {
+    *cls = ElementClass::kPVSystem;
+    *index = c.pvsystems.position(name);
+  } else if (kind == "line" || kind == "transformer" || kind == "capacitor" || kind == "reactor" ||
+             kind == "load" || kind == "pvsystem") {
     fail("does not exist");
   } else {
-    fail("is not supported (gridrl monitors lines, transformers, capacitors and reactors)");
+    fail(
+        "is not supported (gridrl monitors lines, transformers, capacitors, reactors, loads and "
+        "PVSystems)");
   }
   if (m.mode == 2 && *cls != ElementClass::kTransformer) fail("is not a transformer (mode 2)");
+  if (m.mode == 3 && *cls != ElementClass::kPVSystem) {
+    fail("is not a PVSystem (mode 3: gridrl records the state variables of PVSystems only)");
+  }
   if (m.mode == 6 && *cls != ElementClass::kCapacitor) fail("is not a capacitor (mode 6)");
+}
+
+bool is_shunt_device(ElementClass cls) {
+  return cls == ElementClass::kLoad || cls == ElementClass::kPVSystem;
+}
+
+// A header name as TStringList.CommaText writes it: quoted when it has a space or a comma.
+std::string csv_name(const std::string& name) {
+  return name.find_first_of(" ,") == std::string::npos ? name : "\"" + name + "\"";
 }
 
 // The header names of a mode 0 or 1 monitor with `conductors` per terminal.
@@ -57,9 +79,9 @@ std::vector<std::string> vi_channels(const model::Monitor& m, int conductors) {
       const std::string n = std::to_string(i);
       if (m.mode == 1) {
         if (m.p_polar)
-          add("\"S" + n + " (kVA)\"", "Ang" + n);
+          add(csv_name("S" + n + " (kVA)"), "Ang" + n);
         else
-          add("\"P" + n + " (kW)\"", "\"Q" + n + " (kvar)\"");
+          add(csv_name("P" + n + " (kW)"), csv_name("Q" + n + " (kvar)"));
       } else {
         const std::string q = pass == 0 ? "V" : "I";
         if (m.vi_polar)
@@ -101,39 +123,97 @@ std::string six_digits(float x) {
 
 MonitorRecorder::MonitorRecorder(const PowerFlow& pf)
     : circuit_(const_cast<PowerFlow&>(pf).circuit()) {
-  const model::Circuit& circuit = circuit_;
-  const std::vector<model::Monitor>& ms = circuit.monitors.items();
+  const std::vector<model::Monitor>& ms = circuit_.monitors.items();
   for (size_t k = 0; k < ms.size(); ++k) {
     const model::Monitor& m = ms[k];
     if (!m.enabled) continue;
     Recorded r;
     r.monitor = k;
     r.name = m.name;
-    find_element(circuit, m, &r.cls, &r.element);
-    if (m.mode == 2) {
-      const model::Transformer& t = circuit.transformers.items()[r.element];
-      if (m.terminal < 1 || m.terminal > static_cast<int>(t.windings.size())) {
-        throw Error(m.defined_at, "Monitor." + m.name + ": terminal " + std::to_string(m.terminal) +
-                                      " is not a winding of " + m.element);
-      }
-      r.channels = {"\"Tap (pu)\""};
-    } else if (m.mode == 6) {
-      const size_t steps = circuit.capacitors.items()[r.element].states.size();
-      for (size_t s = 1; s <= steps; ++s) r.channels.push_back("Step_" + std::to_string(s));
-    } else {
-      const int p = pf.network().primitive_of(r.cls, r.element);
-      if (p < 0) throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " is disabled");
-      const Primitive& prim = pf.network().primitives()[static_cast<size_t>(p)];
-      const int terminals =
-          static_cast<int>(prim.nodes.size()) / std::max(1, prim.conductors_per_terminal);
-      if (m.terminal < 1 || m.terminal > terminals) {
-        throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " has no terminal " +
-                                      std::to_string(m.terminal));
-      }
-      r.channels = vi_channels(m, prim.conductors_per_terminal);
-    }
+    find_element(circuit_, m, &r.cls, &r.element);
+    r.channels = channels(pf, m, r);
     monitors_.push_back(r);
   }
+}
+
+std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const model::Monitor& m,
+                                                   const Recorded& r) const {
+  const auto fail = [&](const std::string& why) {
+    throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " " + why);
+  };
+  if (m.mode == 2) {
+    const model::Transformer& t = circuit_.transformers.items()[r.element];
+    if (m.terminal < 1 || m.terminal > static_cast<int>(t.windings.size())) {
+      throw Error(m.defined_at, "Monitor." + m.name + ": terminal " + std::to_string(m.terminal) +
+                                    " is not a winding of " + m.element);
+    }
+    return {csv_name("Tap (pu)")};
+  }
+  if (m.mode == 6) {
+    std::vector<std::string> ch;
+    const size_t steps = circuit_.capacitors.items()[r.element].states.size();
+    for (size_t s = 1; s <= steps; ++s) ch.push_back("Step_" + std::to_string(s));
+    return ch;
+  }
+  int terminals = 0, conductors = 0;
+  if (is_shunt_device(r.cls)) {
+    const std::vector<cplx> i = pf.shunt_terminal_currents(r.cls, r.element);
+    if (i.empty()) fail("is disabled");
+    terminals = 1;
+    conductors = static_cast<int>(i.size());
+  } else {
+    const int p = pf.network().primitive_of(r.cls, r.element);
+    if (p < 0) fail("is disabled");
+    const Primitive& prim = pf.network().primitives()[static_cast<size_t>(p)];
+    conductors = prim.conductors_per_terminal;
+    terminals = static_cast<int>(prim.nodes.size()) / std::max(1, conductors);
+  }
+  if (m.terminal < 1 || m.terminal > terminals) {
+    fail("has no terminal " + std::to_string(m.terminal));
+  }
+  if (m.mode == 3) {
+    const model::PVSystem& pv = circuit_.pvsystems.items()[r.element];
+    if (!pv.dynamic_eq.empty()) {
+      fail("has DynamicEq=" + pv.dynamic_eq +
+           ", whose state variables replace OpenDSS's PVSystem ones (not supported in mode 3)");
+    }
+    std::vector<std::string> ch;
+    for (const std::string& name : model::pv_variable_names()) ch.push_back(csv_name(name));
+    return ch;
+  }
+  return vi_channels(m, conductors);
+}
+
+void MonitorRecorder::terminal_vi(const PowerFlow& pf, const model::Monitor& m, const Recorded& r,
+                                  std::vector<cplx>* v, std::vector<cplx>* i) const {
+  const auto disabled = [&] {
+    throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " is disabled");
+  };
+  std::vector<int> nodes;
+  if (is_shunt_device(r.cls)) {
+    *i = pf.shunt_terminal_currents(r.cls, r.element);
+    if (i->empty()) disabled();
+    nodes = pf.network().element_nodes(r.cls, r.element);
+  } else {
+    const int p = pf.network().primitive_of(r.cls, r.element);
+    if (p < 0) disabled();
+    const Primitive& prim = pf.network().primitives()[static_cast<size_t>(p)];
+    const auto first = static_cast<long>((m.terminal - 1) * prim.conductors_per_terminal);
+    const auto last = first + prim.conductors_per_terminal;
+    const std::vector<cplx> all = pf.terminal_currents(r.cls, r.element);
+    i->assign(all.begin() + first, all.begin() + last);
+    nodes.assign(prim.nodes.begin() + first, prim.nodes.begin() + last);
+  }
+  v->clear();
+  for (int node : nodes) {
+    v->push_back(node == kGround ? cplx(0, 0) : pf.voltages()[static_cast<size_t>(node)]);
+  }
+}
+
+void MonitorRecorder::terminal(const PowerFlow& pf, size_t k, std::vector<cplx>* v,
+                               std::vector<cplx>* i) const {
+  const Recorded& r = monitors_[k];
+  terminal_vi(pf, circuit_.monitors.items()[r.monitor], r, v, i);
 }
 
 void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
@@ -143,37 +223,28 @@ void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
     r->values.push_back(static_cast<float>(t.windings[static_cast<size_t>(m.terminal - 1)].tap));
     return;
   }
+  if (m.mode == 3) {
+    const model::PVSystem& pv = circuit_.pvsystems.items()[r->element];
+    for (double x : model::pv_variables(pv, circuit_)) r->values.push_back(static_cast<float>(x));
+    return;
+  }
   if (m.mode == 6) {
     for (int s : circuit_.capacitors.items()[r->element].states) {
       r->values.push_back(static_cast<float>(s));
     }
     return;
   }
-  const Network& net = pf.network();
-  const int p = net.primitive_of(r->cls, r->element);
-  if (p < 0) throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " is disabled");
-  const Primitive& prim = net.primitives()[static_cast<size_t>(p)];
-  const int per = prim.conductors_per_terminal;
-  const int base = (m.terminal - 1) * per;
-  const std::vector<cplx> i = pf.terminal_currents(r->cls, r->element);
-  std::vector<cplx> v(static_cast<size_t>(per));
-  for (int k = 0; k < per; ++k) {
-    const int node = prim.nodes[static_cast<size_t>(base + k)];
-    v[static_cast<size_t>(k)] =
-        node == kGround ? cplx(0, 0) : pf.voltages()[static_cast<size_t>(node)];
-  }
+  std::vector<cplx> v, i;
+  terminal_vi(pf, m, *r, &v, &i);
   if (m.mode == 1) {
     // CalcKPowers: V x conj(I) into the terminal, kVA.
-    for (int k = 0; k < per; ++k) {
-      add_complex(v[static_cast<size_t>(k)] * std::conj(i[static_cast<size_t>(base + k)]) * 0.001,
-                  m.p_polar, &r->values);
+    for (size_t k = 0; k < v.size(); ++k) {
+      add_complex(v[k] * std::conj(i[k]) * 0.001, m.p_polar, &r->values);
     }
     return;
   }
-  for (int k = 0; k < per; ++k) add_complex(v[static_cast<size_t>(k)], m.vi_polar, &r->values);
-  for (int k = 0; k < per; ++k) {
-    add_complex(i[static_cast<size_t>(base + k)], m.vi_polar, &r->values);
-  }
+  for (const cplx& x : v) add_complex(x, m.vi_polar, &r->values);
+  for (const cplx& x : i) add_complex(x, m.vi_polar, &r->values);
 }
 
 void MonitorRecorder::sample(const PowerFlow& pf, const model::SolutionTime& time) {
