@@ -121,9 +121,14 @@ gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.c
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
                       gridrl_model gridrl_common)
 gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines.cc
-              src/control/stability.cc src/control/evaluate.cc src/control/comparison.cc
+              src/control/stability.cc src/control/spectral_radius.cc src/control/evaluate.cc
+              src/control/comparison.cc
               src/control/series_metrics.cc src/control/simulation.cc)
 target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
+# GCC 12 warns falsely of a use after free inside Eigen's destructors as Spectra's
+# UpperHessenbergEigen inlines them (-Wuse-after-free); only this file includes Spectra.
+set_source_files_properties(src/control/spectral_radius.cc PROPERTIES COMPILE_OPTIONS
+                            -Wno-use-after-free)
 # The oracle (the per-step optimum, docs/oracle.md): linear programs with COIN-OR CLP.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "common/error.h"
+#include "control/spectral_radius.h"
 
 namespace gridrl::control {
 namespace {
@@ -20,29 +21,6 @@ bool constant_channel(const LoopSlopes& s, int i, int c) {
 
 const std::vector<double>& x_of(const env::VoltageSensitivities& x, int c) {
   return c == 0 ? x.dv_dp : x.dv_dq;
-}
-
-// An eigenvalue within this of 1 (relative to the largest feedback eigenvalue) belongs to a
-// mode the voltages do not see: integrators whose combined change moves no agent's measure
-// (several inverters on one bus trading Q). Such a mode neither grows nor decays, so it is
-// neutral, not unstable, and it is left out of the radius.
-constexpr double kNeutralTolerance = 1e-9;
-
-// max |lambda + shift| over the eigenvalues lambda of m, leaving out the neutral modes of
-// integrators (lambda + shift == 1 where integrators is true).
-double max_abs_eigenvalue(const Eigen::MatrixXd& m, double shift, bool integrators) {
-  if (m.rows() == 0) return std::fabs(shift);
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues();
-  double scale = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) scale = std::max(scale, std::abs(ev[k]));
-  const double neutral = kNeutralTolerance * std::max(scale, 1.0);
-  double rho = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) {
-    const std::complex<double> lambda = ev[k] + shift;
-    if (integrators && std::abs(lambda - 1.0) <= neutral) continue;
-    rho = std::max(rho, std::abs(lambda));
-  }
-  return rho;
 }
 
 // The memory value every non-constant channel shares with no cross terms (0 or 1), or -1.

@@ -87,9 +87,8 @@ std::string hourly_pass_key(const std::string& circuit_digest, const data::LoadD
   return d.hex();
 }
 
-std::optional<HourlyControls> read_cached_pass(const std::string& directory,
-                                               const std::string& key, size_t taps,
-                                               size_t capacitor_steps, int rows) {
+std::optional<HourlyControls> read_cached_pass(const std::string& directory, const std::string& key,
+                                               size_t taps, size_t capacitor_steps, int rows) {
   if (directory.empty() || key.empty()) return std::nullopt;
   std::ifstream file(file_for(directory, key), std::ios::binary);
   if (!file) return std::nullopt;

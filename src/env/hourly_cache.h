@@ -34,9 +34,8 @@ std::string hourly_pass_key(const std::string& circuit_digest, const data::LoadD
 
 // The pass stored under `key` in `directory`, if a file of that key reads back whole with
 // `taps` taps and `capacitor_steps` steps per row and `rows` rows.
-std::optional<HourlyControls> read_cached_pass(const std::string& directory,
-                                               const std::string& key, size_t taps,
-                                               size_t capacitor_steps, int rows);
+std::optional<HourlyControls> read_cached_pass(const std::string& directory, const std::string& key,
+                                               size_t taps, size_t capacitor_steps, int rows);
 // Stores the pass (atomically), then removes the oldest files beyond kHourlyCacheFiles. A
 // directory that cannot be written is reported with log::warn, never an error.
 void write_cached_pass(const std::string& directory, const std::string& key,

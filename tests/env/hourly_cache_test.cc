@@ -31,8 +31,8 @@ class HourlyCache : public ::testing::Test {
     ::unsetenv("GRIDRL_CACHE");
     // The feeder, its regulators' settings in a file of their own.
     dir_.write("regulators.dss", regulators(6));
-    dir_.write("feeder.dss", feeders::make_builtin_feeder({}).dss_script +
-                                 "Redirect regulators.dss\nSolve\n");
+    dir_.write("feeder.dss",
+               feeders::make_builtin_feeder({}).dss_script + "Redirect regulators.dss\nSolve\n");
   }
   void TearDown() override { ::unsetenv("GRIDRL_CACHE_DIR"); }
 

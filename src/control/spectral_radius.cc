@@ -1,0 +1,73 @@
+#include "control/spectral_radius.h"
+
+#include <Spectra/GenEigsSolver.h>
+#include <Spectra/MatOp/DenseGenMatProd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <optional>
+
+namespace gridrl::control {
+namespace {
+
+// The largest |mu| over the eigenvalues mu given, leaving out those within `neutral` of 1.
+// Empty when every one is neutral.
+std::optional<double> largest_non_neutral(const Eigen::VectorXcd& mu, double neutral,
+                                          bool skip_neutral) {
+  std::optional<double> rho;
+  for (Eigen::Index k = 0; k < mu.size(); ++k) {
+    if (skip_neutral && std::abs(mu[k] - 1.0) <= neutral) continue;
+    rho = std::max(rho.value_or(0.0), std::abs(mu[k]));
+  }
+  return rho;
+}
+
+double dense(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues();
+  double scale = 0;
+  for (Eigen::Index k = 0; k < ev.size(); ++k) scale = std::max(scale, std::abs(ev[k]));
+  const Eigen::VectorXcd mu = ev.array() + shift;
+  return largest_non_neutral(mu, kNeutralTolerance * std::max(scale, 1.0), skip_neutral)
+      .value_or(0.0);
+}
+
+// The largest eigenvalues of m + shift I by Arnoldi, more of them while all those found are
+// neutral; empty when it does not converge (or would need nearly all of them).
+std::optional<double> arnoldi(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
+  const Eigen::Index n = m.rows();
+  Eigen::MatrixXd shifted = m;
+  shifted.diagonal().array() += shift;
+  Spectra::DenseGenMatProd<double> op(shifted);
+  for (Eigen::Index nev = 6; 2 * nev + 1 < n; nev *= 4) {
+    Spectra::GenEigsSolver<Spectra::DenseGenMatProd<double>> solver(op, nev, 2 * nev + 8);
+    solver.init();
+    solver.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
+    if (solver.info() != Spectra::CompInfo::Successful) return std::nullopt;
+    const Eigen::VectorXcd mu = solver.eigenvalues();
+    // The dense solver's tolerance is relative to the largest |eigenvalue of m|; |shift| more
+    // than the largest of m + shift I bounds it (the tolerance only has to separate 1 from
+    // the rest, so the bound is as good).
+    double scale = 0;
+    for (Eigen::Index k = 0; k < mu.size(); ++k) scale = std::max(scale, std::abs(mu[k]));
+    scale += std::fabs(shift);
+    const std::optional<double> rho =
+        largest_non_neutral(mu, kNeutralTolerance * std::max(scale, 1.0), skip_neutral);
+    if (rho) return rho;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+double max_abs_eigenvalue(const Eigen::MatrixXd& m, double shift, bool skip_neutral,
+                          EigenMethod method) {
+  if (m.rows() == 0) return std::fabs(shift);
+  const bool large = m.rows() >= kArnoldiMinSize;
+  if (method == EigenMethod::kArnoldi || (method == EigenMethod::kAuto && large)) {
+    if (const std::optional<double> rho = arnoldi(m, shift, skip_neutral)) return *rho;
+  }
+  return dense(m, shift, skip_neutral);
+}
+
+}  // namespace gridrl::control
