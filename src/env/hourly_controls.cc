@@ -19,9 +19,8 @@ void add_index(const List& list, const std::string& name, std::vector<size_t>* o
   if (std::find(out->begin(), out->end(), index) == out->end()) out->push_back(index);
 }
 
-// Logs how many distinct states the hours have and how likely two random hours are to share
-// one (the sum of squared state shares): environments share a factorization of Y only when
-// they are in the same state, which is what a solve batched across environments needs.
+}  // namespace
+
 void log_state_sharing(const HourlyControls& h) {
   std::map<std::pair<std::vector<double>, std::vector<int>>, int> count;
   for (const ControlState& s : h.states) ++count[{s.taps, s.capacitor_steps}];
@@ -39,8 +38,6 @@ void log_state_sharing(const HourlyControls& h) {
                 h.states.size(), count.size(), most, share2);
   log::info(line);
 }
-
-}  // namespace
 
 ControlledElements controlled_elements(const model::Circuit& circuit) {
   ControlledElements c;
@@ -117,7 +114,6 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
   log::info("regulator pass: " + std::to_string(hours) + " rows in " + std::to_string(seconds) +
             " s, " + std::to_string(pf->factorizations() - factorizations_before) +
             " factorizations of Y, " + std::to_string(out.failures) + " failed");
-  if (hours > 0) log_state_sharing(out);
   return out;
 }
 

@@ -64,4 +64,9 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
                                      const std::function<void(int)>& set_hour_loads,
                                      const powerflow::SolveOptions& options);
 
+// Logs (info) how many distinct states the rows have and how likely two random rows are to
+// share one (the sum of squared state shares): environments share a factorization of Y only
+// when they are in the same state, which is what a solve batched across environments needs.
+void log_state_sharing(const HourlyControls& h);
+
 }  // namespace gridrl::env

@@ -48,10 +48,12 @@ std::shared_ptr<const HourlyControls> settle_rows(const FeederSpec& feeder,
           cache, key, shape.taps.size(), shape.capacitor_steps.size(), data.rows)) {
     log::info("regulator pass: " + std::to_string(data.rows) + " rows read from the cache in " +
               cache + " (GRIDRL_CACHE=off recomputes)");
+    if (!cached->states.empty()) log_state_sharing(*cached);
     return std::make_shared<const HourlyControls>(std::move(*cached));
   }
   HourlyControls pass = settle_hours_in_order(
       &pf, &circuit, controlled, data.rows, [&](int row) { loads.set_row(&pf, row); }, options);
+  if (!pass.states.empty()) log_state_sharing(pass);
   write_cached_pass(cache, key, pass);
   return std::make_shared<const HourlyControls>(std::move(pass));
 }
