@@ -42,20 +42,22 @@ std::shared_ptr<const HourlyControls> settle_rows(const FeederSpec& feeder,
   const FeederLoads loads = bind_feeder_loads(circuit, pf, data);
   const powerflow::SolveOptions options = solve_options_for(config);
   const std::string cache = hourly_cache_directory();
-  const std::string key = hourly_pass_key(session.interpreter().input_digest(), data, options);
+  // The key hashes every value of the data (165 MB on 8500-Node): only when there is a cache.
+  const std::string key =
+      cache.empty() ? "" : hourly_pass_key(session.interpreter().input_digest(), data, options);
   const ControlState shape = capture_control_state(circuit, controlled);
-  if (std::optional<HourlyControls> cached = read_cached_pass(
-          cache, key, shape.taps.size(), shape.capacitor_steps.size(), data.rows)) {
+  std::optional<HourlyControls> pass =
+      read_cached_pass(cache, key, shape.taps.size(), shape.capacitor_steps.size(), data.rows);
+  if (pass) {
     log::info("regulator pass: " + std::to_string(data.rows) + " rows read from the cache in " +
               cache + " (GRIDRL_CACHE=off recomputes)");
-    if (!cached->states.empty()) log_state_sharing(*cached);
-    return std::make_shared<const HourlyControls>(std::move(*cached));
+  } else {
+    pass = settle_hours_in_order(
+        &pf, &circuit, controlled, data.rows, [&](int row) { loads.set_row(&pf, row); }, options);
+    write_cached_pass(cache, key, *pass);
   }
-  HourlyControls pass = settle_hours_in_order(
-      &pf, &circuit, controlled, data.rows, [&](int row) { loads.set_row(&pf, row); }, options);
-  if (!pass.states.empty()) log_state_sharing(pass);
-  write_cached_pass(cache, key, pass);
-  return std::make_shared<const HourlyControls>(std::move(pass));
+  if (!pass->states.empty()) log_state_sharing(*pass);
+  return std::make_shared<const HourlyControls>(std::move(*pass));
 }
 
 }  // namespace
