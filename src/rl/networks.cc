@@ -1,6 +1,9 @@
 #include "rl/networks.h"
 
 #include <cmath>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "common/error.h"
 #include "rl/deadband_actor.h"
@@ -319,9 +322,30 @@ void FlatAdam::step() {
   const float sqrt_bc2 = static_cast<float>(std::sqrt(bias_correction2));
   const float eps = static_cast<float>(eps_);
   const float step_size = static_cast<float>(lr_ / bias_correction1);
-  // torch::optim::Adam's arithmetic, one pass over the block (vectorized by the compiler).
+  // torch::optim::Adam's arithmetic, one pass over the block. Four floats per instruction with
+  // SSE: GCC does not vectorize std::sqrt under -fmath-errno, and the scalar loop was 30% of an
+  // 8500-Node update (231k critic parameters, 1,280 steps an iteration). The same operations in
+  // the same order on each element (sqrtps and divps round as sqrtss and divss do), so the
+  // parameters are bitwise those of the scalar loop, which finishes the tail.
   const int64_t count = block_->numel();
-  for (int64_t i = 0; i < count; ++i) {
+  int64_t i = 0;
+#ifdef __SSE2__
+  const __m128 vb1 = _mm_set1_ps(b1), vb2 = _mm_set1_ps(b2);
+  const __m128 v1mb1 = _mm_set1_ps(one_minus_b1), v1mb2 = _mm_set1_ps(one_minus_b2);
+  const __m128 vsqrt_bc2 = _mm_set1_ps(sqrt_bc2), veps = _mm_set1_ps(eps);
+  const __m128 vstep = _mm_set1_ps(step_size);
+  for (; i + 4 <= count; i += 4) {
+    const __m128 gi = _mm_loadu_ps(g + i);
+    const __m128 mi = _mm_add_ps(_mm_mul_ps(vb1, _mm_loadu_ps(m + i)), _mm_mul_ps(v1mb1, gi));
+    const __m128 vi =
+        _mm_add_ps(_mm_mul_ps(vb2, _mm_loadu_ps(v + i)), _mm_mul_ps(_mm_mul_ps(v1mb2, gi), gi));
+    const __m128 denom = _mm_add_ps(_mm_div_ps(_mm_sqrt_ps(vi), vsqrt_bc2), veps);
+    _mm_storeu_ps(m + i, mi);
+    _mm_storeu_ps(v + i, vi);
+    _mm_storeu_ps(p + i, _mm_sub_ps(_mm_loadu_ps(p + i), _mm_div_ps(_mm_mul_ps(vstep, mi), denom)));
+  }
+#endif
+  for (; i < count; ++i) {
     m[i] = b1 * m[i] + one_minus_b1 * g[i];
     v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
     p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps);
@@ -335,12 +359,28 @@ void FlatAdam::set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_
   step_ = step;
 }
 
+namespace {
+
+// The sum of squares of n floats in double, in four interleaved partial sums (element i into
+// sum i % 4, added pairwise at the end): one sequential sum is a chain of dependent additions,
+// 4% of an 8500-Node update. Each square is exact in double; only the order of the additions
+// differs from one sequential sum, by a few units in the last place of the norm.
+double sum_of_squares(const float* g, int64_t n) {
+  double s[4] = {0, 0, 0, 0};
+  int64_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (int k = 0; k < 4; ++k) s[k] += static_cast<double>(g[i + k]) * g[i + k];
+  }
+  for (; i < n; ++i) s[i % 4] += static_cast<double>(g[i]) * g[i];
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+}  // namespace
+
 double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm) {
   double sum_sq = 0;
-  for (ParameterBlock* b : blocks) {
-    const float* g = b->flat_grad().data_ptr<float>();
-    for (int64_t i = 0; i < b->numel(); ++i) sum_sq += static_cast<double>(g[i]) * g[i];
-  }
+  for (ParameterBlock* b : blocks)
+    sum_sq += sum_of_squares(b->flat_grad().data_ptr<float>(), b->numel());
   const double norm = std::sqrt(sum_sq);
   const double coef = max_norm / (norm + 1e-6);
   if (coef < 1) {

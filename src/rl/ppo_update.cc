@@ -66,15 +66,17 @@ UpdateStats PpoUpdate::run(RolloutBuffer* buffer, std::uint64_t seed_iter) {
   UpdateStats sum;
   int count = 0;
   for (int e = 0; e < options_.epochs; ++e) {
-    torch::Tensor shuffled;
     {
       torch::NoGradGuard no_grad;
       // One gather per epoch; minibatches are then contiguous row ranges.
       const torch::Tensor perm =
           torch::randperm(samples, shuffle, torch::TensorOptions().dtype(torch::kLong));
-      shuffled = buffer->rows.index_select(0, perm);
+      if (!shuffled_.defined() || shuffled_.sizes() != buffer->rows.sizes()) {
+        shuffled_ = torch::empty_like(buffer->rows);
+      }
+      torch::index_select_out(shuffled_, buffer->rows, 0, perm);
     }
-    count += epoch(shuffled, buffer->layout, &sum);
+    count += epoch(shuffled_, buffer->layout, &sum);
   }
   if (count > 0) {
     sum.policy_loss /= count;

@@ -45,6 +45,9 @@ class PpoUpdate {
   Critic* critic_;
   std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
   PpoGradient gradient_;
+  // The epoch's shuffled copy of the update rows, kept between epochs and iterations: a fresh
+  // one each epoch (65 MB on 8500-Node) cost a page fault per 4 kB.
+  torch::Tensor shuffled_;
 };
 
 }  // namespace gridrl::rl

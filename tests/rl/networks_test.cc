@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
+#include <cstring>
+
 namespace gridrl::rl {
 namespace {
 
@@ -125,6 +128,54 @@ TEST(Networks, FlatGradientsAndAdamMatchTorchAdam) {
         << "param " << p << ": max |diff| "
         << (critic.block().param(p) - ref[p]).abs().max().item<double>();
   }
+}
+
+// FlatAdam's SSE loop does each element's arithmetic as the scalar formula does, so the
+// parameters are bitwise those of torch::optim::Adam's update written out element by element,
+// on a block whose size is not a multiple of the vector width (the scalar tail).
+TEST(Networks, FlatAdamIsBitwiseTheScalarUpdate) {
+  using Shapes = std::vector<std::vector<int64_t>>;
+  torch::manual_seed(11);
+  ParameterBlock block(Shapes{{1003}});
+  block.flat().copy_(torch::randn({1003}));
+  const double lr = 3e-4, eps = 1e-5, beta1 = 0.9, beta2 = 0.999;
+  FlatAdam adam(&block, lr, eps, beta1, beta2);
+  std::vector<float> p(block.flat().data_ptr<float>(), block.flat().data_ptr<float>() + 1003);
+  std::vector<float> m(1003, 0.0f), v(1003, 0.0f);
+  for (int step = 1; step <= 4; ++step) {
+    block.flat_grad().copy_(torch::randn({1003}) * (step == 2 ? 1e-20 : 1.0));
+    const float* g = block.flat_grad().data_ptr<float>();
+    adam.step();
+    const double bc1 = 1 - std::pow(beta1, step), bc2 = 1 - std::pow(beta2, step);
+    const float b1 = float(beta1), b2 = float(beta2), c1 = float(1 - beta1), c2 = float(1 - beta2);
+    const float sqrt_bc2 = float(std::sqrt(bc2)), e = float(eps), step_size = float(lr / bc1);
+    for (size_t i = 0; i < p.size(); ++i) {
+      m[i] = b1 * m[i] + c1 * g[i];
+      v[i] = b2 * v[i] + c2 * g[i] * g[i];
+      p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + e);
+    }
+    const float* got = block.flat().data_ptr<float>();
+    for (size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(std::memcmp(&got[i], &p[i], sizeof(float)), 0)
+          << "step " << step << ", element " << i << ": " << got[i] << " vs " << p[i];
+    }
+  }
+}
+
+// The norm of a large gradient (summed in four partial sums) against a long-double sum.
+TEST(Networks, GradientNormOfManyElementsIsTheL2Norm) {
+  using Shapes = std::vector<std::vector<int64_t>>;
+  torch::manual_seed(12);
+  ParameterBlock a(Shapes{{100001}}), b(Shapes{{7}});
+  a.flat_grad().copy_(torch::randn({100001}));
+  b.flat_grad().copy_(torch::randn({7}) * 100);
+  long double sum = 0;
+  for (ParameterBlock* block : {&a, &b}) {
+    const float* g = block->flat_grad().data_ptr<float>();
+    for (int64_t i = 0; i < block->numel(); ++i) sum += static_cast<long double>(g[i]) * g[i];
+  }
+  const double expected = std::sqrt(static_cast<double>(sum));
+  EXPECT_NEAR(clip_grad_norm({&a, &b}, 1e9), expected, 1e-13 * expected);
 }
 
 TEST(Networks, GradientClippingScalesAllBlocksJointly) {
