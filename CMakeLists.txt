@@ -95,7 +95,8 @@ gridrl_module(gridrl_model model src/model/elements.cc src/model/shapes.cc
 target_link_libraries(gridrl_model PUBLIC gridrl_common)
 gridrl_module(gridrl_dss dss src/dss/lexer.cc src/dss/interpreter.cc src/dss/properties_lines.cc
               src/dss/properties_transformer.cc src/dss/properties_other.cc
-              src/dss/properties_curves.cc src/dss/properties_invcontrol.cc)
+              src/dss/properties_curves.cc src/dss/properties_invcontrol.cc
+              src/dss/time_units.cc)
 target_link_libraries(gridrl_dss PUBLIC gridrl_model gridrl_common)
 file(GLOB GRIDRL_POWERFLOW_SOURCES CONFIGURE_DEPENDS src/powerflow/*.cc)
 gridrl_module(gridrl_powerflow powerflow ${GRIDRL_POWERFLOW_SOURCES})

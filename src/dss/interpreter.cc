@@ -13,6 +13,7 @@
 #include "common/strings.h"
 #include "common/suggest.h"
 #include "dss/properties.h"
+#include "dss/time_units.h"
 #include "model/pv_output.h"
 
 namespace gridrl::dss {
@@ -392,21 +393,13 @@ void set_mode(model::SolutionSettings* s, model::SolveMode mode) {
 
 // StepSize: seconds, or a number ending in h, m or s (OpenDSS's interpretTimeStepSize).
 double parse_step_size(const Param& p, const SourceLocation& where) {
-  std::string v = trim(p.value);
+  std::string v;
   double scale = 1;
-  if (!v.empty() && std::isalpha(static_cast<unsigned char>(v.back()))) {
-    const char unit = static_cast<char>(std::tolower(static_cast<unsigned char>(v.back())));
-    if (unit == 'h') {
-      scale = 3600;
-    } else if (unit == 'm') {
-      scale = 60;
-    } else if (unit != 's') {
-      throw Error(where, "StepSize=" + p.value + ": the unit must be h, m or s");
-    }
-    v.pop_back();
+  if (!split_time_unit(p.value, &v, &scale)) {
+    throw Error(where, "StepSize=" + p.value + ": the unit must be h, m or s");
   }
   double step = 0;
-  if (!parse_double_strict(trim(v), &step)) {
+  if (!parse_double_strict(v, &step)) {
     throw Error(where, "StepSize=" + p.value + " is not a number (with an optional h, m or s)");
   }
   step *= scale;

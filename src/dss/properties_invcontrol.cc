@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/strings.h"
 #include "dss/properties.h"
+#include "dss/time_units.h"
 
 namespace gridrl::dss {
 namespace {
@@ -98,26 +99,18 @@ Property<InvControl> unused_number(const char* name) {
 
 // avgwindowlen: whole seconds, or a whole number ending in h, m or s (IntervalUnits).
 int interval_seconds(const Param& p, const char* name, const PropContext& c) {
-  std::string v = trim(p.value);
-  int scale = 1;
-  if (!v.empty() && std::isalpha(static_cast<unsigned char>(v.back()))) {
-    const char unit = static_cast<char>(std::tolower(static_cast<unsigned char>(v.back())));
-    if (unit == 'h') {
-      scale = 3600;
-    } else if (unit == 'm') {
-      scale = 60;
-    } else if (unit != 's') {
-      throw Error(c.where, c.element + " " + name + "=" + p.value +
-                               ": the unit can only be h, m or s (s when omitted)");
-    }
-    v.pop_back();
+  std::string v;
+  double scale = 1;
+  if (!split_time_unit(p.value, &v, &scale)) {
+    throw Error(c.where, c.element + " " + name + "=" + p.value +
+                             ": the unit can only be h, m or s (s when omitted)");
   }
   double n = 0;
-  if (!parse_double_strict(trim(v), &n) || n != std::floor(n) || !(std::fabs(n) < 1e9)) {
+  if (!parse_double_strict(v, &n) || n != std::floor(n) || !(std::fabs(n) < 1e9)) {
     throw Error(c.where, c.element + " " + name + "=" + p.value +
                              ": a whole number (with an optional h, m or s) is needed");
   }
-  return static_cast<int>(n) * scale;
+  return static_cast<int>(n) * static_cast<int>(scale);
 }
 
 Property<InvControl> unused_interval(const char* name) {
