@@ -215,40 +215,44 @@ void p_limits(InvControlState* s, double p) {
 // only the stored factor is rounded to double. long double is that type here.
 using Ext = long double;
 
-void adapt_delta_q(InvControlState* s) {
+// One of a factor's four rules: when the voltage change is above (or below) `ratio` times the
+// previous one and the factor above (below) `bound`, the factor moves by `step`.
+struct FactorRule {
+  bool change_above;
+  Ext ratio, bound, step;
+};
+
+// The first rule that holds moves the factor; then the present change becomes the previous.
+void adapt_factor(const FactorRule (&rules)[4], double* factor, InvControlState* s) {
   const Ext dv = std::fabs(s->v_present_pu - s->v_prior_pu);
   const Ext old = s->delta_v_old;
-  double& f = s->delta_q_factor;
   if (s->delta_v_old >= 0.0) {
-    if (dv > 0.8L * old && f > 0.2L) {
-      f = static_cast<double>(f - 0.1L);
-    } else if (dv > 0.6L * old && f > 0.2L) {
-      f = static_cast<double>(f - 0.05L);
-    } else if (dv < 0.2L * old && f < 0.9L) {
-      f = static_cast<double>(f + 0.1L);
-    } else if (dv < 0.4L * old && f < 0.9L) {
-      f = static_cast<double>(f + 0.05L);
+    for (const FactorRule& r : rules) {
+      const bool holds = r.change_above ? dv > r.ratio * old && *factor > r.bound
+                                        : dv < r.ratio * old && *factor < r.bound;
+      if (holds) {
+        *factor = static_cast<double>(*factor + r.step);
+        break;
+      }
     }
   }
   s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
 }
 
+void adapt_delta_q(InvControlState* s) {
+  static constexpr FactorRule kRules[4] = {{true, 0.8L, 0.2L, -0.1L},
+                                           {true, 0.6L, 0.2L, -0.05L},
+                                           {false, 0.2L, 0.9L, 0.1L},
+                                           {false, 0.4L, 0.9L, 0.05L}};
+  adapt_factor(kRules, &s->delta_q_factor, s);
+}
+
 void adapt_delta_p(InvControlState* s) {
-  const Ext dv = std::fabs(s->v_present_pu - s->v_prior_pu);
-  const Ext old = s->delta_v_old;
-  double& f = s->delta_p_factor;
-  if (s->delta_v_old >= 0.0) {
-    if (dv > 0.9L * old && f > 0.2L) {
-      f = static_cast<double>(f - 0.1L);
-    } else if (dv > 0.8L * old && f > 0.1L) {
-      f = static_cast<double>(f - 0.05L);
-    } else if (dv < 0.2L * old && f < 0.9L) {
-      f = static_cast<double>(f + 0.05L);
-    } else if (dv < 0.1L * old && f < 0.9L) {
-      f = static_cast<double>(f + 0.1L);
-    }
-  }
-  s->delta_v_old = std::fabs(s->v_present_pu - s->v_prior_pu);
+  static constexpr FactorRule kRules[4] = {{true, 0.9L, 0.2L, -0.1L},
+                                           {true, 0.8L, 0.1L, -0.05L},
+                                           {false, 0.2L, 0.9L, 0.05L},
+                                           {false, 0.1L, 0.9L, 0.1L}};
+  adapt_factor(kRules, &s->delta_p_factor, s);
 }
 
 // CalcVoltVar_vars (the linear model, no hysteresis).
