@@ -3,6 +3,8 @@ include(GoogleTest)
 
 # The tests of every module; those of the learning only with LibTorch.
 file(GLOB_RECURSE GRIDRL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+# tests/alloc is an executable of its own (below).
+list(FILTER GRIDRL_TEST_SOURCES EXCLUDE REGEX "/alloc/")
 if(NOT GRIDRL_WITH_TORCH)
   list(FILTER GRIDRL_TEST_SOURCES EXCLUDE REGEX "/rl/")
 endif()
@@ -35,3 +37,19 @@ gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60
 if(GRIDRL_MPI)
   target_compile_definitions(gridrl_tests PRIVATE GRIDRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# The RL step allocates nothing (docs/benchmarks.md): proving it replaces the global operator new
+# with a counting one, so the proof is an executable of its own and neither gridrl nor the other
+# tests carry that replacement. Under the sanitizers it is built without the count (their
+# allocator must see every allocation) and its tests skip.
+add_executable(gridrl_alloc_tests alloc/step_allocations_test.cc alloc/counting_new.cc)
+target_compile_options(gridrl_alloc_tests PRIVATE ${GRIDRL_WARNINGS})
+target_include_directories(gridrl_alloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gridrl_alloc_tests PRIVATE
+  GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRIDRL_COUNT_ALLOCATIONS=$<NOT:$<BOOL:${GRIDRL_SANITIZE}>>)
+target_link_libraries(gridrl_alloc_tests PRIVATE gridrl_env gridrl_session gridrl_powerflow
+                      gridrl_feeders gridrl_data gridrl_model gridrl_common
+                      GTest::gtest GTest::gtest_main)
+gtest_discover_tests(gridrl_alloc_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "GRIDRL_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")

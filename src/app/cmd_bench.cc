@@ -7,13 +7,10 @@
 // Each bench subcommand registers itself in register_bench() below. They print a table by
 // default; with --json the last stdout line is one JSON object (for scripts and CI).
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -25,45 +22,6 @@
 #include "powerflow/solver.h"
 #include "session/feeder.h"
 #include "session/session.h"
-
-// Counting allocator: the hot loop must not allocate (docs/benchmarks.md), and the bench
-// proves it by counting every operator new while it runs. This is the only replacement of the
-// global operator new in the binary; it costs one relaxed atomic increment per allocation. Every
-// plain, array and nothrow form is replaced, so that no allocation made by a form left to the
-// runtime (AddressSanitizer replaces them all) is released by ours, or the other way round;
-// the aligned forms stay the runtime's, news and deletes alike.
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-
-void* counted_malloc(std::size_t size) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* counted_malloc_or_throw(std::size_t size) {
-  if (void* p = counted_malloc(size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-// GCC's -Wmismatched-new-delete flags free() inside a replacement operator delete; pairing
-// malloc/free here is exactly what a replacement must do.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) { return counted_malloc_or_throw(size); }
-void* operator new[](std::size_t size) { return counted_malloc_or_throw(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace gridrl::app {
 namespace {
@@ -97,7 +55,6 @@ struct StepStats {
   double step_us = 0;  // median
   double iterations_mean = 0;
   int failures = 0;
-  std::uint64_t allocations = 0;  // inside the timed steps, all steps together
 };
 
 struct PowerflowBench {
@@ -160,6 +117,7 @@ double time_lu_solve_us(const powerflow::PowerFlow& pf, int k, int repeats) {
 
 // The RL step: every load at base x U(0.8, 1.2) (kW and kvar drawn independently), then a
 // warm-started solve. The draws happen before the clock starts: the bench times the engine.
+// That the step allocates nothing is a test's to prove (tests/alloc), not a timing's.
 StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& loads,
                      powerflow::SolveOptions options, double tolerance, int steps,
                      std::uint64_t seed) {
@@ -171,7 +129,6 @@ StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& load
   long iterations = 0;
   for (int s = 0; s < steps; ++s) {
     for (double& f : factors) f = uniform(rng, 0.8, 1.2);
-    const std::uint64_t allocs0 = g_allocations.load(std::memory_order_relaxed);
     const Clock::time_point t0 = Clock::now();
     for (size_t i = 0; i < loads.size(); ++i) {
       pf.set_injection_power(loads[i].injection, loads[i].p_kw * factors[2 * i],
@@ -179,7 +136,6 @@ StepStats time_steps(powerflow::PowerFlow& pf, const std::vector<LoadBase>& load
     }
     const powerflow::SolveSummary summary = pf.solve(options);
     us[static_cast<size_t>(s)] = elapsed_us(t0, Clock::now());
-    stats.allocations += g_allocations.load(std::memory_order_relaxed) - allocs0;
     iterations += summary.iterations;
     if (!summary.converged()) ++stats.failures;
   }
@@ -240,10 +196,6 @@ void print_table(const PowerflowBench& b, const std::string& model) {
       "step_us_tight      %10.2f   same steps solved to 1e-8 (%.2f iterations, %d "
       "failures)\n",
       b.tight.step_us, b.tight.iterations_mean, b.tight.failures);
-  std::printf("allocations/step   %10.2f\n",
-              b.steps > 0
-                  ? static_cast<double>(b.loose.allocations + b.tight.allocations) / (2.0 * b.steps)
-                  : 0.0);
 }
 
 nlohmann::json to_json(const PowerflowBench& b, const std::string& model, std::uint64_t seed) {
@@ -265,7 +217,6 @@ nlohmann::json to_json(const PowerflowBench& b, const std::string& model, std::u
   j["step_us_tight"] = b.tight.step_us;
   j["iterations_mean_tight"] = b.tight.iterations_mean;
   j["failures_tight"] = b.tight.failures;
-  j["allocations"] = b.loose.allocations + b.tight.allocations;
   return j;
 }
 
@@ -275,7 +226,8 @@ void register_bench_powerflow(CLI::App& bench, int* exit_code) {
       "Time the power flow as an RL step uses it. Runs the script (its first solve lets\n"
       "RegControl/CapControl act), then freezes controls and reports: solve_us (median warm\n"
       "re-solve of the unchanged case), step_us (median of: every load's kW and kvar set to\n"
-      "base x U(0.8, 1.2), then solve to 1e-4), iterations_mean, step_us_tight (same at 1e-8).");
+      "base x U(0.8, 1.2), then solve to 1e-4), iterations_mean, step_us_tight (same at 1e-8).\n"
+      "That the step allocates nothing is a test's (gridrl_alloc_tests, docs/benchmarks.md).");
   auto model = std::make_shared<std::string>();
   auto builtin = std::make_shared<bool>(false);
   auto steps = std::make_shared<int>(1000);

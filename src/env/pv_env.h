@@ -8,7 +8,7 @@
 //   StepResult r = env.step(actions);  // actions: [aP_0, aQ_0, aP_1, aQ_1, ...] in [-1, 1]
 //   env.observation();                 // [sP_0, sV_0, sP_1, sV_1, ...]
 //
-// step() allocates nothing. A failed power flow ends the episode with
+// step() allocates nothing (tests/alloc counts it). A failed power flow ends the episode with
 // config.failure_penalty as the reward; no NaN ever leaves the environment.
 #pragma once
 

@@ -37,49 +37,71 @@ void VectorEnv::reset(std::optional<std::uint64_t> seed, double* observations,
   });
 }
 
-void VectorEnv::advance(const StepFn& step_env, const Record& record, double* observations) {
-  pool_.parallel_for(num_envs(), [&](int k) {
-    PvEnv& e = *envs_[static_cast<size_t>(k)];
-    char& pending = needs_reset_[static_cast<size_t>(k)];
-    EnvStep s;
-    if (pending) {
-      e.reset();  // from its own stream
-      pending = 0;
+void VectorEnv::advance_env(int k, const StepFn& step_env, const Record& record,
+                            double* observations) {
+  PvEnv& e = *envs_[static_cast<size_t>(k)];
+  char& pending = needs_reset_[static_cast<size_t>(k)];
+  EnvStep s;
+  if (pending) {
+    e.reset();  // from its own stream
+    pending = 0;
+  } else {
+    s.stepped = true;
+    s.result = step_env(k, e);
+  }
+  if (record) record(k, e, s);
+  if (s.stepped && s.result.done) {
+    if (autoreset_ == Autoreset::kSameStep) {
+      e.reset();
     } else {
-      s.stepped = true;
-      s.result = step_env(k, e);
+      pending = 1;
     }
-    if (record) record(k, e, s);
-    if (s.stepped && s.result.done) {
-      if (autoreset_ == Autoreset::kSameStep) {
-        e.reset();
-      } else {
-        pending = 1;
-      }
-    }
-    write_observation(k, observations);
+  }
+  write_observation(k, observations);
+}
+
+// The callbacks of a step capture one pointer each: small enough for std::function's inline
+// storage, so that a step allocates nothing (tests/alloc counts it).
+void VectorEnv::advance(const StepFn& step_env, const Record& record, double* observations) {
+  struct Job {
+    VectorEnv* self;
+    const StepFn* step_env;
+    const Record* record;
+    double* observations;
+  };
+  const Job job{this, &step_env, &record, observations};
+  pool_.parallel_for(num_envs(), [j = &job](int k) {
+    j->self->advance_env(k, *j->step_env, *j->record, j->observations);
   });
 }
 
 void VectorEnv::step(const double* actions, double* observations, double* rewards, bool* dones,
                      bool* failed, const StepExtras& extras) {
-  const int n = num_agents();
-  const int act = 2 * n;
-  advance([&](int k, PvEnv& e) { return e.step(actions + k * act); },
-          [&](int k, const PvEnv& e, const EnvStep& s) {
-            rewards[k] = s.stepped ? s.result.reward : 0.0;
-            dones[k] = s.terminated() || s.truncated();
-            failed[k] = s.terminated();
-            if (extras.agent_rewards != nullptr) {
+  struct Out {
+    const double* actions;
+    double* rewards;
+    bool* dones;
+    bool* failed;
+    const StepExtras* extras;
+    int n;
+  };
+  const Out out{actions, rewards, dones, failed, &extras, num_agents()};
+  advance([o = &out](int k, PvEnv& e) { return e.step(o->actions + k * 2 * o->n); },
+          [o = &out](int k, const PvEnv& e, const EnvStep& s) {
+            const int n = o->n;
+            o->rewards[k] = s.stepped ? s.result.reward : 0.0;
+            o->dones[k] = s.terminated() || s.truncated();
+            o->failed[k] = s.terminated();
+            if (o->extras->agent_rewards != nullptr) {
               std::copy(e.agent_rewards().begin(), e.agent_rewards().end(),
-                        extras.agent_rewards + k * n);
+                        o->extras->agent_rewards + k * n);
             }
-            if (extras.agent_voltage_terms != nullptr) {
+            if (o->extras->agent_voltage_terms != nullptr) {
               std::copy(e.agent_voltage_terms().begin(), e.agent_voltage_terms().end(),
-                        extras.agent_voltage_terms + k * n);
+                        o->extras->agent_voltage_terms + k * n);
             }
-            if (extras.tallies != nullptr && s.stepped && !s.result.powerflow_failed) {
-              extras.tallies[k].add_step(e);
+            if (o->extras->tallies != nullptr && s.stepped && !s.result.powerflow_failed) {
+              o->extras->tallies[k].add_step(e);
             }
           },
           observations);

@@ -64,7 +64,7 @@ class VectorEnv {
   // each continues its own; observations: num_envs x obs_size.
   void reset(std::optional<std::uint64_t> seed, double* observations, const Record& record = {});
   // actions: num_envs x (2 n); rewards, dones (terminated or truncated) and failed
-  // (terminated): num_envs each.
+  // (terminated): num_envs each. Allocates nothing (tests/alloc counts it).
   void step(const double* actions, double* observations, double* rewards, bool* dones, bool* failed,
             const StepExtras& extras = {});
   // The general step: each environment steps by step_env (or is reset, see above), then
@@ -73,6 +73,8 @@ class VectorEnv {
 
  private:
   void write_observation(int k, double* observations) const;
+  // Environment k's part of advance().
+  void advance_env(int k, const StepFn& step_env, const Record& record, double* observations);
 
   std::vector<std::unique_ptr<PvEnv>> envs_;
   Autoreset autoreset_;
