@@ -137,7 +137,7 @@ gridrl_module(gridrl_oracle oracle src/oracle/linear_program.cc src/oracle/step_
 target_link_libraries(gridrl_oracle PUBLIC gridrl_control gridrl_env PRIVATE gridrl_common
                       PkgConfig::CLP)
 gridrl_module(gridrl_problem problem src/problem/problem.cc src/problem/evaluation_json.cc
-              src/problem/simulation_json.cc)
+              src/problem/simulation_json.cc src/problem/setting_differences.cc)
 target_link_libraries(gridrl_problem PUBLIC gridrl_control gridrl_env gridrl_data gridrl_session
                       nlohmann_json::nlohmann_json PRIVATE gridrl_feeders gridrl_common)
 # Figures with gnuplot (gridrl report).
@@ -160,7 +160,7 @@ if(GRIDRL_WITH_TORCH)
                 src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc
                 src/rl/rollout_collector.cc src/rl/rollout_gather.cc src/rl/neighbour_reward.cc
                 src/rl/ppo_update.cc src/rl/checkpoint.cc src/rl/training_log.cc
-                src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc
+                src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc src/rl/resume.cc
                 src/rl/policy_export.cc src/rl/policy_export_c.cc)
   target_include_directories(gridrl_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
   target_link_libraries(gridrl_rl PUBLIC gridrl_control gridrl_env gridrl_problem

@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "common/error.h"
 #include "powerflow/solver.h"
 
 namespace gridrl::test_support {
@@ -40,6 +41,17 @@ inline std::vector<std::string> split(const std::string& text, char separator) {
   std::istringstream stream(text);
   for (std::string field; std::getline(stream, field, separator);) fields.push_back(trim(field));
   return fields;
+}
+
+// The message of the Error `f` throws, or "" if it throws none.
+template <class F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline bool path_exists(const std::string& path) {

@@ -19,6 +19,7 @@
 #include "common/log.h"
 #include "data/load_profiles.h"
 #include "dist/world.h"
+#include "rl/resume.h"
 #include "rl/settings.h"
 #include "rl/trainer.h"
 
@@ -109,48 +110,6 @@ rl::TrainSettings fresh_settings(const TrainOptions& o) {
   return s;
 }
 
-// --resume DIR: the settings come from DIR/policy.json, and training continues to the run's
-// saved target unless --iterations is given. A given option that contradicts the saved
-// settings is an error (--iterations, --threads and --quiet may change; --agents is compared
-// by load name in check_resumed_agents).
-rl::TrainSettings resumed_settings(const CLI::App* cmd, const TrainOptions& o,
-                                   problem::ProblemSettings* problem) {
-  const nlohmann::json saved_json = rl::read_policy_json(o.resume);
-  rl::TrainSettings s = rl::settings_from_json(saved_json, o.resume + "/policy.json");
-  const std::vector<Difference> d =
-      differences(cmd, rl::to_json(fresh_settings(o), rl::PolicyFacts{}), saved_json);
-  if (!d.empty()) {
-    throw Error("--resume " + o.resume + " continues with the run's saved settings, and " +
-                describe(d) + " contradict(s) them: omit the option(s), or start a new run " +
-                "with another --out");
-  }
-  if (given(cmd, "--iterations")) {
-    s.target_iterations = o.iterations;
-  } else if (s.target_iterations <= 0) {
-    log::warn(o.resume + "/policy.json records no target number of iterations (written by an " +
-              "older gridrl); continuing to " + std::to_string(o.iterations) +
-              " (--iterations K to choose)");
-    s.target_iterations = o.iterations;
-  }
-  *problem = s.problem;
-  return s;
-}
-
-// --agents given with --resume: the loads it selects must be the run's.
-void check_resumed_agents(const TrainOptions& o, const env::Instance& instance,
-                          const std::vector<std::string>& load_names) {
-  env::EnvConfig c = instance.config;
-  c.agents = o.problem.config.agents;
-  const env::PvEnv probe(env::with_config(instance, c));
-  std::vector<std::string> names;
-  for (const env::Agent& a : probe.agents()) names.push_back(a.load_name);
-  if (names != load_names) {
-    throw Error("--resume " + o.resume + ": --agents " + o.problem.config.agents + " selects " +
-                std::to_string(names.size()) + " loads, not the run's " +
-                std::to_string(load_names.size()) + " (omit --agents to continue the run)");
-  }
-}
-
 // The effective settings on one line (the 193 load names of `all` shortened to a count).
 std::string settings_text(const rl::TrainSettings& s) {
   const nlohmann::json full = rl::to_json(s, rl::PolicyFacts{});
@@ -165,11 +124,7 @@ std::string settings_text(const rl::TrainSettings& s) {
 }
 
 void run_train(const CLI::App* cmd, const TrainOptions& o) {
-  if (o.out.empty() && o.resume.empty()) throw Error("train needs --out DIR (or --resume DIR)");
-  const std::string out = o.resume.empty() ? o.out : o.resume;
-  if (!o.resume.empty() && !o.out.empty() && o.out != o.resume) {
-    throw Error("--resume DIR continues in DIR; --out must be omitted or the same");
-  }
+  const std::string out = rl::run_directory(o.out, o.resume);
   // One intra-op thread: the same seed then gives the same numbers (and tiny tensors do not
   // gain from more).
   at::set_num_threads(1);
@@ -179,13 +134,13 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   const bool writer = comm.rank() == 0;
   if (!writer) log::set_level(log::Level::kError);
   const bool quiet = o.quiet || !writer;
-  problem::ProblemSettings problem = o.problem;
+  // --resume DIR: the run's saved settings (rl/resume.h); --agents is compared by load name
+  // once the checkpoint names the run's loads.
   const rl::TrainSettings settings =
-      o.resume.empty() ? fresh_settings(o) : resumed_settings(cmd, o, &problem);
-  if (o.resume.empty() && std::filesystem::exists(out + "/checkpoint.pt")) {
-    throw Error(out + " already holds a training run; use --resume " + out +
-                " to continue it or choose another --out");
-  }
+      o.resume.empty() ? fresh_settings(o)
+                       : rl::resumed_settings(o.resume, fresh_settings(o), given_keys(cmd));
+  if (o.resume.empty()) rl::check_new_run_directory(out);
+  const problem::ProblemSettings& problem = settings.problem;
   std::vector<data::ProfileAssignment> profile_map;
   const auto instance = problem::build_instance(problem, &profile_map);
   if (writer && !profile_map.empty()) {  // a record: policy.json's source and seed rebuild it
@@ -195,7 +150,10 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   rl::Trainer trainer(settings, instance, o.threads, comm);
   if (!o.resume.empty()) {
     trainer.load_checkpoint(out + "/checkpoint.pt");
-    if (given(cmd, "--agents")) check_resumed_agents(o, *instance, trainer.facts().load_names);
+    if (given(cmd, "--agents")) {
+      rl::check_resumed_agents(o.resume, *instance, o.problem.config.agents,
+                               trainer.facts().load_names);
+    }
   }
   const rl::PolicyFacts f = trainer.facts();
   if (!quiet && comm.size() > 1) {

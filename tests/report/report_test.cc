@@ -15,6 +15,7 @@
 #include "report/csv_readers.h"
 #include "report/feeder_map.h"
 #include "report/run_settings.h"
+#include "test_support.h"
 
 namespace gridrl::report {
 namespace {
@@ -43,16 +44,7 @@ std::string write(const std::string& path, const std::string& text) {
   return path;
 }
 
-// The message of the Error `f` throws, or "" if it throws none.
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 const char* const kMetricsHeader =
     "iteration,env_steps,mean_episode_reward,violation_fraction,mean_p_over_penv,mean_q_over_s,"
