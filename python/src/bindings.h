@@ -25,12 +25,14 @@ std::string shape_text(const std::vector<py::ssize_t>& shape);
 // "problem"), checked; malformed JSON or a bad field is a ValueError, a bad value gridrl.Error.
 problem::ProblemSettings settings_from_json(const std::string& text);
 
-// A C-contiguous float64 array `name` of exactly `shape` and every one finite, or a
-// Python exception saying which (TypeError for a non-float dtype, ValueError for the rest).
+// A C-contiguous float64 array `name` of exactly `shape` and (unless `require_finite` is false:
+// the caller checks and names the values itself) every one finite, or a Python exception saying
+// which (TypeError for a non-float dtype, ValueError for the rest).
 // float32 input is converted (one copy); integers are refused rather than silently cast, since
 // an integer action array is almost always a mistake in the caller's policy.
 py::array_t<double, py::array::c_style> checked_doubles(const py::handle& value,
                                                         const std::string& name,
-                                                        const std::vector<py::ssize_t>& shape);
+                                                        const std::vector<py::ssize_t>& shape,
+                                                        bool require_finite = true);
 
 }  // namespace gridrl::python

@@ -16,6 +16,7 @@
 #include "control/comparison.h"
 #include "control/simulation.h"
 #include "control/stability.h"
+#include "env/action_check.h"
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
 #include "problem/evaluation_json.h"
@@ -55,24 +56,27 @@ class PythonPolicy : public control::Controller {
   }
 
   void act_incremental(const env::PvEnv& env, double* actions) override {
-    call(env.num_agents(), env.observation().data(), actions);
+    call(env, env.observation().data(), actions);
   }
 
   // Measured as a learned policy's are (control::incremental_policy_slopes), which takes the
   // policy to be local: each agent's action a function of its own observation.
   bool loop_slopes(const env::PvEnv& env, control::LoopSlopes* out) const override {
     *out = control::incremental_policy_slopes(
-        env, [&](const double* obs, double* actions) { call(env.num_agents(), obs, actions); });
+        env, [&](const double* obs, double* actions) { call(env, obs, actions); });
     return true;
   }
 
  private:
-  void call(int agents, const double* observation, double* actions) const {
+  void call(const env::PvEnv& env, const double* observation, double* actions) const {
     py::gil_scoped_acquire gil;
-    const py::ssize_t n = agents;
+    const py::ssize_t n = env.num_agents();
     py::array_t<double> obs({py::ssize_t{1}, n, py::ssize_t{2}});
     std::copy(observation, observation + 2 * n, obs.mutable_data());
-    auto a = checked_doubles(act_(obs), "the controller's actions", {1, n, 2});
+    auto a = checked_doubles(act_(obs), "the controller's actions", {1, n, 2}, false);
+    const std::string bad = env::non_finite_action(env, a.data());
+    if (!bad.empty())
+      throw py::value_error("the controller's actions hold a non-finite value: " + bad);
     std::copy(a.data(), a.data() + 2 * n, actions);
   }
 

@@ -17,7 +17,8 @@ std::string shape_text(const std::vector<py::ssize_t>& shape) {
 
 py::array_t<double, py::array::c_style> checked_doubles(const py::handle& value,
                                                         const std::string& name,
-                                                        const std::vector<py::ssize_t>& shape) {
+                                                        const std::vector<py::ssize_t>& shape,
+                                                        bool require_finite) {
   py::array raw = py::array::ensure(value);
   if (!raw) throw py::type_error(name + " must be a NumPy array (or array-like) of floats");
   if (raw.dtype().kind() != 'f') {
@@ -31,6 +32,7 @@ py::array_t<double, py::array::c_style> checked_doubles(const py::handle& value,
   }
   const py::ssize_t size = raw.size();
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+  if (!require_finite) return a;
   const double* d = a.data();
   for (py::ssize_t i = 0; i < size; ++i) {
     if (!std::isfinite(d[i])) {

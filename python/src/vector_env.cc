@@ -20,6 +20,7 @@
 #include "bindings.h"
 #include "common/error.h"
 #include "control/baselines.h"
+#include "env/action_check.h"
 #include "env/pv_env.h"
 #include "problem/problem.h"
 
@@ -117,7 +118,9 @@ class VectorEnv {
   py::tuple step(const py::handle& actions) {
     if (!reset_once_) throw Error("step() before reset(): call reset() first");
     const py::ssize_t n = num_agents();
-    Doubles a = checked_doubles(actions, "actions", {num_envs(), n, 2});
+    Doubles a = checked_doubles(actions, "actions", {num_envs(), n, 2}, false);
+    const std::string bad = env::non_finite_action(*venv_, a.data());
+    if (!bad.empty()) throw py::value_error("actions hold a non-finite value: " + bad);
     return advance([&](int k, env::PvEnv& e) { return e.step(a.data() + k * 2 * n); });
   }
 

@@ -95,7 +95,8 @@ def test_bad_controllers_raise():
         gridrl.evaluate({}, 42, episodes=1)
     with pytest.raises(ValueError, match="shape"):
         gridrl.evaluate({}, lambda obs: np.zeros(3), episodes=1)
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match=r"the controller's actions hold a non-finite value: "
+                       r"agent 0 \(load '[^']+'\), action component P is NaN"):
         gridrl.evaluate({}, lambda obs: np.full(obs.shape, np.nan), episodes=1)
 
     def broken(obs):

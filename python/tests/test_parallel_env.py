@@ -1,5 +1,7 @@
 """gridrl.parallel_env: PettingZoo's parallel API over one environment; its dicts round-trip."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -57,7 +59,8 @@ def test_bad_actions_raise():
         pz.step({n: np.zeros(3) for n in names})
     bad = {n: np.zeros(2) for n in names}
     bad[names[2]] = np.array([np.nan, 0.0])
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match=r"environment 0, agent 2 \(load '%s'\), action "
+                       "component P is NaN" % re.escape(names[2])):
         pz.step(bad)
     with pytest.raises(ValueError, match="reward"):
         gridrl.parallel_env(reward="local")

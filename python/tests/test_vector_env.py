@@ -155,10 +155,11 @@ def test_bad_actions_raise():
         env.step("not an array")
     a = np.zeros((2, n, 2))
     a[1, 3, 0] = np.nan
-    with pytest.raises(ValueError, match="non-finite"):
+    where = r"environment 1, agent 3 \(load '[^']+'\), action component P is "
+    with pytest.raises(ValueError, match="non-finite value: " + where + "NaN"):
         env.step(a)
     a[1, 3, 0] = np.inf
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match=where + "inf"):
         env.step(a)
     env.step(np.zeros((2, n, 2)))  # still usable after the refusals
 
