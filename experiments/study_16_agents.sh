@@ -13,5 +13,6 @@ for policy in decentralized centralized; do
       --policy "$policy" --reward global --iterations "$ITERATIONS" --seed "$seed"
   done
 done
-"$GRIDRL" report "$OUT"
+# docs/studies.md reads the curves against the paper's criterion, reward 0.
+"$GRIDRL" report "$OUT" --reward-zero
 echo "figures in $OUT/figures"

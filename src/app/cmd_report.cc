@@ -16,6 +16,7 @@ namespace {
 struct ReportOptions {
   std::string dir, out, model, buscoords, gnuplot = "gnuplot";
   bool map = false, builtin = false;
+  report::TrainingFigureOptions training;
   std::uint64_t seed = 1;
   double delta = 0.03;
 };
@@ -75,7 +76,7 @@ void run(const ReportOptions& o) {
   const report::Gnuplot gp(go);
   if (!o.dir.empty()) {
     const report::ReportSummary s =
-        report::report_directory(o.dir, o.out.empty() ? o.dir : o.out, gp);
+        report::report_directory(o.dir, o.out.empty() ? o.dir : o.out, gp, o.training);
     for (const report::Figure& f : s.figures) print_figure(f);
     for (const std::string& note : s.notes) std::printf("note: %s\n", note.c_str());
   }
@@ -97,6 +98,9 @@ void register_report(CLI::App& app, int* exit_code) {
       "(see docs/report.md).");
   cmd->add_option("dir", o->dir, "Directory of a training run, study or evaluation");
   cmd->add_option("--out", o->out, "Write OUT/figures instead of DIR/figures");
+  cmd->add_flag("--reward-zero", o->training.reward_zero,
+                "training_curves: draw the paper's criterion, mean episode reward 0, as a dashed "
+                "line");
   cmd->add_flag("--map", o->map, "Draw the feeder map (needs --model or --builtin)");
   cmd->add_option("--model", o->model, "OpenDSS script of the feeder for --map");
   cmd->add_flag("--builtin", o->builtin, "Map the built-in feeder (generator coordinates, ft)");

@@ -106,7 +106,8 @@ std::vector<SimulationRun> find_simulations(const std::string& dir) {
   return runs;
 }
 
-ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp) {
+ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp,
+                               const TrainingFigureOptions& training_options) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error("report: no such directory: " + dir);
   const std::string figures = (fs::path(out) / "figures").string();
@@ -136,7 +137,9 @@ ReportSummary report_directory(const std::string& dir, const std::string& out, c
       summary.figures.push_back(f);
     }
   }
-  if (!training.empty()) summary.figures.push_back(plot_training_curves(training, figures, gp));
+  if (!training.empty()) {
+    summary.figures.push_back(plot_training_curves(training, figures, gp, training_options));
+  }
   if (!evaluations.empty()) {
     summary.figures.push_back(plot_voltage_profile(evaluations, figures, gp));
     Figure hist;

@@ -36,9 +36,17 @@ std::vector<SimulationRun> find_simulations(const std::string& dir);
 std::vector<Figure> plot_simulations(const std::vector<SimulationRun>& runs,
                                      const std::string& figures_dir, const Gnuplot& gp);
 
+// What the training figure draws besides its curves.
+struct TrainingFigureOptions {
+  // The paper's criterion, mean episode reward 0, as a dashed line. Off unless asked: under
+  // other settings (mu, delta, k, the reward) 0 marks nothing in particular, and a line far
+  // from the curves only squeezes them.
+  bool reward_zero = false;
+};
+
 // Each draws one figure into `figures_dir` and returns it.
 Figure plot_training_curves(const std::vector<TrainingRun>& runs, const std::string& figures_dir,
-                            const Gnuplot& gp);
+                            const Gnuplot& gp, const TrainingFigureOptions& options = {});
 Figure plot_voltage_profile(const std::vector<EvaluationRun>& runs, const std::string& figures_dir,
                             const Gnuplot& gp);
 // Only controllers that curtail (some final P/p_env below 0.999) are drawn; returns false and
@@ -59,6 +67,7 @@ struct ReportSummary {
 // Draws every figure DIR's contents allow into OUT/figures (created). A DIR holding
 // sensitivity.csv is the joint-vs-Q study: its figures only (its case folders' training runs
 // are reported one by one). Throws Error when DIR holds nothing to report.
-ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp);
+ReportSummary report_directory(const std::string& dir, const std::string& out, const Gnuplot& gp,
+                               const TrainingFigureOptions& training = {});
 
 }  // namespace gridrl::report

@@ -1,5 +1,6 @@
 // training_curves: mean episode reward per PPO iteration, mean over seeds with the min-max
-// spread as a band, and the paper's criterion (reward 0) as a dashed line.
+// spread as a band, on whole-iteration tics; the paper's criterion (reward 0) as a dashed line
+// when asked (TrainingFigureOptions).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -76,7 +77,17 @@ std::string data_file(const std::vector<Curve>& curves) {
   return s.str();
 }
 
-std::string script(const std::vector<Curve>& curves) {
+// The step between x tics: whole iterations, 1, 2 or 5 x 10^k, at most 10 steps over the span.
+int iteration_tic_step(int first, int last) {
+  const int span = std::max(1, last - first);
+  for (int scale = 1;; scale *= 10) {
+    for (int m : {1, 2, 5}) {
+      if (span <= 10 * m * scale) return m * scale;
+    }
+  }
+}
+
+std::string script(const std::vector<Curve>& curves, const TrainingFigureOptions& options) {
   std::vector<RunSettings> all;
   std::set<int> iterations;
   for (const Curve& c : curves) {
@@ -94,31 +105,45 @@ std::string script(const std::vector<Curve>& curves) {
     << (iterations.size() == 1  // one iteration: gnuplot cannot make a range of one point
             ? "set xrange [" + std::to_string(*iterations.begin() - 1) + ":" +
                   std::to_string(*iterations.begin() + 1) + "]\n"
-            : std::string())
-    << "set grid\nset key bottom right box opaque\nset offsets 0, 0, graph 0.05, graph 0.05\n"
+            : std::string());
+  // Iterations are whole numbers: gnuplot's own tics would fall between them on short runs.
+  if (!iterations.empty()) {
+    s << "set xtics " << iteration_tic_step(*iterations.begin(), *iterations.rbegin())
+      << "\nset format x '%.0f'\n";
+  }
+  s << "set grid\nset key bottom right box opaque\nset offsets 0, 0, graph 0.05, graph 0.05\n"
     << "plot \\\n";
+  std::vector<std::string> items;
   for (size_t i = 0; i < curves.size(); ++i) {
     const std::string color = series_color(i);
     const Curve& c = curves[i];
     const std::string own = own_text(all, i);
     const std::string title = c.label + " (" + (own.empty() ? "" : own + "; ") +
                               std::to_string(c.seeds) + (c.seeds == 1 ? " seed)" : " seeds)");
-    s << "  'training_curves.dat' index " << i << " using 1:3:4 with filledcurves fc rgb '" << color
-      << "' fs transparent solid 0.2 noborder notitle, \\\n"
-      << "  '' index " << i << " using 1:2 with linespoints lw 2 pt 7 ps 0.5 lc rgb '" << color
-      << "' title " << gp_string(title) << ", \\\n";
+    items.push_back("  'training_curves.dat' index " + std::to_string(i) +
+                    " using 1:3:4 with filledcurves fc rgb '" + color +
+                    "' fs transparent solid 0.2 noborder notitle");
+    items.push_back("  '' index " + std::to_string(i) +
+                    " using 1:2 with linespoints lw 2 pt 7 ps 0.5 lc rgb '" + color + "' title " +
+                    gp_string(title));
   }
-  s << "  0 with lines dt 2 lw 1.5 lc rgb 'black' title 'reward = 0 (the paper''s criterion)'\n";
+  if (options.reward_zero) {
+    items.push_back(
+        "  0 with lines dt 2 lw 1.5 lc rgb 'black' title 'reward = 0 (the paper''s criterion)'");
+  }
+  for (size_t i = 0; i < items.size(); ++i) {
+    s << items[i] << (i + 1 < items.size() ? ", \\\n" : "\n");
+  }
   return s.str();
 }
 
 }  // namespace
 
 Figure plot_training_curves(const std::vector<TrainingRun>& runs, const std::string& figures_dir,
-                            const Gnuplot& gp) {
+                            const Gnuplot& gp, const TrainingFigureOptions& options) {
   const std::vector<Curve> curves = aggregate(runs);
   write_file_atomic(figures_dir + "/training_curves.dat", data_file(curves));
-  return gp.render(figures_dir, "training_curves", script(curves));
+  return gp.render(figures_dir, "training_curves", script(curves, options));
 }
 
 }  // namespace gridrl::report

@@ -324,5 +324,29 @@ TEST(ReportFigures, ManyControllersGetOneRowEachAndTheirSettings) {
   EXPECT_TRUE(non_empty(s.figures[0].png));
 }
 
+TEST(ReportFigures, TrainingCurvesHaveWholeIterationTicsAndTheZeroLineOnlyWhenAsked) {
+  std::string program;
+  if (!find_program("gnuplot", &program)) GTEST_SKIP() << "gnuplot not installed; figures skipped";
+  const std::string dir = scratch("training_tics");
+  write(dir + "/short/metrics.csv", metrics_text(0));  // iterations 1..8
+  const Figure plain = plot_training_curves(find_training_runs(dir), dir, Gnuplot());
+  std::string gp = read_text(plain.script);
+  EXPECT_NE(gp.find("set xtics 1\n"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("reward = 0"), std::string::npos) << gp;
+  EXPECT_TRUE(non_empty(plain.png));
+
+  TrainingFigureOptions zero;
+  zero.reward_zero = true;
+  gp = read_text(plot_training_curves(find_training_runs(dir), dir, Gnuplot(), zero).script);
+  EXPECT_NE(gp.find("0 with lines dt 2 lw 1.5 lc rgb 'black' title 'reward = 0"), std::string::npos)
+      << gp;
+
+  // 1 to 200: tics every 20 iterations (at most ten steps of 1, 2 or 5 x 10^k).
+  const std::string longer = scratch("training_tics_long");
+  write(longer + "/metrics.csv", "mean_episode_reward,iteration\n-2,1\n-1,200\n");
+  gp = read_text(plot_training_curves(find_training_runs(longer), longer, Gnuplot()).script);
+  EXPECT_NE(gp.find("set xtics 20\n"), std::string::npos) << gp;
+}
+
 }  // namespace
 }  // namespace gridrl::report
