@@ -15,6 +15,7 @@
 #include "report/csv_readers.h"
 #include "report/feeder_map.h"
 #include "report/run_settings.h"
+#include "test_support.h"
 
 namespace gridrl::report {
 namespace {
@@ -43,16 +44,7 @@ std::string write(const std::string& path, const std::string& text) {
   return path;
 }
 
-// The message of the Error `f` throws, or "" if it throws none.
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::error_of;
 
 const char* const kMetricsHeader =
     "iteration,env_steps,mean_episode_reward,violation_fraction,mean_p_over_penv,mean_q_over_s,"
@@ -330,6 +322,30 @@ TEST(ReportFigures, ManyControllersGetOneRowEachAndTheirSettings) {
   EXPECT_NE(gp.find("\"voltvar (k 2)\" 9"), std::string::npos) << gp;
   EXPECT_NE(gp.find("built-in feeder, δ 0.03, paper scenario"), std::string::npos) << gp;
   EXPECT_TRUE(non_empty(s.figures[0].png));
+}
+
+TEST(ReportFigures, TrainingCurvesHaveWholeIterationTicsAndTheZeroLineOnlyWhenAsked) {
+  std::string program;
+  if (!find_program("gnuplot", &program)) GTEST_SKIP() << "gnuplot not installed; figures skipped";
+  const std::string dir = scratch("training_tics");
+  write(dir + "/short/metrics.csv", metrics_text(0));  // iterations 1..8
+  const Figure plain = plot_training_curves(find_training_runs(dir), dir, Gnuplot());
+  std::string gp = read_text(plain.script);
+  EXPECT_NE(gp.find("set xtics 1\n"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("reward = 0"), std::string::npos) << gp;
+  EXPECT_TRUE(non_empty(plain.png));
+
+  TrainingFigureOptions zero;
+  zero.reward_zero = true;
+  gp = read_text(plot_training_curves(find_training_runs(dir), dir, Gnuplot(), zero).script);
+  EXPECT_NE(gp.find("0 with lines dt 2 lw 1.5 lc rgb 'black' title 'reward = 0"), std::string::npos)
+      << gp;
+
+  // 1 to 200: tics every 20 iterations (at most ten steps of 1, 2 or 5 x 10^k).
+  const std::string longer = scratch("training_tics_long");
+  write(longer + "/metrics.csv", "mean_episode_reward,iteration\n-2,1\n-1,200\n");
+  gp = read_text(plot_training_curves(find_training_runs(longer), longer, Gnuplot()).script);
+  EXPECT_NE(gp.find("set xtics 20\n"), std::string::npos) << gp;
 }
 
 }  // namespace
