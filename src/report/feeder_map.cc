@@ -138,7 +138,7 @@ std::string map_script(const FeederMap& map, const MapStyle& style) {
   s << "set title "
     << gp_string("Feeder map: " + map.circuit + ", solved bus voltages (" +
                  std::to_string(map.buses.size()) + " buses, " + fmt("%.4f", lo) + " to " +
-                 fmt("%.4f", hi) + " pu)")
+                 fmt("%.4f", hi) + " pu)\noperating point: " + map.operating_point)
     << "\nset xlabel " << gp_string("x (" + style.axis_unit + ")") << "\nset ylabel "
     << gp_string("y (" + style.axis_unit + ")") << "\nset size ratio -1\n"
     << "set cblabel 'bus voltage, highest phase (pu)'\n"
@@ -169,6 +169,11 @@ FeederMap feeder_map(session::Session& session) {
   const model::Circuit& c = session.circuit();
   FeederMap map;
   map.circuit = c.name;
+  map.operating_point =
+      c.settings.mode == model::SolveMode::kSnapshot
+          ? "the script's snapshot solve (loads at kW x LoadMult), no inverter agents"
+          : std::string("the last step of the script's ") +
+                model::solve_mode_name(c.settings.mode) + " solve, no inverter agents";
   const std::unordered_map<std::string, double> v = bus_voltages(session.powerflow());
   for (const auto& [name, voltage] : v) {
     const auto at = c.bus_coords.find(name);

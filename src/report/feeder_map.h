@@ -23,6 +23,9 @@ struct MapSegment {
 
 struct FeederMap {
   std::string circuit;
+  // Which solution the voltages are: the script's own (its last Solve, or one snapshot when
+  // it solves none), never an episode's; said in the title.
+  std::string operating_point;
   std::vector<MapBus> buses;         // the buses that have coordinates
   std::vector<MapSegment> segments;  // enabled Lines and Transformers with both ends placed
   int buses_without_coords = 0;

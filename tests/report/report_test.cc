@@ -265,6 +265,8 @@ TEST(ReportFigures, FeederMapOfSmallScript) {
   EXPECT_TRUE(non_empty(f.png));
   EXPECT_TRUE(non_empty(f.svg));
   EXPECT_NE(read_text(f.script).find("substation (src)"), std::string::npos);
+  EXPECT_NE(read_text(f.script).find("operating point: the script's snapshot solve"),
+            std::string::npos);
   EXPECT_EQ(read_text(dir + "/figures/feeder_map_source.dat").find("0 0 src"),
             read_text(dir + "/figures/feeder_map_source.dat").find('\n') + 1);
 }
