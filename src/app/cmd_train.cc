@@ -15,6 +15,7 @@
 #include "app/interrupt.h"
 #include "app/problem_options.h"
 #include "app/saved_settings.h"
+#include "app/setting_options.h"
 #include "common/error.h"
 #include "common/log.h"
 #include "data/load_profiles.h"
@@ -46,56 +47,7 @@ struct TrainOptions {
 };
 
 void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
-  cmd->add_option("--steps-per-update", p->steps_per_update,
-                  "Environment steps per PPO update (paper: 512-2048)")
-      ->capture_default_str();
-  cmd->add_option("--num-envs", p->num_envs,
-                  "Parallel environments sharing those steps (must divide them; under mpirun, "
-                  "divisible by the number of processes)")
-      ->capture_default_str();
-  cmd->add_option("--minibatch-size", p->minibatch_size, "Samples per minibatch (paper: 16)")
-      ->capture_default_str();
-  cmd->add_option("--epochs", p->epochs, "Passes over the buffer per update (paper: 10)")
-      ->capture_default_str();
-  cmd->add_option("--clip-coef", p->clip_coef, "PPO ratio clip epsilon")->capture_default_str();
-  cmd->add_option("--gamma", p->gamma, "Discount factor")->capture_default_str();
-  cmd->add_option("--gae-lambda", p->gae_lambda, "GAE lambda")->capture_default_str();
-  cmd->add_option("--actor-lr", p->actor_lr, "Adam learning rate of the policy")
-      ->capture_default_str();
-  cmd->add_option("--critic-lr", p->critic_lr, "Adam learning rate of the critic")
-      ->capture_default_str();
-  cmd->add_option("--adam-eps", p->adam_eps, "Adam epsilon")->capture_default_str();
-  cmd->add_option("--vf-coef", p->vf_coef, "Weight of the value loss")->capture_default_str();
-  cmd->add_option("--ent-coef", p->ent_coef, "Weight of the entropy bonus")->capture_default_str();
-  cmd->add_option("--max-grad-norm", p->max_grad_norm,
-                  "Clip of the joint gradient norm (actor and critic)")
-      ->capture_default_str();
-  cmd->add_option("--norm-adv", p->norm_adv, "Normalize advantages per minibatch (true/false)")
-      ->capture_default_str();
-  cmd->add_option("--clip-vloss", p->clip_vloss, "Clip the value update too (true/false)")
-      ->capture_default_str();
-  cmd->add_option("--init-log-std", p->init_log_std,
-                  "Initial log-std of every action (default: 0 for the paper's networks, -2.5 "
-                  "for deadband)");
-  cmd->add_option_function<std::string>(
-         "--reward", [p](const std::string& v) { p->reward = rl::parse_reward_mode(v); },
-         "Credit assignment: global (the paper: every agent learns from the system-wide "
-         "reward) or local (each agent from its own R_V,i + mu R_P,i, with its own critic "
-         "head and advantage)")
-      ->check(CLI::IsMember({"local", "global"}))
-      ->default_str("local");
-  cmd->add_option("--neighbor-weight", p->neighbor_weight,
-                  "With --reward local: agent i's reward also counts this weight times the mean "
-                  "of the other agents' voltage penalties, weighted by how much i's reactive "
-                  "power moves their voltage (0: its own terms only)")
-      ->capture_default_str();
-  cmd->add_option("--gain-budget", p->gain_budget,
-                  "deadband: cap the gains at this fraction of the stability edge of the loop the "
-                  "starting rule makes on the feeder, from its sensitivities (docs/stability.md; "
-                  "in [0, 1)). Default 0.7 for deadband; 0: no caps");
-  cmd->add_flag("--autograd-update", p->autograd_update,
-                "Minibatch gradients through LibTorch autograd instead of the closed form "
-                "(same numbers to float rounding, slower)");
+  rl::visit_ppo_options(*p, [cmd](const Setting& s, auto& value) { add_setting(cmd, s, value); });
 }
 
 rl::TrainSettings fresh_settings(const TrainOptions& o) {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/strings.h"
+
 namespace gridrl {
 
 std::string range_error(const Setting& s, double value, bool whole) {
@@ -13,7 +15,9 @@ std::string range_error(const Setting& s, double value, bool whole) {
     return "";
   }
   std::ostringstream why;
-  why << (whole ? "must be a whole number" : "must be a number");
+  why << (whole           ? "must be a whole number"
+          : s.finite_only ? "must be a finite number"
+                          : "must be a number");
   const char* lo = s.low_open ? " < " : " <= ";
   const char* hi = s.high_open ? " < " : " <= ";
   if (std::isfinite(s.low) && std::isfinite(s.high)) {
@@ -25,6 +29,13 @@ std::string range_error(const Setting& s, double value, bool whole) {
   }
   if (*s.meaning != '\0') why << " (" << s.meaning << ")";
   return why.str();
+}
+
+std::string field_range_error(const Setting& s, double value, bool whole) {
+  const std::string e = range_error(s, value, whole);
+  if (e.empty()) return e;
+  return std::string(s.key) + (s.flag ? std::string(" (") + s.flag + ")" : "") + " " + e +
+         ", not " + number_text(value);
 }
 
 }  // namespace gridrl

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 namespace gridrl {
 
@@ -20,6 +21,8 @@ struct Setting {
   double low = -HUGE_VAL, high = HUGE_VAL;
   bool low_open = false, high_open = false;  // open: the bound itself is outside
   const char* shown_default = nullptr;       // --help's default when the value reads badly
+  bool finite_only = false;                  // no bounds, but checked: a finite number (finite())
+  bool true_false_value = false;  // a bool option given a value (`--norm-adv false`), not a flag
 
   Setting& cli(const char* f, const char* h) {
     flag = f;
@@ -38,12 +41,25 @@ struct Setting {
   Setting& within(double lo, double hi, const char* what) {
     return bound(lo, false, hi, false, what);
   }
+  Setting& at_least_below(double lo, double hi, const char* what) {  // [lo, hi)
+    return bound(lo, false, hi, true, what);
+  }
+  Setting& finite(const char* what) {
+    finite_only = true;
+    meaning = what;
+    return *this;
+  }
+  Setting& true_or_false() {
+    true_false_value = true;
+    return *this;
+  }
   Setting& default_shown_as(const char* text) {
     shown_default = text;
     return *this;
   }
 
-  bool bounded() const { return std::isfinite(low) || std::isfinite(high); }
+  // Whether the value is checked (range_error): a bound on either side, or finite().
+  bool bounded() const { return finite_only || std::isfinite(low) || std::isfinite(high); }
 
  private:
   Setting& bound(double lo, bool lo_open, double hi, bool hi_open, const char* what) {
@@ -60,5 +76,26 @@ struct Setting {
 // a finite number) and, when `whole`, is a whole number; else why not: "must be a number with
 // 0 < x < 0.5 (the band's half-width, pu)", "must be a whole number >= 1 (steps per episode)".
 std::string range_error(const Setting& s, double value, bool whole = false);
+
+// The same said of a field: "gamma (--gamma) must be a number with 0 <= x <= 1 (the discount
+// factor), not 1.5"; "" in range.
+std::string field_range_error(const Setting& s, double value, bool whole);
+
+// The first field of `object` outside its setting's range, as field_range_error says it; ""
+// when every checked field is in range. `visit(object, field)` lists the fields as
+// field(Setting, member) (env::visit_config, rl::visit_ppo_options).
+template <class T, class Visit>
+std::string first_range_error(const T& object, Visit visit) {
+  std::string why;
+  visit(object, [&why](const Setting& s, const auto& value) {
+    using V = std::decay_t<decltype(value)>;
+    if constexpr (std::is_arithmetic_v<V> && !std::is_same_v<V, bool>) {
+      if (why.empty() && s.bounded()) {
+        why = field_range_error(s, static_cast<double>(value), std::is_integral_v<V>);
+      }
+    }
+  });
+  return why;
+}
 
 }  // namespace gridrl

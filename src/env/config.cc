@@ -8,19 +8,8 @@
 namespace gridrl::env {
 
 bool EnvConfig::IsValid(std::string* error) const {
-  std::string why;
-  visit_config(*this, [&why](const Setting& s, const auto& value) {
-    if constexpr (std::is_arithmetic_v<std::decay_t<decltype(value)>>) {
-      if (why.empty() && s.bounded()) {
-        using T = std::decay_t<decltype(value)>;
-        const std::string e = range_error(s, static_cast<double>(value), std::is_integral_v<T>);
-        if (!e.empty()) {
-          why = std::string(s.key) + (s.flag ? std::string(" (") + s.flag + ")" : "") + " " + e +
-                ", not " + number_text(static_cast<double>(value));
-        }
-      }
-    }
-  });
+  std::string why =
+      first_range_error(*this, [](const EnvConfig& c, auto field) { visit_config(c, field); });
   for (const auto& [name, m] : mu_per_load) {
     if (why.empty() && !(m >= 0)) why = "mu for " + name + " must be >= 0";
   }

@@ -6,7 +6,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/setting.h"
+
 namespace gridrl::problem {
+
+// Adapts a (Setting, member) visit (common/setting.h) to the (key, member) one below.
+template <class Field>
+auto by_key(Field field) {
+  return [field](const Setting& s, auto& member) { field(s.key, member); };
+}
 
 // Writes every visited field of `object` into `j` (j[key] = field).
 template <class T, class Visit>

@@ -20,15 +20,6 @@ void from_json(const nlohmann::json& j, HourSet& set) {
 }  // namespace gridrl::env
 
 namespace gridrl::problem {
-namespace {
-
-// Adapts a (Setting, member) visit to json_fields.h's (key, member) one.
-template <class Field>
-auto by_key(Field field) {
-  return [field](const Setting& s, auto& member) { field(s.key, member); };
-}
-
-}  // namespace
 
 std::string profile_source(const ProblemSettings& p) {
   if (!p.load_profiles.empty()) return p.load_profiles;

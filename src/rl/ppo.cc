@@ -21,31 +21,16 @@ bool PpoOptions::IsValid(std::string* error) const {
     if (error) *error = why;
     return false;
   };
-  if (steps_per_update < 1) return fail("steps_per_update must be >= 1");
-  if (num_envs < 1) return fail("num_envs must be >= 1");
+  const std::string range = first_range_error(
+      *this, [](const PpoOptions& o, auto field) { visit_ppo_options(o, field); });
+  if (!range.empty()) return fail(range);
   if (steps_per_update % num_envs != 0) {
     return fail("steps_per_update (" + std::to_string(steps_per_update) +
                 ") must be divisible by num_envs (" + std::to_string(num_envs) + ")");
   }
-  if (minibatch_size < 1 || minibatch_size > steps_per_update) {
-    return fail("minibatch_size must be in [1, steps_per_update]");
-  }
-  if (epochs < 1) return fail("epochs must be >= 1");
-  if (!(clip_coef > 0)) return fail("clip_coef must be > 0");
-  if (!(gamma >= 0 && gamma <= 1)) return fail("gamma must be in [0, 1]");
-  if (!(gae_lambda >= 0 && gae_lambda <= 1)) return fail("gae_lambda must be in [0, 1]");
-  if (!(actor_lr > 0) || !(critic_lr > 0)) return fail("learning rates must be > 0");
-  if (!(adam_eps > 0)) return fail("adam_eps must be > 0");
-  if (!(vf_coef >= 0) || !(ent_coef >= 0)) return fail("vf_coef and ent_coef must be >= 0");
-  if (!(max_grad_norm > 0)) return fail("max_grad_norm must be > 0");
-  if (!std::isfinite(init_log_std)) return fail("init_log_std must be finite");
-  if (!(neighbor_weight >= 0 && neighbor_weight <= 10)) {
-    return fail("neighbor_weight must be in [0, 10]");
-  }
-  if (!(gain_budget >= 0 && gain_budget < 1)) {
-    return fail(
-        "gain_budget must be in [0, 1): the fraction of the stability edge the gains may reach (0: "
-        "no caps)");
+  if (minibatch_size > steps_per_update) {
+    return fail("minibatch_size (" + std::to_string(minibatch_size) +
+                ") must be at most steps_per_update (" + std::to_string(steps_per_update) + ")");
   }
   if (neighbor_weight > 0 && reward != RewardMode::kLocal) {
     return fail("neighbor_weight needs the local reward (--reward local)");

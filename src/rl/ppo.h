@@ -7,49 +7,9 @@
 
 #include <string>
 
+#include "rl/ppo_options.h"
+
 namespace gridrl::rl {
-
-// Whose reward an agent's advantage is computed from.
-//   global  the paper's: every agent is credited with the system-wide reward R (one critic
-//           head, one ratio for the joint action)
-//   local   agent i with its own terms r_i = R_V,i + mu_i R_P,i (R is their mean): a critic
-//           head, GAE, advantage and PPO ratio per agent (MAPPO-style per-agent credit)
-enum class RewardMode { kGlobal, kLocal };
-RewardMode parse_reward_mode(const std::string& text);  // throws Error
-const char* reward_mode_name(RewardMode mode);
-
-// Every PPO setting with its default: the paper's appendix for the batch sizes, standard PPO
-// (CleanRL's ppo_continuous_action) for the rest.
-struct PpoOptions {
-  int steps_per_update = 2048;  // paper: 512-2048 env steps per update; about 20 episodes
-  int num_envs = 4;             // parallel environments sharing those steps (must divide them)
-  int minibatch_size = 16;      // paper's appendix: minibatches of 16 samples
-  int epochs = 10;              // paper's appendix: 10 passes over the buffer per update
-  double clip_coef = 0.2;       // PPO's ratio clip epsilon
-  double gamma = 0.99;          // discount; 100-step episodes, horizon ~100 steps
-  double gae_lambda = 0.95;     // GAE bias/variance trade-off
-  double actor_lr = 3e-4;       // Adam step size of the policy
-  double critic_lr = 3e-4;      // Adam step size of the value network
-  double adam_eps = 1e-5;       // CleanRL's Adam epsilon (PyTorch's 1e-8 is less stable)
-  double vf_coef = 0.5;         // weight of the value loss in the joint loss
-  double ent_coef = 0.0;        // entropy bonus; 0 as in CleanRL's continuous PPO
-  double max_grad_norm = 0.5;   // joint gradient-norm clip over actor and critic
-  bool norm_adv = true;         // normalize advantages per minibatch
-  bool clip_vloss = false;      // clip the value update like the policy (off: plain MSE)
-  double init_log_std = 0.0;    // initial log-std of every action (std 1)
-  // The minibatch gradient through LibTorch's autograd instead of its closed form
-  // (ppo_gradient.h): the same numbers to float rounding, ~5x slower at n = 16.
-  bool autograd_update = false;
-  RewardMode reward = RewardMode::kGlobal;  // credit assignment (above)
-  // local only: agent i's reward also gets this weight times the electrically weighted mean
-  // of the other agents' voltage terms (neighbour_reward.h); 0: its own alone.
-  double neighbor_weight = 0.0;
-  // deadband only: the fraction of the stability edge its gains may reach (deadband_actor.h,
-  // stable_gain_caps; control/stability.h), in [0, 1); 0: no caps.
-  double gain_budget = 0.0;
-
-  bool IsValid(std::string* error) const;
-};
 
 struct Gae {
   torch::Tensor advantages;  // [T, K]

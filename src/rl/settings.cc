@@ -18,40 +18,17 @@ namespace {
 
 constexpr const char* kPolicyFormat = "gridrl-policy";
 
-// The fields of policy.json's "ppo" object and their keys.
-template <class Field>
-void visit_ppo(PpoOptions& o, Field field) {
-  field("steps_per_update", o.steps_per_update);
-  field("num_envs", o.num_envs);
-  field("minibatch_size", o.minibatch_size);
-  field("epochs", o.epochs);
-  field("clip_coef", o.clip_coef);
-  field("gamma", o.gamma);
-  field("gae_lambda", o.gae_lambda);
-  field("actor_lr", o.actor_lr);
-  field("critic_lr", o.critic_lr);
-  field("adam_eps", o.adam_eps);
-  field("vf_coef", o.vf_coef);
-  field("ent_coef", o.ent_coef);
-  field("max_grad_norm", o.max_grad_norm);
-  field("norm_adv", o.norm_adv);
-  field("clip_vloss", o.clip_vloss);
-  field("init_log_std", o.init_log_std);
-  field("autograd_update", o.autograd_update);
-  field("reward", o.reward);
-  field("neighbor_weight", o.neighbor_weight);
-  field("gain_budget", o.gain_budget);
-}
-
 nlohmann::json ppo_json(const PpoOptions& o) {
   nlohmann::json j = nlohmann::json::object();
-  problem::write_fields(&j, o, [](PpoOptions& p, auto f) { visit_ppo(p, f); });
+  problem::write_fields(&j, o,
+                        [](PpoOptions& p, auto f) { visit_ppo_options(p, problem::by_key(f)); });
   return j;
 }
 
 PpoOptions ppo_from_json(const nlohmann::json& j) {
   PpoOptions o;  // a field absent from an older file keeps its value of then (settings.h)
-  problem::read_fields(j, &o, [](PpoOptions& p, auto f) { visit_ppo(p, f); });
+  problem::read_fields(j, &o,
+                       [](PpoOptions& p, auto f) { visit_ppo_options(p, problem::by_key(f)); });
   return o;
 }
 

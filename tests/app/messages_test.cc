@@ -64,7 +64,7 @@ TEST(CliMessages, GainBudgetSaysItsRangeAndWhichPolicyItCaps) {
   ScriptDir d;
   CliRun r = run_cli(d, "train --gain-budget 1 --iterations 1 --out x");
   EXPECT_TRUE(one_line_error(r));
-  EXPECT_TRUE(has(r.err, "gain_budget must be in [0, 1): the fraction of the stability edge"))
+  EXPECT_TRUE(has(r.err, "must be a number with 0 <= x < 1 (the fraction of the stability edge"))
       << r.err;
   r = run_cli(d, "train --policy decentralized --gain-budget 0.5 --iterations 1 --out x");
   EXPECT_TRUE(one_line_error(r));

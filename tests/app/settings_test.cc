@@ -1,8 +1,11 @@
 // Every option reaches what it configures, or is an error: train --config FILE, and a policy's
 // saved settings as the defaults of evaluate --controller policy:DIR and train --resume DIR.
 // Trainings here are tiny (64 steps, 8-step episodes, on the built-in feeder).
+#include "rl/settings.h"
+
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -227,6 +230,52 @@ TEST(ProblemSettings, EveryDeclaredSettingIsAnOptionAJsonKeyAndChecked) {
       EXPECT_TRUE(has(why, s.key)) << why;
     }
   });
+}
+
+// PPO's settings are declared once too (rl::visit_ppo_options): each is an option of train
+// (and in docs/learning.md's table of them), a key of policy.json's "ppo" that round-trips,
+// and an out-of-range value is refused by PpoOptions::IsValid with the setting's name.
+TEST(PpoSettings, EveryDeclaredSettingIsAnOptionAJsonKeyDocumentedAndChecked) {
+  ScriptDir d;
+  const std::string train_help = run_cli(d, "train --help").out;
+  const std::string learning = slurp(GRIDRL_SOURCE_DIR "/docs/learning.md");
+  gridrl::rl::TrainSettings settings;
+  const nlohmann::json ppo = gridrl::rl::to_json(settings, gridrl::rl::PolicyFacts{})["ppo"];
+  int declared = 0;
+  const gridrl::rl::PpoOptions defaults;
+  gridrl::rl::visit_ppo_options(defaults, [&](const gridrl::Setting& s, const auto& value) {
+    ++declared;
+    ASSERT_NE(s.flag, nullptr) << s.key;
+    const std::string flag = s.flag;
+    EXPECT_TRUE(has(train_help, flag + " ")) << flag;
+    EXPECT_TRUE(has(learning, "`" + flag + "`")) << flag << " is not in docs/learning.md";
+    EXPECT_TRUE(ppo.contains(s.key)) << s.key;
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (!s.bounded()) return;
+      const double bad_value = std::isfinite(s.low)    ? s.low - 1
+                               : std::isfinite(s.high) ? s.high + 1
+                                                       : NAN;
+      gridrl::rl::PpoOptions o;  // the defaults, this one setting out of range
+      gridrl::rl::visit_ppo_options(o, [&](const gridrl::Setting& t, auto& v) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, T>) {
+          if (std::string(t.key) == s.key) v = static_cast<T>(bad_value);
+        }
+      });
+      std::string why;
+      EXPECT_FALSE(o.IsValid(&why)) << s.key;
+      EXPECT_TRUE(has(why, s.key)) << why;
+    }
+  });
+  EXPECT_EQ(static_cast<int>(ppo.size()), declared) << "a JSON key without a declaration";
+  EXPECT_GE(declared, 20);
+  settings.ppo.gamma = 0.5;
+  settings.ppo.reward = gridrl::rl::RewardMode::kLocal;
+  settings.ppo.norm_adv = false;
+  const nlohmann::json j = gridrl::rl::to_json(settings, gridrl::rl::PolicyFacts{});
+  EXPECT_EQ(
+      gridrl::rl::to_json(gridrl::rl::settings_from_json(j, "p.json"), gridrl::rl::PolicyFacts{}),
+      j);
 }
 
 }  // namespace

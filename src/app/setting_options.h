@@ -1,0 +1,49 @@
+// A declared setting (common/setting.h) as a CLI11 option bound to its member: the flag, the
+// help, the present value as the default shown (or the setting's shown default) and the range
+// check. add_problem_options and train's PPO options are made with it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <type_traits>
+
+#include "app/cli_support.h"
+#include "common/setting.h"
+
+namespace gridrl::app {
+
+// A setting without a flag (JSON and Python only) adds nothing. A bool is a flag (`--q-only`)
+// unless the setting takes true or false (`--norm-adv false`); an enum takes one of its names
+// (names_of, name_of and parse_name, found by argument-dependent lookup beside the enum).
+template <class T>
+void add_setting(CLI::App* cmd, const Setting& s, T& value) {
+  if (s.flag == nullptr) return;
+  if constexpr (std::is_same_v<T, bool>) {
+    if (s.true_false_value) {
+      cmd->add_option(s.flag, value, s.help)->capture_default_str();
+    } else {
+      cmd->add_flag(s.flag, value, s.help);
+    }
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    CLI::Option* o = cmd->add_option(s.flag, value, s.help);
+    if (!value.empty()) o->capture_default_str();
+  } else if constexpr (std::is_enum_v<T>) {
+    T* target = &value;
+    cmd->add_option_function<std::string>(
+           s.flag, [target](const std::string& v) { parse_name(v, target); }, s.help)
+        ->check(CLI::IsMember(names_of(value)))
+        ->default_str(name_of(value));
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    CLI::Option* o = cmd->add_option(s.flag, value, s.help);
+    if (s.shown_default != nullptr) {
+      o->default_str(s.shown_default);
+    } else {
+      o->capture_default_str();
+    }
+    if (s.bounded()) o->check(range_check(s, std::is_integral_v<T>));
+  } else {
+    static_assert(std::is_same_v<T, void>, "a setting of this type cannot have a flag");
+  }
+}
+
+}  // namespace gridrl::app
