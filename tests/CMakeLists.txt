@@ -33,6 +33,14 @@ endif()
 # and data reads what an earlier one computed) and never touch the user's.
 gtest_discover_tests(gridrl_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "GRIDRL_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
+# Random feeders in time series against OpenDSS itself (tests/opendss/random_feeders.py): 30
+# drawn cases, every node's voltage at every step; skips (status 3) without dss-python.
+add_test(NAME OpenDSS.RandomFeedersInTimeSeriesMatchAtEveryStep
+         COMMAND ${GRIDRL_OPENDSS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/opendss/random_feeders.py
+                 --gridrl $<TARGET_FILE:gridrl> --cases 30 --seed 1)
+set_tests_properties(OpenDSS.RandomFeedersInTimeSeriesMatchAtEveryStep PROPERTIES
+                     SKIP_RETURN_CODE 3 TIMEOUT 1200
+                     ENVIRONMENT "GRIDRL_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
 # The distributed-training tests start `mpirun -np 2 gridrl train` (docs/distributed.md).
 if(GRIDRL_MPI)
   target_compile_definitions(gridrl_tests PRIVATE GRIDRL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
