@@ -1,14 +1,24 @@
 #include "app/saved_settings.h"
 
 namespace gridrl::app {
+namespace {
+
+// A given option's JSON key ("pv_scale" for --pv-scale); "" when it was not given or has no
+// long name.
+std::string given_key(const CLI::Option& opt) {
+  if (opt.count() == 0 || opt.get_lnames().empty()) return "";
+  std::string key = opt.get_lnames()[0];
+  for (char& c : key) c = c == '-' ? '_' : c;
+  return key;
+}
+
+}  // namespace
 
 std::vector<std::string> given_keys(const CLI::App* cmd) {
   std::vector<std::string> keys;
   for (const CLI::Option* opt : cmd->get_options()) {
-    if (opt->count() == 0 || opt->get_lnames().empty()) continue;
-    std::string key = opt->get_lnames()[0];
-    for (char& c : key) c = c == '-' ? '_' : c;
-    keys.push_back(key);
+    const std::string key = given_key(*opt);
+    if (!key.empty()) keys.push_back(key);
   }
   return keys;
 }
@@ -29,10 +39,8 @@ std::vector<Difference> adopt_saved_problem(CLI::App* cmd, const problem::Proble
   // which writes the bound variable), over the saved ones.
   const nlohmann::json saved_json = problem::to_json(saved);
   for (CLI::Option* opt : cmd->get_options()) {
-    if (opt->count() == 0 || opt->get_lnames().empty()) continue;
-    std::string key = opt->get_lnames()[0];
-    for (char& c : key) c = c == '-' ? '_' : c;
-    if (saved_json.contains(key)) opt->run_callback();
+    const std::string key = given_key(*opt);
+    if (!key.empty() && saved_json.contains(key)) opt->run_callback();
   }
   return differences(cmd, problem::to_json(*o), saved_json);
 }
