@@ -19,6 +19,7 @@ made); exit status 1 when a case differs by more than --limit pu (the case's scr
 """
 import argparse
 import csv
+import math
 import os
 import random
 import re
@@ -46,7 +47,6 @@ def shape_text(rng, name):
 
 def sun_text():
     """Clear-sky irradiance over a day, 24 hourly points."""
-    import math
     pts = [max(0.0, round(math.sin(math.pi * (h - 6) / 12), 3)) if 6 <= h <= 18 else 0.0
            for h in range(24)]
     return f"New LoadShape.sun npts=24 interval=1 mult=[{' '.join(map(str, pts))}]"
@@ -268,9 +268,13 @@ def opendss_series(python, path, commands, steps, out):
     return None if r.returncode == 0 else (r.stderr.strip()[-200:] or f"status {r.returncode}")
 
 
-def gridrl_series(gridrl, path, commands, steps, out):
-    """gridrl's voltages of every step into `out`; None, or why it failed."""
+def gridrl_series(gridrl, path, commands, steps, out, meters):
+    """gridrl's voltages of every step into `out` and, when the script has an EnergyMeter, its
+    Export Meters file into the directory `meters` (else None); None, or why it failed."""
     cmd = [gridrl, "solve", path, "--csv-series", out]
+    if meters:
+        shutil.rmtree(meters, ignore_errors=True)
+        cmd += ["--meters", meters]
     for c in commands + [f"Set number={steps}", "Solve"]:
         cmd += ["-c", c]
     g = subprocess.run(cmd, capture_output=True, text=True)
@@ -316,25 +320,18 @@ def meter_rows(directory):
     return {r[3].strip().lower(): [float(x) for x in r[4:4 + len(names)]] for r in rows[1:]}, names
 
 
-def compare_meters(gridrl, python, path, commands, steps, workdir):
-    """The registers OpenDSS and gridrl export after the run: "" when each is within a unit
-    (both print whole units) or 1e-6 of it, else what differs."""
-    ref_dir, mine_dir = os.path.join(workdir, "meters_ref"), os.path.join(workdir, "meters")
-    for d in (ref_dir, mine_dir):
-        shutil.rmtree(d, ignore_errors=True)
-    whole = commands + [f"Set number={steps}", "Solve"]
+def compare_meters(python, path, commands, steps, workdir, mine_dir):
+    """The registers OpenDSS exports after the run against gridrl's in `mine_dir` (written by
+    gridrl_series with the same commands): "" when each is within a unit (both print whole
+    units) or 1e-6 of it, else what differs."""
+    ref_dir = os.path.join(workdir, "meters_ref")
+    shutil.rmtree(ref_dir, ignore_errors=True)
     cmd = [python, os.path.join(HERE, "meters_reference.py"), path, "--out", ref_dir]
-    for c in whole:
+    for c in commands + [f"Set number={steps}", "Solve"]:
         cmd += ["-c", c]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         return f"OpenDSS's meters: {r.stderr.strip()[-200:]}"
-    cmd = [gridrl, "solve", path, "--meters", mine_dir]
-    for c in whole:
-        cmd += ["-c", c]
-    g = subprocess.run(cmd, capture_output=True, text=True)
-    if g.returncode != 0:
-        return f"gridrl --meters: {g.stderr.strip()[-200:]}"
     ref, ref_names = meter_rows(ref_dir)
     mine, names = meter_rows(mine_dir)
     if ref is None or mine is None:
@@ -355,10 +352,11 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
         f.write(script)
     ref = os.path.join(workdir, f"ref{seed}.csv")
     mine = os.path.join(workdir, f"gridrl{seed}.csv")
+    meters = os.path.join(workdir, "meters") if "EnergyMeter" in script else None
     why = opendss_series(python, path, commands, steps, ref)
     if why:
         return "skip", f"case {seed}: OpenDSS did not run it ({why})"
-    why = gridrl_series(gridrl, path, commands, steps, mine)
+    why = gridrl_series(gridrl, path, commands, steps, mine, meters)
     if why:
         return "fail", f"case {seed} ({label}): gridrl failed: {why}"
     worst, where = largest_difference(ref, mine)
@@ -378,10 +376,12 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
         if itself is not None and itself > limit:
             fixed = run = commands + ["BatchEdit InvControl..* deltaQ_factor=0.5 deltaP_factor=0.5"]
             why = opendss_series(python, path, fixed, steps, ref) or \
-                gridrl_series(gridrl, path, fixed, steps, mine)
+                gridrl_series(gridrl, path, fixed, steps, mine, meters)
             if why:
                 return "fail", f"case {seed} ({label}), factors fixed: {why}"
             worst, where = largest_difference(ref, mine)
+            if worst is None:
+                return "fail", f"case {seed} ({label}), factors fixed: {where}"
             text += (f"; OpenDSS itself moves {itself:.1e} pu from tolerance 1e-10 to 1e-11 "
                      f"(adaptive factors): with them fixed at 0.5, max |dV| {worst:.2e} pu ({where})")
     cvr = re.findall(r"^New (Load\.\w+) .*model=4", script, re.M)
@@ -393,16 +393,18 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
         # Compared again with the CVR loads' band widened to [0.5, 1.5].
         moved = run + [f"Edit {name} vminpu=0.5 vmaxpu=1.5" for name in cvr]
         why = opendss_series(python, path, moved, steps, ref) or \
-            gridrl_series(gridrl, path, moved, steps, mine)
+            gridrl_series(gridrl, path, moved, steps, mine, meters)
         if why:
             return "fail", f"case {seed} ({label}), CVR band widened: {why}"
         again, where = largest_difference(ref, mine)
+        if again is None:
+            return "fail", f"case {seed} ({label}), CVR band widened: {where}"
         if again <= limit:
             text += (f"; a CVR load at a step of its model: with the CVR loads' band at 0.5-1.5, "
                      f"max |dV| {again:.2e} pu ({where})")
             worst, run = again, moved
-    if worst <= limit and "EnergyMeter" in script:
-        why = compare_meters(gridrl, python, path, run, steps, workdir)
+    if worst <= limit and meters:
+        why = compare_meters(python, path, run, steps, workdir, meters)
         if why:
             return "fail", text + "; registers: " + why
         text += "; registers equal"
