@@ -353,15 +353,22 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
     ref = os.path.join(workdir, f"ref{seed}.csv")
     mine = os.path.join(workdir, f"gridrl{seed}.csv")
     meters = os.path.join(workdir, "meters") if "EnergyMeter" in script else None
-    why = opendss_series(python, path, commands, steps, ref)
+
+    def compare(run_commands):
+        """Both runs of `run_commands`: (largest |dV|, where, None), or (None, None, why) when
+        one failed or their series do not match up, why starting with who."""
+        why = opendss_series(python, path, run_commands, steps, ref)
+        if why:
+            return None, None, "OpenDSS did not run it (" + why + ")"
+        why = gridrl_series(gridrl, path, run_commands, steps, mine, meters)
+        if why:
+            return None, None, "gridrl failed: " + why
+        worst, where = largest_difference(ref, mine)
+        return (worst, where, None) if worst is not None else (None, None, where)
+
+    worst, where, why = compare(commands)
     if why:
-        return "skip", f"case {seed}: OpenDSS did not run it ({why})"
-    why = gridrl_series(gridrl, path, commands, steps, mine, meters)
-    if why:
-        return "fail", f"case {seed} ({label}): gridrl failed: {why}"
-    worst, where = largest_difference(ref, mine)
-    if worst is None:
-        return "fail", f"case {seed} ({label}): {where}"
+        return ("skip" if why.startswith("OpenDSS") else "fail"), f"case {seed} ({label}): {why}"
     text = f"case {seed} ({label}): max |dV| {worst:.2e} pu ({where}); {operations(ref)} taps/switchings"
     run = commands  # what the case is finally compared with
     if worst > limit and "InvControl" in script:
@@ -375,13 +382,9 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
         itself, _ = largest_difference(ref, looser)
         if itself is not None and itself > limit:
             fixed = run = commands + ["BatchEdit InvControl..* deltaQ_factor=0.5 deltaP_factor=0.5"]
-            why = opendss_series(python, path, fixed, steps, ref) or \
-                gridrl_series(gridrl, path, fixed, steps, mine, meters)
+            worst, where, why = compare(fixed)
             if why:
                 return "fail", f"case {seed} ({label}), factors fixed: {why}"
-            worst, where = largest_difference(ref, mine)
-            if worst is None:
-                return "fail", f"case {seed} ({label}), factors fixed: {where}"
             text += (f"; OpenDSS itself moves {itself:.1e} pu from tolerance 1e-10 to 1e-11 "
                      f"(adaptive factors): with them fixed at 0.5, max |dV| {worst:.2e} pu ({where})")
     cvr = re.findall(r"^New (Load\.\w+) .*model=4", script, re.M)
@@ -392,13 +395,9 @@ def run_case(gridrl, python, seed, limit, workdir, keep):
         # can have a solution on each side, and two solvers may settle on different ones.
         # Compared again with the CVR loads' band widened to [0.5, 1.5].
         moved = run + [f"Edit {name} vminpu=0.5 vmaxpu=1.5" for name in cvr]
-        why = opendss_series(python, path, moved, steps, ref) or \
-            gridrl_series(gridrl, path, moved, steps, mine, meters)
+        again, where, why = compare(moved)
         if why:
             return "fail", f"case {seed} ({label}), CVR band widened: {why}"
-        again, where = largest_difference(ref, mine)
-        if again is None:
-            return "fail", f"case {seed} ({label}), CVR band widened: {where}"
         if again <= limit:
             text += (f"; a CVR load at a step of its model: with the CVR loads' band at 0.5-1.5, "
                      f"max |dV| {again:.2e} pu ({where})")
