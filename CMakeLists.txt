@@ -158,8 +158,8 @@ option(GRIDRL_WITH_TORCH "Build the learning (needs LibTorch, Debian libtorch-de
 if(GRIDRL_WITH_TORCH)
   find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
   gridrl_module(gridrl_rl rl src/rl/networks.cc src/rl/deadband_actor.cc src/rl/mlp_kernels.cc
-                src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/rollout_buffer.cc
-                src/rl/rollout_collector.cc src/rl/rollout_gather.cc src/rl/neighbour_reward.cc
+                src/rl/ppo.cc src/rl/ppo_gradient.cc src/rl/sharded_step.cc
+                src/rl/rollout_buffer.cc src/rl/rollout_collector.cc src/rl/rollout_gather.cc src/rl/neighbour_reward.cc
                 src/rl/ppo_update.cc src/rl/checkpoint.cc src/rl/training_log.cc
                 src/rl/trainer.cc src/rl/policy_controller.cc src/rl/settings.cc src/rl/resume.cc
                 src/rl/policy_export.cc src/rl/policy_export_c.cc)

@@ -62,6 +62,14 @@ class MpiWorld final : public Communicator {
     const int n = checked_count(count);
     MPI_Allgather(local, n, MPI_DOUBLE, all, n, MPI_DOUBLE, MPI_COMM_WORLD);
   }
+  void allgather_in_place(float* all, size_t count) const override {
+    const int n = checked_count(count);
+    MPI_Allgather(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, all, n, MPI_FLOAT, MPI_COMM_WORLD);
+  }
+  void alltoall(const float* blocks, size_t count, float* received) const override {
+    const int n = checked_count(count);
+    MPI_Alltoall(blocks, n, MPI_FLOAT, received, n, MPI_FLOAT, MPI_COMM_WORLD);
+  }
 
  private:
   int rank_ = 0, size_ = 1;

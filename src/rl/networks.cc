@@ -309,11 +309,14 @@ FlatAdam::FlatAdam(ParameterBlock* block, double lr, double eps, double beta1, d
 }
 
 void FlatAdam::step() {
-  ++step_;
-  const float* g = block_->flat_grad().data_ptr<float>();
-  float* p = block_->flat().data_ptr<float>();
-  float* m = exp_avg_.data_ptr<float>();
-  float* v = exp_avg_sq_.data_ptr<float>();
+  count_step();
+  update(block_->flat_grad().data_ptr<float>(), 0, block_->numel());
+}
+
+void FlatAdam::update(const float* g, int64_t begin, int64_t end, float scale) {
+  float* p = block_->flat().data_ptr<float>() + begin;
+  float* m = exp_avg_.data_ptr<float>() + begin;
+  float* v = exp_avg_sq_.data_ptr<float>() + begin;
   const double bias_correction1 = 1 - std::pow(beta1_, static_cast<double>(step_));
   const double bias_correction2 = 1 - std::pow(beta2_, static_cast<double>(step_));
   const float b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
@@ -326,16 +329,17 @@ void FlatAdam::step() {
   // SSE: GCC does not vectorize std::sqrt under -fmath-errno, and the scalar loop was 30% of an
   // 8500-Node update (231k critic parameters, 1,280 steps an iteration). The same operations in
   // the same order on each element (sqrtps and divps round as sqrtss and divss do), so the
-  // parameters are bitwise those of the scalar loop, which finishes the tail.
-  const int64_t count = block_->numel();
+  // parameters are bitwise those of the scalar loop, which finishes the tail. The gradient is
+  // g * scale (x * 1 is x exactly).
+  const int64_t count = end - begin;
   int64_t i = 0;
 #ifdef __SSE2__
   const __m128 vb1 = _mm_set1_ps(b1), vb2 = _mm_set1_ps(b2);
   const __m128 v1mb1 = _mm_set1_ps(one_minus_b1), v1mb2 = _mm_set1_ps(one_minus_b2);
   const __m128 vsqrt_bc2 = _mm_set1_ps(sqrt_bc2), veps = _mm_set1_ps(eps);
-  const __m128 vstep = _mm_set1_ps(step_size);
+  const __m128 vstep = _mm_set1_ps(step_size), vscale = _mm_set1_ps(scale);
   for (; i + 4 <= count; i += 4) {
-    const __m128 gi = _mm_loadu_ps(g + i);
+    const __m128 gi = _mm_mul_ps(_mm_loadu_ps(g + i), vscale);
     const __m128 mi = _mm_add_ps(_mm_mul_ps(vb1, _mm_loadu_ps(m + i)), _mm_mul_ps(v1mb1, gi));
     const __m128 vi =
         _mm_add_ps(_mm_mul_ps(vb2, _mm_loadu_ps(v + i)), _mm_mul_ps(_mm_mul_ps(v1mb2, gi), gi));
@@ -346,8 +350,9 @@ void FlatAdam::step() {
   }
 #endif
   for (; i < count; ++i) {
-    m[i] = b1 * m[i] + one_minus_b1 * g[i];
-    v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
+    const float gi = g[i] * scale;
+    m[i] = b1 * m[i] + one_minus_b1 * gi;
+    v[i] = b2 * v[i] + one_minus_b2 * gi * gi;
     p[i] -= step_size * m[i] / (std::sqrt(v[i]) / sqrt_bc2 + eps);
   }
 }
@@ -359,12 +364,10 @@ void FlatAdam::set_state(const torch::Tensor& exp_avg, const torch::Tensor& exp_
   step_ = step;
 }
 
-namespace {
-
-// The sum of squares of n floats in double, in four interleaved partial sums (element i into
-// sum i % 4, added pairwise at the end): one sequential sum is a chain of dependent additions,
-// 4% of an 8500-Node update. Each square is exact in double; only the order of the additions
-// differs from one sequential sum, by a few units in the last place of the norm.
+// Four interleaved partial sums (element i into sum i % 4, added pairwise at the end): one
+// sequential sum is a chain of dependent additions, 4% of an 8500-Node update. Each square is
+// exact in double; only the order of the additions differs from one sequential sum, by a few
+// units in the last place of the norm.
 double sum_of_squares(const float* g, int64_t n) {
   double s[4] = {0, 0, 0, 0};
   int64_t i = 0;
@@ -374,8 +377,6 @@ double sum_of_squares(const float* g, int64_t n) {
   for (; i < n; ++i) s[i % 4] += static_cast<double>(g[i]) * g[i];
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
-
-}  // namespace
 
 double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm) {
   double sum_sq = 0;

@@ -177,7 +177,12 @@ double default_gain_budget(PolicyKind kind);
 class FlatAdam {
  public:
   FlatAdam(ParameterBlock* block, double lr, double eps, double beta1 = 0.9, double beta2 = 0.999);
-  void step();
+  void step();  // count_step(), then update() of the whole block with its gradient
+  // For an update split over processes (sharded_step.h): the step counted once, then any
+  // ranges [begin, end) of the block updated with gradients g[0 .. end - begin) times `scale`
+  // (the clip's), each element with the arithmetic of step().
+  void count_step() { ++step_; }
+  void update(const float* g, int64_t begin, int64_t end, float scale = 1.0f);
   int64_t steps() const { return step_; }
   // State for checkpoints.
   const torch::Tensor& exp_avg() const { return exp_avg_; }
@@ -194,5 +199,7 @@ class FlatAdam {
 // Scales the gradients of all blocks together so their joint L2 norm is at most max_norm
 // (torch.nn.utils.clip_grad_norm_ over all parameters). Returns the norm before clipping.
 double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm);
+// The sum of the squares of n floats, in double (the norm's terms).
+double sum_of_squares(const float* g, int64_t n);
 
 }  // namespace gridrl::rl

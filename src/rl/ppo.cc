@@ -32,6 +32,14 @@ bool PpoOptions::IsValid(std::string* error) const {
     return fail("minibatch_size (" + std::to_string(minibatch_size) +
                 ") must be at most steps_per_update (" + std::to_string(steps_per_update) + ")");
   }
+  if (update_shards > minibatch_size) {
+    return fail("update_shards (" + std::to_string(update_shards) +
+                ") must be at most minibatch_size (" + std::to_string(minibatch_size) +
+                "): each part of a minibatch's gradient needs a sample");
+  }
+  if (update_shards > 1 && autograd_update) {
+    return fail("update_shards > 1 needs the closed-form gradient (not --autograd-update)");
+  }
   if (neighbor_weight > 0 && reward != RewardMode::kLocal) {
     return fail("neighbor_weight needs the local reward (--reward local)");
   }

@@ -38,19 +38,24 @@ void max_weights(double x, double y, double* wx, double* wy) {
 }  // namespace
 
 MinibatchLosses PpoGradient::compute(const float* rows, int64_t batch, Actor& actor, Critic& critic,
-                                     const PpoOptions& o) {
+                                     const PpoOptions& o, GradientShard shard) {
   const double inv_count = 1.0 / static_cast<double>(batch * heads_);
   zero_grads(actor.block());
   zero_grads(critic.block());
-  forward(rows, batch, actor, critic);
-  gaussian_constants(actor);
-  advantages(rows, batch, o.norm_adv);
+  advantages(rows, batch, o.norm_adv);  // normalized over the whole minibatch
+  const int64_t begin = batch * shard.index / shard.count;
+  const int64_t size = batch * (shard.index + 1) / shard.count - begin;
+  const float* part = rows + begin * at_.width;
   MinibatchLosses out;
-  policy_loss(rows, batch, o.clip_coef, inv_count, &out);
-  policy_gradient(batch, o.ent_coef, actor);
-  value_loss(rows, batch, o, inv_count, &out);
-  critic.backward_rows(rows + at_.obs, at_.width, batch, dvalue_.data(), &critic_scratch_);
-  actor.backward_rows(rows + at_.obs, at_.width, batch, dmean_.data(), &actor_scratch_);
+  if (size > 0) forward(part, size, actor, critic);
+  gaussian_constants(actor);
+  policy_loss(part, size, adv_.data() + begin * heads_, o.clip_coef, inv_count, &out);
+  policy_gradient(size, shard.index == 0 ? o.ent_coef : 0.0, actor);
+  value_loss(part, size, o, inv_count, &out);
+  if (size > 0) {
+    critic.backward_rows(part + at_.obs, at_.width, size, dvalue_.data(), &critic_scratch_);
+    actor.backward_rows(part + at_.obs, at_.width, size, dmean_.data(), &actor_scratch_);
+  }
   return out;
 }
 
@@ -90,8 +95,8 @@ void PpoGradient::advantages(const float* rows, int64_t batch, bool norm_adv) {
 // Policy, per head h (the joint action with one head, agent h's two actions with n):
 // loss = max(-A r, -A clip(r)), r = exp(logp_h - old_logp_h); dloss/dlogp_h = dloss/dr r.
 // Leaves dloss/dlogp in glogp_ and z = (a - mean) / std in dmean_ (policy_gradient scales it).
-void PpoGradient::policy_loss(const float* rows, int64_t batch, double clip_coef, double inv_count,
-                              MinibatchLosses* out) {
+void PpoGradient::policy_loss(const float* rows, int64_t batch, const double* adv, double clip_coef,
+                              double inv_count, MinibatchLosses* out) {
   const int64_t d = 2 * int64_t{n_}, h_count = heads_, per_head = d / h_count;
   glogp_.resize(batch * h_count);
   grow(dmean_, batch * d);
@@ -107,7 +112,7 @@ void PpoGradient::policy_loss(const float* rows, int64_t batch, double clip_coef
       }
       const double logratio = -0.5 * sumsq - log_norm_[h] - row[at_.logprob + h];
       const double r = std::exp(logratio);
-      const double a = adv_[b * h_count + h], clipped = std::clamp(r, lo, hi);
+      const double a = adv[b * h_count + h], clipped = std::clamp(r, lo, hi);
       const double l1 = -a * r, l2 = -a * clipped;
       double w1, w2;
       max_weights(l1, l2, &w1, &w2);

@@ -26,22 +26,30 @@ struct MinibatchLosses {
   double policy_loss = 0, value_loss = 0, approx_kl = 0, clip_fraction = 0;
 };
 
+// Part `index` of `count` of a minibatch of B rows: rows [index B / count, (index + 1) B / count).
+// Its loss and gradient are those terms of the minibatch's (advantages normalized over the
+// whole minibatch, means over all of it, the entropy bonus in part 0 only), so the parts' sum
+// is the minibatch's to float rounding.
+struct GradientShard {
+  int index = 0, count = 1;
+};
+
 class PpoGradient {
  public:
   explicit PpoGradient(int n, int heads = 1) : n_(n), heads_(heads), at_(n, heads) {}
   // Overwrites the actor's and the critic's flat gradients with those of the loss on `batch`
   // consecutive rows starting at `rows` (RowLayout(n, heads)); returns the losses (means over
-  // samples and heads).
+  // samples and heads). With a shard: that part's terms only.
   MinibatchLosses compute(const float* rows, int64_t batch, Actor& actor, Critic& critic,
-                          const PpoOptions& options);
+                          const PpoOptions& options, GradientShard shard = {});
 
  private:
   // The steps of compute, in order; each leaves its results in the scratch below.
   void forward(const float* rows, int64_t batch, const Actor& actor, const Critic& critic);
   void gaussian_constants(const Actor& actor);
   void advantages(const float* rows, int64_t batch, bool norm_adv);
-  void policy_loss(const float* rows, int64_t batch, double clip_coef, double inv_count,
-                   MinibatchLosses* out);
+  void policy_loss(const float* rows, int64_t batch, const double* adv, double clip_coef,
+                   double inv_count, MinibatchLosses* out);
   void policy_gradient(int64_t batch, double ent_coef, Actor& actor);
   void value_loss(const float* rows, int64_t batch, const PpoOptions& o, double inv_count,
                   MinibatchLosses* out);

@@ -47,13 +47,14 @@ struct PpoOptions {
   bool clip_vloss = false;
   double init_log_std = 0.0;
   bool autograd_update = false;
+  int update_shards = 1;
   RewardMode reward = RewardMode::kGlobal;
   double neighbor_weight = 0.0;
   double gain_budget = 0.0;
 
   // Every field in its range (visit_ppo_options), the steps divisible by the environments, a
-  // minibatch no larger than the buffer, a neighbour weight only with the local reward; else
-  // why not.
+  // minibatch no larger than the buffer, shards no more than a minibatch's samples and only
+  // with the closed-form gradient, a neighbour weight only with the local reward; else why not.
   bool IsValid(std::string* error) const;
 };
 
@@ -141,6 +142,17 @@ void visit_ppo_options(Options& o, Field&& field) {
                  "Minibatch gradients through LibTorch autograd instead of the closed form "
                  "(same numbers to float rounding, slower)"),
         o.autograd_update);
+  // The gradient of each minibatch as the sum of this many fixed parts (gradient_shards.h):
+  // the numbers depend on it, never on how many processes compute the parts.
+  field(Setting("update_shards")
+            .cli("--update-shards",
+                 "Compute each minibatch's gradient in this many equal parts, summed in a fixed "
+                 "order (1: whole). Under mpirun -np P with a multiple of P, each process does "
+                 "its share of every optimizer step; the numbers depend on the parts, never on "
+                 "P. Pays with large minibatches (e.g. 256), not the paper's 16 "
+                 "(docs/distributed.md)")
+            .at_least(1, "parts of each minibatch's gradient"),
+        o.update_shards);
   field(Setting("reward").cli(
             "--reward",
             "Credit assignment: global (the paper: every agent learns from the system-wide "

@@ -19,17 +19,24 @@ torch::Tensor rows_view(const float* rows, int64_t batch, int64_t width) {
 
 }  // namespace
 
-PpoUpdate::PpoUpdate(const PpoOptions& options, Actor* actor, Critic* critic)
+PpoUpdate::PpoUpdate(const PpoOptions& options, Actor* actor, Critic* critic,
+                     const Communicator& comm)
     : options_(options),
       actor_(actor),
       critic_(critic),
       actor_adam_(std::make_unique<FlatAdam>(&actor->block(), options.actor_lr, options.adam_eps)),
       critic_adam_(
           std::make_unique<FlatAdam>(&critic->block(), options.critic_lr, options.adam_eps)),
-      gradient_(actor->num_agents(), critic->heads()) {}
+      gradient_(actor->num_agents(), critic->heads()) {
+  if (options.update_shards > 1) {
+    sharded_ = std::make_unique<ShardedStep>(options, actor, critic, actor_adam_.get(),
+                                             critic_adam_.get(), comm);
+  }
+}
 
 MinibatchLosses PpoUpdate::minibatch_step(const float* rows, int64_t batch,
                                           const RowLayout& layout) {
+  if (sharded_) return sharded_->step(rows, batch);
   const PpoOptions& o = options_;
   const MinibatchLosses l =
       o.autograd_update
@@ -78,6 +85,7 @@ UpdateStats PpoUpdate::run(RolloutBuffer* buffer, std::uint64_t seed_iter) {
     }
     count += epoch(shuffled_, buffer->layout, &sum);
   }
+  if (sharded_) sharded_->share_optimizer_state();
   if (count > 0) {
     sum.policy_loss /= count;
     sum.value_loss /= count;

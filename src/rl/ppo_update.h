@@ -1,15 +1,18 @@
 // One PPO update on a filled rollout buffer: GAE and the update's rows, then epochs x
 // shuffled minibatches, each an optimizer step (the gradient, closed-form or autograd; the
-// joint gradient-norm clip of actor and critic; Adam on each).
+// joint gradient-norm clip of actor and critic; Adam on each). With --update-shards S > 1 each
+// step is sharded_step.h's: the gradient in S parts, the work shared out over the processes.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 
+#include "common/communicator.h"
 #include "rl/networks.h"
 #include "rl/ppo_gradient.h"
 #include "rl/rollout_buffer.h"
 #include "rl/settings.h"
+#include "rl/sharded_step.h"
 
 namespace gridrl::rl {
 
@@ -21,8 +24,10 @@ struct UpdateStats {
 class PpoUpdate {
  public:
   // Updates `actor` and `critic` (kept by pointer; they outlive this) with Adam at the
-  // options' learning rates.
-  PpoUpdate(const PpoOptions& options, Actor* actor, Critic* critic);
+  // options' learning rates. With options.update_shards > 1 the processes of `comm` (kept by
+  // reference) share each step's work (sharded_step.h) and call run() together.
+  PpoUpdate(const PpoOptions& options, Actor* actor, Critic* critic,
+            const Communicator& comm = single_process());
 
   // Packs the buffer's rows, then runs the epochs; the minibatch order is drawn from a
   // generator seeded from seed_iter (a stream of its own, not the action noise's).
@@ -45,6 +50,7 @@ class PpoUpdate {
   Critic* critic_;
   std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
   PpoGradient gradient_;
+  std::unique_ptr<ShardedStep> sharded_;  // update_shards > 1 only
   // The epoch's shuffled copy of the update rows, kept between epochs and iterations: a fresh
   // one each epoch (65 MB on 8500-Node) cost a page fault per 4 kB.
   torch::Tensor shuffled_;

@@ -60,7 +60,7 @@ Trainer::Trainer(const TrainSettings& settings,
     cap_gains(static_cast<DeadbandActor*>(actor_.get()));
   }
   critic_ = std::make_unique<Critic>(n_, heads_);
-  update_ = std::make_unique<PpoUpdate>(settings_.ppo, actor_.get(), critic_.get());
+  update_ = std::make_unique<PpoUpdate>(settings_.ppo, actor_.get(), critic_.get(), comm_);
   const int steps = collector_->steps_per_env();
   buffer_ = std::make_unique<RolloutBuffer>(steps, settings_.ppo.num_envs, n_, heads_);
   if (comm_.size() > 1) {

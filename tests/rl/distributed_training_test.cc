@@ -105,6 +105,29 @@ TEST_F(DistributedTraining, TwoProcessesEqualOneBitwise) {
   expect_same_run(d_, "one", "two");
 }
 
+TEST_F(DistributedTraining, SplitUpdateGivesTheNumbersOfOneProcessWithTheSameParts) {
+  // --update-shards 4: each process computes 2 of the 4 parts of every minibatch's gradient.
+  const std::string args = "--iterations 3 --update-shards 4" + kFourEnvs;
+  CliRun r = train(d_, 1, args + " --out one");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = train(d_, 2, args + " --out two");
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_same_run(d_, "one", "two");
+  // The parts change the sums' order, so the run is another (close) one.
+  r = train(d_, 1, "--iterations 3 --out whole" + kFourEnvs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(torch::equal(checkpoint_tensor(d_.path("one/checkpoint.pt"), "critic"),
+                            checkpoint_tensor(d_.path("whole/checkpoint.pt"), "critic")));
+}
+
+TEST_F(DistributedTraining, PartsThatDoNotSplitAreAnError) {
+  const CliRun r = train(d_, 2, "--iterations 1 --out odd --update-shards 3" + kFourEnvs);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--update-shards 3 must be a multiple of the 2 processes"),
+            std::string::npos)
+      << r.err;
+}
+
 TEST_F(DistributedTraining, ResumesWithAnotherNumberOfProcesses) {
   CliRun r = train(d_, 1, "--iterations 3 --out whole" + kFourEnvs);
   ASSERT_EQ(r.status, 0) << r.err;

@@ -8,33 +8,15 @@
 #include <cmath>
 #include <string>
 
+#include "rl/ppo_minibatch.h"
 #include "rl/ppo_update.h"
 
 namespace gridrl::rl {
 namespace {
 
-// A minibatch whose old log-probabilities are the current ones plus noise, so that the ratios
-// spread over [0.5, 2] and both branches of the clipped objective are taken.
-// `heads` columns of log-probabilities, advantages, returns and values (ppo_gradient.h).
-torch::Tensor random_rows(Actor& actor, int64_t batch, int heads = 1) {
-  const int64_t n = actor.num_agents(), d = 2 * n;
-  torch::NoGradGuard no_grad;
-  const torch::Tensor obs = torch::randn({batch, d});
-  const torch::Tensor mean = actor.mean(obs);
-  const torch::Tensor act = mean + torch::randn({batch, d}) * torch::exp(actor.log_std());
-  const torch::Tensor logp = gaussian_log_prob_per_head(act, mean, actor.log_std(), heads);
-  const torch::Tensor old_logp = logp + 0.4 * torch::randn({batch, heads});
-  const torch::Tensor adv = torch::randn({batch, heads});
-  const torch::Tensor ret = torch::randn({batch, heads});
-  const torch::Tensor old_value = ret + 0.5 * torch::randn({batch, heads});
-  return torch::cat({obs, act, old_logp, adv, ret, old_value}, 1).contiguous();
-}
-
-void expect_close(const torch::Tensor& a, const torch::Tensor& b, const std::string& what) {
-  const double scale = b.abs().max().item<double>();
-  const double diff = (a - b).abs().max().item<double>();
-  EXPECT_LE(diff, 1e-5 * scale + 1e-7) << what << ": max |diff| " << diff << " of " << scale;
-}
+using testing::every_loss_option;
+using testing::expect_close;
+using testing::random_rows;
 
 void check(PolicyKind kind, const PpoOptions& o, const std::string& label, int heads = 1) {
   SCOPED_TRACE(label);
@@ -72,12 +54,7 @@ TEST(PpoGradient, EqualsAutogradForEveryPolicy) {
 }
 
 TEST(PpoGradient, EqualsAutogradWithEveryLossOption) {
-  PpoOptions o;
-  o.norm_adv = false;
-  o.clip_vloss = true;
-  o.ent_coef = 0.01;
-  o.vf_coef = 0.7;
-  o.clip_coef = 0.1;
+  const PpoOptions o = every_loss_option();
   check(PolicyKind::kDecentralized, o, "decentralized, all options");
   check(PolicyKind::kCentralized, o, "centralized, all options");
   check(PolicyKind::kDeadband, o, "deadband, all options");
