@@ -308,9 +308,9 @@ FlatAdam::FlatAdam(ParameterBlock* block, double lr, double eps, double beta1, d
   exp_avg_sq_ = torch::zeros_like(block->flat());
 }
 
-void FlatAdam::step() {
+void FlatAdam::step(float scale) {
   count_step();
-  update(block_->flat_grad().data_ptr<float>(), 0, block_->numel());
+  update(block_->flat_grad().data_ptr<float>(), 0, block_->numel(), scale);
 }
 
 void FlatAdam::update(const float* g, int64_t begin, int64_t end, float scale) {
@@ -378,20 +378,16 @@ double sum_of_squares(const float* g, int64_t n) {
   return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
-double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm) {
+double grad_norm(const std::vector<ParameterBlock*>& blocks) {
   double sum_sq = 0;
   for (ParameterBlock* b : blocks)
     sum_sq += sum_of_squares(b->flat_grad().data_ptr<float>(), b->numel());
-  const double norm = std::sqrt(sum_sq);
+  return std::sqrt(sum_sq);
+}
+
+float clip_scale(double norm, double max_norm) {
   const double coef = max_norm / (norm + 1e-6);
-  if (coef < 1) {
-    const float c = static_cast<float>(coef);
-    for (ParameterBlock* b : blocks) {
-      float* g = b->flat_grad().data_ptr<float>();
-      for (int64_t i = 0; i < b->numel(); ++i) g[i] *= c;
-    }
-  }
-  return norm;
+  return coef < 1 ? static_cast<float>(coef) : 1.0f;
 }
 
 }  // namespace gridrl::rl

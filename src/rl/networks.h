@@ -177,7 +177,8 @@ double default_gain_budget(PolicyKind kind);
 class FlatAdam {
  public:
   FlatAdam(ParameterBlock* block, double lr, double eps, double beta1 = 0.9, double beta2 = 0.999);
-  void step();  // count_step(), then update() of the whole block with its gradient
+  // count_step(), then update() of the whole block with its gradient times `scale`.
+  void step(float scale = 1.0f);
   // For an update split over processes (sharded_step.h): the step counted once, then any
   // ranges [begin, end) of the block updated with gradients g[0 .. end - begin) times `scale`
   // (the clip's), each element with the arithmetic of step().
@@ -196,9 +197,12 @@ class FlatAdam {
   torch::Tensor exp_avg_, exp_avg_sq_;
 };
 
-// Scales the gradients of all blocks together so their joint L2 norm is at most max_norm
-// (torch.nn.utils.clip_grad_norm_ over all parameters). Returns the norm before clipping.
-double clip_grad_norm(const std::vector<ParameterBlock*>& blocks, double max_norm);
+// The joint L2 norm of the blocks' gradients.
+double grad_norm(const std::vector<ParameterBlock*>& blocks);
+// torch.nn.utils.clip_grad_norm_'s factor for gradients of joint norm `norm`: max_norm /
+// (norm + 1e-6) when that is below 1, else 1. The optimizer applies it (FlatAdam::step(scale)):
+// the same floats as scaling the gradients first, one pass over them fewer.
+float clip_scale(double norm, double max_norm);
 // The sum of the squares of n floats, in double (the norm's terms).
 double sum_of_squares(const float* g, int64_t n);
 

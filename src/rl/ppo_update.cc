@@ -42,10 +42,10 @@ MinibatchLosses PpoUpdate::minibatch_step(const float* rows, int64_t batch,
       o.autograd_update
           ? ppo_gradient_autograd(rows_view(rows, batch, layout.width), *actor_, *critic_, o)
           : gradient_.compute(rows, batch, *actor_, *critic_, o);
-  clip_grad_norm({&actor_->block(), &critic_->block()}, o.max_grad_norm);
-  actor_adam_->step();
+  const float clip = clip_scale(grad_norm({&actor_->block(), &critic_->block()}), o.max_grad_norm);
+  actor_adam_->step(clip);
   actor_->project();
-  critic_adam_->step();
+  critic_adam_->step(clip);
   return l;
 }
 

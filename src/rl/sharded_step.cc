@@ -163,9 +163,7 @@ void ShardedStep::share_joint(float* actor, float* critic) {
 
 MinibatchLosses ShardedStep::step(const float* rows, int64_t batch) {
   const MinibatchLosses losses = gradient(rows, batch);
-  // torch's clip_grad_norm_ rule (networks.h), on the norm summed in block order.
-  const double coef = options_.max_grad_norm / (joint_norm() + 1e-6);
-  adam_on_slice(coef < 1 ? static_cast<float>(coef) : 1.0f);
+  adam_on_slice(clip_scale(joint_norm(), options_.max_grad_norm));
   share_joint(actor_->block().flat().data_ptr<float>(), critic_->block().flat().data_ptr<float>());
   actor_->project();
   return losses;

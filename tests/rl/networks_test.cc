@@ -175,7 +175,7 @@ TEST(Networks, GradientNormOfManyElementsIsTheL2Norm) {
     for (int64_t i = 0; i < block->numel(); ++i) sum += static_cast<long double>(g[i]) * g[i];
   }
   const double expected = std::sqrt(static_cast<double>(sum));
-  EXPECT_NEAR(clip_grad_norm({&a, &b}, 1e9), expected, 1e-13 * expected);
+  EXPECT_NEAR(grad_norm({&a, &b}), expected, 1e-13 * expected);
 }
 
 TEST(Networks, GradientClippingScalesAllBlocksJointly) {
@@ -183,9 +183,30 @@ TEST(Networks, GradientClippingScalesAllBlocksJointly) {
   ParameterBlock a(Shapes{{2}}), b(Shapes{{1}});
   a.flat_grad().copy_(torch::tensor({3.0f, 0.0f}));
   b.flat_grad().copy_(torch::tensor({4.0f}));
-  EXPECT_NEAR(clip_grad_norm({&a, &b}, 1.0), 5.0, 1e-9);
-  EXPECT_NEAR(a.flat_grad()[0].item<float>(), 0.6f, 1e-5);
-  EXPECT_NEAR(b.flat_grad()[0].item<float>(), 0.8f, 1e-5);
+  const double norm = grad_norm({&a, &b});
+  EXPECT_NEAR(norm, 5.0, 1e-9);
+  EXPECT_EQ(clip_scale(norm, 1.0), static_cast<float>(1.0 / (5.0 + 1e-6)));
+  EXPECT_EQ(clip_scale(norm, 10.0), 1.0f);  // within the bound: unscaled
+}
+
+TEST(Networks, FlatAdamWithAScaleIsTheStepOnScaledGradients) {
+  // The clip applied inside Adam gives bitwise the parameters of Adam on clipped gradients.
+  using Shapes = std::vector<std::vector<int64_t>>;
+  torch::manual_seed(8);
+  ParameterBlock a(Shapes{{1027}}), b(Shapes{{1027}});
+  a.flat().copy_(torch::randn({1027}));
+  b.flat().copy_(a.flat());
+  FlatAdam adam_a(&a, 1e-3, 1e-5), adam_b(&b, 1e-3, 1e-5);
+  const float scale = 0.37f;
+  for (int step = 0; step < 5; ++step) {
+    a.flat_grad().copy_(torch::randn({1027}));
+    b.flat_grad().copy_(a.flat_grad());
+    float* g = b.flat_grad().data_ptr<float>();
+    for (int64_t i = 0; i < b.numel(); ++i) g[i] *= scale;
+    adam_a.step(scale);
+    adam_b.step();
+    EXPECT_TRUE(torch::equal(a.flat(), b.flat())) << "step " << step;
+  }
 }
 
 // The closed-form passes every network kind implements for the PPO update (forward_rows,
