@@ -109,8 +109,15 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   }
   const rl::PolicyFacts f = trainer.facts();
   if (!quiet && comm.size() > 1) {
-    std::fprintf(stderr, "train: %d processes, %d environments each\n", comm.size(),
-                 settings.ppo.num_envs / comm.size());
+    const int shards = settings.ppo.update_shards;
+    const std::string update =
+        shards > 1
+            ? "each update step split in " + std::to_string(shards) + " parts, " +
+                  std::to_string(shards / comm.size()) + " per process"
+            : "each process runs the whole update (--update-shards " + std::to_string(comm.size()) +
+                  " splits it; it pays with large minibatches: docs/distributed.md)";
+    std::fprintf(stderr, "train: %d processes, %d environments each; %s\n", comm.size(),
+                 settings.ppo.num_envs / comm.size(), update.c_str());
   }
   if (!quiet) {
     std::fprintf(stderr, "train: settings %s\n", settings_text(settings).c_str());
