@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <optional>
+#include <stdexcept>
 
 namespace gridrl::control {
 namespace {
@@ -33,8 +34,9 @@ double dense(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
 }
 
 // The largest eigenvalues of m + shift I by Arnoldi, more of them while all those found are
-// neutral; empty when it does not converge (or would need nearly all of them).
-std::optional<double> arnoldi(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
+// neutral; empty when it does not converge (or would need nearly all of them). Spectra throws
+// when its Schur step fails, as on a Krylov space that collapses (m of rank 1).
+std::optional<double> arnoldi_or_throw(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
   const Eigen::Index n = m.rows();
   Eigen::MatrixXd shifted = m;
   shifted.diagonal().array() += shift;
@@ -58,11 +60,24 @@ std::optional<double> arnoldi(const Eigen::MatrixXd& m, double shift, bool skip_
   return std::nullopt;
 }
 
+// arnoldi_or_throw, empty where Spectra gives up.
+std::optional<double> arnoldi(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
+  try {
+    return arnoldi_or_throw(m, shift, skip_neutral);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
 }  // namespace
 
 double max_abs_eigenvalue(const Eigen::MatrixXd& m, double shift, bool skip_neutral,
                           EigenMethod method) {
   if (m.rows() == 0) return std::fabs(shift);
+  // No feedback (a controller without slopes): every eigenvalue of m is 0, as dense() finds.
+  if (m.isZero(0.0)) {
+    return skip_neutral && std::fabs(shift - 1.0) <= kNeutralTolerance ? 0.0 : std::fabs(shift);
+  }
   const bool large = m.rows() >= kArnoldiMinSize;
   if (method == EigenMethod::kArnoldi || (method == EigenMethod::kAuto && large)) {
     if (const std::optional<double> rho = arnoldi(m, shift, skip_neutral)) return *rho;

@@ -62,5 +62,22 @@ TEST(SpectralRadius, NeutralModesAreLeftOutAndSmallMatricesStayDense) {
   EXPECT_EQ(max_abs_eigenvalue(Eigen::MatrixXd(0, 0), 1.0, true), 1.0);
 }
 
+TEST(SpectralRadius, LoopsWithoutFeedbackOrOfRankOneAreAnswered) {
+  // No control (every slope 0: m = 0, the loop the identity) and one agent's feedback only
+  // (rank 1): Arnoldi's Krylov space collapses (Spectra's Schur step can fail on it); the answer
+  // is the dense solver's.
+  const Eigen::MatrixXd none = Eigen::MatrixXd::Zero(300, 300);
+  EXPECT_EQ(max_abs_eigenvalue(none, 1.0, true), 0.0);  // every mode neutral
+  EXPECT_EQ(max_abs_eigenvalue(none, 1.0, false), 1.0);
+  EXPECT_EQ(max_abs_eigenvalue(none, 1.0, false, EigenMethod::kArnoldi), 1.0);
+  Eigen::MatrixXd one = Eigen::MatrixXd::Zero(300, 300);
+  one.col(7) = -feedback(300, 3.0, false, 9).col(7);
+  for (bool skip : {true, false}) {
+    EXPECT_NEAR(max_abs_eigenvalue(one, 1.0, skip, EigenMethod::kArnoldi),
+                max_abs_eigenvalue(one, 1.0, skip, EigenMethod::kDense), 1e-10)
+        << (skip ? "neutral modes left out" : "all modes");
+  }
+}
+
 }  // namespace
 }  // namespace gridrl::control
