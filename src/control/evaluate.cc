@@ -38,7 +38,10 @@ double certificate(env::PvEnv* env, const Controller& controller, const Evaluati
   LoopSlopes slopes;
   if (o.certificate_episodes >= 0 && e >= o.certificate_episodes) return std::nan("");
   if (!controller.loop_slopes(*env, &slopes)) return std::nan("");
-  return loop_spectral_radius(slopes, env->sensitivities_now());
+  // A controller whose slopes never read the voltage closes no loop through the feeder: no
+  // sensitivities (one power flow per agent) are needed.
+  return loop_spectral_radius(
+      slopes, slopes.reads_voltage() ? env->sensitivities_now() : env::VoltageSensitivities{});
 }
 
 // Runs episode e to its end (or its failed power flow); each step's state is added to

@@ -45,9 +45,17 @@ void LoopSlopes::set_integral_q(int i, double gain_pu) {
   per_v[static_cast<size_t>(2 * i + 1)] = -gain_pu;
 }
 
+bool LoopSlopes::reads_voltage() const {
+  for (double b : per_v) {
+    if (b != 0) return true;
+  }
+  return false;
+}
+
 double loop_spectral_radius(const LoopSlopes& s, const env::VoltageSensitivities& x) {
   const int n = s.agents();
-  if (x.n != n || x.dv_dq.size() != static_cast<size_t>(n) * n) {
+  const bool x_unused = x.n == 0 && !s.reads_voltage();
+  if (!x_unused && (x.n != n || x.dv_dq.size() != static_cast<size_t>(n) * n)) {
     throw Error("stability certificate: slopes and sensitivities are of different sizes");
   }
   const size_t nn = static_cast<size_t>(n);
@@ -78,7 +86,8 @@ double loop_spectral_radius(const LoopSlopes& s, const env::VoltageSensitivities
     const double b = s.per_v[static_cast<size_t>(2 * i + ci)];
     for (Eigen::Index k = 0; k < m; ++k) {
       const int j = rows[static_cast<size_t>(k)] / 2, cj = rows[static_cast<size_t>(k)] % 2;
-      double v = b * x_of(x, cj)[static_cast<size_t>(i) * nn + static_cast<size_t>(j)];
+      double v =
+          b == 0 ? 0.0 : b * x_of(x, cj)[static_cast<size_t>(i) * nn + static_cast<size_t>(j)];
       if (i == j) v += s.memory[static_cast<size_t>(4 * i + 2 * ci + cj)];
       jac(r, k) = v;
     }

@@ -32,6 +32,8 @@ struct LoopSlopes {
   int agents() const { return static_cast<int>(per_v.size() / 2); }
   // An incremental law on Q alone: Q integrates, dQ/dV = -gain.
   void set_integral_q(int i, double gain_pu);
+  // Whether any slope reads the voltage: without, the loop does not go through the feeder.
+  bool reads_voltage() const;
 };
 
 // A local incremental policy's slopes, measured: `mean_action(obs, actions)` maps the
@@ -49,8 +51,9 @@ LoopSlopes incremental_policy_slopes(const env::PvEnv& env, const MeanAction& me
 // with c = 1 or 0 (the modes of several integrators per agent that the voltages do not see
 // keep eigenvalue c and are left out). Modes of integrators with eigenvalue 1 (to 1e-9
 // relative) are neutral, not unstable: integrators whose combined change no agent's voltage
-// sees, such as several inverters on one bus trading Q; they are left out too. Throws Error
-// for mismatched sizes.
+// sees, such as several inverters on one bus trading Q; they are left out too. `x` may be
+// empty when no slope reads the voltage (it is not used then). Throws Error for mismatched
+// sizes.
 double loop_spectral_radius(const LoopSlopes& slopes, const env::VoltageSensitivities& x);
 
 // Per agent j, how far its own full-rating Q moves the agents' voltages: sum_i |dV_i/dQ_j|

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "builtin_data.h"
+#include "common/error.h"
 #include "control/baselines.h"
 #include "control/evaluate.h"
 #include "data/load_data.h"
@@ -28,6 +29,22 @@ env::VoltageSensitivities two_bus_loop(double a, double b) {
   x.dv_dq = {a, b, b, a};
   x.dv_dp = {0, 0, 0, 0};
   return x;
+}
+
+TEST(Stability, ALoopThatReadsNoVoltageNeedsNoSensitivities) {
+  // MPPT (no slopes at all) and an agent whose P remembers itself with no voltage slope: the
+  // radius without X is the one with it; a voltage slope without X is an error.
+  const env::VoltageSensitivities x = two_bus_loop(0.3, 0.1);
+  LoopSlopes none(2), memory_only(2), integral(2);
+  memory_only.memory[0] = 0.5;  // agent 0: dP/dP_prev
+  integral.set_integral_q(1, 2.0);
+  for (const LoopSlopes* s : {&none, &memory_only}) {
+    EXPECT_FALSE(s->reads_voltage());
+    EXPECT_EQ(loop_spectral_radius(*s, env::VoltageSensitivities{}), loop_spectral_radius(*s, x));
+  }
+  EXPECT_EQ(loop_spectral_radius(memory_only, x), 0.5);
+  EXPECT_TRUE(integral.reads_voltage());
+  EXPECT_THROW(loop_spectral_radius(integral, env::VoltageSensitivities{}), Error);
 }
 
 TEST(Stability, IntegralLoopRadiusIsOneMinusGainTimesEachEigenvalue) {
