@@ -1,9 +1,9 @@
 // The processes of one run and what they exchange (docs/distributed.md). Training splits its
 // environments over the processes ("ranks") and gathers every rollout to all of them, so each
 // runs the same update on the same numbers; with --update-shards each computes part of every
-// minibatch's gradient and owns a slice of the parameters (rl/gradient_shards.h), for which the
-// blocks of an alltoall are exchanged. A run in one
-// process uses SingleProcess; `mpirun -np P gridrl train` an MPI communicator (src/dist).
+// minibatch's gradient and owns a slice of the parameters (rl/sharded_step.h), exchanged by an
+// alltoall and an in-place allgather. A run in one process uses SingleProcess; `mpirun -np P
+// gridrl train` an MPI communicator (src/dist).
 #pragma once
 
 #include <cstddef>

@@ -142,7 +142,7 @@ void visit_ppo_options(Options& o, Field&& field) {
                  "Minibatch gradients through LibTorch autograd instead of the closed form "
                  "(same numbers to float rounding, slower)"),
         o.autograd_update);
-  // The gradient of each minibatch as the sum of this many fixed parts (gradient_shards.h):
+  // The gradient of each minibatch as the sum of this many fixed parts (sharded_step.h):
   // the numbers depend on it, never on how many processes compute the parts.
   field(Setting("update_shards")
             .cli("--update-shards",
