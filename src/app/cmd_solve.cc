@@ -147,10 +147,16 @@ void print_summary(session::Session& s) {
     const model::Transformer* t = circuit.transformers.find(rc.transformer);
     if (t == nullptr || !rc.enabled) continue;
     const int w = powerflow::regulated_winding(rc);
-    std::printf("regulator    %s: tap %+d (%.5f pu), sees %.2f V for vreg %.1f +- %.1f\n",
+    std::printf("regulator    %s: tap %+d (%.5f pu), sees %.2f V for vreg %.1f +- %.1f",
                 rc.name.c_str(), powerflow::tap_position(*t, w),
                 t->windings[static_cast<size_t>(w)].tap, powerflow::regulator_sensed_voltage(pf, k),
                 rc.vreg, rc.band / 2);
+    if (rc.in_reverse_mode || rc.in_cogen_mode) {
+      std::printf(", in %s mode (revvreg %.1f +- %.1f%s)",
+                  rc.in_reverse_mode ? "reverse" : "cogeneration", rc.rev_vreg, rc.rev_band / 2,
+                  rc.rev_neutral ? ", to neutral" : "");
+    }
+    std::printf("\n");
   }
   for (const std::string& a : c.actions) std::printf("action       %s\n", a.c_str());
 }

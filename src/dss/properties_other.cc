@@ -549,17 +549,22 @@ const PropertyTable<RegControl>& regcontrol_properties() {
       int_prop<RegControl>("winding", &RegControl::winding),
       real_prop<RegControl>("vreg", &RegControl::vreg),
       real_prop<RegControl>("band", &RegControl::band),
-      real_prop<RegControl>("ptratio", &RegControl::ptratio),
+      {"ptratio",
+       [](RegControl& o, const Param& p, PropContext& c) {
+         // As OpenDSS, setting ptratio also resets remoteptratio to it.
+         o.ptratio = to_double(p, "ptratio", c.where);
+         o.remote_ptratio = o.ptratio;
+       }},
       real_prop<RegControl>("ctprim", &RegControl::ctprim),
       real_prop<RegControl>("r", &RegControl::r),
       real_prop<RegControl>("x", &RegControl::x),
       {"bus", [](RegControl& o, const Param& p, PropContext&) { o.bus = to_lower(trim(p.value)); }},
       real_prop<RegControl>("delay", &RegControl::delay_s),
       bool_prop<RegControl>("reversible", &RegControl::reversible),
-      no_effect<RegControl>("revvreg"),
-      no_effect<RegControl>("revband"),
-      no_effect<RegControl>("revr"),
-      no_effect<RegControl>("revx"),
+      real_prop<RegControl>("revvreg", &RegControl::rev_vreg),
+      real_prop<RegControl>("revband", &RegControl::rev_band),
+      real_prop<RegControl>("revr", &RegControl::rev_r),
+      real_prop<RegControl>("revx", &RegControl::rev_x),
       real_prop<RegControl>("tapdelay", &RegControl::tap_delay_s),
       no_effect<RegControl>("debugtrace"),
       int_prop<RegControl>("maxtapchange", &RegControl::max_tap_change),
@@ -577,19 +582,19 @@ const PropertyTable<RegControl>& regcontrol_properties() {
            o.pt_phase = to_int(p, "ptphase", c.where);
          }
        }},
-      no_effect<RegControl>("revthreshold"),
-      no_effect<RegControl>("revdelay"),
-      no_effect<RegControl>("revneutral"),
+      real_prop<RegControl>("revthreshold", &RegControl::rev_threshold_kw),
+      real_prop<RegControl>("revdelay", &RegControl::rev_delay_s),
+      bool_prop<RegControl>("revneutral", &RegControl::rev_neutral),
       no_effect<RegControl>("eventlog"),
-      no_effect<RegControl>("remoteptratio"),
+      real_prop<RegControl>("remoteptratio", &RegControl::remote_ptratio),
       {"tapnum",
        [](RegControl&, const Param&, PropContext& c) {
          throw Error(c.where, "RegControl TapNum is not supported; set the transformer's Tap");
        }},
       no_effect<RegControl>("reset"),
-      no_effect<RegControl>("ldc_z"),
-      no_effect<RegControl>("rev_z"),
-      no_effect<RegControl>("cogen"),
+      real_prop<RegControl>("ldc_z", &RegControl::ldc_z),
+      real_prop<RegControl>("rev_z", &RegControl::rev_ldc_z),
+      bool_prop<RegControl>("cogen", &RegControl::cogen),
       no_effect<RegControl>("basefreq"),
       enabled_prop<RegControl>(),
   };

@@ -263,14 +263,26 @@ struct RegControl : ElementCommon {
   int winding = 1;
   double vreg = 120, band = 3, ptratio = 60;
   double ctprim = 300, r = 0, x = 0;
-  std::string bus;  // remote regulated bus, optional
+  double ldc_z = 0;            // Beckwith line-drop compensation: |V| - |I| ldc_z instead of R + jX
+  std::string bus;             // remote regulated bus, optional
+  double remote_ptratio = 60;  // the PT ratio at `bus` (setting ptratio resets it)
   double delay_s = 15, tap_delay_s = 2;
   bool inverse_time = false;  // delay / min(10, 2 |vreg - v| / band) in time mode
   int max_tap_change = 16;
   double vlimit = 0;
-  int pt_phase = 1;  // 1..n, or -1 = max, -2 = min
-  bool reversible = false;
+  int pt_phase = 1;     // 1..n, or -1 = max, -2 = min
   int tap_winding = 0;  // 0: same as `winding`
+  // Reverse power (dss_capi's reverse and cogeneration modes). reversible=yes: when the power
+  // through the monitored winding has run backwards by more than rev_threshold_kw for
+  // rev_delay_s, the regulator regulates the other side (rev_vreg, rev_band, rev_r, rev_x);
+  // cogen=yes: it keeps looking forward but regulates to the reverse settings; rev_neutral=yes:
+  // in either, it runs its tap to neutral instead. Without a remote `bus` only.
+  bool reversible = false, cogen = false, rev_neutral = false;
+  double rev_vreg = 120, rev_band = 3, rev_r = 0, rev_x = 0, rev_ldc_z = 0;
+  double rev_threshold_kw = 100, rev_delay_s = 60;
+  // Control state carried between solves, as OpenDSS keeps it in the RegControl object:
+  // InReverseMode, InCogenMode and ReversePending (a change of mode is queued).
+  bool in_reverse_mode = false, in_cogen_mode = false, reverse_pending = false;
 };
 
 // What an InvControl keeps per controlled PVSystem between control iterations and time steps

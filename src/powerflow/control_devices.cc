@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "common/strings.h"
@@ -30,51 +31,95 @@ const model::Transformer& controlled_transformer(const model::Circuit& c,
   return *t;
 }
 
-// Voltage the regulator sees on the PT secondary (complex, volts on the 120 V scale).
-cplx regulator_voltage(const PowerFlow& pf, const model::RegControl& rc,
-                       const model::Transformer& t, size_t t_index) {
-  const Network& net = pf.network();
-  const int w = rc.winding - 1;
-  const int nph = t.phases;
-  const int nc = nph + 1;
-  const std::vector<int> nodes = net.element_nodes(ElementClass::kTransformer, t_index);
-  auto node_v = [&](int node) {
+// What a RegControl reads (the middle of TRegControlObj.Sample): the control voltage on the PT
+// secondary (120 V scale) after line-drop compensation, and the voltage vlimit is compared with.
+struct RegulatorReading {
+  cplx v_control;
+  double v_local = 0;  // |v_control| before compensation; with a remote bus, winding phase 1's
+};
+
+// The winding's voltages across each phase (TTransfObj.GetWindingVoltages): wye phase to its
+// neutral, delta phase to the next phase, a single phase across its two conductors.
+std::vector<cplx> winding_voltages(const PowerFlow& pf, const model::Transformer& t, size_t t_index,
+                                   int w) {
+  const std::vector<int> nodes = pf.network().element_nodes(ElementClass::kTransformer, t_index);
+  auto node_v = [&](int conductor) {
+    const int node = nodes[static_cast<size_t>(conductor)];
     return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
   };
-  int phase = std::max(1, rc.pt_phase) - 1;
-  if (phase >= nph) phase = 0;
+  const int nph = t.phases;
+  const int base = w * (nph + 1);
+  std::vector<cplx> v(static_cast<size_t>(nph));
+  for (int p = 0; p < nph; ++p) {
+    const bool to_neutral =
+        nph == 1 || t.windings[static_cast<size_t>(w)].conn == model::Connection::kWye;
+    v[static_cast<size_t>(p)] =
+        node_v(base + p) - node_v(to_neutral ? base + nph : base + (p + 1) % nph);
+  }
+  return v;
+}
+
+// The phase a RegControl reads (GetControlVoltage): PTphase, or the largest or smallest.
+int controlled_phase(const model::RegControl& rc, const std::vector<cplx>& v) {
+  if (rc.pt_phase > 0) return rc.pt_phase <= static_cast<int>(v.size()) ? rc.pt_phase - 1 : 0;
+  int chosen = 0;
+  for (size_t p = 1; p < v.size(); ++p) {
+    const bool better = rc.pt_phase == -1
+                            ? std::abs(v[p]) > std::abs(v[static_cast<size_t>(chosen)])
+                            : std::abs(v[p]) < std::abs(v[static_cast<size_t>(chosen)]);
+    if (better) chosen = static_cast<int>(p);
+  }
+  return chosen;
+}
+
+bool looking_reverse(const model::RegControl& rc) { return rc.in_reverse_mode || rc.in_cogen_mode; }
+
+RegulatorReading read_regulator(const PowerFlow& pf, const model::RegControl& rc,
+                                const model::Transformer& t, size_t t_index) {
+  const Network& net = pf.network();
+  const int w = rc.winding - 1;
+  RegulatorReading r;
   if (!rc.bus.empty()) {
     const model::BusConnection bc = model::parse_bus_connection(rc.bus, rc.defined_at);
     const int b = net.find_bus(bc.bus);
     if (b < 0)
       throw Error(rc.defined_at, "RegControl." + rc.name + ": bus '" + rc.bus + "' not found");
     const int number = bc.nodes.empty() ? 1 : bc.nodes[0];
+    bool found = false;
     for (int node : net.buses()[static_cast<size_t>(b)].nodes) {
-      if (net.nodes()[static_cast<size_t>(node)].number == number) return node_v(node) / rc.ptratio;
+      if (net.nodes()[static_cast<size_t>(node)].number == number) {
+        r.v_control = pf.voltages()[static_cast<size_t>(node)] / rc.remote_ptratio;
+        found = true;
+        break;
+      }
     }
-    throw Error(rc.defined_at, "RegControl." + rc.name + ": node " + std::to_string(number) +
-                                   " of bus " + bc.bus + " not found");
+    if (!found) {
+      throw Error(rc.defined_at, "RegControl." + rc.name + ": node " + std::to_string(number) +
+                                     " of bus " + bc.bus + " not found");
+    }
+    if (rc.vlimit > 0) r.v_local = std::abs(winding_voltages(pf, t, t_index, w)[0] / rc.ptratio);
+    return r;  // no line-drop compensation with a remote bus
   }
-  const int base = w * nc;
-  cplx vw;
-  if (nph == 1) {
-    vw = node_v(nodes[static_cast<size_t>(base)]) - node_v(nodes[static_cast<size_t>(base + 1)]);
-  } else if (t.windings[static_cast<size_t>(w)].conn == model::Connection::kWye) {
-    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
-         node_v(nodes[static_cast<size_t>(base + nph)]);
-  } else {
-    const int next = (phase + 1) % nph;
-    vw = node_v(nodes[static_cast<size_t>(base + phase)]) -
-         node_v(nodes[static_cast<size_t>(base + next)]);
-  }
-  cplx vcontrol = vw / rc.ptratio;
-  if (rc.r != 0 || rc.x != 0) {
-    // Line-drop compensation with the current into the monitored terminal.
+  const std::vector<cplx> v = winding_voltages(pf, t, t_index, w);
+  const int phase = controlled_phase(rc, v);
+  r.v_control = v[static_cast<size_t>(phase)] / rc.ptratio;
+  r.v_local = std::abs(r.v_control);
+  if (rc.r != 0 || rc.x != 0 || rc.ldc_z > 0) {
+    // Line-drop compensation with the current into the monitored terminal; the reverse
+    // settings in reverse or cogeneration mode.
+    const int nph = t.phases;
     const std::vector<cplx> i = pf.terminal_currents(ElementClass::kTransformer, t_index);
-    const cplx i_ldc = i[static_cast<size_t>(base + (nph == 1 ? 0 : phase))] / rc.ctprim;
-    vcontrol += cplx(rc.r, rc.x) * i_ldc;
+    const cplx i_ldc = i[static_cast<size_t>(w * (nph + 1) + phase)] / rc.ctprim;
+    const bool rev = looking_reverse(rc);
+    if (rc.ldc_z == 0) {
+      r.v_control += (rev ? cplx(rc.rev_r, rc.rev_x) : cplx(rc.r, rc.x)) * i_ldc;
+    } else {
+      // Beckwith's LDC_Z: magnitudes only.
+      r.v_control =
+          cplx(std::abs(r.v_control) - std::abs(i_ldc) * (rev ? rc.rev_ldc_z : rc.ldc_z), 0);
+    }
   }
-  return vcontrol;
+  return r;
 }
 
 // The element a CapControl monitors ("line.l1", a transformer or a capacitor).
@@ -162,22 +207,86 @@ TapNeed regulator_need(const PowerFlow& pf, size_t k) {
   need.active = true;
   const int tap_w = regulated_winding(rc);
   const model::Winding& tw = t.windings[static_cast<size_t>(tap_w)];
-  const double vactual = std::abs(regulator_voltage(pf, rc, t, t_index));
+  const double inc = tap_increment(tw);
+  const bool reverse_logic = (rc.reversible || rc.cogen) && rc.bus.empty();
+  if (reverse_logic && looking_reverse(rc) && rc.rev_neutral) {
+    // Reverse neutral: run the tap to 1.0 pu, at tapdelay, whatever the voltage.
+    need.to_neutral = true;
+    if (inc > 0 && std::fabs(tw.tap - 1.0) > 1e-12) {
+      need.change_pu = round_half_even((1.0 - tw.tap) / inc) * inc;
+    }
+    need.out_of_band = need.change_pu != 0;
+    need.can_move = true;
+    return need;
+  }
+  const RegulatorReading reading = read_regulator(pf, rc, t, t_index);
+  double vactual = std::abs(reading.v_control);
+  double vreg = rc.vreg, band = rc.band;
+  if (rc.in_reverse_mode) {
+    vactual /= tw.tap;  // the voltage on the other side, as OpenDSS estimates it
+    vreg = rc.rev_vreg;
+    band = rc.rev_band;
+  } else if (rc.in_cogen_mode) {
+    vreg = rc.rev_vreg;
+    band = rc.rev_band;
+  }
   need.v_control = vactual;
-  double vboost = rc.vreg - vactual;
-  need.out_of_band = std::fabs(vboost) > rc.band / 2.0;
-  if (rc.vlimit > 0 && vactual > rc.vlimit) {
+  double vboost = vreg - vactual;
+  need.out_of_band = std::fabs(vboost) > band / 2.0;
+  if (rc.vlimit > 0 && reading.v_local > rc.vlimit) {
     need.out_of_band = true;
-    vboost = rc.vlimit - vactual;
+    vboost = rc.vlimit - reading.v_local;
   }
   if (!need.out_of_band) return need;
-  const double inc = tap_increment(tw);
   if (inc <= 0) return need;
   const double boost_pu = vboost * rc.ptratio / winding_vbase_v(t, rc.winding - 1);
   need.change_pu = round_half_even(boost_pu / inc) * inc;
-  if (tap_w != rc.winding - 1) need.change_pu = -need.change_pu;
+  // A tap on the other winding, or regulating the other side, moves the other way.
+  if (tap_w != rc.winding - 1 || rc.in_reverse_mode) need.change_pu = -need.change_pu;
   need.can_move = need.change_pu > 0 ? tw.tap < tw.max_tap : tw.tap > tw.min_tap;
   return need;
+}
+
+ReverseCheck regulator_reverse_check(const PowerFlow& pf, size_t k) {
+  const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();
+  const model::RegControl& rc = c.regcontrols.items()[k];
+  if (!rc.enabled || rc.max_tap_change <= 0 || !(rc.reversible || rc.cogen) || !rc.bus.empty()) {
+    return ReverseCheck::kNothing;
+  }
+  size_t t_index = 0;
+  const model::Transformer& t = controlled_transformer(c, rc, &t_index);
+  if (!t.enabled) return ReverseCheck::kNothing;
+  // The power into the monitored winding's conductors (TDSSCktElement.Power), negated: watts
+  // flowing forward, out of that winding.
+  const std::vector<int> nodes = pf.network().element_nodes(ElementClass::kTransformer, t_index);
+  const std::vector<cplx> i = pf.terminal_currents(ElementClass::kTransformer, t_index);
+  const int nc = t.phases + 1;
+  const int base = (rc.winding - 1) * nc;
+  cplx s(0, 0);
+  for (int k2 = base; k2 < base + nc; ++k2) {
+    const int node = nodes[static_cast<size_t>(k2)];
+    if (node >= 0)
+      s += pf.voltages()[static_cast<size_t>(node)] * std::conj(i[static_cast<size_t>(k2)]);
+  }
+  const double forward_w = -s.real();
+  const double threshold_w = rc.rev_threshold_kw * 1000.0;
+  // Looking forward: reverse when the power runs backwards; looking reverse (or in cogen
+  // mode): back when it runs forward again. A queued change is dropped when the power returns.
+  const bool wants_change =
+      looking_reverse(rc) ? forward_w > threshold_w : forward_w < -threshold_w;
+  const bool back = looking_reverse(rc) ? forward_w <= threshold_w : forward_w >= -threshold_w;
+  if (!rc.reverse_pending) return wants_change ? ReverseCheck::kQueue : ReverseCheck::kNothing;
+  return back ? ReverseCheck::kDrop : ReverseCheck::kNothing;
+}
+
+std::string regulator_reverse(model::RegControl* rc) {
+  if (!rc->reverse_pending) return "";
+  rc->reverse_pending = false;
+  // Cogeneration mode takes precedence when both are enabled.
+  bool& mode = rc->cogen ? rc->in_cogen_mode : rc->in_reverse_mode;
+  mode = !mode;
+  return "RegControl." + rc->name + ": " + (rc->cogen ? "cogeneration" : "reverse") + " mode " +
+         (mode ? "on" : "off");
 }
 
 double regulator_tap_increment(const model::Circuit& c, size_t k) {
@@ -277,7 +386,7 @@ double regulator_sensed_voltage(const PowerFlow& pf, size_t k) {
   const model::RegControl& rc = c.regcontrols.items()[k];
   size_t t_index = 0;
   const model::Transformer& t = controlled_transformer(c, rc, &t_index);
-  return std::abs(regulator_voltage(pf, rc, t, t_index));
+  return std::abs(read_regulator(pf, rc, t, t_index).v_control);
 }
 
 int tap_position(const model::Transformer& t, int winding) {

@@ -5,20 +5,38 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 
 #include "powerflow/solver.h"
 
 namespace gridrl::powerflow {
 
-// A RegControl's reading (TRegControlObj.Sample, forward direction).
+// A RegControl's reading (TRegControlObj.Sample) in the mode it is in: forward, reverse
+// (the reverse settings, the tap moving the other way) or cogeneration (forward with the
+// reverse settings).
 struct TapNeed {
   bool active = false;       // enabled, its transformer enabled, maxtapchange > 0
-  bool out_of_band = false;  // |vreg - v| > band / 2, or v above vlimit
+  bool out_of_band = false;  // |vreg - v| > band / 2, or v above vlimit (or, to neutral, a change)
   double change_pu = 0;      // the tap change wanted: whole increments, signed for the tap winding
   bool can_move = false;     // the tap is not at its limit in that direction
   double v_control = 0;      // the compared voltage (120 V scale, after line-drop compensation)
+  // revneutral=yes in reverse or cogeneration mode: the change runs the tap to 1.0 pu, is
+  // queued after tapdelay rather than delay, and an armed control keeps its change.
+  bool to_neutral = false;
 };
 [[nodiscard]] TapNeed regulator_need(const PowerFlow& pf, size_t regcontrol);
+
+// A reversible (or cogen) RegControl's check of the power through its monitored winding, the
+// start of TRegControlObj.Sample: queue a change of mode (the power has run the other way
+// than the control is looking by more than revthreshold), drop a queued one (it came back), or
+// nothing. Reads RegControl::reverse_pending; the caller keeps the queue and the flag.
+enum class ReverseCheck { kNothing, kQueue, kDrop };
+[[nodiscard]] ReverseCheck regulator_reverse_check(const PowerFlow& pf, size_t regcontrol);
+
+// The queued change of mode coming due (ACTION_REVERSE): reverse mode toggles (cogeneration
+// mode with cogen=yes), if the change is still pending. Returns what it did, for the action
+// log ("RegControl.r1: reverse mode on"; empty when nothing was pending).
+std::string regulator_reverse(model::RegControl* rc);
 
 // The per-unit size of one tap step of the winding RegControl `regcontrol` moves.
 [[nodiscard]] double regulator_tap_increment(const model::Circuit& c, size_t regcontrol);

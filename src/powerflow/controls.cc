@@ -15,19 +15,34 @@ using model::ElementClass;
 
 struct PendingAction {
   double delay_s = 0;
-  enum class Kind { kTap, kCapacitor, kInvControl } kind = Kind::kTap;
+  enum class Kind { kTap, kReverse, kCapacitor, kInvControl } kind = Kind::kTap;
   size_t control = 0;
   double amount = 0;  // tap change in per unit (taps), or +1/-1 capacitor step
 };
 
-bool sample_regcontrol(const PowerFlow& pf, size_t k, PendingAction* action) {
-  const TapNeed need = regulator_need(pf, k);
-  if (!need.out_of_band || need.change_pu == 0 || !need.can_move) return false;
-  action->kind = PendingAction::Kind::kTap;
-  action->control = k;
-  action->delay_s = const_cast<PowerFlow&>(pf).circuit().regcontrols.items()[k].delay_s;
-  action->amount = need.change_pu;
-  return true;
+// TRegControlObj.Sample: a queued change of direction (reverse power) and a tap change. In
+// static mode the clock stands still, so a change queued in an earlier round is due after
+// its delay as one queued now.
+void sample_regcontrol(PowerFlow* pf, size_t k, std::vector<PendingAction>* pending) {
+  model::RegControl& rc = pf->circuit().regcontrols.items()[k];
+  const ReverseCheck check = regulator_reverse_check(*pf, k);
+  if (check == ReverseCheck::kQueue) rc.reverse_pending = true;
+  if (check == ReverseCheck::kDrop) rc.reverse_pending = false;
+  if (rc.reverse_pending) {
+    PendingAction a;
+    a.kind = PendingAction::Kind::kReverse;
+    a.control = k;
+    a.delay_s = rc.rev_delay_s;
+    pending->push_back(a);
+  }
+  const TapNeed need = regulator_need(*pf, k);
+  if (!need.out_of_band || need.change_pu == 0 || !need.can_move) return;
+  PendingAction a;
+  a.kind = PendingAction::Kind::kTap;
+  a.control = k;
+  a.delay_s = need.to_neutral ? rc.tap_delay_s : rc.delay_s;
+  a.amount = need.change_pu;
+  pending->push_back(a);
 }
 
 std::string apply_tap(PowerFlow* pf, const PendingAction& a) {
@@ -72,10 +87,7 @@ ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options) {
     summary.total_iterations += summary.last.iterations;
     if (!summary.last.converged() || !controls_on) return summary;
     std::vector<PendingAction> pending;
-    for (size_t k = 0; k < c.regcontrols.size(); ++k) {
-      PendingAction a;
-      if (sample_regcontrol(*pf, k, &a)) pending.push_back(a);
-    }
+    for (size_t k = 0; k < c.regcontrols.size(); ++k) sample_regcontrol(pf, k, &pending);
     for (size_t k = 0; k < c.capcontrols.size(); ++k) {
       PendingAction a;
       if (sample_capcontrol(*pf, k, &a)) pending.push_back(a);
@@ -100,6 +112,11 @@ ControlSummary solve_with_controls(PowerFlow* pf, const SolveOptions& options) {
       if (a.delay_s != soonest) continue;
       if (a.kind == PendingAction::Kind::kInvControl) {
         act_invcontrol(pf, a.control, round, &summary.actions);
+        continue;
+      }
+      if (a.kind == PendingAction::Kind::kReverse) {
+        const std::string did = regulator_reverse(&pf->circuit().regcontrols.items()[a.control]);
+        if (!did.empty()) summary.actions.push_back(did);
         continue;
       }
       summary.actions.push_back(a.kind == PendingAction::Kind::kTap ? apply_tap(pf, a)

@@ -25,13 +25,6 @@ double due_time_s(const model::SolutionTime& now, double delay_s) {
 }
 
 void refuse_unsupported(const model::Circuit& c) {
-  for (const model::RegControl& rc : c.regcontrols.items()) {
-    if (rc.enabled && rc.reversible) {
-      throw Error(rc.defined_at, "RegControl." + rc.name +
-                                     ": reversible=yes is not supported in ControlMode=Time "
-                                     "(gridrl regulates in the forward direction only)");
-    }
-  }
   using T = model::CapControl::Type;
   for (const model::CapControl& cc : c.capcontrols.items()) {
     if (cc.enabled && (cc.type == T::kPf || cc.type == T::kTime)) {
@@ -77,18 +70,40 @@ void TimeControls::remove(int handle) {
                queue_.end());
 }
 
-// TRegControlObj.Sample: arm once when out of band; disarm (and drop the armed action) when
-// back in band. The pending change follows every sample, armed or not.
-void TimeControls::sample_regcontrol(const PowerFlow& pf, size_t k,
-                                     const model::SolutionTime& now) {
+// TRegControlObj.Sample: queue or drop a change of direction (reverse power); arm once when
+// out of band; disarm (and drop the armed action) when back in band. The pending change
+// follows every sample, armed or not.
+void TimeControls::sample_regcontrol(PowerFlow* pf, size_t k, const model::SolutionTime& now) {
   RegState& st = regs_[k];
-  const model::RegControl& rc = const_cast<PowerFlow&>(pf).circuit().regcontrols.items()[k];
-  if (rc.enabled && rc.max_tap_change <= 0) {
+  model::RegControl& rc = pf->circuit().regcontrols.items()[k];
+  if (!rc.enabled) return;
+  if (rc.max_tap_change <= 0) {
     st.pending_pu = 0;
     return;
   }
-  const TapNeed need = regulator_need(pf, k);
+  const ReverseCheck check = regulator_reverse_check(*pf, k);
+  if (check == ReverseCheck::kQueue || (rc.reverse_pending && st.reverse_handle == 0)) {
+    // (A change left pending by a static solve is queued again from now.)
+    rc.reverse_pending = true;
+    st.reverse_handle = push(now, rc.rev_delay_s, Device::kRegReverse, k);
+  } else if (check == ReverseCheck::kDrop) {
+    rc.reverse_pending = false;
+    remove(st.reverse_handle);
+    st.reverse_handle = 0;
+  }
+  const TapNeed need = regulator_need(*pf, k);
   if (!need.active) return;
+  if (need.to_neutral) {
+    // Reverse neutral: an armed control keeps its change; otherwise arm for tapdelay.
+    if (!st.armed) {
+      st.pending_pu = need.change_pu;
+      if (need.change_pu != 0) {
+        st.handle = push(now, rc.tap_delay_s, Device::kRegControl, k);
+        st.armed = true;
+      }
+    }
+    return;
+  }
   if (!need.out_of_band) {
     st.pending_pu = 0;
     if (st.armed) remove(st.handle);
@@ -184,6 +199,10 @@ bool TimeControls::do_due_actions(PowerFlow* pf, const model::SolutionTime& now,
     queue_.erase(queue_.begin());
     if (a.device == Device::kRegControl) {
       act_regcontrol(pf, a.control, now, summary);
+    } else if (a.device == Device::kRegReverse) {
+      regs_[a.control].reverse_handle = 0;
+      const std::string did = regulator_reverse(&pf->circuit().regcontrols.items()[a.control]);
+      if (!did.empty()) summary->actions.push_back(did);
     } else if (a.device == Device::kInvControl) {
       act_invcontrol(pf, a.control, iteration_, &summary->actions);
     } else {
@@ -210,7 +229,7 @@ ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& optio
     summary.total_iterations += summary.last.iterations;
     if (!summary.last.converged()) return summary;
     if (round >= max_rounds) break;
-    for (size_t k = 0; k < regs_.size(); ++k) sample_regcontrol(*pf, k, now);
+    for (size_t k = 0; k < regs_.size(); ++k) sample_regcontrol(pf, k, now);
     for (size_t k = 0; k < caps_.size(); ++k) sample_capcontrol(*pf, k, now);
     iteration_ = round;
     for (size_t k = 0; k < c.invcontrols.size(); ++k) {

@@ -31,14 +31,14 @@ class TimeControls {
   explicit TimeControls(const model::Circuit& circuit);
 
   // One time step at clock `now` (the controls' delays count from it). Throws Error for a
-  // control gridrl cannot run in time mode (a reversible RegControl, a PF or time CapControl).
+  // control gridrl cannot run in time mode (a PF or time CapControl).
   [[nodiscard]] ControlSummary solve_step(PowerFlow* pf, const SolveOptions& options,
                                           const model::SolutionTime& now);
 
   size_t queued_actions() const { return queue_.size(); }
 
  private:
-  enum class Device { kRegControl, kCapControl, kInvControl };
+  enum class Device { kRegControl, kRegReverse, kCapControl, kInvControl };
   struct Action {
     double time_s = 0;  // hour x 3600 + seconds, as OpenDSS's TimeRecToTime
     int handle = 0;
@@ -47,8 +47,9 @@ class TimeControls {
   };
   struct RegState {
     bool armed = false;
-    double pending_pu = 0;  // PendingTapChange
-    int handle = 0;         // the action armed by the delay (not the tapdelay ones)
+    double pending_pu = 0;   // PendingTapChange
+    int handle = 0;          // the action armed by the delay (not the tapdelay ones)
+    int reverse_handle = 0;  // the queued change of direction (RegControl::reverse_pending)
   };
   struct CapState {
     bool armed = false;
@@ -59,7 +60,7 @@ class TimeControls {
 
   int push(const model::SolutionTime& now, double delay_s, Device device, size_t control);
   void remove(int handle);
-  void sample_regcontrol(const PowerFlow& pf, size_t k, const model::SolutionTime& now);
+  void sample_regcontrol(PowerFlow* pf, size_t k, const model::SolutionTime& now);
   void sample_capcontrol(const PowerFlow& pf, size_t k, const model::SolutionTime& now);
   // Does every action due at `now`; false when none was.
   bool do_due_actions(PowerFlow* pf, const model::SolutionTime& now, ControlSummary* summary);

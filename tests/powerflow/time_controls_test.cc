@@ -1,8 +1,8 @@
 // RegControl and CapControl in ControlMode=Time (powerflow/time_controls.h): delays, tap
-// delays, delayoff and DeadTime on hand-made cases (tests/dss_cases/timed_regulator.dss,
-// timed_capacitor.dss) with the step each action must come at worked out from the rules, and
-// every node, tap and capacitor state at every step against OpenDSS itself (skipped, saying
-// why, when dss-python or ../shared is absent).
+// delays, delayoff and DeadTime on hand-made cases (reverse power: reverse_regulator_test.cc)
+// (tests/dss_cases/timed_regulator.dss, timed_capacitor.dss) with the step each action must come at
+// worked out from the rules, and every node, tap and capacitor state at every step against OpenDSS
+// itself (skipped, saying why, when dss-python or ../shared is absent).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -142,12 +142,6 @@ TEST(TimeControls, TheQueueCarriesOverFromOneSolveToTheNext) {
 }
 
 TEST(TimeControls, WhatTimeModeCannotRunIsAnErrorNamingTheControl) {
-  const std::string rev = ts::dss_case_error(
-      "timed_regulator.dss", {"RegControl.reg.reversible=yes", kSeconds45[0], "Solve"});
-  EXPECT_NE(rev.find("RegControl.reg: reversible=yes is not supported in ControlMode=Time"),
-            std::string::npos)
-      << rev;
-  EXPECT_NE(rev.find("x.dss:102"), std::string::npos) << rev;
   const std::string pf =
       ts::dss_case_error("timed_capacitor.dss",
                          {"CapControl.bank.type=pf", "Set mode=daily controlmode=time", "Solve"});
