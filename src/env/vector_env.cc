@@ -103,6 +103,11 @@ void VectorEnv::step(const double* actions, double* observations, double* reward
             if (o->extras->tallies != nullptr && s.stepped && !s.result.powerflow_failed) {
               o->extras->tallies[k].add_step(e);
             }
+            if (o->extras->final_observations != nullptr && s.truncated()) {
+              const std::vector<double>& obs = e.observation();
+              std::copy(obs.begin(), obs.end(),
+                        o->extras->final_observations + static_cast<size_t>(k) * obs.size());
+            }
           },
           observations);
 }

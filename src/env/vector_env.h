@@ -32,6 +32,9 @@ struct StepExtras {
   double* agent_voltage_terms = nullptr;  // num_envs x n: PvEnv::agent_voltage_terms
   AgentStepTally* tallies = nullptr;      // num_envs: each environment's post-step state is
                                           // added (before an autoreset; not after a failure)
+  // num_envs x obs_size: where an episode was truncated (its steps ran out), the observation
+  // it ended with, written before a same-step reset (other rows are left as they are).
+  double* final_observations = nullptr;
 };
 
 // Environment k's part of one step.

@@ -51,6 +51,7 @@ struct PpoOptions {
   RewardMode reward = RewardMode::kGlobal;
   double neighbor_weight = 0.0;
   double gain_budget = 0.0;
+  bool bootstrap_truncated = false;
 
   // Every field in its range (visit_ppo_options), the steps divisible by the environments, a
   // minibatch no larger than the buffer, shards no more than a minibatch's samples and only
@@ -179,6 +180,17 @@ void visit_ppo_options(Options& o, Field&& field) {
                             "the fraction of the stability edge the gains may reach; 0: no caps")
             .default_shown_as(""),
         o.gain_budget);
+  // Off: an episode's last step is terminal whatever ended it (the paper's PPO, and every
+  // result in the docs); on: where its steps ran out (not a power-flow failure) the value of
+  // the state it ended in is added, discounted, to that step's reward, as Stable-Baselines3
+  // does for time limits.
+  field(Setting("bootstrap_truncated")
+            .cli("--bootstrap-truncated",
+                 "Where an episode ends because its steps ran out, add gamma times the critic's "
+                 "value of its last state to the last reward, instead of treating the end as "
+                 "terminal (true/false)")
+            .true_or_false(),
+        o.bootstrap_truncated);
 }
 
 }  // namespace gridrl::rl

@@ -64,7 +64,9 @@ RolloutCollector::RolloutCollector(const TrainSettings& settings,
       first_env_(share.first),
       steps_per_env_(settings.ppo.steps_per_update / settings.ppo.num_envs),
       heads_(settings.ppo.reward == RewardMode::kLocal ? n_ : 1),
-      neighbor_weight_(settings.ppo.neighbor_weight) {
+      neighbor_weight_(settings.ppo.neighbor_weight),
+      gamma_(settings.ppo.gamma),
+      bootstrap_truncated_(settings.ppo.bootstrap_truncated) {
   const size_t k = static_cast<size_t>(envs_), d = 2 * static_cast<size_t>(n_);
   obs_d_.assign(k * d, 0.0);
   act_d_.assign(k * d, 0.0);
@@ -72,6 +74,10 @@ RolloutCollector::RolloutCollector(const TrainSettings& settings,
   agent_rew_d_.assign(k * static_cast<size_t>(n_), 0.0);
   done_b_.reset(new bool[k]);
   failed_b_.reset(new bool[k]);
+  if (bootstrap_truncated_) {
+    final_obs_d_.assign(k * d, 0.0);
+    final_values_.assign(static_cast<size_t>(heads_), 0.0f);
+  }
   obs_view_ = torch::from_blob(obs_d_.data(), {envs_, 2 * n_}, torch::kFloat64);
   act_view_ = torch::from_blob(act_d_.data(), {envs_, 2 * n_}, torch::kFloat64);
   noise_ = torch::zeros({run_envs_, 2 * n_});
@@ -99,7 +105,7 @@ std::vector<EnvRolloutStats> RolloutCollector::collect(std::uint64_t seed_iter, 
   venv_->reset(seed_iter + static_cast<std::uint64_t>(first_env_), obs_d_.data());
   for (int t = 0; t < steps_per_env_; ++t) {
     choose_actions(t, actor, critic, noise, buffer);
-    step_environments(t, buffer);
+    step_environments(t, critic, buffer);
   }
   finish(critic, buffer);
   return stats_;
@@ -152,12 +158,13 @@ void RolloutCollector::choose_actions(int t, const Actor& actor, const Critic& c
   act_view_.copy_(buffer->actions[t]);
 }
 
-void RolloutCollector::step_environments(int t, RolloutBuffer* buffer) {
+void RolloutCollector::step_environments(int t, const Critic& critic, RolloutBuffer* buffer) {
   const bool local = heads_ > 1;
   env::StepExtras extras;
   extras.agent_rewards = local ? agent_rew_d_.data() : nullptr;
   extras.agent_voltage_terms = coupling_.empty() ? nullptr : agent_v_d_.data();
   extras.tallies = tallies_.data();  // the states the actions produced, before an autoreset
+  extras.final_observations = bootstrap_truncated_ ? final_obs_d_.data() : nullptr;
   venv_->step(act_d_.data(), obs_d_.data(), rew_d_.data(), done_b_.get(), failed_b_.get(), extras);
   if (!coupling_.empty()) {
     add_neighbour_terms(coupling_, n_, envs_, neighbor_weight_, agent_v_d_.data(),
@@ -175,6 +182,9 @@ void RolloutCollector::step_environments(int t, RolloutBuffer* buffer) {
       rewards[t][k][0] = static_cast<float>(rew_d_[kk]);
     }
     dones[t][k] = done_b_[kk] ? 1.0f : 0.0f;
+    if (bootstrap_truncated_ && done_b_[kk] && !failed_b_[kk]) {
+      bootstrap_truncated(t, k, critic, buffer);
+    }
     EnvRolloutStats& stats = stats_[kk];
     stats.failures += failed_b_[kk] ? 1 : 0;
     episode_return_[kk] += rew_d_[kk];
@@ -185,6 +195,18 @@ void RolloutCollector::step_environments(int t, RolloutBuffer* buffer) {
       episode_return_[kk] = 0;
       episode_length_[kk] = 0;
     }
+  }
+}
+
+void RolloutCollector::bootstrap_truncated(int t, int64_t k, const Critic& critic,
+                                           RolloutBuffer* buffer) {
+  const size_t d = 2 * static_cast<size_t>(n_);
+  const auto row = final_obs_d_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(k) * d);
+  std::copy(row, row + static_cast<std::ptrdiff_t>(d), obs_row_.begin());
+  critic.forward_rows(obs_row_.data(), static_cast<int64_t>(d), 1, final_values_.data(), &scratch_);
+  auto rewards = buffer->rewards.accessor<float, 3>();
+  for (int h = 0; h < heads_; ++h) {
+    rewards[t][k][h] += static_cast<float>(gamma_ * final_values_[static_cast<size_t>(h)]);
   }
 }
 

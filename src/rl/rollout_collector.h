@@ -93,15 +93,22 @@ class RolloutCollector {
                       RolloutBuffer* buffer);
   // The policy's std, 1 / std and per-head log-normalizer for this collection.
   void prepare_policy_noise(const Actor& actor);
-  // Steps the environments with them and stores step t's rewards and episode ends.
-  void step_environments(int t, RolloutBuffer* buffer);
+  // Steps the environments with them and stores step t's rewards and episode ends (with
+  // bootstrap_truncated, a truncated episode's last reward gets gamma x its last state's value).
+  void step_environments(int t, const Critic& critic, RolloutBuffer* buffer);
+  // gamma x the critic's values of environment k's final observation, added to its rewards.
+  void bootstrap_truncated(int t, int64_t k, const Critic& critic, RolloutBuffer* buffer);
   // The critic's bootstrap values of the last observations; the cut episodes' returns.
   void finish(const Critic& critic, RolloutBuffer* buffer);
 
   std::unique_ptr<env::VectorEnv> venv_;
   int n_ = 0, envs_ = 0, run_envs_ = 0, first_env_ = 0, steps_per_env_ = 0, heads_ = 1;
   double neighbor_weight_ = 0;
-  std::vector<double> coupling_;  // neighbour_coupling, n x n (empty: no neighbour term)
+  double gamma_ = 0;
+  bool bootstrap_truncated_ = false;
+  std::vector<double> final_obs_d_;  // [K, 2n]: truncated episodes' last observations
+  std::vector<float> final_values_;  // one environment's heads' values of it
+  std::vector<double> coupling_;     // neighbour_coupling, n x n (empty: no neighbour term)
   // The environments' inputs and outputs, [K, ...], allocated once; obs_view_ and act_view_
   // are tensors over obs_d_ and act_d_.
   std::vector<double> obs_d_, act_d_, rew_d_, agent_rew_d_, agent_v_d_;
