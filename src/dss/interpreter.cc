@@ -39,13 +39,12 @@ const ClassName kClasses[] = {
     {"loadshape", ElementClass::kLoadShape},       {"wiredata", ElementClass::kWireData},
     {"linegeometry", ElementClass::kLineGeometry}, {"monitor", ElementClass::kMonitor},
     {"xycurve", ElementClass::kXYCurve},           {"tshape", ElementClass::kTShape},
-    {"energymeter", ElementClass::kEnergyMeter},
+    {"energymeter", ElementClass::kEnergyMeter},   {"growthshape", ElementClass::kGrowthShape},
 };
 
 // Classes that exist in OpenDSS and do not change a snapshot power flow here.
 const char* const kPassiveClasses[] = {
-    "fuse",        "relay",     "recloser", "swtcontrol", "sensor",
-    "growthshape", "tcc_curve", "spectrum", "priceshape",
+    "fuse", "relay", "recloser", "swtcontrol", "sensor", "tcc_curve", "spectrum", "priceshape",
 };
 
 // Classes that change the power flow and that gridrl does not model (yet).
@@ -289,6 +288,8 @@ void with_class(model::Circuit& c, ElementClass cls, Fn&& fn) {
       return fn(c.xycurves, xycurve_properties());
     case ElementClass::kTShape:
       return fn(c.tshapes, tshape_properties());
+    case ElementClass::kGrowthShape:
+      return fn(c.growthshapes, growthshape_properties());
     case ElementClass::kPassive:
       return;
   }
@@ -801,7 +802,7 @@ void Interpreter::cmd_edit(const std::string& object, const std::vector<Param>& 
   const bool is_code = cls == ElementClass::kLineCode || cls == ElementClass::kXfmrCode ||
                        cls == ElementClass::kLoadShape || cls == ElementClass::kWireData ||
                        cls == ElementClass::kLineGeometry || cls == ElementClass::kXYCurve ||
-                       cls == ElementClass::kTShape;
+                       cls == ElementClass::kTShape || cls == ElementClass::kGrowthShape;
   if (!is_code && cls != ElementClass::kPassive) {
     require_circuit(where, "'" + object + "'");
   }
@@ -929,13 +930,15 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
     } else if (opt == "year") {
       const int y = to_int(p, opt, where);
       if (y < 0) throw Error(where, "Set year=" + p.value + ": the year must be >= 0");
-      // TSolutionObj.Set_Year: the clock starts over and every meter is reset; gridrl has no
-      // growth shapes, so the year changes nothing else.
+      // TSolutionObj.Set_Year: the clock starts over and every meter is reset; the loads grow
+      // to the year (model::load_nominal_factor).
       circuit_.settings.year = y;
       circuit_.settings.time = model::SolutionTime{};
       ++circuit_.meter_resets;
-      log::warn(where.str() + ": Set year=" + p.value +
-                " restarts the clock and resets the meters; gridrl has no growth shapes");
+      ++circuit_.revision;  // the loads' admittances change with their growth
+    } else if (opt == "%growth") {
+      circuit_.settings.default_growth_rate = 1.0 + to_double(p, opt, where) / 100.0;
+      ++circuit_.revision;
     } else if (opt == "trapezoidal") {
       circuit_.settings.trapezoidal = to_bool(p, opt, where);
     } else if (opt == "sampleenergymeters") {

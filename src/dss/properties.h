@@ -107,6 +107,7 @@ const PropertyTable<model::EnergyMeter>& energymeter_properties();
 const PropertyTable<model::LoadShape>& loadshape_properties();
 const PropertyTable<model::XYCurve>& xycurve_properties();
 const PropertyTable<model::TShape>& tshape_properties();
+const PropertyTable<model::GrowthShape>& growthshape_properties();
 const PropertyTable<model::WireData>& wiredata_properties();
 const PropertyTable<model::LineGeometry>& linegeometry_properties();
 

@@ -9,6 +9,7 @@
 namespace gridrl::dss {
 namespace {
 
+using model::GrowthShape;
 using model::TShape;
 using model::XYCurve;
 
@@ -106,7 +107,31 @@ Property<TShape> interval_in(const char* name, double seconds_per_unit) {
           }};
 }
 
+// GrowthShape csvfile: npts lines of "year, mult".
+void set_growth_csv(GrowthShape& o, const Param& p, PropContext& c) {
+  o.years.clear();
+  o.mults.clear();
+  for (const std::vector<double>& row : csv_rows(p, o.npts, 2, c)) {
+    o.years.push_back(row[0]);
+    o.mults.push_back(row[1]);
+  }
+}
+
 }  // namespace
+
+const PropertyTable<GrowthShape>& growthshape_properties() {
+  static const PropertyTable<GrowthShape> table = {
+      npts_prop<GrowthShape>(),
+      {"year", [](GrowthShape& o, const Param& p,
+                  PropContext& c) { o.years = shape_values(p, "year", c); }},
+      {"mult", [](GrowthShape& o, const Param& p,
+                  PropContext& c) { o.mults = shape_values(p, "mult", c); }},
+      {"csvfile", set_growth_csv},
+      binary_file_refused<GrowthShape>("sngfile"),
+      binary_file_refused<GrowthShape>("dblfile"),
+  };
+  return table;
+}
 
 const PropertyTable<XYCurve>& xycurve_properties() {
   static const PropertyTable<XYCurve> table = {

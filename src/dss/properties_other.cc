@@ -375,7 +375,7 @@ const PropertyTable<Load>& load_properties() {
          if (trim(o.yearly).empty()) o.yearly = o.daily;
        }},
       text_prop<Load>("duty", &Load::duty),
-      no_effect<Load>("growth"),
+      text_prop<Load>("growth", &Load::growth),
       conn_prop<Load>(),
       {"kvar",
        [](Load& o, const Param& p, PropContext& c) {

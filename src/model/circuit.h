@@ -67,6 +67,7 @@ enum class ElementClass {
   kMonitor,
   kXYCurve,
   kTShape,
+  kGrowthShape,
   kEnergyMeter,
   kPassive
 };
@@ -113,7 +114,8 @@ struct SolutionSettings {
   // Euler's (Set Trapezoidal; Set Mode= turns it off); the load voltage limits of unserved
   // energy (Set NormVminpu / EmergVminpu).
   bool sample_meters = false;
-  int year = 0;  // Set Year (the clock restarts and the meters reset; no growth shapes)
+  int year = 0;  // Set Year: loads grow (load_nominal_factor); the clock restarts, meters reset
+  double default_growth_rate = 1.025;  // Set %Growth (2.5): loads without a GrowthShape
   bool trapezoidal = false;
   double norm_vmin_pu = 0.95, emerg_vmin_pu = 0.90;
 };
@@ -151,6 +153,7 @@ struct Circuit {
   ElementList<EnergyMeter> energymeters;
   ElementList<XYCurve> xycurves;
   ElementList<TShape> tshapes;
+  ElementList<GrowthShape> growthshapes;
   ElementList<PassiveElement> passives;  // Fuse, Relay, ...: no power-flow effect
 
   // Counts the commands that reset every EnergyMeter's registers (Set Mode=, Set Year=, Reset,
@@ -170,5 +173,13 @@ struct IsolatedBus {
   SourceLocation defined_at;
 };
 std::optional<IsolatedBus> find_isolated_bus(const Circuit& circuit);
+
+// The factor on a Load's kW and kvar besides its shape in the circuit's present solution mode
+// (TLoadObj.SetNominalLoad): Set LoadMult times the load's growth factor of Set Year; a load
+// of status=fixed takes the growth factor only, and one of status=exempt too except in yearly
+// solutions. The growth factor is 1 in year 0; else the load's GrowthShape at the year, or
+// without one the default rate to the power year - 1.
+double load_growth_factor(const Circuit& circuit, const Load& load);
+double load_nominal_factor(const Circuit& circuit, const Load& load);
 
 }  // namespace gridrl::model

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/error.h"
 #include "common/strings.h"
 #include "model/circuit.h"
 
@@ -184,6 +185,31 @@ std::optional<IsolatedBus> find_isolated_bus(const Circuit& circuit) {
   if (energized.empty()) return std::nullopt;  // "no source" is reported elsewhere
   if (auto b = first_unreached(circuit.loads, "load", energized, &groups)) return b;
   return first_unreached(circuit.pvsystems, "pvsystem", energized, &groups);
+}
+
+}  // namespace gridrl::model
+
+namespace gridrl::model {
+
+double load_growth_factor(const Circuit& circuit, const Load& load) {
+  const int year = circuit.settings.year;
+  if (year == 0) return 1.0;
+  if (load.growth.empty()) return std::pow(circuit.settings.default_growth_rate, year - 1);
+  const GrowthShape* shape = circuit.growthshapes.find(load.growth);
+  if (shape == nullptr) {
+    throw Error(load.defined_at,
+                "Load." + load.name + ": GrowthShape '" + load.growth + "' does not exist");
+  }
+  return growth_multiplier(*shape, year);
+}
+
+double load_nominal_factor(const Circuit& circuit, const Load& load) {
+  const double growth = load_growth_factor(circuit, load);
+  if (load.status == Load::Status::kFixed) return growth;
+  if (load.status == Load::Status::kExempt && circuit.settings.mode != SolveMode::kYearly) {
+    return growth;
+  }
+  return circuit.settings.load_mult * growth;
 }
 
 }  // namespace gridrl::model

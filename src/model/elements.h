@@ -195,9 +195,10 @@ struct Load : ShuntDevice {
   // Shape names. Setting daily while yearly is unset also sets yearly (OpenDSS's yearly
   // shape defaults to the daily one named first).
   std::string yearly, daily, duty;
-  // OpenDSS's status: fixed loads ignore shapes and LoadMult; exempt ones ignore LoadMult in
-  // daily and duty runs. Applied in the time modes only.
+  // OpenDSS's status: fixed loads ignore shapes and LoadMult; exempt ones ignore LoadMult
+  // except in yearly runs (model::load_nominal_factor).
   enum class Status { kVariable, kFixed, kExempt } status = Status::kVariable;
+  std::string growth;  // GrowthShape name; empty: the circuit's default growth rate
   double pct_mean = 50, pct_std = 10;
 };
 
@@ -436,6 +437,17 @@ struct TShape : ElementCommon {
 
 // The number of points a lookup uses: npts when given, else the number of temp values.
 size_t tshape_points(const TShape& shape);
+
+// Yearly load growth (OpenDSS's GrowthShape): each point a calendar (or study) year and the
+// multiplier of the year before's load from that year on (1.025: 2.5% a year).
+struct GrowthShape : ElementCommon {
+  int npts = 0;  // 0: not given
+  std::vector<double> years, mults;
+};
+// The load multiplier of year `year` (TGrowthShapeObj.GetMult): 1 up to the first point's
+// year; then the product of each year's multiplier since it (the last point's from there on).
+// Throws Error at the shape's definition when its years and multipliers do not pair up.
+double growth_multiplier(const GrowthShape& shape, int year);
 // Throws Error at the shape's definition when it cannot be used in a time solution (as
 // check_shape_for_time does for LoadShapes).
 void check_tshape_for_time(const TShape& shape);

@@ -301,4 +301,32 @@ double temperature_at(const TShape& shape, double hour) {
   return t[n - 1];
 }
 
+double growth_multiplier(const GrowthShape& shape, int year) {
+  const size_t n = shape.npts > 0 ? static_cast<size_t>(shape.npts) : shape.years.size();
+  if (n == 0) return 1.0;
+  if (shape.years.size() < n || shape.mults.size() < n) {
+    throw Error(shape.defined_at, "GrowthShape." + shape.name + ": " + std::to_string(n) +
+                                      " points need as many years and multipliers (" +
+                                      std::to_string(shape.years.size()) + " years, " +
+                                      std::to_string(shape.mults.size()) + " mult)");
+  }
+  const int first = static_cast<int>(std::nearbyint(shape.years[0]));
+  const int index = year - first;
+  if (index <= 0) return 1.0;
+  // ReCalcYearMult: the first year's multiplier, then each year's, which changes where a
+  // point's year is reached.
+  double mult = shape.mults[0], step = shape.mults[0];
+  size_t point = 0;
+  int y = first;
+  for (int i = 2; i <= index; ++i) {
+    ++y;
+    if (point + 1 < n && shape.years[point + 1] == y) {
+      ++point;
+      step = shape.mults[point];
+    }
+    mult *= step;
+  }
+  return mult;
+}
+
 }  // namespace gridrl::model

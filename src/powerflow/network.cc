@@ -164,7 +164,7 @@ void Network::stamp_load(size_t index) {
   nodes = connect(l.bus1, shunt_conductors(l), l.phases);
   if (l.phases > 3) throw Error(l.defined_at, "Load." + l.name + ": more than 3 phases");
   if (series_only_) return;
-  const cplx yb = load_branch_admittance(l, circuit_.settings.load_mult);
+  const cplx yb = load_branch_admittance(l, model::load_nominal_factor(circuit_, l));
   const int nc = static_cast<int>(nodes.size());
   add_primitive(ElementClass::kLoad, index, nc, nodes, load_yprim(l, yb, nc));
 }
@@ -218,12 +218,12 @@ double Network::load_vbase_v(const model::Load& load) {
   return load.kv * 1000.0;
 }
 
-cplx Network::load_branch_admittance(const model::Load& load, double load_mult) {
+cplx Network::load_branch_admittance(const model::Load& load, double factor) {
   double kw = 0, kvar = 0;
   model::load_kw_kvar(load, &kw, &kvar);
   const double vb = load_vbase_v(load);
-  const double w = 1000.0 * kw * load_mult / load.phases;
-  const double var = 1000.0 * kvar * load_mult / load.phases;
+  const double w = 1000.0 * kw * factor / load.phases;
+  const double var = 1000.0 * kvar * factor / load.phases;
   return cplx(w, -var) / (vb * vb);
 }
 

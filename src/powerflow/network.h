@@ -77,9 +77,10 @@ class Network {
   // Source injection currents I = Yprim * [Vs; 0] summed into a node vector (amps).
   const std::vector<std::complex<double>>& source_currents() const { return source_currents_; }
 
-  // Admittance per branch that a load contributes to Y (its Yeq at the nominal voltage, as
-  // OpenDSS does); the solver's injections subtract exactly this again.
-  static cplx load_branch_admittance(const model::Load& load, double load_mult);
+  // Admittance per branch that a load contributes to Y (its Yeq at the nominal voltage with
+  // `factor` on its kW and kvar, model::load_nominal_factor when Y is built, as OpenDSS does);
+  // the solver's injections subtract exactly this again.
+  static cplx load_branch_admittance(const model::Load& load, double factor);
   static double load_vbase_v(const model::Load& load);
 
  private:

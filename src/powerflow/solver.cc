@@ -235,10 +235,11 @@ Injection PowerFlow::make_load_injection(const model::Load& load,
   inj.cvr_watts = load.cvr_watts;
   inj.cvr_vars = load.cvr_vars;
   connect_branches(load, nodes, &inj);
-  inj.y_in_matrix = Network::load_branch_admittance(load, circuit_.settings.load_mult);
+  const double factor = model::load_nominal_factor(circuit_, load);
+  inj.y_in_matrix = Network::load_branch_admittance(load, factor);
   double kw = 0, kvar = 0;
   model::load_kw_kvar(load, &kw, &kvar);
-  inj.set_power(kw * circuit_.settings.load_mult, kvar * circuit_.settings.load_mult);
+  inj.set_power(kw * factor, kvar * factor);
   return inj;
 }
 

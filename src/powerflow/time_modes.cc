@@ -69,15 +69,15 @@ LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode
 
 void LoadSchedule::apply(PowerFlow* pf, double hour) const {
   const model::Circuit& c = pf->circuit();
-  const double load_mult = c.settings.load_mult;
   for (const Entry& e : entries_) {
     const int k = pf->load_injection(e.load);
     if (k < 0) continue;
     const Load& load = c.loads.items()[e.load];
     double kw = 0, kvar = 0;
     model::load_kw_kvar(load, &kw, &kvar);
+    const double factor = model::load_nominal_factor(c, load);
     if (load.status == Load::Status::kFixed) {
-      pf->set_injection_power(k, kw, kvar);
+      pf->set_injection_power(k, kw * factor, kvar * factor);
       continue;
     }
     const model::ShapeFactor f =
@@ -86,8 +86,6 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
       pf->set_injection_power(k, f.p, f.q != 0 ? f.q : actual_q_from_pf(load, f.p));
       continue;
     }
-    const bool exempt = load.status == Load::Status::kExempt && mode_ != SolveMode::kYearly;
-    const double factor = exempt ? 1.0 : load_mult;
     pf->set_injection_power(k, kw * factor * f.p, kvar * factor * f.q);
   }
   apply_pvsystems(pf, mode_, hour);
@@ -95,13 +93,14 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
 
 void LoadSchedule::apply_snapshot(PowerFlow* pf) {
   const model::Circuit& c = pf->circuit();
-  const double load_mult = c.settings.load_mult;
   for (size_t i = 0; i < c.loads.size(); ++i) {
     const int k = pf->load_injection(i);
     if (k < 0) continue;
+    const model::Load& load = c.loads.items()[i];
     double kw = 0, kvar = 0;
-    model::load_kw_kvar(c.loads.items()[i], &kw, &kvar);
-    pf->set_injection_power(k, kw * load_mult, kvar * load_mult);
+    model::load_kw_kvar(load, &kw, &kvar);
+    const double factor = model::load_nominal_factor(c, load);
+    pf->set_injection_power(k, kw * factor, kvar * factor);
   }
 }
 

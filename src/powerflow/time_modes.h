@@ -57,10 +57,12 @@ struct TimeSeriesSummary {
 class LoadSchedule {
  public:
   LoadSchedule(const model::Circuit& circuit, model::SolveMode mode);
-  // Sets every load injection of `pf` to its power at `hour` (LoadMult read from the circuit),
-  // and every PVSystem's (apply_pvsystems).
+  // Sets every load injection of `pf` to its power at `hour` (its shape's value times
+  // model::load_nominal_factor: LoadMult and growth as the circuit has them now), and every
+  // PVSystem's (apply_pvsystems).
   void apply(PowerFlow* pf, double hour) const;
-  // Back to the snapshot powers (kW, kvar x LoadMult), as PowerFlow's constructor set them.
+  // The snapshot powers (kW, kvar x model::load_nominal_factor), as the circuit has LoadMult
+  // and the year now: a Set LoadMult after a solve applies at the next one, as in OpenDSS.
   static void apply_snapshot(PowerFlow* pf);
 
  private:

@@ -77,20 +77,17 @@ void Session::rebuild_if_needed() {
   monitors_.reset();
   meters_stale_ = true;
   built_revision_ = circuit().revision;
-  shaped_ = false;
 }
 
 const ControlSummary& Session::solve() {
   rebuild_if_needed();
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
-    if (shaped_) powerflow::LoadSchedule::apply_snapshot(pf_.get());
+    powerflow::LoadSchedule::apply_snapshot(pf_.get());
     powerflow::apply_pv_snapshot(pf_.get());
-    shaped_ = false;
     last_ = circuit().settings.control_mode == model::ControlMode::kTime
                 ? time_controls_->solve_step(pf_.get(), options(), circuit().settings.time)
                 : solve_with_controls(pf_.get(), options());
   } else {
-    shaped_ = true;
     PowerFlow& pf = *pf_;
     // Made at the first time step, so that a snapshot study never trips on a Monitor.
     if (!monitors_) monitors_ = std::make_unique<powerflow::MonitorRecorder>(pf);

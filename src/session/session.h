@@ -75,7 +75,6 @@ class Session {
   int meters_generation_ = -1;
   int built_revision_ = -1;
   bool solved_ = false;
-  bool shaped_ = false;  // injections hold a time step's powers, not the snapshot's
   ControlSummary last_;
   powerflow::TimeSeriesSummary series_;
 };

@@ -80,28 +80,31 @@ void expect_snapshots_match(const std::vector<std::string>& cmds, int solves,
 
 TEST(LoadGrowthOpenDSS, SnapshotsWithLoadMultAndYearsMatchOpenDSS) {
   expect_snapshots_match({kTight, "Set loadmult=1.6"}, 1, "LoadMult 1.6");
-  expect_snapshots_match({kTight, "Set year=2006 loadmult=0.8"}, 1, "year 2006, LoadMult 0.8");
+  // A calendar year with %growth 0: the loads without a GrowthShape stay at their kW.
+  expect_snapshots_match({kTight, "Set %growth=0 year=2006 loadmult=0.8"}, 1,
+                         "year 2006, LoadMult 0.8");
   expect_snapshots_match({kTight, "Set %growth=6 year=4"}, 1, "year 4 at 6%");
 }
 
 TEST(LoadGrowthOpenDSS, ALoadMultSetAfterASolveAppliesAtTheNextOne) {
   // The script's loads solved once, then LoadMult changed: OpenDSS's second snapshot has it.
   const Comparison c = opendss_series::compare_snapshots_with_opendss(
-      ts::dss_case_path("load_growth.dss"), {kTight, "Solve", "Set loadmult=2.2 year=2008"}, 1);
+      ts::dss_case_path("load_growth.dss"), {kTight, "Solve", "Set loadmult=2.2 year=3"}, 1);
   if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   EXPECT_LE(c.max_dv_pu, 1e-6) << "worst at " << c.worst;
 }
 
 TEST(LoadGrowthOpenDSS, DailyAndYearlyRunsInAGrownYearMatchOpenDSS) {
-  for (const char* mode : {"daily", "yearly"}) {
-    const std::string set = std::string("Set mode=") + mode + " stepsize=1h number=24";
-    const Comparison c = opendss_series::compare_with_opendss(
-        ts::dss_case_path("load_growth.dss"), {kTight, "Set loadmult=1.3 year=2005", set}, 24);
-    if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
-    EXPECT_EQ(c.steps, 24) << mode;
-    EXPECT_LE(c.max_dv_pu, 1e-6) << mode << ": worst at " << c.worst;
-    std::printf("%s, year 2005, LoadMult 1.3: max |dV| %.3g pu (at %s)\n", mode, c.max_dv_pu,
-                c.worst.c_str());
+  for (const char* year : {"Set %growth=0 loadmult=1.3 year=2005", "Set %growth=3 year=4"}) {
+    for (const char* mode : {"daily", "yearly"}) {
+      const std::string set = std::string("Set mode=") + mode + " stepsize=1h number=24";
+      const Comparison c = opendss_series::compare_with_opendss(
+          ts::dss_case_path("load_growth.dss"), {kTight, year, set}, 24);
+      if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
+      EXPECT_EQ(c.steps, 24) << mode;
+      EXPECT_LE(c.max_dv_pu, 1e-6) << year << ", " << mode << ": worst at " << c.worst;
+      std::printf("%s, %s: max |dV| %.3g pu (at %s)\n", year, mode, c.max_dv_pu, c.worst.c_str());
+    }
   }
 }
 
