@@ -186,8 +186,8 @@ std::vector<std::string> split_lines(const std::string& text) {
   return lines;
 }
 
-// What like= copies: everything but a PVSystem's inverter state, which stays the element's own
-// (TPVsystemObj.MakeLike copies the settings, not InverterON).
+// What like= copies: everything but the element's own control state (a PVSystem's inverter
+// state: TPVsystemObj.MakeLike copies the settings, not InverterON).
 template <class T>
 T copy_like(const T& self, const T& other) {
   T copy = other;
@@ -201,6 +201,13 @@ T copy_like(const T& self, const T& other) {
   if constexpr (std::is_same_v<T, model::InvControl>) {
     copy.resolved = false;
     copy.ders.clear();
+  }
+  // So is a RegControl's direction (TRegControlObj.MakeLike copies the reverse settings, not
+  // InReverseMode, InCogenMode or ReversePending).
+  if constexpr (std::is_same_v<T, model::RegControl>) {
+    copy.in_reverse_mode = self.in_reverse_mode;
+    copy.in_cogen_mode = self.in_cogen_mode;
+    copy.reverse_pending = self.reverse_pending;
   }
   return copy;
 }

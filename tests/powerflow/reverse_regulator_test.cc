@@ -95,6 +95,22 @@ TEST(ReverseRegulator, TimeModeWaitsRevDelayBeforeReversing) {
   EXPECT_EQ(first_slow, first_quick + 7);
 }
 
+TEST(ReverseRegulator, ALikeCopyTakesTheSettingsNotTheDirection) {
+  Session s;
+  s.run_file(ts::dss_case_path("reverse_regulator.dss"));
+  for (const char* c : {"RegControl.reg.reversible=yes revneutral=yes revvreg=121",
+                        "Set mode=daily stepsize=15m number=48 controlmode=static", "Solve",
+                        "New RegControl.copy like=reg enabled=no"}) {
+    s.interpreter().run_command(c, SourceLocation{"test", 0});
+  }
+  const model::RegControl& reg = *s.circuit().regcontrols.find("reg");
+  const model::RegControl& copy = *s.circuit().regcontrols.find("copy");
+  ASSERT_TRUE(reg.in_reverse_mode) << "noon: the power runs back";
+  EXPECT_FALSE(copy.in_reverse_mode);
+  EXPECT_TRUE(copy.reversible && copy.rev_neutral);
+  EXPECT_EQ(copy.rev_vreg, 121);
+}
+
 // ---- against OpenDSS ----
 
 // `moves`: OpenDSS must move a tap between steps (in static mode a setting may hold one tap
