@@ -117,7 +117,7 @@ target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders gridrl_mod
 gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
               src/env/hourly_controls.cc src/env/hourly_cache.cc src/env/feeder_loads.cc
               src/env/instance.cc
-              src/env/pv_env.cc src/env/vector_env.cc src/env/action_check.cc
+              src/env/pv_env.cc src/env/feeder_probe.cc src/env/vector_env.cc src/env/action_check.cc
               src/env/step_metrics.cc src/env/cloud_process.cc)
 target_link_libraries(gridrl_env PUBLIC gridrl_session gridrl_powerflow gridrl_data
                       gridrl_model gridrl_common)

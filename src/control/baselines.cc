@@ -138,7 +138,7 @@ env::VoltageSensitivities design_sensitivities(env::PvEnv* env, std::uint64_t se
   std::vector<double> v(off.size());
   double reward = 0;
   env::VoltageSensitivities x;
-  if (!env->probe(off.data(), off.data(), 1e-10, v.data(), &reward, &x)) {
+  if (!env::FeederProbe(env).probe(off.data(), off.data(), 1e-10, v.data(), &reward, &x)) {
     throw Error("voltvar-stable: the feeder with every inverter off does not solve");
   }
   return x;

@@ -21,6 +21,7 @@
 
 #include "control/curves.h"
 #include "control/stability.h"
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 
 namespace gridrl::control {

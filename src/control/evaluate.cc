@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "env/feeder_probe.h"
 #include "env/step_metrics.h"
 
 namespace gridrl::control {
@@ -40,8 +41,9 @@ double certificate(env::PvEnv* env, const Controller& controller, const Evaluati
   if (!controller.loop_slopes(*env, &slopes)) return std::nan("");
   // A controller whose slopes never read the voltage closes no loop through the feeder: no
   // sensitivities (one power flow per agent) are needed.
-  return loop_spectral_radius(
-      slopes, slopes.reads_voltage() ? env->sensitivities_now() : env::VoltageSensitivities{});
+  return loop_spectral_radius(slopes, slopes.reads_voltage()
+                                          ? env::FeederProbe(env).sensitivities_now()
+                                          : env::VoltageSensitivities{});
 }
 
 // Runs episode e to its end (or its failed power flow); each step's state is added to

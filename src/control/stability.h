@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 
 namespace gridrl::control {

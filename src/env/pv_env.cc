@@ -10,7 +10,6 @@
 #include "env/instance.h"
 #include "env/solar.h"
 #include "powerflow/controls.h"
-#include "powerflow/linearization.h"
 
 namespace gridrl::env {
 namespace {
@@ -406,101 +405,6 @@ double PvEnv::reward_now() const {
   double sum = 0;
   for (int i = 0; i < num_agents(); ++i) sum += agent_reward_now(i);
   return sum / static_cast<double>(agents_.size());
-}
-
-bool PvEnv::probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
-                  double* reward, VoltageSensitivities* sensitivities) {
-  powerflow::PowerFlow& pf = session_->powerflow();
-  probe_voltages_ = pf.voltages();  // restored below: the next step starts where it would have
-  powerflow::SolveOptions options = solve_options_;
-  options.tolerance = tolerance;
-  options.max_iterations = std::max(solve_options_.max_iterations, kProbeMaxIterations);
-  for (size_t i = 0; i < agents_.size(); ++i) {
-    pf.set_injection_power(agents_[i].pv_injection, -p_kw[i], -q_kvar[i]);
-  }
-  bool ok = pf.solve(options).converged();
-  double sum = 0;
-  for (size_t i = 0; ok && i < agents_.size(); ++i) {
-    const double v = measure_voltage_pu(pf, agents_[i]);
-    ok = std::isfinite(v);
-    v_pu[i] = v;
-    sum += env::voltage_term(v, config_.delta) + solar_term(i, p_kw[i]);
-  }
-  if (ok && sensitivities != nullptr) linearize(sensitivities);
-  for (size_t i = 0; i < agents_.size(); ++i) {
-    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
-  }
-  pf.mutable_voltages() = probe_voltages_;
-  if (ok) *reward = sum / static_cast<double>(agents_.size());
-  return ok;
-}
-
-std::vector<double> PvEnv::voltage_sensitivity() {
-  powerflow::PowerFlow& pf = session_->powerflow();
-  const size_t n = agents_.size();
-  const std::vector<double> v0 = v_pu_;
-  std::vector<double> m(n * n, 0.0);
-  constexpr double kProbe = 0.01;  // of S_i: small enough to be linear, large against 1e-4
-  powerflow::SolveOptions tight = solve_options_;
-  tight.tolerance = std::min(solve_options_.tolerance, 1e-9);
-  auto solve = [&](const char* what) {
-    if (!pf.solve(tight).converged()) throw Error(std::string("voltage sensitivity: ") + what);
-  };
-  solve("the present state does not solve");
-  const std::vector<double> base = [&] {
-    std::vector<double> v(n);
-    for (size_t j = 0; j < n; ++j) v[j] = measure_voltage_pu(pf, agents_[j]);
-    return v;
-  }();
-  for (size_t i = 0; i < n; ++i) {
-    const double dq = kProbe * agents_[i].s_kva;
-    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -(q_kvar_[i] + dq));
-    solve("a probe's power flow failed");
-    for (size_t j = 0; j < n; ++j) {
-      m[i * n + j] = (measure_voltage_pu(pf, agents_[j]) - base[j]) / kProbe;
-    }
-    pf.set_injection_power(agents_[i].pv_injection, -p_kw_[i], -q_kvar_[i]);
-  }
-  solve("the present state does not solve");
-  v_pu_ = v0;  // the state as measured before (same setpoints, its own tolerance)
-  return m;
-}
-
-VoltageSensitivities PvEnv::sensitivities_now() {
-  VoltageSensitivities out;
-  std::vector<double> v(agents_.size());
-  double reward = 0;
-  if (!probe(p_kw_.data(), q_kvar_.data(), 1e-10, v.data(), &reward, &out)) {
-    throw Error("voltage sensitivities: the present state does not solve to 1e-10 pu");
-  }
-  return out;
-}
-
-void PvEnv::linearize(VoltageSensitivities* out) const {
-  const powerflow::PowerFlow& pf = session_->powerflow();
-  const powerflow::Linearization lin(pf);
-  const size_t n = agents_.size();
-  const size_t dim = static_cast<size_t>(lin.dimension());
-  out->n = static_cast<int>(n);
-  out->dv_dp.assign(n * n, 0.0);
-  out->dv_dq.assign(n * n, 0.0);
-  constexpr size_t kBatch = 32;  // adjoints per transpose solve: a few MB on 8500-Node
-  std::vector<double> g;
-  for (size_t first = 0; first < n; first += kBatch) {
-    const size_t count = std::min(kBatch, n - first);
-    g.assign(count * dim, 0.0);
-    for (size_t r = 0; r < count; ++r) add_measure_gradient(pf, agents_[first + r], &g[r * dim]);
-    lin.adjoints(g.data(), static_cast<int>(count));
-    for (size_t r = 0; r < count; ++r) {
-      const size_t i = first + r;
-      for (size_t j = 0; j < n; ++j) {
-        double per_kw = 0, per_kvar = 0;  // of consumption: the inverter injects -P, -Q
-        lin.injection_derivatives(&g[r * dim], agents_[j].pv_injection, &per_kw, &per_kvar);
-        out->dv_dp[i * n + j] = -per_kw * agents_[j].s_kva;
-        out->dv_dq[i * n + j] = -per_kvar * agents_[j].s_kva;
-      }
-    }
-  }
 }
 
 }  // namespace gridrl::env

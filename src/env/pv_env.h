@@ -8,6 +8,9 @@
 //   StepResult r = env.step(actions);  // actions: [aP_0, aQ_0, aP_1, aQ_1, ...] in [-1, 1]
 //   env.observation();                 // [sP_0, sV_0, sP_1, sV_1, ...]
 //
+// What-if power flows and sensitivities on the same feeder (for whoever sees the whole feeder:
+// the oracle, the stability certificate) are env/feeder_probe.h's.
+//
 // step() allocates nothing (tests/alloc counts it). A failed power flow ends the episode with
 // config.failure_penalty as the reward; no NaN ever leaves the environment.
 #pragma once
@@ -34,15 +37,6 @@ namespace gridrl::env {
 // (docs/problem.md): the environment's band is delta; the oracle narrows it by its margin.
 inline constexpr double kVoltageTermScalePu = 0.05;
 double voltage_term(double v_pu, double band_pu);
-
-// The agents' voltage sensitivities at one state, from the power flow's exact linearization
-// (powerflow/linearization.h): dv_dp[i * n + j] = dV_i / d(P_j / S_j) and dv_dq likewise for
-// Q_j, in pu per pu of agent j's rating (P and Q injected).
-struct VoltageSensitivities {
-  int n = 0;
-  std::vector<double> dv_dp, dv_dq;
-  double dv_dq_at(int i, int j) const { return dv_dq[static_cast<size_t>(i * n + j)]; }
-};
 
 struct StepResult {
   double reward = 0;
@@ -97,24 +91,6 @@ class PvEnv {
   // their voltage terms R_V,i alone (likewise).
   const std::vector<double>& agent_rewards() const { return agent_rewards_; }
   const std::vector<double>& agent_voltage_terms() const { return agent_voltage_terms_; }
-  // How much each agent's reactive power moves the others' voltages at the present state:
-  // row i holds dV_j / d(Q_i / S_i) in pu for every agent j (a 1% of S_i probe of Q_i, one
-  // power flow per agent). The state, setpoints and observation are left as they were.
-  // Throws Error when a probe's power flow fails.
-  std::vector<double> voltage_sensitivity();
-  // A what-if power flow, for a controller with full information (the oracle, src/oracle):
-  // the agents' voltages (pu, into v_pu) and the global reward the state would have with these
-  // setpoints in place of the present ones, solved to `tolerance` (pu). The setpoints are used
-  // as given: the caller keeps them within the inverter limits. Everything is left exactly as
-  // it was, the power flow's voltages included, so what follows does not depend on a probe.
-  // False when the power flow does not converge (v_pu and reward are then not written).
-  // With `sensitivities`, also the exact voltage sensitivities at that state (one
-  // factorization and one transpose solve per agent; throws Error if the Jacobian is singular).
-  bool probe(const double* p_kw, const double* q_kvar, double tolerance, double* v_pu,
-             double* reward, VoltageSensitivities* sensitivities = nullptr);
-  // The exact sensitivities at the present setpoints (solved to 1e-10 pu; the state is left
-  // as it was). Throws Error when that power flow fails.
-  VoltageSensitivities sensitivities_now();
   // Agent i's solar term's weight per kW (mu_i R_P,i = weight x P_i), for a controller that
   // optimizes the reward.
   double solar_term_per_kw(int i) const;
@@ -147,6 +123,8 @@ class PvEnv {
   session::Session& session() { return *session_; }
 
   powerflow::PowerFlow& powerflow() { return session_->powerflow(); }
+  // How each step solves (the script's tolerance and iteration limit).
+  const powerflow::SolveOptions& solve_options() const { return solve_options_; }
   // The per-hour regulator states resets use (null: the script's own, settle_regulators off).
   const HourlyControls* hourly_controls() const { return hourly_; }
   // Sets every load with data to row `hour` of the data (PV untouched).
@@ -162,7 +140,6 @@ class PvEnv {
   void sample_p_env();
   void apply_setpoints(const double* p_kw, const double* q_kvar);
   void update_observation();
-  void linearize(VoltageSensitivities* out) const;  // at the power flow's present voltages
   StepResult finish_step();
   void score_state();  // the per-agent rewards of the measured state
   // begin_series without the throw: false when the start's power flow fails.
@@ -208,8 +185,6 @@ class PvEnv {
   std::vector<double> moving_p_env_;
   double noise_sigma_pu_ = 0;
   Rng noise_rng_;
-  std::vector<powerflow::cplx> probe_voltages_;     // probe(): the voltages to restore
-  static constexpr int kProbeMaxIterations = 100;   // a tight probe may need more than a step
   static constexpr double kEpisodeCloudTauS = 900;  // as gridrl simulate's default
   // The elements regulator and capacitor controls move, and their state in the script.
   ControlledElements controlled_;

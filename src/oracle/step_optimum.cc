@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/error.h"
+#include "env/feeder_probe.h"
 #include "oracle/linear_program.h"
 
 namespace gridrl::oracle {
@@ -45,7 +46,7 @@ struct Point {
 
 class Search {
  public:
-  Search(env::PvEnv* env, const OracleOptions& o) : env_(env), o_(o), l_(limits_of(*env)) {}
+  Search(env::PvEnv* env, const OracleOptions& o) : probe_(env), o_(o), l_(limits_of(*env)) {}
 
   StepOptimum run();
 
@@ -53,8 +54,8 @@ class Search {
   bool evaluate(Point* x) {
     ++power_flows_;
     x->v_pu.resize(static_cast<size_t>(l_.n));
-    if (!env_->probe(x->p_kw.data(), x->q_kvar.data(), o_.probe_tolerance_pu, x->v_pu.data(),
-                     &x->reward)) {
+    if (!probe_.probe(x->p_kw.data(), x->q_kvar.data(), o_.probe_tolerance_pu, x->v_pu.data(),
+                      &x->reward)) {
       return false;
     }
     const double band = l_.delta - o_.band_margin_pu;
@@ -76,7 +77,7 @@ class Search {
   double predicted_merit(const Point& x) const;
   double step_length() const;  // max |dx_i| / S_i of the LP's step
 
-  env::PvEnv* env_;
+  env::FeederProbe probe_;
   OracleOptions o_;
   Limits l_;
   std::vector<double> dv_dp_, dv_dq_;  // [i * n + j]
@@ -137,7 +138,7 @@ void Search::exact_sensitivities(const Point& x) {
   std::vector<double> v(n);
   double reward = 0;
   ++power_flows_;
-  if (!env_->probe(x.p_kw.data(), x.q_kvar.data(), o_.probe_tolerance_pu, v.data(), &reward, &s)) {
+  if (!probe_.probe(x.p_kw.data(), x.q_kvar.data(), o_.probe_tolerance_pu, v.data(), &reward, &s)) {
     throw Error("oracle: the power flow of a linearization did not converge");
   }
   dv_dp_ = std::move(s.dv_dp);

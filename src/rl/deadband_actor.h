@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 #include "rl/networks.h"
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "env/feeder_probe.h"
 #include "rl/neighbour_reward.h"
 #include "rl/ppo.h"
 
@@ -88,7 +89,7 @@ RolloutCollector::RolloutCollector(const TrainSettings& settings,
     // point); the first collection's reset leaves nothing of this one (PvEnv::reset).
     env::PvEnv& e = venv_->env(0);
     e.reset(settings.seed);
-    coupling_ = neighbour_coupling(e.voltage_sensitivity(), n_);
+    coupling_ = neighbour_coupling(env::FeederProbe(&e).voltage_sensitivity(), n_);
   }
 }
 

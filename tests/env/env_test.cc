@@ -10,6 +10,7 @@
 #include "builtin_data.h"
 #include "common/error.h"
 #include "data/load_data.h"
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 #include "env/vector_env.h"
 #include "feeders/builtin_feeder.h"
@@ -363,7 +364,7 @@ TEST(PvEnv, VoltageSensitivityLeavesTheStateAndIsPositiveOnTheDiagonal) {
   PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
   env.reset(5);
   const std::vector<double> obs = env.observation();
-  const std::vector<double> m = env.voltage_sensitivity();
+  const std::vector<double> m = FeederProbe(&env).voltage_sensitivity();
   ASSERT_EQ(m.size(), 36u);
   for (int i = 0; i < 6; ++i) {
     const double own = m[static_cast<size_t>(i * 6 + i)];

@@ -11,6 +11,7 @@
 #include "builtin_data.h"
 #include "data/load_data.h"
 #include "dss/script_dir.h"
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 #include "test_support.h"
 
@@ -21,7 +22,8 @@ namespace {
 // compared with the exact sensitivities at the same state.
 void expect_matches_finite_differences(PvEnv* env, const std::vector<int>& cols) {
   const int n = env->num_agents();
-  const VoltageSensitivities x = env->sensitivities_now();
+  FeederProbe probe(env);
+  const VoltageSensitivities x = probe.sensitivities_now();
   ASSERT_EQ(x.n, n);
   std::vector<double> p(static_cast<size_t>(n)), q(p.size()), up(p.size()), down(p.size());
   for (int i = 0; i < n; ++i)
@@ -36,9 +38,9 @@ void expect_matches_finite_differences(PvEnv* env, const std::vector<int>& cols)
       std::vector<double>& moved = axis == 0 ? pp : qq;
       double r = 0;
       moved[static_cast<size_t>(j)] += h * env->s_kva(j);
-      ASSERT_TRUE(env->probe(pp.data(), qq.data(), 1e-12, up.data(), &r));
+      ASSERT_TRUE(probe.probe(pp.data(), qq.data(), 1e-12, up.data(), &r));
       moved[static_cast<size_t>(j)] -= 2 * h * env->s_kva(j);
-      ASSERT_TRUE(env->probe(pp.data(), qq.data(), 1e-12, down.data(), &r));
+      ASSERT_TRUE(probe.probe(pp.data(), qq.data(), 1e-12, down.data(), &r));
       const std::vector<double>& exact = axis == 0 ? x.dv_dp : x.dv_dq;
       for (int i = 0; i < n; ++i) {
         const double fd = (up[static_cast<size_t>(i)] - down[static_cast<size_t>(i)]) / (2 * h);

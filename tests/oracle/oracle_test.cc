@@ -17,6 +17,7 @@
 #include "control/evaluate.h"
 #include "data/load_data.h"
 #include "dss/script_dir.h"
+#include "env/feeder_probe.h"
 #include "env/pv_env.h"
 #include "oracle/oracle_controller.h"
 #include "oracle/step_optimum.h"
@@ -69,7 +70,7 @@ HandOptimum hand_optimum(PvEnv* env, double band_pu) {
   const double s = env->s_kva(0), p_env = env->p_env_kw(0);
   auto voltage = [&](double p, double q) {
     double v = 0, r = 0;
-    EXPECT_TRUE(env->probe(&p, &q, 1e-11, &v, &r));
+    EXPECT_TRUE(env::FeederProbe(env).probe(&p, &q, 1e-11, &v, &r));
     return v;
   };
   auto best_q = [&](double p) {
@@ -203,7 +204,7 @@ bool merit_by_hand(PvEnv* env, double band_pu, const std::vector<double>& p,
   const int n = env->num_agents();
   std::vector<double> v(static_cast<size_t>(n));
   double reward = 0;
-  if (!env->probe(p.data(), q.data(), 1e-11, v.data(), &reward)) return false;
+  if (!env::FeederProbe(env).probe(p.data(), q.data(), 1e-11, v.data(), &reward)) return false;
   double sum = 0;
   for (int i = 0; i < n; ++i) {
     const double vi = v[static_cast<size_t>(i)];
