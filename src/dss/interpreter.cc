@@ -942,10 +942,10 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       circuit_.settings.year = y;
       circuit_.settings.time = model::SolutionTime{};
       ++circuit_.meter_resets;
-      ++circuit_.revision;  // the loads' admittances change with their growth
     } else if (opt == "%growth") {
+      // As LoadMult, read at every solve; Y keeps the loads' factors it was built with
+      // (OpenDSS does not rebuild it either), and the control queue its actions.
       circuit_.settings.default_growth_rate = 1.0 + to_double(p, opt, where) / 100.0;
-      ++circuit_.revision;
     } else if (opt == "trapezoidal") {
       circuit_.settings.trapezoidal = to_bool(p, opt, where);
     } else if (opt == "sampleenergymeters") {

@@ -31,6 +31,21 @@ const model::Transformer& controlled_transformer(const model::Circuit& c,
   return *t;
 }
 
+// The power (W + j var) into conductors [first, first + count) of an element, `nodes` its
+// conductors' nodes (negative: ground) and `currents` the currents into them
+// (TDSSCktElement.Power over a terminal's conductors).
+cplx power_into(const PowerFlow& pf, const std::vector<int>& nodes,
+                const std::vector<cplx>& currents, int first, int count) {
+  cplx s(0, 0);
+  for (int k = first; k < first + count; ++k) {
+    const int node = nodes[static_cast<size_t>(k)];
+    if (node >= 0) {
+      s += pf.voltages()[static_cast<size_t>(node)] * std::conj(currents[static_cast<size_t>(k)]);
+    }
+  }
+  return s;
+}
+
 // What a RegControl reads (the middle of TRegControlObj.Sample): the control voltage on the PT
 // secondary (120 V scale) after line-drop compensation, and the voltage vlimit is compared with.
 struct RegulatorReading {
@@ -161,12 +176,8 @@ double capcontrol_measurement(const PowerFlow& pf, const model::CapControl& cc, 
       return std::abs(node_v(base + ph)) / cc.ptratio;
     case T::kCurrent:
       return std::abs(i[static_cast<size_t>(std::max(1, cc.ct_phase) - 1)]) / cc.ctratio;
-    case T::kKvar: {
-      cplx s(0, 0);
-      for (int k = 0; k < per; ++k)
-        s += node_v(base + k) * std::conj(i[static_cast<size_t>(base + k)]);
-      return s.imag() / 1000.0;
-    }
+    case T::kKvar:
+      return power_into(pf, prim.nodes, i, base, per).imag() / 1000.0;
     case T::kPf:
     case T::kTime:
       break;
@@ -258,17 +269,12 @@ ReverseCheck regulator_reverse_check(const PowerFlow& pf, size_t k) {
   if (!t.enabled) return ReverseCheck::kNothing;
   // The power into the monitored winding's conductors (TDSSCktElement.Power), negated: watts
   // flowing forward, out of that winding.
-  const std::vector<int> nodes = pf.network().element_nodes(ElementClass::kTransformer, t_index);
-  const std::vector<cplx> i = pf.terminal_currents(ElementClass::kTransformer, t_index);
   const int nc = t.phases + 1;
-  const int base = (rc.winding - 1) * nc;
-  cplx s(0, 0);
-  for (int k2 = base; k2 < base + nc; ++k2) {
-    const int node = nodes[static_cast<size_t>(k2)];
-    if (node >= 0)
-      s += pf.voltages()[static_cast<size_t>(node)] * std::conj(i[static_cast<size_t>(k2)]);
-  }
-  const double forward_w = -s.real();
+  const double forward_w =
+      -power_into(pf, pf.network().element_nodes(ElementClass::kTransformer, t_index),
+                  pf.terminal_currents(ElementClass::kTransformer, t_index), (rc.winding - 1) * nc,
+                  nc)
+           .real();
   const double threshold_w = rc.rev_threshold_kw * 1000.0;
   // Looking forward: reverse when the power runs backwards; looking reverse (or in cogen
   // mode): back when it runs forward again. A queued change is dropped when the power returns.

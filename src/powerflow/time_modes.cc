@@ -60,6 +60,7 @@ LoadSchedule::LoadSchedule(const model::Circuit& circuit, SolveMode mode) : mode
     if (!load.enabled) continue;
     Entry e;
     e.load = i;
+    e.factor = model::load_nominal_factor(circuit, load);
     if (load.status != Load::Status::kFixed) {
       e.shape = find_shape(circuit, shape_name(load, mode), "Load." + load.name, load.defined_at);
     }
@@ -75,7 +76,7 @@ void LoadSchedule::apply(PowerFlow* pf, double hour) const {
     const Load& load = c.loads.items()[e.load];
     double kw = 0, kvar = 0;
     model::load_kw_kvar(load, &kw, &kvar);
-    const double factor = model::load_nominal_factor(c, load);
+    const double factor = e.factor;
     if (load.status == Load::Status::kFixed) {
       pf->set_injection_power(k, kw * factor, kvar * factor);
       continue;

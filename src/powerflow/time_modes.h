@@ -58,8 +58,8 @@ class LoadSchedule {
  public:
   LoadSchedule(const model::Circuit& circuit, model::SolveMode mode);
   // Sets every load injection of `pf` to its power at `hour` (its shape's value times
-  // model::load_nominal_factor: LoadMult and growth as the circuit has them now), and every
-  // PVSystem's (apply_pvsystems).
+  // model::load_nominal_factor: LoadMult and growth as the circuit had them when the schedule
+  // was made), and every PVSystem's (apply_pvsystems).
   void apply(PowerFlow* pf, double hour) const;
   // The snapshot powers (kW, kvar x model::load_nominal_factor), as the circuit has LoadMult
   // and the year now: a Set LoadMult after a solve applies at the next one, as in OpenDSS.
@@ -69,6 +69,7 @@ class LoadSchedule {
   struct Entry {
     size_t load = 0;
     const model::LoadShape* shape = nullptr;  // nullptr: factor (1, 1)
+    double factor = 1;  // model::load_nominal_factor: LoadMult and growth stay put in a Solve
   };
   model::SolveMode mode_;
   std::vector<Entry> entries_;
