@@ -609,11 +609,12 @@ const PropertyTable<Monitor>& monitor_properties() {
       {"mode",
        [](Monitor& o, const Param& p, PropContext& c) {
          const int m = to_int(p, "mode", c.where);
-         if (m != 0 && m != 1 && m != 2 && m != 3 && m != 6) {
+         const int base = m & 15;
+         if (m < 0 || m > 127 || (base != 0 && base != 1 && base != 2 && base != 3 && base != 6)) {
            throw Error(c.where, "Monitor mode=" + p.value + " on " + c.element +
                                     " is not supported (0 voltages and currents, 1 powers, 2 "
-                                    "taps, 3 PVSystem state variables, 6 capacitor steps; no "
-                                    "sequence or magnitude masks)");
+                                    "taps, 3 state variables, 6 capacitor steps; plus 16 "
+                                    "sequences, 32 magnitudes, 64 one pair or 96 one number)");
          }
          o.mode = m;
        }},
@@ -623,12 +624,7 @@ const PropertyTable<Monitor>& monitor_properties() {
                                   " is not supported (gridrl solve --monitors DIR writes every "
                                   "monitor after the run)");
        }},
-      {"residual",
-       [](Monitor&, const Param& p, PropContext& c) {
-         if (to_bool(p, "residual", c.where)) {
-           throw Error(c.where, "Monitor residual=yes on " + c.element + " is not supported");
-         }
-       }},
+      bool_prop<Monitor>("residual", &Monitor::residual),
       bool_prop<Monitor>("vipolar", &Monitor::vi_polar),
       bool_prop<Monitor>("ppolar", &Monitor::p_polar),
       no_effect<Monitor>("basefreq"),

@@ -396,9 +396,12 @@ void check_shape_for_time(const LoadShape& shape);
 struct Monitor : ElementCommon {
   std::string element;  // "line.l1": class and name, lower case
   int terminal = 1;
-  int mode = 0;
-  bool vi_polar = true;  // mode 0: magnitude and angle (degrees), else real and imaginary
-  bool p_polar = true;   // mode 1: kVA and angle, else kW and kvar
+  int mode = 0;           // the base mode (0-15) plus OpenDSS's masks 16, 32, 64 for modes 0, 1
+  bool vi_polar = true;   // mode 0: magnitude and angle (degrees), else real and imaginary
+  bool p_polar = true;    // mode 1: kVA and angle, else kW and kvar
+  bool residual = false;  // mode 0: the sum of the phases' voltages and currents too
+
+  int base_mode() const { return mode & 15; }
 };
 
 // An XYCurve (dss_capi's XYcurve.pas): y against x, for a PVSystem's EffCurve and P-TCurve.

@@ -8,13 +8,12 @@
 #include "common/error.h"
 #include "model/pv_output.h"
 #include "powerflow/control_devices.h"
+#include "powerflow/monitor_channels.h"
 
 namespace gridrl::powerflow {
 namespace {
 
 using model::ElementClass;
-
-constexpr double kRadToDeg = 57.29577951308232;
 
 // The monitored element: class and index, or an error at the Monitor's definition.
 void find_element(const model::Circuit& c, const model::Monitor& m, ElementClass* cls,
@@ -51,57 +50,42 @@ void find_element(const model::Circuit& c, const model::Monitor& m, ElementClass
         "is not supported (gridrl monitors lines, transformers, capacitors, reactors, loads and "
         "PVSystems)");
   }
-  if (m.mode == 2 && *cls != ElementClass::kTransformer) fail("is not a transformer (mode 2)");
-  if (m.mode == 3 && *cls != ElementClass::kPVSystem) {
+  const int mode = m.base_mode();
+  if (mode == 2 && *cls != ElementClass::kTransformer) fail("is not a transformer (mode 2)");
+  if (mode == 3 && *cls != ElementClass::kPVSystem) {
     fail("is not a PVSystem (mode 3: gridrl records the state variables of PVSystems only)");
   }
-  if (m.mode == 6 && *cls != ElementClass::kCapacitor) fail("is not a capacitor (mode 6)");
+  if (mode == 6 && *cls != ElementClass::kCapacitor) fail("is not a capacitor (mode 6)");
+  if (m.residual && mode == 1 && (m.mode & 96) == 32) {
+    throw Error(m.defined_at, "Monitor." + m.name +
+                                  ": residual=yes with mode=" + std::to_string(m.mode) +
+                                  " (powers, magnitudes only) is not supported: OpenDSS writes "
+                                  "a value it never computed there");
+  }
+}
+
+// The monitored element's phases (OpenDSS's NPhases: sequences need three).
+int element_phases(const model::Circuit& c, ElementClass cls, size_t k) {
+  switch (cls) {
+    case ElementClass::kLine:
+      return c.lines.items()[k].nphases;
+    case ElementClass::kTransformer:
+      return c.transformers.items()[k].phases;
+    case ElementClass::kCapacitor:
+      return c.capacitors.items()[k].phases;
+    case ElementClass::kReactor:
+      return c.reactors.items()[k].phases;
+    case ElementClass::kLoad:
+      return c.loads.items()[k].phases;
+    case ElementClass::kPVSystem:
+      return c.pvsystems.items()[k].phases;
+    default:
+      return 0;
+  }
 }
 
 bool is_shunt_device(ElementClass cls) {
   return cls == ElementClass::kLoad || cls == ElementClass::kPVSystem;
-}
-
-// A header name as TStringList.CommaText writes it: quoted when it has a space or a comma.
-std::string csv_name(const std::string& name) {
-  return name.find_first_of(" ,") == std::string::npos ? name : "\"" + name + "\"";
-}
-
-// The header names of a mode 0 or 1 monitor with `conductors` per terminal.
-std::vector<std::string> vi_channels(const model::Monitor& m, int conductors) {
-  std::vector<std::string> ch;
-  const auto add = [&](const std::string& a, const std::string& b) {
-    ch.push_back(a);
-    ch.push_back(b);
-  };
-  for (int pass = 0; pass < (m.mode == 0 ? 2 : 1); ++pass) {
-    for (int i = 1; i <= conductors; ++i) {
-      const std::string n = std::to_string(i);
-      if (m.mode == 1) {
-        if (m.p_polar)
-          add(csv_name("S" + n + " (kVA)"), "Ang" + n);
-        else
-          add(csv_name("P" + n + " (kW)"), csv_name("Q" + n + " (kvar)"));
-      } else {
-        const std::string q = pass == 0 ? "V" : "I";
-        if (m.vi_polar)
-          add(q + n, q + "Angle" + n);
-        else
-          add(q + n + ".re", q + n + ".im");
-      }
-    }
-  }
-  return ch;
-}
-
-void add_complex(std::complex<double> z, bool polar, std::vector<float>* out) {
-  if (polar) {
-    out->push_back(static_cast<float>(std::abs(z)));
-    out->push_back(static_cast<float>(std::atan2(z.imag(), z.real()) * kRadToDeg));
-  } else {
-    out->push_back(static_cast<float>(z.real()));
-    out->push_back(static_cast<float>(z.imag()));
-  }
 }
 
 // OpenDSS's Format('%-.6g') on a single: C's %.6g with the exponent as Pascal writes it
@@ -131,17 +115,18 @@ MonitorRecorder::MonitorRecorder(const PowerFlow& pf)
     r.monitor = k;
     r.name = m.name;
     find_element(circuit_, m, &r.cls, &r.element);
-    r.channels = channels(pf, m, r);
+    r.channels = channels(pf, m, &r);
     monitors_.push_back(r);
   }
 }
 
 std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const model::Monitor& m,
-                                                   const Recorded& r) const {
+                                                   Recorded* rec) const {
+  Recorded& r = *rec;
   const auto fail = [&](const std::string& why) {
     throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " " + why);
   };
-  if (m.mode == 2) {
+  if (m.base_mode() == 2) {
     const model::Transformer& t = circuit_.transformers.items()[r.element];
     if (m.terminal < 1 || m.terminal > static_cast<int>(t.windings.size())) {
       throw Error(m.defined_at, "Monitor." + m.name + ": terminal " + std::to_string(m.terminal) +
@@ -149,7 +134,7 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
     }
     return {csv_name("Tap (pu)")};
   }
-  if (m.mode == 6) {
+  if (m.base_mode() == 6) {
     std::vector<std::string> ch;
     const size_t steps = circuit_.capacitors.items()[r.element].states.size();
     for (size_t s = 1; s <= steps; ++s) ch.push_back("Step_" + std::to_string(s));
@@ -171,7 +156,7 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
   if (m.terminal < 1 || m.terminal > terminals) {
     fail("has no terminal " + std::to_string(m.terminal));
   }
-  if (m.mode == 3) {
+  if (m.base_mode() == 3) {
     const model::PVSystem& pv = circuit_.pvsystems.items()[r.element];
     if (!pv.dynamic_eq.empty()) {
       fail("has DynamicEq=" + pv.dynamic_eq +
@@ -181,7 +166,8 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
     for (const std::string& name : model::pv_variable_names()) ch.push_back(csv_name(name));
     return ch;
   }
-  return vi_channels(m, conductors);
+  r.layout = ViChannelLayout::of(m, element_phases(circuit_, r.cls, r.element), conductors);
+  return vi_channel_names(r.layout);
 }
 
 void MonitorRecorder::terminal_vi(const PowerFlow& pf, const model::Monitor& m, const Recorded& r,
@@ -218,17 +204,17 @@ void MonitorRecorder::terminal(const PowerFlow& pf, size_t k, std::vector<cplx>*
 
 void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
   const model::Monitor& m = circuit_.monitors.items()[r->monitor];
-  if (m.mode == 2) {
+  if (m.base_mode() == 2) {
     const model::Transformer& t = circuit_.transformers.items()[r->element];
     r->values.push_back(static_cast<float>(t.windings[static_cast<size_t>(m.terminal - 1)].tap));
     return;
   }
-  if (m.mode == 3) {
+  if (m.base_mode() == 3) {
     const model::PVSystem& pv = circuit_.pvsystems.items()[r->element];
     for (double x : model::pv_variables(pv, circuit_)) r->values.push_back(static_cast<float>(x));
     return;
   }
-  if (m.mode == 6) {
+  if (m.base_mode() == 6) {
     for (int s : circuit_.capacitors.items()[r->element].states) {
       r->values.push_back(static_cast<float>(s));
     }
@@ -236,15 +222,7 @@ void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
   }
   std::vector<cplx> v, i;
   terminal_vi(pf, m, *r, &v, &i);
-  if (m.mode == 1) {
-    // CalcKPowers: V x conj(I) into the terminal, kVA.
-    for (size_t k = 0; k < v.size(); ++k) {
-      add_complex(v[k] * std::conj(i[k]) * 0.001, m.p_polar, &r->values);
-    }
-    return;
-  }
-  for (const cplx& x : v) add_complex(x, m.vi_polar, &r->values);
-  for (const cplx& x : i) add_complex(x, m.vi_polar, &r->values);
+  vi_channel_values(r->layout, std::move(v), std::move(i), &r->values);
 }
 
 void MonitorRecorder::sample(const PowerFlow& pf, const model::SolutionTime& time) {

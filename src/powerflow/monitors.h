@@ -7,7 +7,9 @@
 //
 // Channels: mode 0: V1, VAngle1, ... of each conductor of the terminal, then I1, IAngle1, ...
 // (volts, amps, degrees; vipolar=no: V1.re, V1.im, ...); mode 1: "S1 (kVA)", Ang1, ... per
-// conductor (ppolar=no: "P1 (kW)", "Q1 (kvar)"), power into the terminal; mode 2: "Tap (pu)" of
+// conductor (ppolar=no: "P1 (kW)", "Q1 (kvar)"), power into the terminal; with OpenDSS's
+// sequence and magnitude masks (+16, +32, +64) and residual as powerflow/monitor_channels.h
+// says; mode 2: "Tap (pu)" of
 // the transformer winding numbered by the terminal; mode 3: a PVSystem's state variables
 // (model::pv_variable_names); mode 6: Step_1, ... of a capacitor. A Load's or PVSystem's
 // currents are its model's at the converged voltages (PowerFlow::shunt_terminal_currents), into
@@ -21,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "powerflow/monitor_channels.h"
 #include "powerflow/solver.h"
 
 namespace gridrl::powerflow {
@@ -49,13 +52,14 @@ class MonitorRecorder {
     std::string name;
     model::ElementClass cls = model::ElementClass::kLine;
     size_t element = 0;
+    ViChannelLayout layout;  // modes 0 and 1
     std::vector<std::string> channels;
     std::vector<float> values;  // hour, sec, channels..., one row after another
   };
   // The header names after hour and t(sec); throws Error at the Monitor's definition when its
   // element or terminal cannot be recorded.
   std::vector<std::string> channels(const PowerFlow& pf, const model::Monitor& m,
-                                    const Recorded& r) const;
+                                    Recorded* r) const;
   // The monitored terminal's conductor voltages and the currents into them: Yprim x V for a
   // line, transformer, capacitor or reactor; the model's currents for a Load or PVSystem.
   void terminal_vi(const PowerFlow& pf, const model::Monitor& m, const Recorded& r,

@@ -59,6 +59,42 @@ const std::vector<std::string> kPcMonitors = {
     "Set mode=daily stepsize=1h number=24 controlmode=time",
 };
 
+// OpenDSS's masks on modes 0 and 1 (sequences +16, magnitudes +32, one pair +64, one number
+// +96) and residual=yes, on monitor_pc.dss's unbalanced three-phase lines, a three-phase wye
+// load (four conductors), a one-phase PVSystem (no sequences: it has one phase) and a
+// one-phase delta load, over a day of hourly steps.
+const std::vector<std::string> kMaskMonitors = {
+    "New Monitor.s16 element=Line.l2 mode=16",
+    "New Monitor.s16r element=Line.l2 mode=16 vipolar=no residual=yes",
+    "New Monitor.s17 element=Line.l1 mode=17",
+    "New Monitor.s17r element=Line.l2 mode=17 ppolar=no",
+    "New Monitor.m32 element=Line.l1 mode=32 residual=yes",
+    "New Monitor.m32r element=Line.l2 mode=32 vipolar=no",
+    "New Monitor.m33 element=Line.l2 mode=33 ppolar=no",
+    "New Monitor.m48 element=Line.l2 mode=48",
+    "New Monitor.m49 element=Line.l1 mode=49",
+    "New Monitor.p64 element=Line.l2 mode=64",
+    "New Monitor.p64r element=Line.l2 mode=64 vipolar=no",
+    "New Monitor.p65 element=Line.l2 mode=65",
+    "New Monitor.p65r element=Line.l2 mode=65 ppolar=no",
+    "New Monitor.p80 element=Line.l2 mode=80",
+    "New Monitor.p81 element=Line.l2 mode=81 ppolar=no",
+    "New Monitor.n96 element=Line.l2 mode=96",
+    "New Monitor.n97 element=Line.l2 mode=97",
+    "New Monitor.n112 element=Line.l2 mode=112",
+    "New Monitor.n113 element=Line.l2 mode=113",
+    "New Monitor.res element=Line.l2 terminal=2 mode=0 residual=yes",
+    "New Monitor.home16 element=Load.home mode=16",
+    "New Monitor.home97 element=Load.home mode=97",
+    "New Monitor.home64 element=Load.home mode=64 residual=yes",
+    "New Monitor.pv1s element=PVSystem.pv1 mode=17",
+    "New Monitor.pv1m element=PVSystem.pv1 mode=96",
+    "New Monitor.d1 element=Load.d1 mode=65",
+    "New Monitor.d1r element=Load.d1 mode=0 residual=yes",
+    "Set tolerance=1e-10 maxiterations=500",
+    "Set mode=daily stepsize=1h number=24 controlmode=time",
+};
+
 std::vector<std::string> with_solve(std::vector<std::string> cmds) {
   cmds.push_back("Solve");
   return cmds;
@@ -175,13 +211,96 @@ TEST(Monitors, LoadAndPvChannelsAreTheirModelsAtTheSolution) {
   EXPECT_EQ(noon[19], "900");
 }
 
+// Row `row` of monitor `name`'s file, its cells.
+std::vector<std::string> row_of(const Session& s, const std::string& name, size_t row) {
+  const MonitorRecorder* m = const_cast<Session&>(s).monitors();
+  for (size_t k = 0; k < m->size(); ++k) {
+    if (m->name(k) == name) return cells(ts::split(m->csv(k), '\n').at(row));
+  }
+  throw std::runtime_error("no Monitor." + name);
+}
+
+TEST(Monitors, MasksNameTheirChannelsAsOpenDSSAndFollowFromTheTerminal) {
+  const auto s = ts::run_dss_case("monitor_pc.dss", with_solve(kMaskMonitors));
+  const MonitorRecorder* m = s->monitors();
+  std::map<std::string, std::string> header;
+  for (size_t k = 0; k < m->size(); ++k) header[m->name(k)] = ts::split(m->csv(k), '\n')[0];
+  EXPECT_EQ(header["s16"],
+            "hour,t(sec),V0,VAngle0,V1,VAngle1,V2,VAngle2,I0,IAngle0,I1,IAngle1,I2,IAngle2");
+  EXPECT_EQ(header["s16r"],
+            "hour,t(sec),V0.re,V0.im,V1.re,V1.im,V2.re,V2.im,VN.re,VN.im,"
+            "I0.re,I0.im,I1.re,I1.im,I2.re,I2.im,IN.re,IN.im");
+  EXPECT_EQ(header["s17r"],
+            "hour,t(sec),\"P0 (kW)\",\"Q0 (kvar)\",\"P1 (kW)\",\"Q1 (kvar)\",\"P2 (kW)\","
+            "\"Q2 (kvar)\"");
+  EXPECT_EQ(header["m32"],
+            "hour,t(sec),\"|V|1 (volts)\",\"|V|2 (volts)\",\"|V|3 (volts)\",\"|VN| (volts)\","
+            "\"|I|1 (amps)\",\"|I|2 (amps)\",\"|I|3 (amps)\",\"|IN| (amps)\"");
+  EXPECT_EQ(header["p64"], "hour,t(sec),V1,V1ang,I1,I1ang");
+  EXPECT_EQ(header["p65"], "hour,t(sec),\"S1 (kVA)\",Ang");
+  EXPECT_EQ(header["n96"], "hour,t(sec),V,I");
+  EXPECT_EQ(header["n113"], "hour,t(sec),\"S1 (kVA)\"");
+  EXPECT_EQ(header["pv1s"], "hour,t(sec),\"S1 (kVA)\",Ang1,\"S2 (kVA)\",Ang2");  // one phase
+  // At noon, from l2's sending-end voltages and currents: the symmetrical components, the
+  // residual (their sum over the phases), the total power three times the sequences' and the
+  // sum of the phases' (kVA, angle) pairs.
+  const auto s2 = ts::run_dss_case("monitor_pc.dss", kMaskMonitors);
+  s2->interpreter().run_command("Set number=12", SourceLocation{"test", 0});
+  s2->interpreter().run_command("Solve", SourceLocation{"test", 0});
+  std::map<std::string, size_t> k_of;
+  const MonitorRecorder* m2 = s2->monitors();
+  for (size_t k = 0; k < m2->size(); ++k) k_of[m2->name(k)] = k;
+  std::vector<cplx> v, i;
+  m2->terminal(s2->powerflow(), k_of.at("s16r"), &v, &i);
+  const cplx a = std::polar(1.0, 2 * M_PI / 3);
+  const cplx v1 = (v[0] + a * v[1] + a * a * v[2]) / 3.0,
+             i1 = (i[0] + a * i[1] + a * a * i[2]) / 3.0;
+  const cplx v0 = (v[0] + v[1] + v[2]) / 3.0, v2 = (v[0] + a * a * v[1] + a * v[2]) / 3.0;
+  const std::vector<std::string> r = row_of(*s2, "s16r", 12);
+  const auto near = [](const std::string& cell, double x) {
+    EXPECT_NEAR(std::stod(cell), x, 1e-5 * std::max(1.0, std::fabs(x))) << cell << " vs " << x;
+  };
+  near(r[2], v0.real());
+  near(r[5], v1.imag());
+  near(r[6], v2.real());
+  near(r[8], (v0 + v1 + v2).real());  // the residual of the sequences, as OpenDSS sums them
+  near(r[12], i1.real());
+  const std::vector<std::string> pos = row_of(*s2, "p81", 12);
+  near(pos[2], 3 * (v1 * std::conj(i1)).real() / 1000);
+  near(pos[3], 3 * (v1 * std::conj(i1)).imag() / 1000);
+  const std::vector<std::string> mag = row_of(*s2, "n112", 12);
+  near(mag[2], std::abs(v1));
+  near(mag[3], std::abs(i1));
+  double kva = 0, angles = 0, vmean = 0;
+  for (int p = 0; p < 3; ++p) {
+    const cplx sp = v[p] * std::conj(i[p]) / 1000.0;
+    kva += std::abs(sp);
+    angles += std::arg(sp) * 180 / M_PI;
+    vmean += std::abs(v[p]) / 3;
+  }
+  const std::vector<std::string> sum = row_of(*s2, "p65", 12);
+  near(sum[2], kva);
+  near(sum[3], angles);
+  near(row_of(*s2, "n97", 12)[2], kva);
+  near(row_of(*s2, "n113", 12)[2], 3 * std::abs(v1 * std::conj(i1)) / 1000);
+  near(row_of(*s2, "n96", 12)[2], vmean);
+}
+
 TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   auto error_of = [](const std::vector<std::string>& cmds) {
     return ts::dss_case_error("timed_regulator.dss", cmds);
   };
-  const std::string seq = error_of({"New Monitor.m element=Line.l1 mode=16"});
-  EXPECT_NE(seq.find("x.dss:100"), std::string::npos) << seq;
-  EXPECT_NE(seq.find("mode=16"), std::string::npos) << seq;
+  const std::string flicker = error_of({"New Monitor.m element=Line.l1 mode=4"});
+  EXPECT_NE(flicker.find("x.dss:100"), std::string::npos) << flicker;
+  EXPECT_NE(flicker.find("mode=4"), std::string::npos) << flicker;
+  EXPECT_NE(error_of({"New Monitor.m element=Line.l1 mode=128"}).find("mode=128"),
+            std::string::npos);
+  EXPECT_NE(error_of({"New Monitor.m element=Line.l1 mode=21"}).find("mode=21"),
+            std::string::npos);  // 16 + 5
+  // Powers, magnitudes only, with the residual: OpenDSS writes a value it never computed.
+  const std::string unset =
+      error_of({"New Monitor.m element=Line.l1 mode=33 residual=yes", "Set mode=daily", "Solve"});
+  EXPECT_NE(unset.find("residual=yes with mode=33"), std::string::npos) << unset;
   const std::string missing =
       error_of({"New Monitor.m element=Line.nope", "Set mode=daily", "Solve"});
   EXPECT_NE(missing.find("Monitor.m: element 'line.nope' does not exist"), std::string::npos)
@@ -268,17 +387,29 @@ void expect_row_matches(const model::Monitor& mon, const std::vector<std::string
   ASSERT_EQ(got.size(), ref.size()) << where;
   EXPECT_EQ(got[0], ref[0]) << where;
   EXPECT_EQ(got[1], ref[1]) << where;
-  if (mon.mode != 0 && mon.mode != 1) {
+  const int mode = mon.base_mode();
+  const bool singles = (mon.mode & 32) != 0;  // magnitudes only (+32, +96)
+  if ((mode != 0 && mode != 1) || singles) {
+    // Magnitudes of V then I (mode 0) or powers, each against the largest of its group.
+    const size_t groups = mode == 0 ? 2 : 1, count = ref.size() - 2;
     for (size_t c = 2; c < ref.size(); ++c) {
+      double largest = 0;
+      if (mode == 0 || mode == 1) {
+        const size_t g = (c - 2) * groups / count;
+        for (size_t d = 2 + g * count / groups; d < 2 + (g + 1) * count / groups; ++d) {
+          largest = std::max(largest, std::fabs(std::stod(ref[d])));
+        }
+      }
       const double x = std::stod(ref[c]), y = std::stod(got[c]);
-      EXPECT_LE(std::fabs(y - x), half_unit(x) + half_unit(y) + kSingle * std::fabs(x))
+      EXPECT_LE(std::fabs(y - x),
+                half_unit(x) + half_unit(y) + kSingle * std::fabs(x) + kSolution * largest)
           << where << " channel " << c - 1 << ": " << got[c] << " vs OpenDSS " << ref[c];
     }
     return;
   }
-  const bool polar = mon.mode == 0 ? mon.vi_polar : mon.p_polar;
+  const bool polar = mode == 0 ? mon.vi_polar : mon.p_polar;
   const size_t pairs = (ref.size() - 2) / 2;
-  const size_t groups = mon.mode == 0 ? 2 : 1;  // V then I, or powers
+  const size_t groups = mode == 0 ? 2 : 1;  // V then I, or powers
   for (size_t g = 0; g < groups; ++g) {
     const size_t first = g * pairs / groups, last = (g + 1) * pairs / groups;
     double largest = 0;
@@ -317,7 +448,8 @@ void expect_files_match(const Session& s, const std::string& dir) {
 
 // The doubles of one step: per Monitor, its terminal's V and I and (PVSystems) state variables.
 struct StepValues {
-  std::map<std::string, std::vector<cplx>> v, i;
+  std::map<std::string, std::vector<cplx>> v, i;  // the monitored terminal's
+  std::map<std::string, int> terminal;
   std::map<std::string, std::vector<double>> vars;
 };
 
@@ -329,6 +461,7 @@ void record_steps(Session* s, std::vector<StepValues>* steps) {
     for (size_t k = 0; k < m->size(); ++k) {
       const model::Monitor& mon = monitor_named(*s, m->name(k));
       m->terminal(pf, k, &now.v[mon.name], &now.i[mon.name]);
+      now.terminal[mon.name] = mon.terminal;
       const size_t dot = mon.element.find('.');
       if (mon.element.substr(0, dot) == "pvsystem") {
         const model::PVSystem* pv = s->circuit().pvsystems.find(mon.element.substr(dot + 1));
@@ -356,7 +489,7 @@ void expect_steps_match(const std::vector<StepValues>& steps, const std::string&
     const StepValues& got = steps[step - 1];
     const std::string& name = f.at(1);
     const std::string where = "Monitor." + name + " step " + f[0] + " " + f.at(2);
-    const std::vector<double> ref = raw_numbers(f);
+    std::vector<double> ref = raw_numbers(f);
     if (f[2] == "vars") {
       if (got.vars.count(name) == 0) continue;  // a Load's: OpenDSS has none
       const std::vector<double>& x = got.vars.at(name);
@@ -368,6 +501,12 @@ void expect_steps_match(const std::vector<StepValues>& steps, const std::string&
       continue;
     }
     const std::vector<cplx>& z = (f[2] == "V" ? got.v : got.i).at(name);
+    if (ref.size() > 2 * z.size()) {  // OpenDSS gives every terminal's: the monitored one's
+      const auto first = static_cast<long>(2 * z.size()) * (got.terminal.at(name) - 1);
+      ASSERT_LE(static_cast<size_t>(first) + 2 * z.size(), ref.size()) << where;
+      ref = std::vector<double>(ref.begin() + first,
+                                ref.begin() + first + static_cast<long>(2 * z.size()));
+    }
     ASSERT_EQ(2 * z.size(), ref.size()) << where;
     double largest = 0;
     for (size_t c = 0; c < z.size(); ++c) largest = std::max(largest, std::abs(z[c]));
@@ -409,6 +548,15 @@ TEST(MonitorsOpenDSS, ExportedFilesMatchOpenDSSsToTheirPrintedDigits) {
   ASSERT_EQ(rc, 0) << reference_error(dir);
   expect_files_match(*run_monitors(kMonitors), dir);
   remove_reference(dir);
+}
+
+// Every mask and the residual (kMaskMonitors) over a day: the files to their printed digits.
+TEST(MonitorsOpenDSS, MaskedMonitorsMatchOpenDSSOverADay) {
+  const std::string dir = ::testing::TempDir() + "/gridrl_mon_mask_" + std::to_string(::getpid());
+  const int rc = run_reference(ts::dss_case_path("monitor_pc.dss"), kMaskMonitors, dir, 24);
+  if (rc == 3) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent");
+  ASSERT_EQ(rc, 0) << reference_error(dir);
+  expect_day_matches(ts::dss_case_path("monitor_pc.dss"), kMaskMonitors, dir, 24);
 }
 
 // Loads (wye constant PQ, one-phase delta constant |I|, one-phase constant Z, CVR) and PVSystems
