@@ -50,13 +50,17 @@ void add_ppo_options(CLI::App* cmd, rl::PpoOptions* p) {
   rl::visit_ppo_options(*p, [cmd](const Setting& s, auto& value) { add_setting(cmd, s, value); });
 }
 
-rl::TrainSettings fresh_settings(const TrainOptions& o) {
+// The settings of a new run: the options, and each policy-dependent default not given.
+rl::TrainSettings fresh_settings(const CLI::App* cmd, const TrainOptions& o) {
   rl::TrainSettings s;
   s.problem = o.problem;
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
   if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
   if (std::isnan(s.ppo.gain_budget)) s.ppo.gain_budget = rl::default_gain_budget(s.policy);
+  if (!given(cmd, "--bootstrap-truncated")) {
+    s.ppo.bootstrap_truncated = rl::default_bootstrap_truncated(s.policy);
+  }
   s.seed = o.seed;
   s.target_iterations = o.iterations;
   return s;
@@ -89,8 +93,8 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   // --resume DIR: the run's saved settings (rl/resume.h); --agents is compared by load name
   // once the checkpoint names the run's loads.
   const rl::TrainSettings settings =
-      o.resume.empty() ? fresh_settings(o)
-                       : rl::resumed_settings(o.resume, fresh_settings(o), given_keys(cmd));
+      o.resume.empty() ? fresh_settings(cmd, o)
+                       : rl::resumed_settings(o.resume, fresh_settings(cmd, o), given_keys(cmd));
   if (o.resume.empty()) rl::check_new_run_directory(out);
   const problem::ProblemSettings& problem = settings.problem;
   std::vector<data::ProfileAssignment> profile_map;

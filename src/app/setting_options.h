@@ -12,6 +12,15 @@
 
 namespace gridrl::app {
 
+// --help's default: the setting's shown default, else the member's present value.
+inline void show_default(CLI::Option* o, const Setting& s) {
+  if (s.shown_default != nullptr) {
+    o->default_str(s.shown_default);
+  } else {
+    o->capture_default_str();
+  }
+}
+
 // A setting without a flag (JSON and Python only) adds nothing. A bool is a flag (`--q-only`)
 // unless the setting takes true or false (`--norm-adv false`); an enum takes one of its names
 // (names_of, name_of and parse_name, found by argument-dependent lookup beside the enum).
@@ -20,7 +29,7 @@ void add_setting(CLI::App* cmd, const Setting& s, T& value) {
   if (s.flag == nullptr) return;
   if constexpr (std::is_same_v<T, bool>) {
     if (s.true_false_value) {
-      cmd->add_option(s.flag, value, s.help)->capture_default_str();
+      show_default(cmd->add_option(s.flag, value, s.help), s);
     } else {
       cmd->add_flag(s.flag, value, s.help);
     }
@@ -35,11 +44,7 @@ void add_setting(CLI::App* cmd, const Setting& s, T& value) {
         ->default_str(name_of(value));
   } else if constexpr (std::is_arithmetic_v<T>) {
     CLI::Option* o = cmd->add_option(s.flag, value, s.help);
-    if (s.shown_default != nullptr) {
-      o->default_str(s.shown_default);
-    } else {
-      o->capture_default_str();
-    }
+    show_default(o, s);
     if (s.bounded()) o->check(range_check(s, std::is_integral_v<T>));
   } else {
     static_assert(std::is_same_v<T, void>, "a setting of this type cannot have a flag");

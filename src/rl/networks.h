@@ -164,13 +164,17 @@ std::unique_ptr<Actor> make_actor(PolicyKind kind, int n, double init_log_std,
 // rule: its exploration noise is integrated into the setpoints, and larger noise made the
 // learned curve worse than the rule it started from (docs/learning.md).
 double default_init_log_std(PolicyKind kind);
-// train's --gain-budget when not given: 1 for the dead-band actor, 0 (no bound) otherwise.
+// train's --gain-budget when not given: 0.7 for the dead-band actor, 0 (no bound) otherwise.
 // The dead-band actor's gains may reach this fraction of the stability edge (docs/stability.md):
 // 0.7 measured best of 0.5, 0.7 and 0.9 (0.9 left the European LV case uncertified on its
 // test episodes, whose operating points differ from the design state; 0.5 gave up reward on
 // Iowa at k 6).
 inline constexpr double kDefaultGainBudget = 0.7;
 double default_gain_budget(PolicyKind kind);
+// train's --bootstrap-truncated when not given: true for the dead-band actor (measured better on
+// every case and seed tried, docs/learning.md "Why this default"), false for the paper's
+// networks, whose PPO treats an episode's last step as terminal.
+bool default_bootstrap_truncated(PolicyKind kind);
 
 // Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:
 // six tensor ops per step however many parameter tensors the block holds.

@@ -180,16 +180,18 @@ void visit_ppo_options(Options& o, Field&& field) {
                             "the fraction of the stability edge the gains may reach; 0: no caps")
             .default_shown_as(""),
         o.gain_budget);
-  // Off: an episode's last step is terminal whatever ended it (the paper's PPO, and every
-  // result in the docs); on: where its steps ran out (not a power-flow failure) the value of
-  // the state it ended in is added, discounted, to that step's reward, as Stable-Baselines3
-  // does for time limits.
+  // Off: an episode's last step is terminal whatever ended it (the paper's PPO); on: where its
+  // steps ran out (not a power-flow failure) the value of the state it ended in is added,
+  // discounted, to that step's reward, as Stable-Baselines3 does for time limits. train leaves
+  // it at the policy kind's default unless given: rl::default_bootstrap_truncated.
   field(Setting("bootstrap_truncated")
             .cli("--bootstrap-truncated",
                  "Where an episode ends because its steps ran out, add gamma times the critic's "
                  "value of its last state to the last reward, instead of treating the end as "
-                 "terminal (true/false)")
-            .true_or_false(),
+                 "terminal (true/false). Default true for deadband, false for the paper's "
+                 "networks (decentralized, centralized)")
+            .true_or_false()
+            .default_shown_as(""),
         o.bootstrap_truncated);
 }
 

@@ -82,6 +82,39 @@ TEST(CliConfig, BadConfigFilesAreOneLineErrors) {
   EXPECT_FALSE(std::filesystem::exists(d.path("run/checkpoint.pt")));
 }
 
+// The policy kind's defaults, which an option (or a --config key) given overrides: deadband
+// bootstraps where an episode's steps run out and caps its gains; the paper's networks do
+// neither. A resumed run keeps what it was trained with.
+TEST(CliTrain, PolicyDependentDefaultsAreSavedAndGivenValuesWin) {
+  ScriptDir d;
+  const auto ppo_of = [&](const std::string& args, const std::string& out) {
+    const CliRun r = run_cli(d, "train --iterations 1 --quiet --out " + out + kTiny + args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return json_file(d.path(out + "/policy.json"))["ppo"];
+  };
+  nlohmann::json p = ppo_of("", "deadband");
+  EXPECT_EQ(p["bootstrap_truncated"], true);
+  EXPECT_EQ(p["gain_budget"], 0.7);
+  EXPECT_EQ(p["init_log_std"], -2.5);
+  p = ppo_of("--policy decentralized --reward global", "paper");
+  EXPECT_EQ(p["bootstrap_truncated"], false);
+  EXPECT_EQ(p["gain_budget"], 0.0);
+  EXPECT_EQ(p["init_log_std"], 0.0);
+  EXPECT_EQ(ppo_of("--bootstrap-truncated false", "off")["bootstrap_truncated"], false);
+  EXPECT_EQ(ppo_of("--policy centralized --bootstrap-truncated true", "on")["bootstrap_truncated"],
+            true);
+  d.write("c.json", "{\"bootstrap_truncated\": false}");
+  EXPECT_EQ(ppo_of("--config c.json", "config")["bootstrap_truncated"], false);
+  // Resumed without the option, the run keeps its terminal ends; given the other value, an
+  // error naming it.
+  CliRun r = run_cli(d, "train --resume off --iterations 2 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_file(d.path("off/policy.json"))["ppo"]["bootstrap_truncated"], false);
+  r = run_cli(d, "train --resume off --iterations 3 --bootstrap-truncated true --quiet");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "bootstrap")) << r.err;
+}
+
 class CliPolicy : public ::testing::Test {
  protected:
   void SetUp() override {
