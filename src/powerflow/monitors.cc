@@ -52,8 +52,10 @@ void find_element(const model::Circuit& c, const model::Monitor& m, ElementClass
   }
   const int mode = m.base_mode();
   if (mode == 2 && *cls != ElementClass::kTransformer) fail("is not a transformer (mode 2)");
-  if (mode == 3 && *cls != ElementClass::kPVSystem) {
-    fail("is not a PVSystem (mode 3: gridrl records the state variables of PVSystems only)");
+  if (mode == 3 && *cls != ElementClass::kPVSystem && *cls != ElementClass::kLoad) {
+    fail(
+        "is not a PVSystem or a Load (mode 3: the state variables of a power conversion "
+        "element; gridrl models those two)");
   }
   if (mode == 6 && *cls != ElementClass::kCapacitor) fail("is not a capacitor (mode 6)");
   if (m.residual && mode == 1 && (m.mode & 96) == 32) {
@@ -156,6 +158,7 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
   if (m.terminal < 1 || m.terminal > terminals) {
     fail("has no terminal " + std::to_string(m.terminal));
   }
+  if (m.base_mode() == 3 && r.cls == ElementClass::kLoad) return {};  // a Load has none
   if (m.base_mode() == 3) {
     const model::PVSystem& pv = circuit_.pvsystems.items()[r.element];
     if (!pv.dynamic_eq.empty()) {
@@ -209,6 +212,7 @@ void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
     r->values.push_back(static_cast<float>(t.windings[static_cast<size_t>(m.terminal - 1)].tap));
     return;
   }
+  if (m.base_mode() == 3 && r->cls == ElementClass::kLoad) return;
   if (m.base_mode() == 3) {
     const model::PVSystem& pv = circuit_.pvsystems.items()[r->element];
     for (double x : model::pv_variables(pv, circuit_)) r->values.push_back(static_cast<float>(x));

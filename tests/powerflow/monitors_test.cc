@@ -91,6 +91,7 @@ const std::vector<std::string> kMaskMonitors = {
     "New Monitor.pv1m element=PVSystem.pv1 mode=96",
     "New Monitor.d1 element=Load.d1 mode=65",
     "New Monitor.d1r element=Load.d1 mode=0 residual=yes",
+    "New Monitor.home3 element=Load.home mode=3",  // a Load has no state variables
     "Set tolerance=1e-10 maxiterations=500",
     "Set mode=daily stepsize=1h number=24 controlmode=time",
 };
@@ -241,6 +242,7 @@ TEST(Monitors, MasksNameTheirChannelsAsOpenDSSAndFollowFromTheTerminal) {
   EXPECT_EQ(header["n96"], "hour,t(sec),V,I");
   EXPECT_EQ(header["n113"], "hour,t(sec),\"S1 (kVA)\"");
   EXPECT_EQ(header["pv1s"], "hour,t(sec),\"S1 (kVA)\",Ang1,\"S2 (kVA)\",Ang2");  // one phase
+  EXPECT_EQ(header["home3"], "hour,t(sec)");
   // At noon, from l2's sending-end voltages and currents: the symmetrical components, the
   // residual (their sum over the phases), the total power three times the sequences' and the
   // sum of the phases' (kVA, angle) pairs.
@@ -313,8 +315,8 @@ TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   EXPECT_NE(other.find("x.dss:100"), std::string::npos) << other;
   EXPECT_NE(other.find("is not supported"), std::string::npos) << other;
   const std::string state =
-      error_of({"New Monitor.m element=Load.feeder mode=3", "Set mode=daily", "Solve"});
-  EXPECT_NE(state.find("is not a PVSystem (mode 3"), std::string::npos) << state;
+      error_of({"New Monitor.m element=Line.l1 mode=3", "Set mode=daily", "Solve"});
+  EXPECT_NE(state.find("is not a PVSystem or a Load (mode 3"), std::string::npos) << state;
   const std::string terminal =
       error_of({"New Monitor.m element=Load.feeder terminal=2", "Set mode=daily", "Solve"});
   EXPECT_NE(terminal.find("load.feeder has no terminal 2"), std::string::npos) << terminal;
@@ -327,7 +329,7 @@ TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   EXPECT_NE(dyn.find("x.dss:100"), std::string::npos) << dyn;
   EXPECT_NE(dyn.find("DynamicEq=x"), std::string::npos) << dyn;
   // A snapshot study never samples, so a Monitor gridrl cannot record does not stop it.
-  EXPECT_EQ(error_of({"New Monitor.m element=Load.feeder mode=3", "Solve"}), "");
+  EXPECT_EQ(error_of({"New Monitor.m element=Line.l1 mode=3", "Solve"}), "");
 }
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }
