@@ -924,8 +924,7 @@ void Interpreter::cmd_set(const std::vector<Param>& params, size_t first,
       else if (v.rfind("time", 0) == 0)
         circuit_.settings.control_mode = model::ControlMode::kTime;
       else if (v.rfind("ev", 0) == 0) {
-        throw Error(where,
-                    "ControlMode=" + p.value + " is not supported (use static, time or off)");
+        circuit_.settings.control_mode = model::ControlMode::kEvent;
       } else {
         throw Error(where, "unknown ControlMode '" + p.value + "'");
       }

@@ -14,17 +14,25 @@ double seconds_of(const model::SolutionTime& t) { return t.hour * 3600.0 + t.sec
 
 // A control's delay starts at the step's clock; as dss_capi's TControlQueue.Push, seconds
 // beyond the hour are carried into it before the time is formed.
-double due_time_s(const model::SolutionTime& now, double delay_s) {
-  int hour = now.hour;
-  double sec = now.sec + delay_s;
-  while (sec > 3600.0) {
-    ++hour;
-    sec -= 3600.0;
+model::SolutionTime due_time(const model::SolutionTime& now, double delay_s) {
+  model::SolutionTime t = now;
+  t.sec += delay_s;
+  while (t.sec > 3600.0) {
+    ++t.hour;
+    t.sec -= 3600.0;
   }
-  return hour * 3600.0 + sec;
+  return t;
 }
 
 void refuse_unsupported(const model::Circuit& c) {
+  if (c.settings.control_mode == model::ControlMode::kEvent) {
+    for (const model::InvControl& ic : c.invcontrols.items()) {
+      if (ic.enabled) {
+        throw Error(ic.defined_at,
+                    "InvControl." + ic.name + " in ControlMode=Event is not supported (use Time)");
+      }
+    }
+  }
   using T = model::CapControl::Type;
   for (const model::CapControl& cc : c.capcontrols.items()) {
     if (cc.enabled && (cc.type == T::kPf || cc.type == T::kTime)) {
@@ -53,7 +61,8 @@ TimeControls::TimeControls(const model::Circuit& circuit)
 int TimeControls::push(const model::SolutionTime& now, double delay_s, Device device,
                        size_t control) {
   Action a;
-  a.time_s = due_time_s(now, delay_s);
+  a.due = due_time(now, delay_s);
+  a.time_s = seconds_of(a.due);
   a.handle = ++next_handle_;
   a.device = device;
   a.control = control;
@@ -190,6 +199,21 @@ void TimeControls::act_capcontrol(PowerFlow* pf, size_t k, const model::Solution
   st.armed = false;
 }
 
+void TimeControls::do_action(PowerFlow* pf, const Action& a, const model::SolutionTime& now,
+                             ControlSummary* summary) {
+  if (a.device == Device::kRegControl) {
+    act_regcontrol(pf, a.control, now, summary);
+  } else if (a.device == Device::kRegReverse) {
+    regs_[a.control].reverse_handle = 0;
+    const std::string did = regulator_reverse(&pf->circuit().regcontrols.items()[a.control]);
+    if (!did.empty()) summary->actions.push_back(did);
+  } else if (a.device == Device::kInvControl) {
+    act_invcontrol(pf, a.control, iteration_, &summary->actions);
+  } else {
+    act_capcontrol(pf, a.control, now, summary);
+  }
+}
+
 bool TimeControls::do_due_actions(PowerFlow* pf, const model::SolutionTime& now,
                                   ControlSummary* summary) {
   const double now_s = seconds_of(now);
@@ -197,25 +221,25 @@ bool TimeControls::do_due_actions(PowerFlow* pf, const model::SolutionTime& now,
   while (!queue_.empty() && queue_.front().time_s <= now_s) {
     const Action a = queue_.front();
     queue_.erase(queue_.begin());
-    if (a.device == Device::kRegControl) {
-      act_regcontrol(pf, a.control, now, summary);
-    } else if (a.device == Device::kRegReverse) {
-      regs_[a.control].reverse_handle = 0;
-      const std::string did = regulator_reverse(&pf->circuit().regcontrols.items()[a.control]);
-      if (!did.empty()) summary->actions.push_back(did);
-    } else if (a.device == Device::kInvControl) {
-      act_invcontrol(pf, a.control, iteration_, &summary->actions);
-    } else {
-      act_capcontrol(pf, a.control, now, summary);
-    }
+    do_action(pf, a, now, summary);
     any = true;
   }
   return any;
 }
 
+bool TimeControls::do_nearest_actions(PowerFlow* pf, model::SolutionTime* now,
+                                      ControlSummary* summary) {
+  if (queue_.empty()) return false;
+  *now = queue_.front().due;
+  do_due_actions(pf, *now, summary);
+  return true;
+}
+
 ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& options,
-                                        const model::SolutionTime& now) {
+                                        model::SolutionTime* clock) {
   const model::Circuit& c = pf->circuit();
+  const bool event_driven = c.settings.control_mode == model::ControlMode::kEvent;
+  model::SolutionTime& now = *clock;
   refuse_unsupported(c);
   if (regs_.size() != c.regcontrols.size() || caps_.size() != c.capcontrols.size()) {
     throw Error("TimeControls: the circuit's controls changed; build a new one");
@@ -236,7 +260,8 @@ ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& optio
       const int pushes = sample_invcontrol(pf, k, round);
       for (int n = 0; n < pushes; ++n) push(now, 0, Device::kInvControl, k);
     }
-    done = !do_due_actions(pf, now, &summary);
+    done = event_driven ? !do_nearest_actions(pf, clock, &summary)
+                        : !do_due_actions(pf, now, &summary);
   }
   summary.controls_settled = done;
   return summary;

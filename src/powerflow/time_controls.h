@@ -14,8 +14,15 @@
 // one in static mode. An InvControl queues its action (powerflow/inv_controls.h) without delay,
 // so that it acts in the same control iteration.
 //
+// ControlMode=Event runs the same queue event by event (TSolutionObj.DoControlActions,
+// EVENTDRIVEN; TControlQueue.DoNearestActions): after each sample the clock moves to the first
+// queued action's time, however far ahead, and every action due by then is done; the step ends
+// when the queue is empty (or at MaxControlIter). The moved clock is the one the next time
+// step advances from and the one monitors record; the loads keep the step's values (OpenDSS
+// updates them once per step). InvControls are not run in Event mode (an error).
+//
 //   TimeControls controls(circuit);
-//   ControlSummary s = controls.solve_step(&pf, options, circuit.settings.time);
+//   ControlSummary s = controls.solve_step(&pf, options, &circuit.settings.time);
 #pragma once
 
 #include <cstddef>
@@ -30,17 +37,19 @@ class TimeControls {
  public:
   explicit TimeControls(const model::Circuit& circuit);
 
-  // One time step at clock `now` (the controls' delays count from it). Throws Error for a
-  // control gridrl cannot run in time mode (a PF or time CapControl).
+  // One time step at clock `*now` (the controls' delays count from it; in Event mode it moves
+  // to each action's time). Throws Error for a control gridrl cannot run in the circuit's
+  // ControlMode (a PF or time CapControl; an InvControl in Event mode).
   [[nodiscard]] ControlSummary solve_step(PowerFlow* pf, const SolveOptions& options,
-                                          const model::SolutionTime& now);
+                                          model::SolutionTime* now);
 
   size_t queued_actions() const { return queue_.size(); }
 
  private:
   enum class Device { kRegControl, kRegReverse, kCapControl, kInvControl };
   struct Action {
-    double time_s = 0;  // hour x 3600 + seconds, as OpenDSS's TimeRecToTime
+    model::SolutionTime due;  // hour and seconds, seconds past the hour carried into it
+    double time_s = 0;        // hour x 3600 + seconds, as OpenDSS's TimeRecToTime
     int handle = 0;
     Device device = Device::kRegControl;
     size_t control = 0;
@@ -64,6 +73,11 @@ class TimeControls {
   void sample_capcontrol(const PowerFlow& pf, size_t k, const model::SolutionTime& now);
   // Does every action due at `now`; false when none was.
   bool do_due_actions(PowerFlow* pf, const model::SolutionTime& now, ControlSummary* summary);
+  // Event mode: moves `*now` to the first action's time and does every action due by then;
+  // false when the queue is empty.
+  bool do_nearest_actions(PowerFlow* pf, model::SolutionTime* now, ControlSummary* summary);
+  void do_action(PowerFlow* pf, const Action& a, const model::SolutionTime& now,
+                 ControlSummary* summary);
   void act_regcontrol(PowerFlow* pf, size_t k, const model::SolutionTime& now,
                       ControlSummary* summary);
   void act_capcontrol(PowerFlow* pf, size_t k, const model::SolutionTime& now,

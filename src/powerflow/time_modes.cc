@@ -109,13 +109,10 @@ TimeStepper::TimeStepper(PowerFlow* pf, TimeControls* time_controls)
     : pf_(pf), time_controls_(time_controls) {
   const model::SolutionSettings& s = pf->circuit().settings;
   if (s.mode == SolveMode::kSnapshot) throw Error("a time series in the snapshot mode");
-  if (s.control_mode == model::ControlMode::kEvent) {
-    throw Error(std::string("ControlMode=Event in a ") + model::solve_mode_name(s.mode) +
-                " solution is not supported (use Static or Time)");
-  }
-  timed_ = s.control_mode == model::ControlMode::kTime;
+  timed_ =
+      s.control_mode == model::ControlMode::kTime || s.control_mode == model::ControlMode::kEvent;
   if (timed_ && time_controls == nullptr) {
-    throw Error("a time series in ControlMode=Time needs the circuit's TimeControls");
+    throw Error("a time series in ControlMode=Time or Event needs the circuit's TimeControls");
   }
   if (!(s.step_s > 0)) throw Error("the step size must be positive");
   state_ = device_state();
@@ -155,8 +152,8 @@ void TimeStepper::advance() {
 
 const ControlSummary& TimeStepper::solve(const SolveOptions& options) {
   model::SolutionSettings& s = pf_->circuit().settings;
-  summary_.last =
-      timed_ ? time_controls_->solve_step(pf_, options, s.time) : solve_with_controls(pf_, options);
+  summary_.last = timed_ ? time_controls_->solve_step(pf_, options, &s.time)
+                         : solve_with_controls(pf_, options);
   summary_.total_iterations += summary_.last.total_iterations;
   if (!summary_.last.last.converged()) return summary_.last;
   step_open_ = true;

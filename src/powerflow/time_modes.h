@@ -78,12 +78,13 @@ class LoadSchedule {
 // Time steps one at a time, for a caller that sets the injections itself between the clock's
 // advance and the solve (gridrl simulate: loads from its data, inverters from its controller);
 // solve_time_series is its loop with a LoadSchedule. Controls run as ControlMode says:
-// Static (and Off) as in a snapshot at every step, Time on `time_controls` (the circuit's
-// control queue, kept from one run to the next).
+// Static (and Off) as in a snapshot at every step, Time and Event on `time_controls` (the
+// circuit's control queue, kept from one run to the next; Event moves the clock to each
+// action's time, and the next step advances from there).
 class TimeStepper {
  public:
-  // Throws Error for the snapshot mode, ControlMode=Event, a non-positive step size, and
-  // ControlMode=Time without time_controls.
+  // Throws Error for the snapshot mode, a non-positive step size, and ControlMode=Time or
+  // Event without time_controls.
   TimeStepper(PowerFlow* pf, TimeControls* time_controls);
   // The clock (circuit.settings.time) one step size on, whole hours carried (after
   // finish_step for the step solved before).

@@ -84,8 +84,9 @@ const ControlSummary& Session::solve() {
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
     powerflow::LoadSchedule::apply_snapshot(pf_.get());
     powerflow::apply_pv_snapshot(pf_.get());
-    last_ = circuit().settings.control_mode == model::ControlMode::kTime
-                ? time_controls_->solve_step(pf_.get(), options(), circuit().settings.time)
+    const model::ControlMode mode = circuit().settings.control_mode;
+    last_ = mode == model::ControlMode::kTime || mode == model::ControlMode::kEvent
+                ? time_controls_->solve_step(pf_.get(), options(), &circuit().settings.time)
                 : solve_with_controls(pf_.get(), options());
   } else {
     PowerFlow& pf = *pf_;

@@ -104,6 +104,36 @@ TEST(TimeControls, StaticControlMovesEveryTapWithinTheStep) {
   EXPECT_GE(t.taps[10], 5);
 }
 
+TEST(TimeControls, EventModeMovesTheClockToEachActionAndTheNextStepStartsThere) {
+  // ControlMode=Event: at the first step out of band (11 s) the regulator arms for 26 s; the
+  // clock moves there, one tap, then every tapdelay (2 s) one more until back in band, all
+  // within that step. The tap delay queued after the last tap still comes due (it finds
+  // nothing left to do), so the step ends 2 s after the last tap, and the next step is one
+  // step size after that.
+  Session s;
+  s.run_file(ts::dss_case_path("timed_regulator.dss"));
+  // Ten taps in one step: more control iterations than the default 10.
+  s.interpreter().run_command(
+      "Set mode=daily stepsize=1s number=15 controlmode=event maxcontroliter=30",
+      SourceLocation{"test", 0});
+  std::vector<double> secs;
+  std::vector<int> taps;
+  s.on_step = [&](const TimeStep& step, PowerFlow& pf) {
+    secs.push_back(step.time.sec);
+    taps.push_back(tap_position(*pf.circuit().transformers.find("reg"), 1));
+  };
+  s.interpreter().run_command("Solve", SourceLocation{"test", 0});
+  ASSERT_EQ(taps.size(), 15u);
+  EXPECT_EQ(change_steps(taps, 0), std::vector<int>{11});
+  const int n = taps[10];
+  ASSERT_GE(n, 3);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(secs[static_cast<size_t>(k)], k + 1.0);
+  EXPECT_DOUBLE_EQ(secs[10], 26.0 + 2.0 * n);
+  EXPECT_DOUBLE_EQ(secs[11], secs[10] + 1.0);
+  EXPECT_EQ(s.time_controls()->queued_actions(), 0u);
+  EXPECT_EQ(s.last_series().tap_operations[0], n);
+}
+
 TEST(TimeControls, ACapacitorWaitsDelayAndDelayOffAndDeadTimeAfterOpening) {
   // Heavy load from 10 s: below ONsetting at 11 s, in at 11 + delay (5) = 16 s. Light from
   // 40 s: above OFFsetting at 41 s, out at 41 + delayoff (3) = 44 s. Heavy again from 50 s:
@@ -183,6 +213,24 @@ TEST(TimeControlsOpenDSS, HandMadeRegulatorAndCapacitorMatchOpenDSSAtEveryStep) 
 const char* const kDay =
     "New LoadShape.day npts=24 interval=1 mult=[0.45 0.42 0.40 0.40 0.42 0.50 0.62 0.72 0.80 "
     "0.85 0.88 0.90 0.91 0.92 0.94 0.97 1.00 1.05 1.10 1.08 1.00 0.85 0.65 0.52]";
+
+// ControlMode=Event: the clock each step ends at (compare_with_opendss checks hour and
+// seconds at every step), every node, tap and bank.
+TEST(TimeControlsOpenDSS, EventModeMatchesOpenDSSAtEveryStep) {
+  expect_matches_opendss(ts::dss_case_path("timed_regulator.dss"),
+                         {kTight, "Set mode=daily stepsize=1s controlmode=event maxcontroliter=30"},
+                         45, "timed_regulator, 45 x 1 s, event mode", true, false);
+  expect_matches_opendss(ts::dss_case_path("timed_capacitor.dss"),
+                         {kTight, "Set mode=daily stepsize=1s controlmode=event"}, 75,
+                         "timed_capacitor, 75 x 1 s, event mode", false, true);
+  const std::string feeder = ts::shared_path("feeders/34Bus/ieee34Mod2.dss");
+  if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/34Bus is absent in this checkout");
+  expect_matches_opendss(
+      feeder,
+      {kDay, "BatchEdit Load..* daily=day", kTight,
+       "Set mode=daily stepsize=15m number=96 controlmode=event maxcontroliter=60"},
+      96, "IEEE 34 (Mod2), 96 x 15 min, event mode", true, false);
+}
 
 TEST(TimeControlsOpenDSS, Ieee13HourlyAndTwoSecondStepsMatchOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/13Bus/IEEE13Nodeckt.dss");
