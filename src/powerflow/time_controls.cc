@@ -25,14 +25,6 @@ model::SolutionTime due_time(const model::SolutionTime& now, double delay_s) {
 }
 
 void refuse_unsupported(const model::Circuit& c) {
-  if (c.settings.control_mode == model::ControlMode::kEvent) {
-    for (const model::InvControl& ic : c.invcontrols.items()) {
-      if (ic.enabled) {
-        throw Error(ic.defined_at,
-                    "InvControl." + ic.name + " in ControlMode=Event is not supported (use Time)");
-      }
-    }
-  }
   using T = model::CapControl::Type;
   for (const model::CapControl& cc : c.capcontrols.items()) {
     if (cc.enabled && (cc.type == T::kPf || cc.type == T::kTime)) {

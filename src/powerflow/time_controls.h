@@ -19,7 +19,7 @@
 // queued action's time, however far ahead, and every action due by then is done; the step ends
 // when the queue is empty (or at MaxControlIter). The moved clock is the one the next time
 // step advances from and the one monitors record; the loads keep the step's values (OpenDSS
-// updates them once per step). InvControls are not run in Event mode (an error).
+// updates them once per step). An InvControl's actions, queued without delay, come due at once.
 //
 //   TimeControls controls(circuit);
 //   ControlSummary s = controls.solve_step(&pf, options, &circuit.settings.time);
@@ -38,8 +38,8 @@ class TimeControls {
   explicit TimeControls(const model::Circuit& circuit);
 
   // One time step at clock `*now` (the controls' delays count from it; in Event mode it moves
-  // to each action's time). Throws Error for a control gridrl cannot run in the circuit's
-  // ControlMode (a PF or time CapControl; an InvControl in Event mode).
+  // to each action's time). Throws Error for a control gridrl cannot run in time or event mode
+  // (a PF or time CapControl).
   [[nodiscard]] ControlSummary solve_step(PowerFlow* pf, const SolveOptions& options,
                                           model::SolutionTime* now);
 

@@ -265,9 +265,9 @@ TEST(InvControlOpenDSS, SnapshotsMatchOpenDSS) {
   }
 }
 
-TEST(InvControlOpenDSS, DailyStaticAndTimeMatchOpenDSSAtEveryStep) {
+TEST(InvControlOpenDSS, DailyStaticTimeAndEventMatchOpenDSSAtEveryStep) {
   for (const char* f : kModes) {
-    for (const char* mode : {"static", "time"}) {
+    for (const char* mode : {"static", "time", "event"}) {
       const Comparison c = expect_matches_opendss(
           {f, {kTight, std::string("Set mode=daily stepsize=1h controlmode=") + mode}, 24});
       if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
@@ -382,7 +382,7 @@ TEST(InvControlOpenDSS, Ieee13WithPvSystemsUnderOneInvControlMatchesOpenDSSAtEve
     const Comparison c = expect_matches_opendss({feeder, snap, 1}, true);
     if (c.steps < 0) GRIDRL_SKIP_DATA_TEST("OpenDSS is not available: " << c.worst);
   }
-  for (const char* mode : {"static", "time"}) {
+  for (const char* mode : {"static", "time", "event"}) {
     std::vector<std::string> run = cmds;
     run.push_back(std::string("Set controlmode=") + mode);
     const Comparison c = expect_matches_opendss({feeder, run, 24});

@@ -203,10 +203,6 @@ TEST(TimeModes, BadInputIsAnErrorNamingTheFileAndLine) {
   const std::string multirate = ts::dss_case_error("held_shape.dss", {"Set controlmode=multirate"});
   EXPECT_NE(multirate.find("x.dss:100"), std::string::npos) << multirate;
   EXPECT_NE(multirate.find("unknown ControlMode 'multirate'"), std::string::npos) << multirate;
-  // InvControls are not run event by event.
-  const std::string event = ts::dss_case_error(
-      "invcontrol_voltvar.dss", {"Set mode=daily number=2 controlmode=event", "Solve"});
-  EXPECT_NE(event.find("in ControlMode=Event is not supported"), std::string::npos) << event;
   // A PVSystem's shape must exist when it is named (as in OpenDSS); pv_time_test.cc has more.
   const std::string pv = ts::dss_case_error(
       "held_shape.dss", {"New PVSystem.pv phases=3 bus1=load kv=12.47 pmpp=100 daily=nosuch"});
