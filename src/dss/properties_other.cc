@@ -610,10 +610,13 @@ const PropertyTable<Monitor>& monitor_properties() {
        [](Monitor& o, const Param& p, PropContext& c) {
          const int m = to_int(p, "mode", c.where);
          const int base = m & 15;
-         if (m < 0 || m > 127 || (base != 0 && base != 1 && base != 2 && base != 3 && base != 6)) {
+         const bool known = base == 0 || base == 1 || base == 2 || base == 3 || base == 6 ||
+                            base == 9 || base == 11;
+         if (m < 0 || m > 127 || !known) {
            throw Error(c.where, "Monitor mode=" + p.value + " on " + c.element +
                                     " is not supported (0 voltages and currents, 1 powers, 2 "
-                                    "taps, 3 state variables, 6 capacitor steps; plus 16 "
+                                    "taps, 3 state variables, 6 capacitor steps, 9 losses, 11 "
+                                    "every terminal's voltages and currents; plus 16 "
                                     "sequences, 32 magnitudes, 64 one pair or 96 one number)");
          }
          o.mode = m;

@@ -10,9 +10,6 @@ using cplx = std::complex<double>;
 constexpr double kRadToDeg = 57.29577951308232;
 constexpr int kSequenceMask = 16, kMagnitudeMask = 32, kOnePairMask = 64;
 
-// OpenDSS's CtoPolarDeg, kept in a complex as its buffers keep it: (magnitude, angle in degrees).
-cplx to_polar(cplx z) { return {std::abs(z), std::atan2(z.imag(), z.real()) * kRadToDeg}; }
-
 // dss_capi's Phase2SymComp with its full-precision matrix (mathutil.pas, SetAMatrix_inv):
 // the zero, positive and negative sequence of the first three values.
 void to_sequence(std::vector<cplx>* abc) {
@@ -65,6 +62,8 @@ void paired_names(const ViChannelLayout& l, int count, std::vector<std::string>*
 }
 
 }  // namespace
+
+cplx polar_degrees(cplx z) { return {std::abs(z), std::atan2(z.imag(), z.real()) * kRadToDeg}; }
 
 std::string csv_name(const std::string& name) {
   return name.find_first_of(" ,") == std::string::npos ? name : "\"" + name + "\"";
@@ -134,21 +133,21 @@ void vi_channel_values(const ViChannelLayout& l, std::vector<cplx> v, std::vecto
     for (int k = 0; k < count; ++k) {
       v[n(k)] *= std::conj(i[n(k)]) * 0.001;
       if (l.sequence()) v[n(k)] *= 3.0;
-      if (l.p_polar) v[n(k)] = to_polar(v[n(k)]);
+      if (l.p_polar) v[n(k)] = polar_degrees(v[n(k)]);
     }
   } else {
     if (l.residual) {  // over the phases, after the sequences replaced them
       residual_v = sum_first(v, l.phases);
       residual_i = sum_first(i, l.phases);
       if (l.vi_polar) {
-        residual_v = to_polar(residual_v);
-        residual_i = to_polar(residual_i);
+        residual_v = polar_degrees(residual_v);
+        residual_i = polar_degrees(residual_i);
       }
     }
     if (l.vi_polar) {
       for (int k = 0; k < count; ++k) {
-        v[n(k)] = to_polar(v[n(k)]);
-        i[n(k)] = to_polar(i[n(k)]);
+        v[n(k)] = polar_degrees(v[n(k)]);
+        i[n(k)] = polar_degrees(i[n(k)]);
       }
     }
   }

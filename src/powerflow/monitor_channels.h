@@ -40,6 +40,9 @@ struct ViChannelLayout {
   bool sequence() const { return (mode & 16) != 0 && phases == 3; }
 };
 
+// OpenDSS's CtoPolarDeg, kept in a complex as its buffers keep it: (magnitude, angle in degrees).
+std::complex<double> polar_degrees(std::complex<double> z);
+
 // A header name as TStringList.CommaText writes it: quoted when it has a space or a comma.
 std::string csv_name(const std::string& name);
 

@@ -158,6 +158,19 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
   if (m.terminal < 1 || m.terminal > terminals) {
     fail("has no terminal " + std::to_string(m.terminal));
   }
+  if (m.base_mode() == 9) return {"watts", "vars"};
+  if (m.base_mode() == 11) {  // every terminal's conductors: voltages, then currents
+    std::vector<std::string> ch;
+    for (const char* q : {"V", "I"}) {
+      for (int t = 1; t <= terminals; ++t) {
+        for (int c = 1; c <= conductors; ++c) {
+          ch.push_back(q + std::to_string(c) + "T" + std::to_string(t));
+          ch.push_back("Deg");
+        }
+      }
+    }
+    return ch;
+  }
   if (m.base_mode() == 3 && r.cls == ElementClass::kLoad) return {};  // a Load has none
   if (m.base_mode() == 3) {
     const model::PVSystem& pv = circuit_.pvsystems.items()[r.element];
@@ -174,7 +187,8 @@ std::vector<std::string> MonitorRecorder::channels(const PowerFlow& pf, const mo
 }
 
 void MonitorRecorder::terminal_vi(const PowerFlow& pf, const model::Monitor& m, const Recorded& r,
-                                  std::vector<cplx>* v, std::vector<cplx>* i) const {
+                                  std::vector<cplx>* v, std::vector<cplx>* i,
+                                  bool every_terminal) const {
   const auto disabled = [&] {
     throw Error(m.defined_at, "Monitor." + m.name + ": " + m.element + " is disabled");
   };
@@ -187,8 +201,10 @@ void MonitorRecorder::terminal_vi(const PowerFlow& pf, const model::Monitor& m, 
     const int p = pf.network().primitive_of(r.cls, r.element);
     if (p < 0) disabled();
     const Primitive& prim = pf.network().primitives()[static_cast<size_t>(p)];
-    const auto first = static_cast<long>((m.terminal - 1) * prim.conductors_per_terminal);
-    const auto last = first + prim.conductors_per_terminal;
+    const auto first =
+        every_terminal ? 0L : static_cast<long>((m.terminal - 1) * prim.conductors_per_terminal);
+    const auto last = every_terminal ? static_cast<long>(prim.nodes.size())
+                                     : first + prim.conductors_per_terminal;
     const std::vector<cplx> all = pf.terminal_currents(r.cls, r.element);
     i->assign(all.begin() + first, all.begin() + last);
     nodes.assign(prim.nodes.begin() + first, prim.nodes.begin() + last);
@@ -225,7 +241,25 @@ void MonitorRecorder::sample_one(const PowerFlow& pf, Recorded* r) const {
     return;
   }
   std::vector<cplx> v, i;
-  terminal_vi(pf, m, *r, &v, &i);
+  const int mode = m.base_mode();
+  terminal_vi(pf, m, *r, &v, &i, mode == 9 || mode == 11);
+  if (mode == 9) {  // TDSSCktElement.Losses: the power into every conductor, W and var
+    cplx s(0, 0);
+    for (size_t k = 0; k < v.size(); ++k) s += v[k] * std::conj(i[k]);
+    r->values.push_back(static_cast<float>(s.real()));
+    r->values.push_back(static_cast<float>(s.imag()));
+    return;
+  }
+  if (mode == 11) {
+    for (const std::vector<cplx>* z : {&v, &i}) {
+      for (const cplx& x : *z) {
+        const cplx p = polar_degrees(x);
+        r->values.push_back(static_cast<float>(p.real()));
+        r->values.push_back(static_cast<float>(p.imag()));
+      }
+    }
+    return;
+  }
   vi_channel_values(r->layout, std::move(v), std::move(i), &r->values);
 }
 

@@ -11,13 +11,15 @@
 // sequence and magnitude masks (+16, +32, +64) and residual as powerflow/monitor_channels.h
 // says; mode 2: "Tap (pu)" of
 // the transformer winding numbered by the terminal; mode 3: a PVSystem's state variables
-// (model::pv_variable_names); mode 6: Step_1, ... of a capacitor. A Load's or PVSystem's
-// currents are its model's at the converged voltages (PowerFlow::shunt_terminal_currents), into
-// the terminal: a generating PV system shows negative power. OpenDSS keeps the ones its last
-// iteration computed from that iteration's starting voltages, which differ from the converged
-// ones by up to the solution tolerance (at the default 1e-4, a constant-PQ load's power is a
-// few millionths off its nominal in OpenDSS's file, exact in gridrl's). Values are kept in
-// single precision, as OpenDSS keeps them.
+// (model::pv_variable_names); mode 6: Step_1, ... of a capacitor; mode 9: the element's
+// losses, watts and vars (the power into all its conductors, TDSSCktElement.Losses); mode 11:
+// every terminal's conductor voltages then currents, V1T1, Deg, ... (magnitude and degrees). A
+// Load's or PVSystem's currents are its model's at the converged voltages
+// (PowerFlow::shunt_terminal_currents), into the terminal: a generating PV system shows negative
+// power. OpenDSS keeps the ones its last iteration computed from that iteration's starting
+// voltages, which differ from the converged ones by up to the solution tolerance (at the default
+// 1e-4, a constant-PQ load's power is a few millionths off its nominal in OpenDSS's file, exact in
+// gridrl's). Values are kept in single precision, as OpenDSS keeps them.
 #pragma once
 
 #include <string>
@@ -62,8 +64,9 @@ class MonitorRecorder {
                                     Recorded* r) const;
   // The monitored terminal's conductor voltages and the currents into them: Yprim x V for a
   // line, transformer, capacitor or reactor; the model's currents for a Load or PVSystem.
+  // With every_terminal, every terminal's conductors, terminal after terminal.
   void terminal_vi(const PowerFlow& pf, const model::Monitor& m, const Recorded& r,
-                   std::vector<cplx>* v, std::vector<cplx>* i) const;
+                   std::vector<cplx>* v, std::vector<cplx>* i, bool every_terminal = false) const;
   void sample_one(const PowerFlow& pf, Recorded* r) const;
 
   const model::Circuit& circuit_;

@@ -92,6 +92,10 @@ const std::vector<std::string> kMaskMonitors = {
     "New Monitor.d1 element=Load.d1 mode=65",
     "New Monitor.d1r element=Load.d1 mode=0 residual=yes",
     "New Monitor.home3 element=Load.home mode=3",  // a Load has no state variables
+    "New Monitor.loss element=Line.l2 mode=9",     // losses, W and var
+    "New Monitor.homeloss element=Load.home mode=9",
+    "New Monitor.ends element=Line.l1 mode=11",  // both terminals' V and I
+    "New Monitor.pv1all element=PVSystem.pv1 mode=11",
     "Set tolerance=1e-10 maxiterations=500",
     "Set mode=daily stepsize=1h number=24 controlmode=time",
 };
@@ -243,6 +247,10 @@ TEST(Monitors, MasksNameTheirChannelsAsOpenDSSAndFollowFromTheTerminal) {
   EXPECT_EQ(header["n113"], "hour,t(sec),\"S1 (kVA)\"");
   EXPECT_EQ(header["pv1s"], "hour,t(sec),\"S1 (kVA)\",Ang1,\"S2 (kVA)\",Ang2");  // one phase
   EXPECT_EQ(header["home3"], "hour,t(sec)");
+  EXPECT_EQ(header["loss"], "hour,t(sec),watts,vars");
+  EXPECT_EQ(header["ends"],
+            "hour,t(sec),V1T1,Deg,V2T1,Deg,V3T1,Deg,V1T2,Deg,V2T2,Deg,V3T2,Deg,"
+            "I1T1,Deg,I2T1,Deg,I3T1,Deg,I1T2,Deg,I2T2,Deg,I3T2,Deg");
   // At noon, from l2's sending-end voltages and currents: the symmetrical components, the
   // residual (their sum over the phases), the total power three times the sequences' and the
   // sum of the phases' (kVA, angle) pairs.
@@ -389,8 +397,8 @@ void expect_row_matches(const model::Monitor& mon, const std::vector<std::string
   ASSERT_EQ(got.size(), ref.size()) << where;
   EXPECT_EQ(got[0], ref[0]) << where;
   EXPECT_EQ(got[1], ref[1]) << where;
-  const int mode = mon.base_mode();
-  const bool singles = (mon.mode & 32) != 0;  // magnitudes only (+32, +96)
+  const int mode = mon.base_mode() == 11 ? 0 : mon.base_mode();  // 11: mode 0's pairs
+  const bool singles = (mon.mode & 32) != 0 && mode <= 1;        // magnitudes only (+32, +96)
   if ((mode != 0 && mode != 1) || singles) {
     // Magnitudes of V then I (mode 0) or powers, each against the largest of its group.
     const size_t groups = mode == 0 ? 2 : 1, count = ref.size() - 2;
