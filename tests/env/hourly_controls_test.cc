@@ -4,7 +4,9 @@
 #include "env/hourly_controls.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -30,7 +32,10 @@ std::shared_ptr<const data::LoadData> week_of_data() { return testing::builtin_l
 // the daily load (its own regulators, sensing at the substation, stay within their band).
 FeederSpec compensated_feeder() {
   static const std::string path = [] {
-    const std::string p = std::string(GRIDRL_BINARY_DIR) + "/test-hourly-controls.dss";
+    // One file per process: ctest runs these tests side by side, and a file one test is
+    // reading must not be rewritten by another.
+    const std::string p = std::string(GRIDRL_BINARY_DIR) + "/test-hourly-controls-" +
+                          std::to_string(::getpid()) + ".dss";
     std::ofstream out(p);
     out << feeders::make_builtin_feeder({}).dss_script;
     for (const char* reg : {"reg1a", "reg1b", "reg1c"}) {
@@ -39,6 +44,9 @@ FeederSpec compensated_feeder() {
     out << "Solve\n";
     return p;
   }();
+  static const struct Remover {
+    ~Remover() { std::remove(path.c_str()); }
+  } remover;
   FeederSpec f;
   f.script_path = path;
   return f;
