@@ -255,15 +255,23 @@ TEST(TimeControlsOpenDSS, Ieee34WithDelayedRegulatorsMatchesOpenDSS) {
                          {kDay, "BatchEdit Load..* daily=day", kTight,
                           "Set mode=daily stepsize=15m number=96 controlmode=time"},
                          96, "IEEE 34 (Mod2), 96 x 15 min, time mode", true, false);
+  expect_matches_opendss(feeder,
+                         {kDay, "BatchEdit Load..* daily=day", kTight,
+                          "Set mode=daily stepsize=15m number=96 controlmode=static"},
+                         96, "IEEE 34 (Mod2), 96 x 15 min, static mode", false, false);
 }
 
-TEST(TimeControlsOpenDSS, Ieee123DailyInTimeModeMatchesOpenDSS) {
+TEST(TimeControlsOpenDSS, Ieee123DailyInStaticAndTimeModeMatchesOpenDSS) {
   const std::string feeder = ts::shared_path("feeders/123Bus/IEEE123Master.dss");
   if (feeder.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/123Bus is absent in this checkout");
   expect_matches_opendss(feeder,
                          {kDay, "BatchEdit Load..* daily=day", kTight, "Solve",
                           "Set mode=daily stepsize=30m number=48 controlmode=time"},
                          48, "IEEE 123, 48 x 30 min, time mode", true, false);
+  expect_matches_opendss(feeder,
+                         {kDay, "BatchEdit Load..* daily=day", kTight, "Solve",
+                          "Set mode=daily stepsize=30m number=48 controlmode=static"},
+                         48, "IEEE 123, 48 x 30 min, static mode", false, false);
 }
 
 TEST(TimeControlsOpenDSS, Ieee37AndIowaDailyInBothControlModesMatchOpenDSS) {
