@@ -609,7 +609,7 @@ const PropertyTable<Monitor>& monitor_properties() {
       {"mode",
        [](Monitor& o, const Param& p, PropContext& c) {
          const int m = to_int(p, "mode", c.where);
-         const int base = m & 15;
+         const int base = m & Monitor::kBaseModeBits;
          const bool known = base == 0 || base == 1 || base == 2 || base == 3 || base == 6 ||
                             base == 9 || base == 11;
          if (m < 0 || m > 127 || !known) {

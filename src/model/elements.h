@@ -396,12 +396,19 @@ void check_shape_for_time(const LoadShape& shape);
 struct Monitor : ElementCommon {
   std::string element;  // "line.l1": class and name, lower case
   int terminal = 1;
-  int mode = 0;           // the base mode (0-15) plus OpenDSS's masks 16, 32, 64 for modes 0, 1
+  // OpenDSS's mode: the base mode (the low four bits) plus masks for modes 0 and 1.
+  static constexpr int kBaseModeBits = 15;
+  static constexpr int kSequence = 16;    // symmetrical components
+  static constexpr int kMagnitudes = 32;  // the first number of each pair only
+  static constexpr int kOnePair = 64;     // one pair (with kMagnitudes: one number)
+  int mode = 0;
   bool vi_polar = true;   // mode 0: magnitude and angle (degrees), else real and imaginary
   bool p_polar = true;    // mode 1: kVA and angle, else kW and kvar
   bool residual = false;  // mode 0: the sum of the phases' voltages and currents too
 
-  int base_mode() const { return mode & 15; }
+  int base_mode() const { return mode & kBaseModeBits; }
+  // kMagnitudes, kOnePair, both or 0.
+  int reduction() const { return mode & (kMagnitudes | kOnePair); }
 };
 
 // An XYCurve (dss_capi's XYcurve.pas): y against x, for a PVSystem's EffCurve and P-TCurve.

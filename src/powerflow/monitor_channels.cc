@@ -8,7 +8,7 @@ namespace {
 using cplx = std::complex<double>;
 
 constexpr double kRadToDeg = 57.29577951308232;
-constexpr int kSequenceMask = 16, kMagnitudeMask = 32, kOnePairMask = 64;
+constexpr int kMagnitudeMask = model::Monitor::kMagnitudes, kOnePairMask = model::Monitor::kOnePair;
 
 // dss_capi's Phase2SymComp with its full-precision matrix (mathutil.pas, SetAMatrix_inv):
 // the zero, positive and negative sequence of the first three values.
@@ -83,7 +83,7 @@ ViChannelLayout ViChannelLayout::of(const model::Monitor& m, int phases, int con
 std::vector<std::string> vi_channel_names(const ViChannelLayout& l) {
   const int count = l.sequence() ? 3 : l.conductors;
   std::vector<std::string> names;
-  switch (l.mode & (kMagnitudeMask + kOnePairMask)) {
+  switch (l.reduction()) {
     case kMagnitudeMask:
       if (l.powers()) {
         for (int k = 1; k <= count; ++k) {
@@ -152,7 +152,7 @@ void vi_channel_values(const ViChannelLayout& l, std::vector<cplx> v, std::vecto
     }
   }
   const bool with_currents = !l.powers();
-  switch (l.mode & (kMagnitudeMask + kOnePairMask)) {
+  switch (l.reduction()) {
     case kMagnitudeMask:
       for (int k = 0; k < count; ++k) out->push_back(static_cast<float>(v[n(k)].real()));
       if (l.residual) out->push_back(static_cast<float>(residual_v.real()));

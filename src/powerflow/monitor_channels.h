@@ -35,9 +35,10 @@ struct ViChannelLayout {
   int conductors = 3;
 
   static ViChannelLayout of(const model::Monitor& m, int phases, int conductors);
-  bool powers() const { return (mode & 15) == 1; }
+  bool powers() const { return (mode & model::Monitor::kBaseModeBits) == 1; }
   // The symmetrical components replace the phases (+16 on a three-phase element).
-  bool sequence() const { return (mode & 16) != 0 && phases == 3; }
+  bool sequence() const { return (mode & model::Monitor::kSequence) != 0 && phases == 3; }
+  int reduction() const { return mode & (model::Monitor::kMagnitudes | model::Monitor::kOnePair); }
 };
 
 // OpenDSS's CtoPolarDeg, kept in a complex as its buffers keep it: (magnitude, angle in degrees).

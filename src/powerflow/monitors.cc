@@ -58,7 +58,7 @@ void find_element(const model::Circuit& c, const model::Monitor& m, ElementClass
         "element; gridrl models those two)");
   }
   if (mode == 6 && *cls != ElementClass::kCapacitor) fail("is not a capacitor (mode 6)");
-  if (m.residual && mode == 1 && (m.mode & 96) == 32) {
+  if (m.residual && mode == 1 && m.reduction() == model::Monitor::kMagnitudes) {
     throw Error(m.defined_at, "Monitor." + m.name +
                                   ": residual=yes with mode=" + std::to_string(m.mode) +
                                   " (powers, magnitudes only) is not supported: OpenDSS writes "
