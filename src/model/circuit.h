@@ -81,6 +81,11 @@ struct DeviceRef {
 };
 
 enum class ControlMode { kStatic, kOff, kEvent, kTime };
+// Time and Event run the controls on the circuit's control queue (powerflow/time_controls.h),
+// Static and Off in one loop per solve (powerflow/controls.h).
+inline bool uses_control_queue(ControlMode mode) {
+  return mode == ControlMode::kTime || mode == ControlMode::kEvent;
+}
 
 // OpenDSS's solution modes that gridrl runs (Set Mode=...).
 enum class SolveMode { kSnapshot, kDaily, kYearly, kDuty };

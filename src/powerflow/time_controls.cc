@@ -231,7 +231,7 @@ ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& optio
                                         model::SolutionTime* clock) {
   const model::Circuit& c = pf->circuit();
   const bool event_driven = c.settings.control_mode == model::ControlMode::kEvent;
-  model::SolutionTime& now = *clock;
+  model::SolutionTime& now = *clock;  // Event mode moves it
   refuse_unsupported(c);
   if (regs_.size() != c.regcontrols.size() || caps_.size() != c.capcontrols.size()) {
     throw Error("TimeControls: the circuit's controls changed; build a new one");
@@ -252,8 +252,8 @@ ControlSummary TimeControls::solve_step(PowerFlow* pf, const SolveOptions& optio
       const int pushes = sample_invcontrol(pf, k, round);
       for (int n = 0; n < pushes; ++n) push(now, 0, Device::kInvControl, k);
     }
-    done = event_driven ? !do_nearest_actions(pf, clock, &summary)
-                        : !do_due_actions(pf, now, &summary);
+    done =
+        event_driven ? !do_nearest_actions(pf, &now, &summary) : !do_due_actions(pf, now, &summary);
   }
   summary.controls_settled = done;
   return summary;

@@ -109,8 +109,7 @@ TimeStepper::TimeStepper(PowerFlow* pf, TimeControls* time_controls)
     : pf_(pf), time_controls_(time_controls) {
   const model::SolutionSettings& s = pf->circuit().settings;
   if (s.mode == SolveMode::kSnapshot) throw Error("a time series in the snapshot mode");
-  timed_ =
-      s.control_mode == model::ControlMode::kTime || s.control_mode == model::ControlMode::kEvent;
+  timed_ = model::uses_control_queue(s.control_mode);
   if (timed_ && time_controls == nullptr) {
     throw Error("a time series in ControlMode=Time or Event needs the circuit's TimeControls");
   }

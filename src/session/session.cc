@@ -84,8 +84,7 @@ const ControlSummary& Session::solve() {
   if (circuit().settings.mode == model::SolveMode::kSnapshot) {
     powerflow::LoadSchedule::apply_snapshot(pf_.get());
     powerflow::apply_pv_snapshot(pf_.get());
-    const model::ControlMode mode = circuit().settings.control_mode;
-    last_ = mode == model::ControlMode::kTime || mode == model::ControlMode::kEvent
+    last_ = model::uses_control_queue(circuit().settings.control_mode)
                 ? time_controls_->solve_step(pf_.get(), options(), &circuit().settings.time)
                 : solve_with_controls(pf_.get(), options());
   } else {
