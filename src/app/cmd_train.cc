@@ -58,6 +58,7 @@ rl::TrainSettings fresh_settings(const CLI::App* cmd, const TrainOptions& o) {
   s.ppo = o.ppo;
   if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
   if (std::isnan(s.ppo.gain_budget)) s.ppo.gain_budget = rl::default_gain_budget(s.policy);
+  if (!given(cmd, "--gain-caps")) s.ppo.gain_caps = rl::default_gain_caps(s.policy);
   if (!given(cmd, "--bootstrap-truncated")) {
     s.ppo.bootstrap_truncated = rl::default_bootstrap_truncated(s.policy);
   }

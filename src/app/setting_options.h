@@ -41,7 +41,7 @@ void add_setting(CLI::App* cmd, const Setting& s, T& value) {
     cmd->add_option_function<std::string>(
            s.flag, [target](const std::string& v) { parse_name(v, target); }, s.help)
         ->check(CLI::IsMember(names_of(value)))
-        ->default_str(name_of(value));
+        ->default_str(s.shown_default != nullptr ? s.shown_default : name_of(value));
   } else if constexpr (std::is_arithmetic_v<T>) {
     CLI::Option* o = cmd->add_option(s.flag, value, s.help);
     show_default(o, s);

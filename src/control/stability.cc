@@ -199,6 +199,10 @@ std::vector<double> q_column_sums(const env::VoltageSensitivities& x) {
   return column_sums(x.dv_dq, x.n);
 }
 
+std::vector<double> p_column_sums(const env::VoltageSensitivities& x) {
+  return column_sums(x.dv_dp, x.n);
+}
+
 CertificateSummary summarize_certificate(std::vector<double> radii) {
   CertificateSummary out;
   out.episodes = static_cast<int>(radii.size());

@@ -61,6 +61,8 @@ double loop_spectral_radius(const LoopSlopes& slopes, const env::VoltageSensitiv
 // (pu per pu of S_j), the column sums of X_Q. A gain g_j <= gamma / c_j for every j bounds the
 // eigenvalues of X_Q G by gamma (the matrix 1-norm).
 std::vector<double> q_column_sums(const env::VoltageSensitivities& x);
+// The same for active power: sum_i |dV_i/dP_j|, the column sums of X_P.
+std::vector<double> p_column_sums(const env::VoltageSensitivities& x);
 
 // Gains designed for stability sit at this fraction of the stability edge of their worst mode
 // at the design state: 0.5 is where that mode decays fastest, and it leaves room for the

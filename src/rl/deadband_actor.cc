@@ -117,20 +117,55 @@ void DeadbandActor::project() {
   }
 }
 
-GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit& init,
-                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only) {
-  const size_t n = static_cast<size_t>(x.n);
-  // In the certificate's units (pu of S per pu of voltage): one unit of x is kVoltageScale pu
-  // and one unit of action moves Q by dq_max_frac S and P by dp_max_frac S. P's steepest slope
-  // is the larger of its two gains.
+namespace {
+
+// Per agent, c_max / c_j for the column sums c of one channel's sensitivities: 1 for the agent
+// whose power moves the voltages most, more for the others (1 where c_j is 0: its power moves
+// no voltage, and the edge does not depend on its gain).
+std::vector<double> inverse_coupling(const std::vector<double>& c) {
+  const double c_max = c.empty() ? 0.0 : *std::max_element(c.begin(), c.end());
+  std::vector<double> w;
+  for (double cj : c) w.push_back(cj > 0 ? c_max / cj : 1.0);
+  return w;
+}
+
+// The starting gains times the weights wq, wp per agent, scaled together to `fraction` of the
+// edge of the loop they make. In action units per unit of x, and in the certificate's (pu of S
+// per pu of voltage): one unit of x is kVoltageScale pu and one unit of action moves Q by
+// dq_max_frac S and P by dp_max_frac S. P's steepest slope is the larger of its two gains.
+GainCaps scaled_to_edge(const env::VoltageSensitivities& x, const DeadbandInit& init,
+                        double fraction, double dq_max_frac, double dp_max_frac, bool q_only,
+                        const std::vector<double>& wq, const std::vector<double>& wp) {
   const double p_gain = std::max(init.p_curtail_gain, init.p_return_gain);
-  const std::vector<double> q(n, init.q_gain * dq_max_frac / kVoltageScale);
-  const std::vector<double> p(q_only ? 0 : n, p_gain * dp_max_frac / kVoltageScale);
   GainCaps caps;
-  caps.scale = fraction * control::stability_edge(x, q, p);
-  caps.q = caps.scale * init.q_gain;
-  caps.p = caps.scale * p_gain;
+  std::vector<double> q_pu, p_pu;
+  for (size_t j = 0; j < static_cast<size_t>(x.n); ++j) {
+    caps.q.push_back(wq[j] * init.q_gain);
+    q_pu.push_back(caps.q.back() * dq_max_frac / kVoltageScale);
+    if (q_only) continue;
+    caps.p.push_back(wp[j] * p_gain);
+    p_pu.push_back(caps.p.back() * dp_max_frac / kVoltageScale);
+  }
+  caps.scale = fraction * control::stability_edge(x, q_pu, p_pu);
+  for (double& q : caps.q) q *= caps.scale;
+  for (double& p : caps.p) p *= caps.scale;
   return caps;
+}
+
+}  // namespace
+
+GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit& init,
+                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only,
+                          GainCapShape shape) {
+  const std::vector<double> ones(static_cast<size_t>(x.n), 1.0);
+  const GainCaps uniform =
+      scaled_to_edge(x, init, fraction, dq_max_frac, dp_max_frac, q_only, ones, ones);
+  // Where the rule's own gains are inside the margin (scale >= 1) no gain needs lowering, and
+  // the uniform caps leave every agent free above the rule.
+  if (shape == GainCapShape::kUniform || uniform.scale >= 1) return uniform;
+  return scaled_to_edge(x, init, fraction, dq_max_frac, dp_max_frac, q_only,
+                        inverse_coupling(control::q_column_sums(x)),
+                        inverse_coupling(control::p_column_sums(x)));
 }
 
 std::string DeadbandActor::architecture() const {

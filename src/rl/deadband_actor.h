@@ -72,16 +72,23 @@ class DeadbandActor : public Actor {
 };
 
 // The caps that keep the closed loop certified (control/stability.h): the actor's starting
-// gains (`init`, the integral rule's Q gain and the P curtailment and return gains, the same
-// for every agent) scaled to `fraction` of the stability edge of the loop they make on the
-// feeder of the sensitivities `x` (control::stability_edge; P left out under q_only). One Q cap
-// (both Q gains) and one P cap (both P gains) for every agent, in action units; `scale` is the
-// factor on the starting gains (above 1: the rule is inside the region and may be exceeded).
+// gains (`init`, the integral rule's Q gain and the P curtailment and return gains), weighted
+// per agent, then scaled together to `fraction` of the stability edge of the loop they make on
+// the feeder of the sensitivities `x` (control::stability_edge; P left out under q_only).
+// Uniform: the same weight for every agent. Per-agent: where the uniform caps would lower the
+// rule (their scale below 1), agent j's Q gain weighted c_max / c_j, c_j = sum_i |dV_i/dQ_j|
+// and c_max the largest, and its P gains the same with X_P, so that the agents whose power
+// moves the voltages least keep the most gain; where the rule is inside the margin, as uniform
+// (no gain lowered). Per agent, in action units: q caps both Q gains, p both P gains (empty
+// under q_only). `scale` is the common factor on the weighted gains (above 1: the rule is
+// inside the region and may be exceeded).
 struct GainCaps {
-  double scale = 1, q = 0, p = 0;
+  double scale = 1;
+  std::vector<double> q, p;
 };
 GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit& init,
-                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only);
+                          double fraction, double dq_max_frac, double dp_max_frac, bool q_only,
+                          GainCapShape shape);
 
 namespace deadband {
 // theta [n, 7]; x rows of stride x_stride holding (s_P, s_V) per agent; out [batch, 2n].

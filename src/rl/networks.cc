@@ -150,6 +150,9 @@ double default_init_log_std(PolicyKind kind) { return kind == PolicyKind::kDeadb
 double default_gain_budget(PolicyKind kind) {
   return kind == PolicyKind::kDeadband ? kDefaultGainBudget : 0.0;
 }
+GainCapShape default_gain_caps(PolicyKind kind) {
+  return kind == PolicyKind::kDeadband ? GainCapShape::kPerAgent : GainCapShape::kUniform;
+}
 bool default_bootstrap_truncated(PolicyKind kind) { return kind == PolicyKind::kDeadband; }
 
 ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) {

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "rl/ppo_options.h"
+
 namespace gridrl::rl {
 
 // decentralized: the paper's per-agent 2-4-4-2 MLPs; centralized: the paper's comparison;
@@ -171,6 +173,10 @@ double default_init_log_std(PolicyKind kind);
 // Iowa at k 6).
 inline constexpr double kDefaultGainBudget = 0.7;
 double default_gain_budget(PolicyKind kind);
+// train's --gain-caps when not given: per-agent for the dead-band actor (measured better than
+// uniform caps where the caps bind: faster first steps on the European LV case and IEEE
+// 8500-Node, docs/learning.md), uniform otherwise (the paper's networks have no caps).
+GainCapShape default_gain_caps(PolicyKind kind);
 // train's --bootstrap-truncated when not given: true for the dead-band actor (measured better on
 // every case and seed tried, docs/learning.md "Why this default"), false for the paper's
 // networks, whose PPO treats an episode's last step as terminal.

@@ -16,6 +16,16 @@ const char* reward_mode_name(RewardMode mode) {
   return mode == RewardMode::kGlobal ? "global" : "local";
 }
 
+GainCapShape parse_gain_cap_shape(const std::string& text) {
+  if (text == "uniform") return GainCapShape::kUniform;
+  if (text == "per-agent") return GainCapShape::kPerAgent;
+  throw Error("unknown gain caps '" + text + "' (use per-agent or uniform)");
+}
+
+const char* gain_cap_shape_name(GainCapShape shape) {
+  return shape == GainCapShape::kUniform ? "uniform" : "per-agent";
+}
+
 bool PpoOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error) *error = why;

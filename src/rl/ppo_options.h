@@ -27,6 +27,20 @@ inline void parse_name(const std::string& text, RewardMode* mode) {
   *mode = parse_reward_mode(text);
 }
 
+// How the dead-band actor's gain caps are spread over the agents (rl::stable_gain_caps).
+//   uniform    one cap for every agent: the starting rule's gains scaled together
+//   per-agent  agent j's in inverse proportion to how far its own power moves the agents'
+//              voltages (the column sums of X_Q and X_P, as voltvar-stable's gains), then
+//              scaled together to the fraction of the stability edge
+enum class GainCapShape { kUniform, kPerAgent };
+GainCapShape parse_gain_cap_shape(const std::string& text);  // throws Error
+const char* gain_cap_shape_name(GainCapShape shape);
+inline std::vector<std::string> names_of(GainCapShape) { return {"uniform", "per-agent"}; }
+inline const char* name_of(GainCapShape shape) { return gain_cap_shape_name(shape); }
+inline void parse_name(const std::string& text, GainCapShape* shape) {
+  *shape = parse_gain_cap_shape(text);
+}
+
 // Every PPO setting with its default: the paper's appendix for the batch sizes, standard PPO
 // (CleanRL's ppo_continuous_action) for the rest; visit_ppo_options says what each means.
 struct PpoOptions {
@@ -51,6 +65,7 @@ struct PpoOptions {
   RewardMode reward = RewardMode::kGlobal;
   double neighbor_weight = 0.0;
   double gain_budget = 0.0;
+  GainCapShape gain_caps = GainCapShape::kUniform;
   bool bootstrap_truncated = false;
 
   // Every field in its range (visit_ppo_options), the steps divisible by the environments, a
@@ -180,6 +195,16 @@ void visit_ppo_options(Options& o, Field&& field) {
                             "the fraction of the stability edge the gains may reach; 0: no caps")
             .default_shown_as(""),
         o.gain_budget);
+  // Deadband with a budget only. train leaves it at the policy kind's default unless given
+  // (rl::default_gain_caps); an older policy.json without it was trained with uniform caps.
+  field(Setting("gain_caps")
+            .cli("--gain-caps",
+                 "deadband: how the gain caps are spread over the agents: per-agent (each in "
+                 "inverse proportion to how far its own power moves the agents' voltages, so "
+                 "weakly coupled inverters may act faster) or uniform (one cap for all). "
+                 "Default per-agent")
+            .default_shown_as(""),
+        o.gain_caps);
   // Off: an episode's last step is terminal whatever ended it (the paper's PPO); on: where its
   // steps ran out (not a power-flow failure) the value of the state it ended in is added,
   // discounted, to that step's reward, as Stable-Baselines3 does for time limits. train leaves

@@ -14,6 +14,11 @@ void from_json(const nlohmann::json& j, RewardMode& mode) {
   mode = parse_reward_mode(j.get<std::string>());
 }
 
+void to_json(nlohmann::json& j, const GainCapShape& shape) { j = gain_cap_shape_name(shape); }
+void from_json(const nlohmann::json& j, GainCapShape& shape) {
+  shape = parse_gain_cap_shape(j.get<std::string>());
+}
+
 namespace {
 
 constexpr const char* kPolicyFormat = "gridrl-policy";

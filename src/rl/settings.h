@@ -17,8 +17,9 @@ namespace gridrl::rl {
 
 // policy.json's format: "format": "gridrl-policy", "version": kPolicyVersion. Version 1 is
 // today's; it gained fields over time (target_iterations, problem.hours, ppo.autograd_update,
-// ppo.reward, ppo.neighbor_weight), and a file without one reads with the value it had before
-// the field existed (the struct defaults below; the reward then was global). A file of a newer
+// ppo.reward, ppo.neighbor_weight, ppo.bootstrap_truncated, ppo.gain_caps), and a file without
+// one reads with the value it had before the field existed (the struct defaults below; the
+// reward then was global, the last step terminal, the gain caps uniform). A file of a newer
 // version is an Error that says so.
 inline constexpr int kPolicyVersion = 1;
 

@@ -1,5 +1,6 @@
 #include "rl/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -33,6 +34,12 @@ const TrainSettings& checked(const TrainSettings& settings) {
   if (!settings.ppo.IsValid(&why)) throw Error("PPO options: " + why);
   if (settings.ppo.gain_budget > 0 && settings.policy != PolicyKind::kDeadband) {
     throw Error("--gain-budget caps the dead-band actor's gains: it needs --policy deadband");
+  }
+  if (settings.ppo.gain_caps == GainCapShape::kPerAgent &&
+      settings.policy != PolicyKind::kDeadband) {
+    throw Error(
+        "--gain-caps per-agent weights the dead-band actor's gain caps: it needs --policy "
+        "deadband");
   }
   return settings;
 }
@@ -74,18 +81,26 @@ Trainer::Trainer(const TrainSettings& settings,
 void Trainer::cap_gains(DeadbandActor* actor) {
   const env::VoltageSensitivities x = control::design_sensitivities(&collector_->design_env());
   const env::EnvConfig& c = settings_.problem.config;
-  const GainCaps caps =
-      stable_gain_caps(x, deadband_init_for(c.dq_max_frac, c.delta), settings_.ppo.gain_budget,
-                       c.dq_max_frac, c.dp_max_frac, c.q_only);
-  const size_t n = static_cast<size_t>(n_);
-  const int lowered =
-      actor->set_gain_caps(std::vector<double>(n, caps.q),
-                           c.q_only ? std::vector<double>{} : std::vector<double>(n, caps.p));
-  char line[200];
-  std::snprintf(line, sizeof line,
-                "gains capped at %.3g of the stability edge: %.3g x the rule's; %d of %d agents "
-                "start below the rule's gains",
-                settings_.ppo.gain_budget, caps.scale, lowered, n_);
+  const DeadbandInit init = deadband_init_for(c.dq_max_frac, c.delta);
+  const GainCaps caps = stable_gain_caps(x, init, settings_.ppo.gain_budget, c.dq_max_frac,
+                                         c.dp_max_frac, c.q_only, settings_.ppo.gain_caps);
+  const int lowered = actor->set_gain_caps(caps.q, caps.p);
+  std::vector<double> q_over_rule;
+  for (double q : caps.q) q_over_rule.push_back(q / init.q_gain);
+  std::sort(q_over_rule.begin(), q_over_rule.end());
+  char line[240];
+  if (q_over_rule.empty() || q_over_rule.front() == q_over_rule.back()) {
+    std::snprintf(line, sizeof line,
+                  "gains capped at %.3g of the stability edge: %.3g x the rule's; %d of %d "
+                  "agents start below the rule's gains",
+                  settings_.ppo.gain_budget, caps.scale, lowered, n_);
+  } else {
+    std::snprintf(line, sizeof line,
+                  "gains capped at %.3g of the stability edge, per agent: Q %.3g to %.3g x the "
+                  "rule's (median %.3g); %d of %d agents start below the rule's gains",
+                  settings_.ppo.gain_budget, q_over_rule.front(), q_over_rule.back(),
+                  q_over_rule[q_over_rule.size() / 2], lowered, n_);
+  }
   gain_cap_note_ = line;
 }
 

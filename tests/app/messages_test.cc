@@ -72,6 +72,12 @@ TEST(CliMessages, GainBudgetSaysItsRangeAndWhichPolicyItCaps) {
                   "--gain-budget caps the dead-band actor's gains: it needs --policy "
                   "deadband"))
       << r.err;
+  r = run_cli(d, "train --policy decentralized --gain-caps per-agent --iterations 1 --out x");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "--gain-caps per-agent weights the dead-band actor's gain caps")) << r.err;
+  r = run_cli(d, "train --gain-caps even --iterations 1 --out x");
+  EXPECT_TRUE(one_line_error(r));
+  EXPECT_TRUE(has(r.err, "--gain-caps")) << r.err;
 }
 
 TEST(CliMessages, NumbersOutOfRangeSayWhatTheyMean) {

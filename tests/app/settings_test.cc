@@ -95,12 +95,15 @@ TEST(CliTrain, PolicyDependentDefaultsAreSavedAndGivenValuesWin) {
   nlohmann::json p = ppo_of("", "deadband");
   EXPECT_EQ(p["bootstrap_truncated"], true);
   EXPECT_EQ(p["gain_budget"], 0.7);
+  EXPECT_EQ(p["gain_caps"], "per-agent");
   EXPECT_EQ(p["init_log_std"], -2.5);
   p = ppo_of("--policy decentralized --reward global", "paper");
   EXPECT_EQ(p["bootstrap_truncated"], false);
   EXPECT_EQ(p["gain_budget"], 0.0);
+  EXPECT_EQ(p["gain_caps"], "uniform");
   EXPECT_EQ(p["init_log_std"], 0.0);
   EXPECT_EQ(ppo_of("--bootstrap-truncated false", "off")["bootstrap_truncated"], false);
+  EXPECT_EQ(ppo_of("--gain-caps uniform", "uniform")["gain_caps"], "uniform");
   EXPECT_EQ(ppo_of("--policy centralized --bootstrap-truncated true", "on")["bootstrap_truncated"],
             true);
   d.write("c.json", "{\"bootstrap_truncated\": false}");

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <vector>
 
+#include "control/stability.h"
+
 namespace gridrl::rl {
 namespace {
 
@@ -187,12 +189,57 @@ TEST(DeadbandActor, StabilityCapsScaleTheRuleToAFractionOfTheEdge) {
   x.dv_dq = {0.3, 0.1, 0.1, 0.3};
   x.dv_dp = {0, 0, 0, 0};
   const DeadbandInit init = deadband_init_for(0.2, 0.03);
-  const GainCaps caps = stable_gain_caps(x, init, 0.7, 0.2, 0.09, /*q_only=*/true);
-  EXPECT_NEAR(caps.scale, 0.7, 1e-9);
-  EXPECT_NEAR(caps.q, 0.7 * init.q_gain, 1e-9);
+  for (GainCapShape shape : {GainCapShape::kUniform, GainCapShape::kPerAgent}) {
+    // Equal column sums: per-agent caps are the uniform ones.
+    const GainCaps caps = stable_gain_caps(x, init, 0.7, 0.2, 0.09, /*q_only=*/true, shape);
+    EXPECT_NEAR(caps.scale, 0.7, 1e-9);
+    ASSERT_EQ(caps.q.size(), 2u);
+    EXPECT_NEAR(caps.q[0], 0.7 * init.q_gain, 1e-9);
+    EXPECT_NEAR(caps.q[1], 0.7 * init.q_gain, 1e-9);
+    EXPECT_TRUE(caps.p.empty());
+  }
   // A stiff feeder (modes 10x smaller): the rule is well inside, the caps above it.
   for (double& d : x.dv_dq) d *= 0.1;
-  EXPECT_NEAR(stable_gain_caps(x, init, 0.7, 0.2, 0.09, true).scale, 7.0, 1e-9);
+  EXPECT_NEAR(stable_gain_caps(x, init, 0.7, 0.2, 0.09, true, GainCapShape::kUniform).scale, 7.0,
+              1e-9);
+}
+
+TEST(DeadbandActor, PerAgentCapsFollowEachAgentsCouplingAndSitAtTheSameEdge) {
+  // Agent 0 near the source (its Q moves the voltages little), agent 1 at the feeder's end:
+  // X_Q = [[0.1, 0.1], [0.1, 0.5]], column sums 0.2 and 0.6. Per agent, agent 0 may act 3x as
+  // strongly as agent 1, and the pair still sits at 0.7 of the edge of the loop it makes.
+  env::VoltageSensitivities x;
+  x.n = 2;
+  x.dv_dq = {0.1, 0.1, 0.1, 0.5};
+  x.dv_dp = {0.2, 0.1, 0.1, 0.3};  // column sums 0.3 and 0.4
+  const DeadbandInit init = deadband_init_for(0.2, 0.03);
+  const GainCaps uniform = stable_gain_caps(x, init, 0.7, 0.2, 0.09, false, GainCapShape::kUniform);
+  const GainCaps own = stable_gain_caps(x, init, 0.7, 0.2, 0.09, false, GainCapShape::kPerAgent);
+  ASSERT_EQ(own.q.size(), 2u);
+  ASSERT_EQ(own.p.size(), 2u);
+  EXPECT_NEAR(own.q[0] / own.q[1], 3.0, 1e-9);
+  EXPECT_NEAR(own.p[0] / own.p[1], 4.0 / 3.0, 1e-9);
+  EXPECT_NEAR(uniform.q[0], uniform.q[1], 1e-12);
+  // The agent at the end is held lower than under uniform caps, the one near the source higher.
+  EXPECT_LT(own.q[1], uniform.q[1]);
+  EXPECT_GT(own.q[0], uniform.q[0]);
+  // Both sets of caps (in the certificate's units) put the loop at 0.7 of its edge.
+  for (const GainCaps* caps : {&uniform, &own}) {
+    std::vector<double> q_pu, p_pu;
+    for (size_t j = 0; j < 2; ++j) {
+      q_pu.push_back(caps->q[j] * 0.2 / 0.05);
+      p_pu.push_back(caps->p[j] * 0.09 / 0.05);
+    }
+    EXPECT_NEAR(control::stability_edge(x, q_pu, p_pu), 1 / 0.7, 1e-9);
+  }
+  // A stiff feeder, where the rule is inside the margin: nothing to lower, per-agent caps are
+  // the uniform ones (every agent free above the rule).
+  for (double& d : x.dv_dq) d *= 0.01;
+  for (double& d : x.dv_dp) d *= 0.01;
+  const GainCaps stiff = stable_gain_caps(x, init, 0.7, 0.2, 0.09, false, GainCapShape::kPerAgent);
+  EXPECT_GT(stiff.scale, 1.0);
+  EXPECT_DOUBLE_EQ(stiff.q[0], stiff.q[1]);
+  EXPECT_DOUBLE_EQ(stiff.p[0], stiff.p[1]);
 }
 
 TEST(DeadbandActor, GainCapsHoldAtTheStartAndAfterEveryProjection) {

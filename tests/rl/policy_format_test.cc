@@ -46,6 +46,8 @@ TEST(PolicyFormat, FieldsAbsentFromOlderFilesReadAsTheyWereThen) {
   s.ppo.reward = RewardMode::kLocal;
   s.ppo.neighbor_weight = 0.5;
   s.ppo.autograd_update = true;
+  s.ppo.bootstrap_truncated = true;
+  s.ppo.gain_caps = GainCapShape::kPerAgent;
   s.problem.config.hours = env::HourSet::kTrain;
   s.problem.config.inverter_ratio = 1.05;
   s.target_iterations = 40;
@@ -54,7 +56,10 @@ TEST(PolicyFormat, FieldsAbsentFromOlderFilesReadAsTheyWereThen) {
   j.erase("target_iterations");
   j["problem"].erase("hours");
   j["problem"].erase("inverter_ratio");
-  for (const char* key : {"reward", "neighbor_weight", "autograd_update"}) j["ppo"].erase(key);
+  for (const char* key :
+       {"reward", "neighbor_weight", "autograd_update", "bootstrap_truncated", "gain_caps"}) {
+    j["ppo"].erase(key);
+  }
   const TrainSettings old = settings_from_json(j, "old/policy.json");
   EXPECT_EQ(old.target_iterations, 0);
   EXPECT_EQ(old.problem.config.hours, env::HourSet::kAll);
@@ -62,6 +67,12 @@ TEST(PolicyFormat, FieldsAbsentFromOlderFilesReadAsTheyWereThen) {
   EXPECT_EQ(old.ppo.reward, RewardMode::kGlobal);  // the only reward there was
   EXPECT_EQ(old.ppo.neighbor_weight, 0.0);
   EXPECT_FALSE(old.ppo.autograd_update);
+  EXPECT_FALSE(old.ppo.bootstrap_truncated);             // the last step was terminal
+  EXPECT_EQ(old.ppo.gain_caps, GainCapShape::kUniform);  // one cap for every agent
+  // And today's values are read back as written.
+  const TrainSettings now = settings_from_json(to_json(s, PolicyFacts{}), "new/policy.json");
+  EXPECT_TRUE(now.ppo.bootstrap_truncated);
+  EXPECT_EQ(now.ppo.gain_caps, GainCapShape::kPerAgent);
 }
 
 TEST(PolicyFormat, NewerVersionAndBadValuesAreErrorsNamingTheFile) {
