@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "common/log.h"
 #include "powerflow/controls.h"
+#include "powerflow/tap_export.h"
 #include "session/feeder.h"
 #include "session/session.h"
 
@@ -91,6 +92,18 @@ void write_meters(session::Session& s, const std::string& dir) {
   write_file_atomic((std::filesystem::path(dir) / file).string(), m->export_csv(s.circuit()));
   std::fprintf(stderr, "wrote %zu meter(s), %d sample(s), to %s\n", m->size(), m->samples(),
                (std::filesystem::path(dir) / file).string().c_str());
+}
+
+// Every RegControl's tap as OpenDSS's Export Taps writes them, in `dir`.
+void write_taps(const model::Circuit& c, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("--taps: cannot create " + dir + ": " + ec.message());
+  const std::string path =
+      (std::filesystem::path(dir) / powerflow::taps_file_name(export_name(c))).string();
+  write_file_atomic(path, powerflow::export_taps_csv(c));
+  std::fprintf(stderr, "wrote the taps of %zu RegControl(s) to %s\n", c.regcontrols.size(),
+               path.c_str());
 }
 
 // Tap changes per RegControl and steps switched per Capacitor over the last time-mode Solve.
@@ -179,6 +192,7 @@ void register_solve(CLI::App& app, int* exit_code) {
   auto series = std::make_shared<std::string>();
   auto monitors = std::make_shared<std::string>();
   auto meters = std::make_shared<std::string>();
+  auto taps = std::make_shared<std::string>();
   cmd->add_option("script", *script, "OpenDSS script (.dss) to run");
   cmd->add_flag("--builtin", *builtin,
                 "Use gridrl's built-in synthetic feeder instead of a script");
@@ -197,11 +211,15 @@ void register_solve(CLI::App& app, int* exit_code) {
   cmd->add_option("--monitors", *monitors,
                   "After the run, write every Monitor's samples to DIR as OpenDSS's Export "
                   "Monitors does (<circuit>_Mon_<name>_1.csv: hour, t(sec), its channels; modes "
-                  "0, 1, 2, 6), atomically");
+                  "0, 1, 2, 3, 6, 9, 11 and their masks), atomically");
   cmd->add_option("--meters", *meters,
                   "After the run, write every EnergyMeter's registers to DIR as OpenDSS's Export "
                   "Meters does (<circuit>_EXP_METERS.csv: Year, LDCurve, Hour, Meter, then its "
                   "registers), atomically");
+  cmd->add_option("--taps", *taps,
+                  "After the run, write every RegControl's tap to DIR as OpenDSS's Export Taps "
+                  "does (<circuit>_EXP_Taps.csv: Name, RegControl, Tap, Min, Max, Step, Position, "
+                  "Winding, Direction, CogenMode), atomically");
   cmd->add_option("-c,--command", *commands,
                   "OpenDSS command to run after the script (repeatable), e.g. "
                   "\"Transformer.reg1.taps=[1 1.05]\"");
@@ -238,6 +256,7 @@ void register_solve(CLI::App& app, int* exit_code) {
     if (series_csv) series_csv->finish(session.powerflow(), session.circuit().settings.time);
     if (!monitors->empty()) write_monitors(session, *monitors);
     if (!meters->empty()) write_meters(session, *meters);
+    if (!taps->empty()) write_taps(session.circuit(), *taps);
     if (*csv) {
       print_csv(session);
     } else {

@@ -399,7 +399,8 @@ int tap_position(const model::Transformer& t, int winding) {
   const model::Winding& w = t.windings[static_cast<size_t>(winding)];
   const double inc = tap_increment(w);
   if (inc <= 0) return 0;
-  return static_cast<int>(std::lround((w.tap - (w.max_tap + w.min_tap) / 2.0) / inc));
+  // TControlledTransformerObj.TapPosition, with Pascal's Round.
+  return static_cast<int>(round_half_even((w.tap - (w.max_tap + w.min_tap) / 2.0) / inc));
 }
 
 }  // namespace gridrl::powerflow

@@ -1,5 +1,6 @@
 // gridrl solve --csv-series: one row per time step (step, hour, sec, every node in pu), the
-// same numbers as the engine in-process, and no file at all when the run fails.
+// same numbers as the engine in-process, and no file at all when the run fails; --taps: the
+// regulators' taps after a day (the file's lines against OpenDSS: powerflow/tap_export_test.cc).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -65,6 +66,23 @@ TEST(SolveSeries, ARunWithoutTimeStepsWritesItsSnapshotAsStepZero) {
   const std::vector<std::string> lines = ts::read_lines(out);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[1].rfind("0,0,0.000000,", 0), 0u) << lines[1];
+}
+
+TEST(SolveSeries, TapsAfterADayAreWrittenAsExportTapsNamesThem) {
+  ScriptDir d;
+  const std::string dir = d.path("taps");
+  const CliRun r = run_cli(d, "solve '" + ts::dss_case_path("reverse_regulator.dss") +
+                                  "' -c 'Set mode=daily stepsize=1h controlmode=time' -c Solve "
+                                  "--taps '" +
+                                  dir + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = ts::read_lines(dir + "/revreg_EXP_Taps.csv");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0],
+            "Name, RegControl, Tap, Min, Max, Step, Position, Winding, Direction, "
+            "CogenMode");
+  EXPECT_EQ(lines[1].rfind("reg, reg , ", 0), 0u) << lines[1];
+  EXPECT_NE(r.err.find("wrote the taps of 1 RegControl(s)"), std::string::npos) << r.err;
 }
 
 TEST(SolveSeries, AFailedRunLeavesNoFile) {

@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""OpenDSS's EnergyMeter registers for gridrl's tests (tests/powerflow/energy_meters_test.cc).
+"""OpenDSS's EnergyMeter registers and export files for gridrl's tests
+(tests/powerflow/energy_meters_test.cc, tap_export_test.cc).
 
 Compiles SCRIPT with OpenDSS (dss-python), runs the -c commands in order, then writes into
 OUTDIR every enabled meter's registers at full precision, one line per register:
 
     meter,register number (1-based),register name,value (repr)
 
-(registers.csv) and OpenDSS's own Export Meters file, moved there under the name it gave it.
+(registers.csv) and OpenDSS's own Export Meters file (--export meters, the default) or Export
+Taps file (--export taps), moved there under the name OpenDSS gave it.
 Exit status 3 (and a message) when dss-python is not importable.
 """
 import argparse
@@ -20,6 +22,7 @@ def main():
     ap.add_argument("script")
     ap.add_argument("-c", "--command", action="append", default=[])
     ap.add_argument("--out", required=True)
+    ap.add_argument("--export", choices=["meters", "taps"], default="meters")
     args = ap.parse_args()
     out = os.path.abspath(args.out)  # compile changes OpenDSS's working directory
     try:
@@ -42,7 +45,7 @@ def main():
             for k, (name, value) in enumerate(zip(meters.RegisterNames, meters.RegisterValues)):
                 f.write(f"{meters.Name},{k + 1},{name},{value!r}\n")
             i = meters.Next
-    text.Command = "export meters"
+    text.Command = f"export {args.export}"
     written = text.Result
     shutil.move(written, os.path.join(out, os.path.basename(written)))
     return 0
