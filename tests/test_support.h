@@ -5,6 +5,8 @@
 // file here would never be built. Everything is `inline`.
 #pragma once
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -121,6 +123,31 @@ inline std::vector<std::string> read_lines(const std::string& path) {
     lines.push_back(line);
   }
   return lines;
+}
+
+inline std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+
+// The lines of a file joined by `separator`, "" when it cannot be read (a reference script's
+// stderr, to say why it skipped or failed).
+inline std::string joined_lines(const std::string& path, const std::string& separator) {
+  std::ifstream in(path);
+  std::string text;
+  for (std::string line; std::getline(in, line);) text += line + separator;
+  return text;
+}
+
+// Runs the OpenDSS reference script tests/opendss/<name> with OpenDSS's Python (dss-python) on
+// `script`, each of `cmds` as a -c command, then `args` (quoted by the caller), its stderr into
+// `err_path`. Returns its exit status: 0 it ran, 3 dss-python is absent, -1 it did not exit.
+inline int run_opendss_reference(const std::string& name, const std::string& script,
+                                 const std::vector<std::string>& cmds, const std::string& args,
+                                 const std::string& err_path) {
+  std::string command = std::string(GRIDRL_OPENDSS_PYTHON) + " " +
+                        shell_quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/" + name) +
+                        " " + shell_quote(script) + " " + args;
+  for (const std::string& c : cmds) command += " -c " + shell_quote(c);
+  const int rc = std::system((command + " 2>" + shell_quote(err_path)).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
 inline double parse_double(const std::string& text, const std::string& where) {

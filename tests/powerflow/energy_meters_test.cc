@@ -175,20 +175,15 @@ struct Reference {
   std::string why;  // skipped or failed
 };
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
 Reference opendss_meters(const std::string& script, const std::vector<std::string>& cmds,
                          const std::string& dir, const std::string& export_file) {
   Reference ref;
   std::filesystem::remove_all(dir);
-  std::string cmd = std::string(GRIDRL_OPENDSS_PYTHON) + " " +
-                    quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/meters_reference.py") +
-                    " " + quote(script) + " --out " + quote(dir);
-  for (const std::string& c : cmds) cmd += " -c " + quote(c);
-  const int rc = std::system((cmd + " 2>" + quote(dir + ".err")).c_str());
-  for (const std::string& l : ts::read_lines(dir + ".err")) ref.why += l + " ";
+  const int rc = ts::run_opendss_reference("meters_reference.py", script, cmds,
+                                           "--out " + ts::shell_quote(dir), dir + ".err");
+  ref.why = ts::joined_lines(dir + ".err", " ");
   std::filesystem::remove(dir + ".err");
-  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3) return ref;
+  if (rc == 3) return ref;
   if (rc != 0) {
     ADD_FAILURE() << "meters_reference.py failed: " << ref.why;
     return ref;

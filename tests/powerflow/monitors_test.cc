@@ -340,20 +340,15 @@ TEST(Monitors, BadMonitorsAreErrorsNamingTheDefinition) {
   EXPECT_EQ(error_of({"New Monitor.m element=Line.l1 mode=3", "Solve"}), "");
 }
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
 // tests/opendss/monitors_reference.py's exit status: OpenDSS's exported files into `dir`, and
 // with `steps` > 0 the doubles of every step into `dir`.raw (3: dss-python is absent).
 int run_reference(const std::string& script, const std::vector<std::string>& cmds,
                   const std::string& dir, int steps) {
   std::filesystem::remove_all(dir);
-  std::string cmd = std::string(GRIDRL_OPENDSS_PYTHON) + " " +
-                    quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/monitors_reference.py") +
-                    " " + quote(script) + " --out " + quote(dir);
-  if (steps > 0) cmd += " --steps " + std::to_string(steps) + " --raw " + quote(dir + ".raw");
-  for (const std::string& c : cmds) cmd += " -c " + quote(c);
-  const int rc = std::system((cmd + " 2>" + quote(dir + ".err")).c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::string args = "--out " + ts::shell_quote(dir);
+  if (steps > 0)
+    args += " --steps " + std::to_string(steps) + " --raw " + ts::shell_quote(dir + ".raw");
+  return ts::run_opendss_reference("monitors_reference.py", script, cmds, args, dir + ".err");
 }
 
 void remove_reference(const std::string& dir) {
@@ -531,11 +526,7 @@ void expect_steps_match(const std::vector<StepValues>& steps, const std::string&
 }
 
 // What monitors_reference.py wrote on stderr.
-std::string reference_error(const std::string& dir) {
-  std::string text;
-  for (const std::string& line : ts::read_lines(dir + ".err")) text += line + "\n";
-  return text;
-}
+std::string reference_error(const std::string& dir) { return ts::joined_lines(dir + ".err", "\n"); }
 
 // `script` then `cmds` and a Solve of `steps` steps in gridrl against OpenDSS's files and
 // doubles in `dir` (run_reference with as many steps), which it then removes.

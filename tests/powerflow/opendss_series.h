@@ -54,25 +54,17 @@ inline Series read_series(const std::string& path) {
   return s;
 }
 
-inline std::string quote(const std::string& s) { return "'" + s + "'"; }
-
 // Runs tests/opendss/timeseries_reference.py; "" on success, else why the test must skip
 // (exit status 3: no dss-python) or fail.
 inline std::string run_opendss(const std::string& script, const std::vector<std::string>& cmds,
                                int steps, const std::string& out, const std::string& taps,
                                const std::string& caps, bool* skip) {
-  std::string command =
-      std::string(GRIDRL_OPENDSS_PYTHON) + " " +
-      quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/timeseries_reference.py") + " " +
-      quote(script) + " --steps " + std::to_string(steps) + " --out " + quote(out) + " --taps " +
-      quote(taps) + " --caps " + quote(caps);
-  for (const std::string& c : cmds) command += " -c " + quote(c);
+  const std::string args = "--steps " + std::to_string(steps) + " --out " + ts::shell_quote(out) +
+                           " --taps " + ts::shell_quote(taps) + " --caps " + ts::shell_quote(caps);
   const std::string err = out + ".err";
-  const int rc = std::system((command + " 2>" + quote(err)).c_str());
-  const std::vector<std::string> lines = ts::read_lines(err);
-  std::string why;
-  for (const std::string& l : lines) why += l + " ";
-  *skip = WIFEXITED(rc) && WEXITSTATUS(rc) == 3;
+  const int rc = ts::run_opendss_reference("timeseries_reference.py", script, cmds, args, err);
+  const std::string why = ts::joined_lines(err, " ");
+  *skip = rc == 3;
   if (rc == 0) return "";
   return why.empty() ? "timeseries_reference.py failed (status " + std::to_string(rc) + ")" : why;
 }

@@ -5,10 +5,8 @@
 #include "powerflow/tap_export.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -47,23 +45,19 @@ TEST(TapExport, LinesByHand) {
 
 // ---- against OpenDSS ----
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
 // OpenDSS's Export Taps lines after `cmds`, or empty with `why` set when dss-python is absent.
 std::vector<std::string> opendss_taps(const std::string& script,
-                                      const std::vector<std::string>& cmds,
-                                      const std::string& file, std::string* why) {
+                                      const std::vector<std::string>& cmds, const std::string& file,
+                                      std::string* why) {
   const std::string dir = ::testing::TempDir() + "/gridrl_taps_" + std::to_string(::getpid());
   std::filesystem::remove_all(dir);
-  std::string cmd = std::string(GRIDRL_OPENDSS_PYTHON) + " " +
-                    quote(std::string(GRIDRL_SOURCE_DIR) + "/tests/opendss/meters_reference.py") +
-                    " " + quote(script) + " --export taps --out " + quote(dir);
-  for (const std::string& c : cmds) cmd += " -c " + quote(c);
-  const int rc = std::system((cmd + " 2>" + quote(dir + ".err")).c_str());
-  for (const std::string& l : ts::read_lines(dir + ".err")) *why += l + " ";
+  const int rc =
+      ts::run_opendss_reference("meters_reference.py", script, cmds,
+                                "--export taps --out " + ts::shell_quote(dir), dir + ".err");
+  *why = ts::joined_lines(dir + ".err", " ");
   std::filesystem::remove(dir + ".err");
   std::vector<std::string> lines;
-  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3) return lines;
+  if (rc == 3) return lines;
   if (rc != 0) {
     ADD_FAILURE() << "meters_reference.py failed: " << *why;
     return lines;
@@ -82,8 +76,7 @@ std::vector<std::string> expect_same_file(const std::string& script,
   const std::string file = taps_file_name(c.name_as_written.empty() ? c.name : c.name_as_written);
   std::string why;
   const std::vector<std::string> ref = opendss_taps(
-      script.find('/') == std::string::npos ? ts::dss_case_path(script) : script, cmds, file,
-      &why);
+      script.find('/') == std::string::npos ? ts::dss_case_path(script) : script, cmds, file, &why);
   if (ref.empty()) {
     if (why.empty()) ADD_FAILURE() << label << ": OpenDSS wrote no " << file;
     return ref;
@@ -98,8 +91,8 @@ std::vector<std::string> expect_same_file(const std::string& script,
 
 bool opendss_absent() {
   std::string why;
-  const std::vector<std::string> ref = opendss_taps(ts::dss_case_path("reverse_regulator.dss"),
-                                                    {}, "revreg_EXP_Taps.csv", &why);
+  const std::vector<std::string> ref =
+      opendss_taps(ts::dss_case_path("reverse_regulator.dss"), {}, "revreg_EXP_Taps.csv", &why);
   return ref.empty() && !why.empty();
 }
 
@@ -114,9 +107,9 @@ TEST(TapExportOpenDSS, ReverseAndCogenerationModesMatchOpenDSS) {
                        "reversible, to 13:00");
   ASSERT_EQ(reverse.size(), 2u);
   EXPECT_NE(reverse[1].find("Reverse, False"), std::string::npos) << reverse[1];
-  const std::vector<std::string> cogen = expect_same_file(
-      "reverse_regulator.dss", {"RegControl.reg.cogen=yes revvreg=119", day, "Solve"},
-      "cogen, to 13:00");
+  const std::vector<std::string> cogen =
+      expect_same_file("reverse_regulator.dss",
+                       {"RegControl.reg.cogen=yes revvreg=119", day, "Solve"}, "cogen, to 13:00");
   ASSERT_EQ(cogen.size(), 2u);
   EXPECT_NE(cogen[1].find("True"), std::string::npos) << cogen[1];
 }
