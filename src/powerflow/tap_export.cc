@@ -12,17 +12,17 @@ std::string taps_file_name(const std::string& circuit_name) {
 }
 
 std::string export_taps_csv(const model::Circuit& c) {
-  std::string out = "Name, RegControl, Tap, Min, Max, Step, Position, Winding, Direction, CogenMode\n";
+  std::string out =
+      "Name, RegControl, Tap, Min, Max, Step, Position, Winding, Direction, CogenMode\n";
   for (const model::RegControl& rc : c.regcontrols.items()) {
     const model::Transformer* t = c.transformers.find(rc.transformer);
     const int w = regulated_winding(rc);
     if (t == nullptr || w < 0 || static_cast<size_t>(w) >= t->windings.size()) {
-      throw Error(rc.defined_at, "RegControl." + rc.name + ": " +
-                                     (t == nullptr ? "transformer '" + rc.transformer +
-                                                         "' does not exist"
-                                                   : "winding " + std::to_string(w + 1) +
-                                                         " of Transformer." + t->name +
-                                                         " does not exist"));
+      throw Error(rc.defined_at,
+                  "RegControl." + rc.name + ": " +
+                      (t == nullptr ? "transformer '" + rc.transformer + "' does not exist"
+                                    : "winding " + std::to_string(w + 1) + " of Transformer." +
+                                          t->name + " does not exist"));
     }
     const model::Winding& wd = t->windings[static_cast<size_t>(w)];
     const double step = wd.num_taps == 0 ? 0.0 : (wd.max_tap - wd.min_tap) / wd.num_taps;
