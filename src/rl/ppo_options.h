@@ -29,9 +29,10 @@ inline void parse_name(const std::string& text, RewardMode* mode) {
 
 // How the dead-band actor's gain caps are spread over the agents (rl::stable_gain_caps).
 //   uniform    one cap for every agent: the starting rule's gains scaled together
-//   per-agent  agent j's in inverse proportion to how far its own power moves the agents'
-//              voltages (the column sums of X_Q and X_P, as voltvar-stable's gains), then
-//              scaled together to the fraction of the stability edge
+//   per-agent  where the uniform caps would lower the rule: agent j's in inverse proportion
+//              to how far its own power moves the agents' voltages (the column sums of X_Q
+//              and X_P, as voltvar-stable's gains), then scaled together to the fraction of
+//              the stability edge; elsewhere the uniform caps
 enum class GainCapShape { kUniform, kPerAgent };
 GainCapShape parse_gain_cap_shape(const std::string& text);  // throws Error
 const char* gain_cap_shape_name(GainCapShape shape);
@@ -199,10 +200,11 @@ void visit_ppo_options(Options& o, Field&& field) {
   // (rl::default_gain_caps); an older policy.json without it was trained with uniform caps.
   field(Setting("gain_caps")
             .cli("--gain-caps",
-                 "deadband: how the gain caps are spread over the agents: per-agent (each in "
-                 "inverse proportion to how far its own power moves the agents' voltages, so "
-                 "weakly coupled inverters may act faster) or uniform (one cap for all). "
-                 "Default per-agent")
+                 "deadband: how the gain caps are spread over the agents: per-agent (where the "
+                 "rule's gains must be lowered, each agent's cap in inverse proportion to how far "
+                 "its own power moves the agents' voltages, so weakly coupled inverters keep "
+                 "their speed; elsewhere as uniform) or uniform (one factor for all). Default "
+                 "per-agent (docs/stability.md)")
             .default_shown_as(""),
         o.gain_caps);
   // Off: an episode's last step is terminal whatever ended it (the paper's PPO); on: where its

@@ -118,6 +118,27 @@ TEST(CliTrain, PolicyDependentDefaultsAreSavedAndGivenValuesWin) {
   EXPECT_TRUE(has(r.err, "bootstrap")) << r.err;
 }
 
+// Where the rule's gains must be lowered (the built-in feeder at 8x its peak load in PV, the
+// demo's hard case) the default weights the caps per agent and says so; --gain-caps uniform
+// keeps one factor; where the rule is inside the margin (the built-in feeder as it is) the
+// per-agent default gives the uniform caps, lowering nothing.
+TEST(CliTrain, GainCapsArePerAgentOnlyWhereTheRuleMustBeLowered) {
+  ScriptDir d;
+  const std::string hard = " --scenario solar --pv-scale 8" + kTiny;
+  CliRun r = run_cli(d, "train --iterations 1 --out per-agent" + hard);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(has(r.err, "stability edge, per agent: Q ")) << r.err;
+  EXPECT_EQ(json_file(d.path("per-agent/policy.json"))["ppo"]["gain_caps"], "per-agent");
+  r = run_cli(d, "train --iterations 1 --gain-caps uniform --out uniform" + hard);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(has(r.err, "per agent")) << r.err;
+  EXPECT_TRUE(has(r.err, "x the rule's; 150 of 150 agents start below")) << r.err;
+  r = run_cli(d, "train --iterations 1 --out easy" + kTiny);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(has(r.err, "per agent")) << r.err;
+  EXPECT_TRUE(has(r.err, "0 of 150 agents start below")) << r.err;
+}
+
 class CliPolicy : public ::testing::Test {
  protected:
   void SetUp() override {
