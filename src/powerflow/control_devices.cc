@@ -13,23 +13,8 @@ namespace {
 
 using model::ElementClass;
 
-double tap_increment(const model::Winding& w) {
-  return w.num_taps == 0 ? 0.0 : (w.max_tap - w.min_tap) / w.num_taps;
-}
-
 // Pascal's Round: halves go to the even neighbour.
 double round_half_even(double x) { return std::nearbyint(x); }
-
-const model::Transformer& controlled_transformer(const model::Circuit& c,
-                                                 const model::RegControl& rc, size_t* index) {
-  const model::Transformer* t = c.transformers.find(rc.transformer);
-  if (t == nullptr) {
-    throw Error(rc.defined_at,
-                "RegControl." + rc.name + ": transformer '" + rc.transformer + "' does not exist");
-  }
-  *index = c.transformers.position(rc.transformer);
-  return *t;
-}
 
 // The power (W + j var) into conductors [first, first + count) of an element, `nodes` its
 // conductors' nodes (negative: ground) and `currents` the currents into them
@@ -203,6 +188,21 @@ const model::Capacitor& controlled_capacitor(const model::Circuit& c, const mode
 }
 
 }  // namespace
+
+double tap_increment(const model::Winding& w) {
+  return w.num_taps == 0 ? 0.0 : (w.max_tap - w.min_tap) / w.num_taps;
+}
+
+const model::Transformer& controlled_transformer(const model::Circuit& c,
+                                                 const model::RegControl& rc, size_t* index) {
+  const model::Transformer* t = c.transformers.find(rc.transformer);
+  if (t == nullptr) {
+    throw Error(rc.defined_at,
+                "RegControl." + rc.name + ": transformer '" + rc.transformer + "' does not exist");
+  }
+  *index = c.transformers.position(rc.transformer);
+  return *t;
+}
 
 TapNeed regulator_need(const PowerFlow& pf, size_t k) {
   const model::Circuit& c = const_cast<PowerFlow&>(pf).circuit();

@@ -61,6 +61,14 @@ enum class CapChange { kNone, kOpen, kClose };
 // The voltage RegControl `k` sees (120 V scale, after line-drop compensation).
 double regulator_sensed_voltage(const PowerFlow& pf, size_t k);
 
+// The transformer RegControl `rc` controls, and its index in the circuit's transformers.
+// Throws Error (at the RegControl's file and line) when it does not exist.
+const model::Transformer& controlled_transformer(const model::Circuit& c,
+                                                 const model::RegControl& rc, size_t* index);
+
+// One tap step of a winding, per unit: (MaxTap - MinTap) / NumTaps (0 without taps).
+[[nodiscard]] double tap_increment(const model::Winding& w);
+
 // The winding (0-based) whose tap RegControl `rc` moves: tapwinding, else its winding.
 [[nodiscard]] int regulated_winding(const model::RegControl& rc);
 
