@@ -53,6 +53,14 @@ const std::string& export_name(const model::Circuit& c) {
   return c.name_as_written.empty() ? c.name : c.name_as_written;
 }
 
+// The folder an export option names, created when missing; an Error naming the option when
+// it cannot be.
+void create_output_dir(const char* option, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(std::string(option) + ": cannot create " + dir + ": " + ec.message());
+}
+
 // Every Monitor's samples as a CSV in `dir` (created when missing).
 void write_monitors(session::Session& s, const std::string& dir) {
   const powerflow::MonitorRecorder* m = s.monitors();
@@ -61,9 +69,7 @@ void write_monitors(session::Session& s, const std::string& dir) {
     if (defined > 0) log::warn("--monitors: no time step was solved, so no Monitor has samples");
     return;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error("--monitors: cannot create " + dir + ": " + ec.message());
+  create_output_dir("--monitors", dir);
   for (size_t k = 0; k < m->size(); ++k) {
     write_file_atomic(
         (std::filesystem::path(dir) / m->file_name(export_name(s.circuit()), k)).string(),
@@ -84,9 +90,7 @@ void write_meters(session::Session& s, const std::string& dir) {
     }
     return;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error("--meters: cannot create " + dir + ": " + ec.message());
+  create_output_dir("--meters", dir);
   const model::Circuit& c = s.circuit();
   const std::string file = powerflow::EnergyMeterRecorder::file_name(export_name(c));
   write_file_atomic((std::filesystem::path(dir) / file).string(), m->export_csv(s.circuit()));
@@ -96,9 +100,7 @@ void write_meters(session::Session& s, const std::string& dir) {
 
 // Every RegControl's tap as OpenDSS's Export Taps writes them, in `dir`.
 void write_taps(const model::Circuit& c, const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error("--taps: cannot create " + dir + ": " + ec.message());
+  create_output_dir("--taps", dir);
   const std::string path =
       (std::filesystem::path(dir) / powerflow::taps_file_name(export_name(c))).string();
   write_file_atomic(path, powerflow::export_taps_csv(c));
