@@ -406,9 +406,12 @@ struct Monitor : ElementCommon {
   bool p_polar = true;    // mode 1: kVA and angle, else kW and kvar
   bool residual = false;  // mode 0: the sum of the phases' voltages and currents too
 
-  int base_mode() const { return mode & kBaseModeBits; }
-  // kMagnitudes, kOnePair, both or 0.
-  int reduction() const { return mode & (kMagnitudes | kOnePair); }
+  // Of a mode with its masks: the base mode, and which of kMagnitudes and kOnePair it has
+  // (both, one or 0).
+  static constexpr int base_of(int mode) { return mode & kBaseModeBits; }
+  static constexpr int reduction_of(int mode) { return mode & (kMagnitudes | kOnePair); }
+  int base_mode() const { return base_of(mode); }
+  int reduction() const { return reduction_of(mode); }
 };
 
 // An XYCurve (dss_capi's XYcurve.pas): y against x, for a PVSystem's EffCurve and P-TCurve.

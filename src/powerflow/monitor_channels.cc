@@ -8,7 +8,7 @@ namespace {
 using cplx = std::complex<double>;
 
 constexpr double kRadToDeg = 57.29577951308232;
-constexpr int kMagnitudeMask = model::Monitor::kMagnitudes, kOnePairMask = model::Monitor::kOnePair;
+constexpr int kMagnitudes = model::Monitor::kMagnitudes, kOnePair = model::Monitor::kOnePair;
 
 // dss_capi's Phase2SymComp with its full-precision matrix (mathutil.pas, SetAMatrix_inv):
 // the zero, positive and negative sequence of the first three values.
@@ -84,7 +84,7 @@ std::vector<std::string> vi_channel_names(const ViChannelLayout& l) {
   const int count = l.sequence() ? 3 : l.conductors;
   std::vector<std::string> names;
   switch (l.reduction()) {
-    case kMagnitudeMask:
+    case kMagnitudes:
       if (l.powers()) {
         for (int k = 1; k <= count; ++k) {
           const std::string n = std::to_string(k);
@@ -99,7 +99,7 @@ std::vector<std::string> vi_channel_names(const ViChannelLayout& l) {
         names.push_back(csv_name("|I|" + std::to_string(k) + " (amps)"));
       if (l.residual) names.push_back(csv_name("|IN| (amps)"));
       return names;
-    case kOnePairMask:
+    case kOnePair:
       if (l.powers()) {
         add_pair(l.p_polar, "S1 (kVA)", "Ang", "P1 (kW)", "Q1 (kvar)", &names);
       } else {
@@ -107,7 +107,7 @@ std::vector<std::string> vi_channel_names(const ViChannelLayout& l) {
         add_pair(l.vi_polar, "I1", "I1ang", "I1.re", "I1.im", &names);
       }
       return names;
-    case kMagnitudeMask + kOnePairMask:
+    case kMagnitudes + kOnePair:
       if (l.powers()) {
         names.push_back(csv_name(l.p_polar ? "S1 (kVA)" : "P1 (kW)"));
       } else {
@@ -153,14 +153,14 @@ void vi_channel_values(const ViChannelLayout& l, std::vector<cplx> v, std::vecto
   }
   const bool with_currents = !l.powers();
   switch (l.reduction()) {
-    case kMagnitudeMask:
+    case kMagnitudes:
       for (int k = 0; k < count; ++k) out->push_back(static_cast<float>(v[n(k)].real()));
       if (l.residual) out->push_back(static_cast<float>(residual_v.real()));
       if (!with_currents) return;
       for (int k = 0; k < count; ++k) out->push_back(static_cast<float>(i[n(k)].real()));
       if (l.residual) out->push_back(static_cast<float>(residual_i.real()));
       return;
-    case kOnePairMask:
+    case kOnePair:
       if (l.sequence()) {
         push_pair(v[1], out);
         if (with_currents) push_pair(i[1], out);
@@ -173,7 +173,7 @@ void vi_channel_values(const ViChannelLayout& l, std::vector<cplx> v, std::vecto
         }
       }
       return;
-    case kMagnitudeMask + kOnePairMask:
+    case kMagnitudes + kOnePair:
       if (l.sequence()) {
         out->push_back(static_cast<float>(v[1].real()));
         if (with_currents) out->push_back(static_cast<float>(i[1].real()));

@@ -35,10 +35,10 @@ struct ViChannelLayout {
   int conductors = 3;
 
   static ViChannelLayout of(const model::Monitor& m, int phases, int conductors);
-  bool powers() const { return (mode & model::Monitor::kBaseModeBits) == 1; }
+  bool powers() const { return model::Monitor::base_of(mode) == 1; }
   // The symmetrical components replace the phases (+16 on a three-phase element).
   bool sequence() const { return (mode & model::Monitor::kSequence) != 0 && phases == 3; }
-  int reduction() const { return mode & (model::Monitor::kMagnitudes | model::Monitor::kOnePair); }
+  int reduction() const { return model::Monitor::reduction_of(mode); }
 };
 
 // OpenDSS's CtoPolarDeg, kept in a complex as its buffers keep it: (magnitude, angle in degrees).
