@@ -45,77 +45,70 @@ TEST(TapExport, LinesByHand) {
 
 // ---- against OpenDSS ----
 
-// OpenDSS's Export Taps lines after `cmds`, or empty with `why` set when dss-python is absent.
-std::vector<std::string> opendss_taps(const std::string& script,
-                                      const std::vector<std::string>& cmds, const std::string& file,
-                                      std::string* why) {
+// OpenDSS's Export Taps file after `cmds`; `absent` (and why) when dss-python is.
+struct Reference {
+  std::vector<std::string> lines;
+  bool absent = false;
+  std::string why;
+};
+
+Reference opendss_taps(const std::string& script, const std::vector<std::string>& cmds,
+                       const std::string& file) {
   const std::string dir = ::testing::TempDir() + "/gridrl_taps_" + std::to_string(::getpid());
   std::filesystem::remove_all(dir);
   const int rc =
       ts::run_opendss_reference("meters_reference.py", script, cmds,
                                 "--export taps --out " + ts::shell_quote(dir), dir + ".err");
-  *why = ts::joined_lines(dir + ".err", " ");
+  Reference ref;
+  ref.why = ts::joined_lines(dir + ".err", " ");
   std::filesystem::remove(dir + ".err");
-  std::vector<std::string> lines;
-  if (rc == 3) return lines;
+  ref.absent = rc == 3;
   if (rc != 0) {
-    ADD_FAILURE() << "meters_reference.py failed: " << *why;
-    return lines;
+    if (!ref.absent) ADD_FAILURE() << "meters_reference.py failed: " << ref.why;
+    return ref;
   }
-  lines = ts::read_lines(dir + "/" + file);
+  ref.lines = ts::read_lines(dir + "/" + file);
   std::filesystem::remove_all(dir);
-  return lines;
+  return ref;
 }
 
-// gridrl's file equals OpenDSS's line for line; returns OpenDSS's lines (empty: skipped).
-std::vector<std::string> expect_same_file(const std::string& script,
-                                          const std::vector<std::string>& cmds,
-                                          const std::string& label) {
+// gridrl's file equals OpenDSS's line for line; returns OpenDSS's (absent: not compared).
+Reference expect_same_file(const std::string& script, const std::vector<std::string>& cmds,
+                           const std::string& label) {
   auto s = ts::run_dss_case(script, cmds);
   const model::Circuit& c = s->circuit();
   const std::string file = taps_file_name(c.name_as_written.empty() ? c.name : c.name_as_written);
-  std::string why;
-  const std::vector<std::string> ref = opendss_taps(
-      script.find('/') == std::string::npos ? ts::dss_case_path(script) : script, cmds, file, &why);
-  if (ref.empty()) {
-    if (why.empty()) ADD_FAILURE() << label << ": OpenDSS wrote no " << file;
-    return ref;
-  }
+  const Reference ref = opendss_taps(
+      script.find('/') == std::string::npos ? ts::dss_case_path(script) : script, cmds, file);
+  if (ref.absent) return ref;
+  if (ref.lines.empty()) ADD_FAILURE() << label << ": OpenDSS wrote no " << file;
   const std::vector<std::string> got = ts::split(export_taps_csv(c), '\n');
-  EXPECT_EQ(got.size(), ref.size()) << label;
-  for (size_t k = 0; k < ref.size() && k < got.size(); ++k) {
-    EXPECT_EQ(got[k], ref[k]) << label << ", line " << k + 1;
+  EXPECT_EQ(got.size(), ref.lines.size()) << label;
+  for (size_t k = 0; k < ref.lines.size() && k < got.size(); ++k) {
+    EXPECT_EQ(got[k], ref.lines[k]) << label << ", line " << k + 1;
   }
   return ref;
 }
 
-bool opendss_absent() {
-  std::string why;
-  const std::vector<std::string> ref =
-      opendss_taps(ts::dss_case_path("reverse_regulator.dss"), {}, "revreg_EXP_Taps.csv", &why);
-  return ref.empty() && !why.empty();
-}
-
 TEST(TapExportOpenDSS, ReverseAndCogenerationModesMatchOpenDSS) {
-  if (opendss_absent()) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent");
   // At 13:00 the plant sends power back through the regulator: in reverse mode (reversible),
   // in cogeneration mode (cogen), after a morning of tap moves.
   const std::string day = "Set mode=daily stepsize=15m number=52 controlmode=time";
-  const std::vector<std::string> reverse =
+  const Reference reverse =
       expect_same_file("reverse_regulator.dss",
                        {"RegControl.reg.reversible=yes revvreg=121 revband=2", day, "Solve"},
                        "reversible, to 13:00");
-  ASSERT_EQ(reverse.size(), 2u);
-  EXPECT_NE(reverse[1].find("Reverse, False"), std::string::npos) << reverse[1];
-  const std::vector<std::string> cogen =
+  if (reverse.absent) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << reverse.why);
+  ASSERT_EQ(reverse.lines.size(), 2u);
+  EXPECT_NE(reverse.lines[1].find("Reverse, False"), std::string::npos) << reverse.lines[1];
+  const Reference cogen =
       expect_same_file("reverse_regulator.dss",
                        {"RegControl.reg.cogen=yes revvreg=119", day, "Solve"}, "cogen, to 13:00");
-  ASSERT_EQ(cogen.size(), 2u);
-  EXPECT_NE(cogen[1].find("True"), std::string::npos) << cogen[1];
+  ASSERT_EQ(cogen.lines.size(), 2u);
+  EXPECT_NE(cogen.lines[1].find("True"), std::string::npos) << cogen.lines[1];
 }
 
 TEST(TapExportOpenDSS, IeeeFeedersAfterADayMatchOpenDSS) {
-  if (opendss_absent()) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent");
   const char* const kDayShape =
       "New LoadShape.day npts=24 interval=1 mult=[0.5 0.45 0.42 0.4 0.42 0.5 0.65 0.8 0.9 0.95 "
       "1 1 0.98 0.96 0.95 0.97 1 1.05 1.1 1.08 1 0.85 0.7 0.6]";
@@ -131,7 +124,9 @@ TEST(TapExportOpenDSS, IeeeFeedersAfterADayMatchOpenDSS) {
     const std::string feeder = ts::shared_path(k.feeder);
     if (feeder.empty()) continue;
     // The snapshot the script solves, then a day in time mode (the taps move with the load).
-    expect_same_file(feeder, {}, std::string(k.label) + ", the script's solution");
+    const Reference snapshot =
+        expect_same_file(feeder, {}, std::string(k.label) + ", the script's solution");
+    if (snapshot.absent) GRIDRL_SKIP_DATA_TEST("OpenDSS (dss-python) is absent: " << snapshot.why);
     expect_same_file(feeder,
                      {kDayShape, "BatchEdit Load..* daily=day", "Set mode=daily stepsize=1h",
                       "Set controlmode=time", "Solve"},
