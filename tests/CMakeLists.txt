@@ -15,13 +15,15 @@ if(GRIDRL_TEST_PYTHON)
 else()
   set(GRIDRL_OPENDSS_PYTHON /usr/bin/python3)
 endif()
-add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
-target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
-target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(gridrl_tests PRIVATE
+# What tests/test_support.h needs, given to every test executable alike.
+set(GRIDRL_TEST_DEFINITIONS
   GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRIDRL_BINARY_DIR="${PROJECT_BINARY_DIR}"
   GRIDRL_OPENDSS_PYTHON="${GRIDRL_OPENDSS_PYTHON}")
+add_executable(gridrl_tests ${GRIDRL_TEST_SOURCES})
+target_compile_options(gridrl_tests PRIVATE ${GRIDRL_WARNINGS})
+target_include_directories(gridrl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(gridrl_tests PRIVATE ${GRIDRL_TEST_DEFINITIONS})
 target_link_libraries(gridrl_tests PRIVATE gridrl_control gridrl_oracle gridrl_env gridrl_problem gridrl_report
                       gridrl_session gridrl_powerflow gridrl_dss gridrl_feeders gridrl_data
                       gridrl_model gridrl_common nlohmann_json::nlohmann_json
@@ -53,8 +55,7 @@ endif()
 add_executable(gridrl_alloc_tests alloc/step_allocations_test.cc alloc/counting_new.cc)
 target_compile_options(gridrl_alloc_tests PRIVATE ${GRIDRL_WARNINGS})
 target_include_directories(gridrl_alloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(gridrl_alloc_tests PRIVATE
-  GRIDRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+target_compile_definitions(gridrl_alloc_tests PRIVATE ${GRIDRL_TEST_DEFINITIONS}
   GRIDRL_COUNT_ALLOCATIONS=$<NOT:$<BOOL:${GRIDRL_SANITIZE}>>)
 target_link_libraries(gridrl_alloc_tests PRIVATE gridrl_env gridrl_session gridrl_powerflow
                       gridrl_feeders gridrl_data gridrl_model gridrl_common
