@@ -98,10 +98,7 @@ void register_bench_train(CLI::App& bench, int* exit_code) {
     at::set_num_threads(1);
     settings->policy = rl::parse_policy_kind(*policy);
     settings->ppo.reward = rl::parse_reward_mode(*reward);
-    settings->ppo.init_log_std = rl::default_init_log_std(settings->policy);  // as train
-    settings->ppo.gain_budget = rl::default_gain_budget(settings->policy);
-    settings->ppo.gain_caps = rl::default_gain_caps(settings->policy);
-    settings->ppo.bootstrap_truncated = rl::default_bootstrap_truncated(settings->policy);
+    rl::apply_policy_defaults(settings->policy, {}, &settings->ppo);  // as train's new runs
     const TrainBench b = run(*settings, *repeats, *threads);
     if (*json) {
       nlohmann::json j;

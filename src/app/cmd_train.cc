@@ -56,12 +56,12 @@ rl::TrainSettings fresh_settings(const CLI::App* cmd, const TrainOptions& o) {
   s.problem = o.problem;
   s.policy = rl::parse_policy_kind(o.policy);
   s.ppo = o.ppo;
-  if (std::isnan(s.ppo.init_log_std)) s.ppo.init_log_std = rl::default_init_log_std(s.policy);
-  if (std::isnan(s.ppo.gain_budget)) s.ppo.gain_budget = rl::default_gain_budget(s.policy);
-  if (!given(cmd, "--gain-caps")) s.ppo.gain_caps = rl::default_gain_caps(s.policy);
-  if (!given(cmd, "--bootstrap-truncated")) {
-    s.ppo.bootstrap_truncated = rl::default_bootstrap_truncated(s.policy);
-  }
+  rl::GivenPolicySettings g;
+  g.init_log_std = !std::isnan(s.ppo.init_log_std);  // NaN while unset (TrainOptions)
+  g.gain_budget = !std::isnan(s.ppo.gain_budget);
+  g.gain_caps = given(cmd, "--gain-caps");
+  g.bootstrap_truncated = given(cmd, "--bootstrap-truncated");
+  rl::apply_policy_defaults(s.policy, g, &s.ppo);
   s.seed = o.seed;
   s.target_iterations = o.iterations;
   return s;

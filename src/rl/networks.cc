@@ -155,6 +155,13 @@ GainCapShape default_gain_caps(PolicyKind kind) {
 }
 bool default_bootstrap_truncated(PolicyKind kind) { return kind == PolicyKind::kDeadband; }
 
+void apply_policy_defaults(PolicyKind kind, const GivenPolicySettings& given, PpoOptions* ppo) {
+  if (!given.init_log_std) ppo->init_log_std = default_init_log_std(kind);
+  if (!given.gain_budget) ppo->gain_budget = default_gain_budget(kind);
+  if (!given.gain_caps) ppo->gain_caps = default_gain_caps(kind);
+  if (!given.bootstrap_truncated) ppo->bootstrap_truncated = default_bootstrap_truncated(kind);
+}
+
 ParameterBlock::ParameterBlock(const std::vector<std::vector<int64_t>>& shapes) {
   int64_t total = 0;
   for (const auto& s : shapes) total += product(s);

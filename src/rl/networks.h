@@ -181,6 +181,12 @@ GainCapShape default_gain_caps(PolicyKind kind);
 // every case and seed tried, docs/learning.md "Why this default"), false for the paper's
 // networks, whose PPO treats an episode's last step as terminal.
 bool default_bootstrap_truncated(PolicyKind kind);
+// Which of the four policy-dependent settings above a user gave; the others take `kind`'s
+// default in apply_policy_defaults (train's fresh runs and `bench train` alike).
+struct GivenPolicySettings {
+  bool init_log_std = false, gain_budget = false, gain_caps = false, bootstrap_truncated = false;
+};
+void apply_policy_defaults(PolicyKind kind, const GivenPolicySettings& given, PpoOptions* ppo);
 
 // Adam (the same update as torch::optim::Adam, no weight decay) on a whole parameter block:
 // six tensor ops per step however many parameter tensors the block holds.
