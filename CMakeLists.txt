@@ -111,10 +111,10 @@ target_link_libraries(gridrl_session PUBLIC gridrl_dss gridrl_powerflow
                       PRIVATE gridrl_common gridrl_feeders)
 gridrl_module(gridrl_data data src/data/load_data.cc src/data/csv_table.cc
               src/data/q_synthesis.cc src/data/load_shapes.cc
-              src/data/load_profiles.cc src/data/shape_export.cc)
+              src/data/load_profiles.cc src/data/load_source.cc src/data/shape_export.cc)
 target_link_libraries(gridrl_data PUBLIC gridrl_common gridrl_feeders gridrl_model)
 
-gridrl_module(gridrl_env env src/env/config.cc src/env/solar.cc src/env/agents.cc
+gridrl_module(gridrl_env env src/env/config.cc src/env/agent_choice.cc src/env/solar.cc src/env/agents.cc
               src/env/hourly_controls.cc src/env/hourly_cache.cc src/env/feeder_loads.cc
               src/env/instance.cc
               src/env/pv_env.cc src/env/feeder_probe.cc src/env/vector_env.cc src/env/action_check.cc

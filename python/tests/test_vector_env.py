@@ -171,7 +171,9 @@ def test_bad_settings_raise(tmp_path):
     with pytest.raises(gridrl.Error, match="x.dss"):
         gridrl.VectorEnv(model=str(tmp_path / "x.dss"))
     with pytest.raises(gridrl.Error, match="load-profiles needs --model"):
-        gridrl.VectorEnv(load_profiles="nowhere:x")
+        gridrl.VectorEnv(load_profiles="builtin")
+    with pytest.raises(gridrl.Error, match="load-profiles nowhere:x: unknown source"):
+        gridrl.VectorEnv(model=str(tmp_path / "x.dss"), load_profiles="nowhere:x")
     with pytest.raises(gridrl.Error, match="no_such_load"):
         gridrl.VectorEnv(agents="no_such_load")
     with pytest.raises(gridrl.Error, match="scenario"):

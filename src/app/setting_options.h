@@ -23,7 +23,8 @@ inline void show_default(CLI::Option* o, const Setting& s) {
 
 // A setting without a flag (JSON and Python only) adds nothing. A bool is a flag (`--q-only`)
 // unless the setting takes true or false (`--norm-adv false`); an enum takes one of its names
-// (names_of, name_of and parse_name, found by argument-dependent lookup beside the enum).
+// (names_of, name_of and parse_name, found by argument-dependent lookup beside the enum); a
+// value type is read from its text (parse_text and text_of, found the same way).
 template <class T>
 void add_setting(CLI::App* cmd, const Setting& s, T& value) {
   if (s.flag == nullptr) return;
@@ -42,6 +43,11 @@ void add_setting(CLI::App* cmd, const Setting& s, T& value) {
            s.flag, [target](const std::string& v) { parse_name(v, target); }, s.help)
         ->check(CLI::IsMember(names_of(value)))
         ->default_str(s.shown_default != nullptr ? s.shown_default : name_of(value));
+  } else if constexpr (std::is_class_v<T>) {  // a value read from its text (env::AgentChoice)
+    T* target = &value;
+    cmd->add_option_function<std::string>(
+           s.flag, [target](const std::string& v) { parse_text(v, target); }, s.help)
+        ->default_str(text_of(value));
   } else if constexpr (std::is_arithmetic_v<T>) {
     CLI::Option* o = cmd->add_option(s.flag, value, s.help);
     show_default(o, s);

@@ -18,8 +18,6 @@ namespace gridrl::data {
 namespace {
 namespace fs = std::filesystem;
 
-const char* const kSources = "iowa:INDEX.csv, lv:DIR or builtin";
-
 double peak_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
@@ -171,23 +169,24 @@ std::string number_text(double v) {
 
 }  // namespace
 
-ProfilePool read_profile_pool(const std::string& source, std::uint64_t builtin_seed) {
-  const std::string kind = to_lower(source.substr(0, source.find(':')));
-  const bool has_arg = source.find(':') != std::string::npos;
-  const std::string arg = has_arg ? trim(source.substr(source.find(':') + 1)) : "";
+ProfilePool read_profile_pool(const ProfileSource& source, std::uint64_t builtin_seed) {
   ProfilePool pool;
-  if (kind == "iowa" && !arg.empty()) {
-    pool = iowa_pool(arg);
-  } else if (kind == "lv" && !arg.empty()) {
-    pool = lv_pool(arg);
-  } else if (to_lower(trim(source)) == kBuiltinProfiles) {
-    pool = builtin_pool(builtin_seed);
-  } else {
-    throw Error("--load-profiles " + source + ": unknown source; use " + kSources);
+  switch (source.kind) {
+    case ProfileSource::Kind::kIowaIndex:
+      pool = iowa_pool(source.path);
+      break;
+    case ProfileSource::Kind::kLvFolder:
+      pool = lv_pool(source.path);
+      break;
+    case ProfileSource::Kind::kBuiltin:
+      pool = builtin_pool(builtin_seed);
+      break;
+    case ProfileSource::Kind::kNone:
+      throw Error("--load-profiles: no source given; use iowa:INDEX.csv, lv:DIR or builtin");
   }
-  pool.source = source;
+  pool.source = text_of(source);
   if (pool.values.empty()) {
-    throw Error("--load-profiles " + source + ": no profile with a non-zero peak");
+    throw Error("--load-profiles " + pool.source + ": no profile with a non-zero peak");
   }
   return pool;
 }

@@ -28,11 +28,10 @@
 #include <vector>
 
 #include "data/load_data.h"
+#include "data/load_source.h"
 #include "model/circuit.h"
 
 namespace gridrl::data {
-
-inline constexpr const char* kBuiltinProfiles = "builtin";
 
 // How a synthesized load got its series: P = peak_kw x v / profile_peak.
 struct ProfileAssignment {
@@ -53,10 +52,10 @@ struct ProfilePool {
   std::vector<std::string> files_read;  // data files read
 };
 
-// Reads the pool of `source` (see above); builtin_seed selects the built-in feeder. Throws
-// gridrl::Error for an unknown source, a missing file or folder (named), a bad value (file and
-// line) or a pool without any profile of non-zero peak.
-ProfilePool read_profile_pool(const std::string& source, std::uint64_t builtin_seed = 1);
+// Reads the pool of `source` (see above; data/load_source.h parses its text); builtin_seed
+// selects the built-in feeder. Throws gridrl::Error for a source not given, a missing file or
+// folder (named), a bad value (file and line) or a pool without any profile of non-zero peak.
+ProfilePool read_profile_pool(const ProfileSource& source, std::uint64_t builtin_seed = 1);
 
 // The data of every enabled load of `circuit` (see the rule above), and into `map` (when not
 // null) how each got its series, in the same order. `script` names the feeder in messages.

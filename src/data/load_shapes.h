@@ -24,9 +24,6 @@
 
 namespace gridrl::data {
 
-// The keyword --loads takes in place of an index CSV.
-inline constexpr const char* kLoadShapesKeyword = "shapes";
-
 // `source` names the script in messages and LoadData::source ("shapes of SCRIPT").
 LoadData from_load_shapes(const model::Circuit& circuit, const std::string& source);
 

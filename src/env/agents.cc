@@ -16,46 +16,35 @@ cplx node_v(const powerflow::PowerFlow& pf, int node) {
   return node >= 0 ? pf.voltages()[static_cast<size_t>(node)] : cplx(0, 0);
 }
 
-}  // namespace
-
-std::vector<size_t> select_agent_loads(const std::string& spec, const model::Circuit& circuit,
-                                       const data::LoadData& data) {
-  std::vector<size_t> eligible;
-  for (size_t k = 0; k < circuit.loads.size(); ++k) {
-    const model::Load& l = circuit.loads.items()[k];
-    const data::LoadSeries* s = data.find(l.name);
-    if (l.enabled && s != nullptr && s->peak_p_kw() > 0) eligible.push_back(k);
-  }
-  if (eligible.empty()) throw Error("no load has data with a non-zero peak: no agent possible");
-  const std::string t = to_lower(trim(spec));
-  if (t.empty() || t == "all") return eligible;
-  if (t.rfind("feeder:", 0) == 0) {
-    const std::string group = trim(t.substr(7));
-    std::vector<size_t> picked;
-    for (size_t k : eligible) {
-      if (data.find(circuit.loads.items()[k].name)->group == group) picked.push_back(k);
-    }
-    if (picked.empty()) {
-      throw Error("--agents " + spec + ": no load with data in feeder '" + group +
-                  "' (the load index's `feeder` column)");
-    }
-    return picked;
-  }
-  double count = 0;
-  if (parse_double_strict(t, &count)) {
-    const size_t m = eligible.size();
-    if (count < 1 || count != std::floor(count) || count > static_cast<double>(m)) {
-      throw Error("--agents " + spec + ": need a whole number from 1 to " + std::to_string(m) +
-                  " (loads with data)");
-    }
-    const size_t n = static_cast<size_t>(count);
-    std::vector<size_t> picked;
-    for (size_t i = 0; i < n; ++i) picked.push_back(eligible[i * m / n]);
-    return picked;
-  }
+std::vector<size_t> loads_of_group(const AgentChoice& choice, const std::vector<size_t>& eligible,
+                                   const model::Circuit& circuit, const data::LoadData& data) {
   std::vector<size_t> picked;
-  for (const std::string& raw : split(t, ", ")) {
-    const std::string name = trim(raw);
+  for (size_t k : eligible) {
+    if (data.find(circuit.loads.items()[k].name)->group == choice.group) picked.push_back(k);
+  }
+  if (picked.empty()) {
+    throw Error("--agents " + text_of(choice) + ": no load with data in feeder '" + choice.group +
+                "' (the load index's `feeder` column)");
+  }
+  return picked;
+}
+
+std::vector<size_t> evenly_spread(const AgentChoice& choice, const std::vector<size_t>& eligible) {
+  const size_t m = eligible.size();
+  if (choice.count < 1 || static_cast<size_t>(choice.count) > m) {
+    throw Error("--agents " + text_of(choice) + ": need a whole number from 1 to " +
+                std::to_string(m) + " (loads with data)");
+  }
+  const size_t n = static_cast<size_t>(choice.count);
+  std::vector<size_t> picked;
+  for (size_t i = 0; i < n; ++i) picked.push_back(eligible[i * m / n]);
+  return picked;
+}
+
+std::vector<size_t> named_loads(const AgentChoice& choice, const std::vector<size_t>& eligible,
+                                const model::Circuit& circuit) {
+  std::vector<size_t> picked;
+  for (const std::string& name : choice.names) {
     const model::Load* l = circuit.loads.find(name);
     if (l == nullptr) throw Error("--agents: no Load named '" + name + "' in the feeder");
     const size_t k = circuit.loads.position(name);
@@ -70,6 +59,30 @@ std::vector<size_t> select_agent_loads(const std::string& spec, const model::Cir
     picked.push_back(k);
   }
   return picked;
+}
+
+}  // namespace
+
+std::vector<size_t> select_agent_loads(const AgentChoice& choice, const model::Circuit& circuit,
+                                       const data::LoadData& data) {
+  std::vector<size_t> eligible;
+  for (size_t k = 0; k < circuit.loads.size(); ++k) {
+    const model::Load& l = circuit.loads.items()[k];
+    const data::LoadSeries* s = data.find(l.name);
+    if (l.enabled && s != nullptr && s->peak_p_kw() > 0) eligible.push_back(k);
+  }
+  if (eligible.empty()) throw Error("no load has data with a non-zero peak: no agent possible");
+  switch (choice.kind) {
+    case AgentChoice::Kind::kAll:
+      return eligible;
+    case AgentChoice::Kind::kGroup:
+      return loads_of_group(choice, eligible, circuit, data);
+    case AgentChoice::Kind::kCount:
+      return evenly_spread(choice, eligible);
+    case AgentChoice::Kind::kNames:
+      return named_loads(choice, eligible, circuit);
+  }
+  return eligible;
 }
 
 void setup_measure(const powerflow::PowerFlow& pf, Agent* agent) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "data/load_data.h"
+#include "env/agent_choice.h"
 #include "powerflow/solver.h"
 
 namespace gridrl::env {
@@ -36,13 +37,11 @@ struct Agent {
   double vbase_v = 1;                    // per-unit base of the measure, volts
 };
 
-// Parses an agent spec against the feeder's loads that have data with a non-zero peak:
-//   "all"        every such load (in the circuit's order)
-//   "N"          N of them, evenly spread over that list: positions floor(i M / N), i < N
-//   "a,b,c"      these loads (names case-insensitive)
-//   "feeder:A"   the loads whose load-index `feeder` column is A
-// Returns circuit load indices. Throws Error for unknown names or an impossible count.
-std::vector<size_t> select_agent_loads(const std::string& spec, const model::Circuit& circuit,
+// The loads `choice` picks among the feeder's loads that have data with a non-zero peak (in
+// the circuit's order): all of them; N of them evenly spread over that list (positions
+// floor(i M / N), i < N); the named ones; those of a load-index `feeder` group. Returns circuit
+// load indices. Throws Error for unknown names or an impossible count.
+std::vector<size_t> select_agent_loads(const AgentChoice& choice, const model::Circuit& circuit,
                                        const data::LoadData& data);
 
 // Fills the voltage measure, nodes and base of an agent from a solved power flow (the phase

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/setting.h"
+#include "env/agent_choice.h"
 
 namespace gridrl::env {
 
@@ -29,8 +30,8 @@ enum class HourSet { kAll, kTrain, kTest };
 constexpr double kDefaultInverterRatio = 1.0 / 0.9;
 
 struct EnvConfig {
-  std::string agents = "all";  // "all", a count ("16": see agents.h), or "load_a,load_b,..."
-  double mu = 0.1;             // weight of the solar-power reward R_P
+  AgentChoice agents;                         // which loads carry an inverter (env/agent_choice.h)
+  double mu = 0.1;                            // weight of the solar-power reward R_P
   std::map<std::string, double> mu_per_load;  // overrides of mu by load name (lower case)
   double delta = 0.03;                        // voltages inside 1 +- delta earn no penalty, pu
   double pv_scale = 2.0;  // k: p_env ~ U[0, k x]; the PV's rated power p_rated = k Pmax

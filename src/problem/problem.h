@@ -25,14 +25,28 @@ void to_json(nlohmann::json& j, const HourSet& set);
 void from_json(const nlohmann::json& j, HourSet& set);
 }  // namespace gridrl::env
 
+namespace gridrl::data {
+// The load data's sources as their text ("shapes", "lv:DIR"; "" when not given).
+void to_json(nlohmann::json& j, const LoadSource& source);
+void from_json(const nlohmann::json& j, LoadSource& source);
+void to_json(nlohmann::json& j, const ProfileSource& source);
+void from_json(const nlohmann::json& j, ProfileSource& source);
+}  // namespace gridrl::data
+
+namespace gridrl::env {
+// The agent choice as its text ("all", "16", "a,b"); read from that text or a whole number.
+void to_json(nlohmann::json& j, const AgentChoice& choice);
+void from_json(const nlohmann::json& j, AgentChoice& choice);
+}  // namespace gridrl::env
+
 namespace gridrl::problem {
 
 struct ProblemSettings {
   session::FeederSpec feeder;  // the OpenDSS script (empty: the built-in feeder and its seed)
-  std::string loads;  // load-index CSV, "shapes" (the script's LoadShapes), empty (built-in)
-  // Synthesized load data (data/load_profiles.h): "iowa:INDEX.csv", "lv:DIR" or "builtin";
-  // empty with a script and no `loads` means "builtin" (profile_source() resolves it).
-  std::string load_profiles;
+  data::LoadSource loads;      // a load-index CSV, the script's LoadShapes, or none (built-in)
+  // Synthesized load data (data/load_profiles.h); not given with a script and no `loads`
+  // means builtin (profile_source() resolves it).
+  data::ProfileSource load_profiles;
   std::uint64_t profile_seed = 1;  // draws each load's profile
   env::EnvConfig config;           // agents, mu, delta, k, scenario, hours, ...
 };
@@ -73,9 +87,9 @@ void visit_problem(Problem& p, Field&& field) {
   env::visit_config(p.config, field);
 }
 
-// The profile source the data come from: load_profiles, "builtin" for a script without
-// --loads, or empty when the data are read (--loads, or the built-in feeder's own).
-std::string profile_source(const ProblemSettings& p);
+// The profile source the data come from: load_profiles, builtin for a script without
+// --loads, or none when the data are read (--loads, or the built-in feeder's own).
+data::ProfileSource profile_source(const ProblemSettings& p);
 
 // {"model", "loads", "feeder_seed", "agents", "mu", ..., "hours"}, plus "load_profiles" (the
 // resolved source) and "profile_seed" only when the data are synthesized, so the JSON of the
@@ -92,7 +106,7 @@ nlohmann::json settings_schema();
 // Checks the settings (Error saying what is wrong): the config's ranges, that the built-in
 // feeder comes without --loads and --load-profiles, and a script with at most one of them.
 void check(const ProblemSettings& p);
-// The load data: the index's files, the script's LoadShapes (loads == "shapes"), profiles
+// The load data: the index's files, the script's LoadShapes (--loads shapes), profiles
 // synthesized for the script's loads (profile_source() not empty; how each load got its series
 // into `profile_map` when not null, else left empty), or the built-in feeder's profiles.
 std::shared_ptr<const data::LoadData> load_problem_data(

@@ -51,14 +51,15 @@ TrainSettings resumed_settings(const std::string& dir, const TrainSettings& requ
 }
 
 void check_resumed_agents(const std::string& dir, const env::Instance& instance,
-                          const std::string& agents, const std::vector<std::string>& load_names) {
+                          const env::AgentChoice& agents,
+                          const std::vector<std::string>& load_names) {
   env::EnvConfig c = instance.config;
   c.agents = agents;
   const env::PvEnv probe(env::with_config(instance, c));
   std::vector<std::string> names;
   for (const env::Agent& a : probe.agents()) names.push_back(a.load_name);
   if (names != load_names) {
-    throw Error("--resume " + dir + ": --agents " + agents + " selects " +
+    throw Error("--resume " + dir + ": --agents " + env::text_of(agents) + " selects " +
                 std::to_string(names.size()) + " loads, not the run's " +
                 std::to_string(load_names.size()) + " (omit --agents to continue the run)");
   }

@@ -28,9 +28,10 @@ void check_new_run_directory(const std::string& dir);
 TrainSettings resumed_settings(const std::string& dir, const TrainSettings& requested,
                                const std::vector<std::string>& given_keys);
 
-// Agents given to a resumed run (the spec `agents`, e.g. "all" or "16"): the loads they select
-// on `instance` must be the run's `load_names`, in order; Error otherwise.
+// Agents given to a resumed run (e.g. "all" or "16"): the loads they select on `instance` must
+// be the run's `load_names`, in order; Error otherwise.
 void check_resumed_agents(const std::string& dir, const env::Instance& instance,
-                          const std::string& agents, const std::vector<std::string>& load_names);
+                          const env::AgentChoice& agents,
+                          const std::vector<std::string>& load_names);
 
 }  // namespace gridrl::rl

@@ -22,12 +22,6 @@ double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& s : names) out += (out.empty() ? "" : ",") + s;
-  return out;
-}
-
 // The options are checked before anything is built from them.
 const TrainSettings& checked(const TrainSettings& settings) {
   std::string why;
@@ -57,7 +51,7 @@ Trainer::Trainer(const TrainSettings& settings,
       heads_(collector_->heads()) {
   for (const env::Agent& a : collector_->agents()) load_names_.push_back(a.load_name);
   // The policy remembers its agents by name, whatever spec selected them.
-  settings_.problem.config.agents = join(load_names_);
+  settings_.problem.config.agents = env::AgentChoice::loads(load_names_);
 
   torch::manual_seed(settings_.seed);
   const env::EnvConfig& c = settings_.problem.config;

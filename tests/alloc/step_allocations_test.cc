@@ -104,7 +104,7 @@ TEST(StepAllocations, PowerFlowStepOnTheSharedFeeders) {
 
 env::EnvConfig env_config() {
   env::EnvConfig c;
-  c.agents = "all";
+  c.agents = gridrl::env::AgentChoice{};
   c.episode_steps = kSteps + 1;  // the counted steps stay inside one episode
   return c;
 }

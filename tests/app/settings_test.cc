@@ -249,7 +249,8 @@ TEST(ProblemSettings, EveryDeclaredSettingIsAnOptionAJsonKeyAndChecked) {
   const std::string train_help = run_cli(d, "train --help").out;
   const nlohmann::json schema = gridrl::problem::settings_schema();
   gridrl::problem::ProblemSettings p;
-  p.load_profiles = "builtin";  // so that to_json keeps the synthesized data's two keys
+  p.load_profiles = gridrl::data::ProfileSource::builtin();  // so that to_json keeps the
+                                                             // synthesized data's two keys
   const nlohmann::json j = gridrl::problem::to_json(p);
   int flagged = 0;
   for (const nlohmann::json& s : schema) {

@@ -113,7 +113,7 @@ TEST(CloudProcess, IsSeededUniformAtAnyMomentAndCorrelatedOverItsTime) {
 
 env::EnvConfig day_config() {
   env::EnvConfig c;
-  c.agents = "all";
+  c.agents = gridrl::env::AgentChoice{};
   return c;
 }
 
@@ -246,7 +246,7 @@ TEST(Simulation, EachRobustnessOptionChangesWhatItShould) {
 
 TEST(Simulation, TheOracleSolvesEachMomentAnew) {
   env::EnvConfig c = day_config();
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   env::PvEnv env(env::FeederSpec{}, testing::builtin_load_data(180), c);
   oracle::OracleController o(&env);
   SimulationOptions so = day_at(24 * 171 + 10);
@@ -322,7 +322,7 @@ TEST(Simulation, WithoutControlItIsTheTimeSeriesEnginesRunOfTheScript) {
   ASSERT_EQ(engine_v.size(), static_cast<size_t>(kSteps));
 
   env::EnvConfig config;
-  config.agents = "all";
+  config.agents = gridrl::env::AgentChoice{};
   config.tolerance_pu = 1e-10;
   config.max_iterations = 100;
   config.settle_regulators = false;

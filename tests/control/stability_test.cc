@@ -196,7 +196,7 @@ TEST(Stability, FlagsIntegralVoltVarOnTheLvCaseAndNotTheStableRule) {
   }
   problem::ProblemSettings p;
   p.feeder.script_path = std::string(GRIDRL_SOURCE_DIR) + "/experiments/lv_vsource_1pu.dss";
-  p.loads = "shapes";
+  p.loads = data::parse_load_source("shapes");
   p.config.scenario = env::ScenarioMode::kSolar;
   p.config.pv_scale = 4;
   p.config.hours = env::HourSet::kTest;
@@ -211,8 +211,9 @@ TEST(Stability, FlagsIntegralVoltVarOnTheLvCaseAndNotTheStableRule) {
 TEST(Stability, PassesIntegralVoltVarOnIowa) {
   problem::ProblemSettings p;
   p.feeder.script_path = test_support::shared_path("data/iowa240/opendss/Master.dss");
-  p.loads = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
-  if (p.feeder.script_path.empty() || p.loads.empty()) {
+  p.loads =
+      data::parse_load_source(test_support::shared_path("data/iowa240/loads/csv/load_index.csv"));
+  if (p.feeder.script_path.empty() || !p.loads.given()) {
     GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 is absent");
   }
   p.config.pv_scale = 4;

@@ -67,7 +67,8 @@ class LoadProfiles : public ::testing::Test {
     session::Session session;
     const std::string path = script();
     session.run_file(path);
-    return synthesize_load_data(session.circuit(), read_profile_pool(source), seed, path, map);
+    return synthesize_load_data(session.circuit(), read_profile_pool(parse_profile_source(source)),
+                                seed, path, map);
   }
   std::string error_of(const std::string& source) const {
     try {
@@ -184,7 +185,8 @@ TEST_F(LoadProfiles, FeederWithoutLoadsIsAnError) {
   session::Session session;
   session.run_file(path);
   try {
-    synthesize_load_data(session.circuit(), read_profile_pool("lv:" + lv_folder()), 1, path);
+    synthesize_load_data(session.circuit(),
+                         read_profile_pool(parse_profile_source("lv:" + lv_folder())), 1, path);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
@@ -192,23 +194,43 @@ TEST_F(LoadProfiles, FeederWithoutLoadsIsAnError) {
   }
 }
 
+TEST(LoadSources, EachFormReadsToItsKindAndWritesBackTheSameText) {
+  EXPECT_FALSE(parse_load_source("").given());
+  EXPECT_EQ(parse_load_source("shapes").kind, LoadSource::Kind::kShapes);
+  const LoadSource file = parse_load_source("./shapes");  // a file of that name
+  EXPECT_EQ(file.kind, LoadSource::Kind::kIndex);
+  EXPECT_EQ(file.index_csv, "./shapes");
+  EXPECT_FALSE(parse_profile_source(" ").given());
+  EXPECT_EQ(parse_profile_source(" Builtin "), ProfileSource::builtin());
+  const ProfileSource lv = parse_profile_source("LV: data/lv profiles");
+  EXPECT_EQ(lv.kind, ProfileSource::Kind::kLvFolder);
+  EXPECT_EQ(lv.path, "data/lv profiles");
+  for (const char* text : {"iowa:a/load_index.csv", "lv:a b", "builtin"}) {
+    EXPECT_EQ(text_of(parse_profile_source(text)), text);
+  }
+  EXPECT_EQ(text_of(parse_load_source("shapes")), "shapes");
+  EXPECT_EQ(text_of(parse_load_source("a/index.csv")), "a/index.csv");
+  EXPECT_EQ(test_support::error_of([] { parse_profile_source("iowa:"); }),
+            "--load-profiles iowa:: unknown source; use iowa:INDEX.csv, lv:DIR or builtin");
+}
+
 TEST(LoadProfileSettings, SourceAndSeedAreSavedOnlyForSynthesizedData) {
   problem::ProblemSettings p;
   EXPECT_FALSE(problem::to_json(p).contains("load_profiles"));  // built-in feeder
   p.feeder.script_path = "feeder.dss";
-  p.loads = "index.csv";
+  p.loads = parse_load_source("index.csv");
   EXPECT_FALSE(problem::to_json(p).contains("profile_seed"));  // read data: as before
-  p.loads.clear();
+  p.loads = LoadSource{};
   p.profile_seed = 9;
   const nlohmann::json j = problem::to_json(p);
   EXPECT_EQ(j.at("load_profiles"), "builtin");  // the default, resolved
   EXPECT_EQ(j.at("profile_seed"), 9);
   problem::ProblemSettings back;
   back = problem::problem_from_json(j, back);
-  EXPECT_EQ(back.load_profiles, "builtin");
+  EXPECT_EQ(back.load_profiles, ProfileSource::builtin());
   EXPECT_EQ(back.profile_seed, 9u);
-  p.loads = "index.csv";
-  p.load_profiles = "builtin";
+  p.loads = parse_load_source("index.csv");
+  p.load_profiles = ProfileSource::builtin();
   EXPECT_THROW(problem::check(p), Error);  // both
 }
 
@@ -233,7 +255,7 @@ TEST(LoadProfilesIeee13, LoadsAsAnEnvWithBuiltinAndIowaProfiles) {
   const std::string iowa = test_support::shared_path("data/iowa240/loads/csv/load_index.csv");
   if (iowa.empty())
     GRIDRL_SKIP_DATA_TEST("../shared/data/iowa240 not found: Iowa profiles skipped");
-  p.load_profiles = "iowa:" + iowa;
+  p.load_profiles = parse_profile_source("iowa:" + iowa);
   EXPECT_EQ(problem::load_problem_data(p)->rows, 8760);
 }
 

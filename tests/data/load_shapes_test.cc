@@ -175,7 +175,7 @@ TEST(LoadShapesLvCase, LoadsAsAnEnvWith55AgentsAndSteps) {
   if (script.empty()) GRIDRL_SKIP_DATA_TEST("../shared/feeders/LVTestCase/Master.dss not found");
   problem::ProblemSettings p;
   p.feeder.script_path = script;
-  p.loads = kLoadShapesKeyword;
+  p.loads = parse_load_source("shapes");
   p.config.hours = env::HourSet::kTest;
   p.config.episode_steps = 3;
   const auto data = problem::load_problem_data(p);

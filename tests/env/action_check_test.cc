@@ -15,7 +15,7 @@ namespace {
 
 TEST(ActionCheck, NamesTheEnvironmentAgentLoadAndComponent) {
   EnvConfig c;
-  c.agents = "5";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(5);
   c.episode_steps = 4;
   VectorEnv venv(make_instance(FeederSpec{}, testing::builtin_load_data(28), c), 2, 1);
   const int n = venv.num_agents();

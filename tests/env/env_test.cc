@@ -20,9 +20,9 @@ namespace {
 
 std::shared_ptr<const data::LoadData> builtin_data() { return testing::builtin_load_data(28); }
 
-EnvConfig small_config(const std::string& agents = "8") {
+EnvConfig small_config(int agents = 8) {
   EnvConfig c;
-  c.agents = agents;
+  c.agents = AgentChoice::evenly_spread(agents);
   c.episode_steps = 20;
   return c;
 }
@@ -52,7 +52,7 @@ TEST(PvEnv, ObservationAndRewardMatchTheirDefinitions) {
 }
 
 TEST(PvEnv, SetpointsAreProjectedOntoTheInverterLimits) {
-  PvEnv env(FeederSpec{}, builtin_data(), small_config("3"));
+  PvEnv env(FeederSpec{}, builtin_data(), small_config(3));
   env.reset(3);
   const int n = env.num_agents();
   std::vector<double> p(n), q(n);
@@ -75,7 +75,7 @@ TEST(PvEnv, SetpointsAreProjectedOntoTheInverterLimits) {
 }
 
 TEST(PvEnv, IncrementalActionsFollowTheIntegralController) {
-  PvEnv env(FeederSpec{}, builtin_data(), small_config("4"));
+  PvEnv env(FeederSpec{}, builtin_data(), small_config(4));
   env.reset(11);
   const int n = env.num_agents();
   std::vector<double> before_p(n), before_q(n);
@@ -107,7 +107,7 @@ TEST(PvEnv, IncrementalActionsFollowTheIntegralController) {
 TEST(PvEnv, IntegralControllerTracksStateToZeroWithinResourceLimits) {
   // A policy proportional to the state: at its fixed point every agent has sP = 0 (full
   // power) and either sV = 0 or its reactive power at a limit (resources exhausted).
-  EnvConfig c = small_config("6");
+  EnvConfig c = small_config(6);
   c.episode_steps = 300;
   PvEnv env(FeederSpec{}, builtin_data(), c);
   env.reset(5);
@@ -175,7 +175,7 @@ TEST(PvEnv, AnEpisodeDoesNotDependOnTheEpisodesBeforeIt) {
 
 TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
   auto run = [](int threads) {
-    VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config("5")), 3, threads);
+    VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config(5)), 3, threads);
     const int obs = venv.observation_size();
     std::vector<double> o(3 * obs), r(3);
     bool d[3], f[3];
@@ -195,10 +195,10 @@ TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(VectorEnv, EnvironmentKIsSeededSeedPlusK) {
-  VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config("5")), 2, 1);
+  VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config(5)), 2, 1);
   std::vector<double> o(2 * venv.observation_size());
   venv.reset(20, o.data());
-  PvEnv single(FeederSpec{}, builtin_data(), small_config("5"));
+  PvEnv single(FeederSpec{}, builtin_data(), small_config(5));
   single.reset(21);
   const std::vector<double> second(o.begin() + venv.observation_size(), o.end());
   EXPECT_EQ(second, single.observation());
@@ -209,7 +209,7 @@ TEST(VectorEnv, EnvironmentKIsSeededSeedPlusK) {
 // (reward 0, neither flag, its action ignored), so each environment meets the same episodes as
 // with kSameStep, one step later, bit for bit.
 TEST(VectorEnv, NextStepAutoresetMeetsTheSameEpisodesOneStepLater) {
-  EnvConfig c = small_config("5");
+  EnvConfig c = small_config(5);
   c.episode_steps = 4;
   const auto instance = make_instance(FeederSpec{}, builtin_data(), c);
   VectorEnv same(instance, 1, 1, Autoreset::kSameStep), next(instance, 1, 1, Autoreset::kNextStep);
@@ -308,7 +308,7 @@ TEST(HourSets, SubHourlyDataSplitByHours) {
 TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {
   for (HourSet set : {HourSet::kTrain, HourSet::kTest}) {
     EnvConfig c;
-    c.agents = "4";
+    c.agents = gridrl::env::AgentChoice::evenly_spread(4);
     c.episode_steps = 2;
     c.hours = set;
     PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
@@ -320,7 +320,7 @@ TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {
   }
   // "all" draws exactly as before the split existed: hour = below(hours).
   EnvConfig c;
-  c.agents = "4";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(4);
   PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
   env.reset(3);
   Rng rng;
@@ -331,7 +331,7 @@ TEST(HourSets, EpisodesDrawOnlyFromTheirSet) {
 // Three days have test hours (every fifth hour); four hours have none, a clear error.
 TEST(HourSets, DataWithoutATestHourIsAClearError) {
   EnvConfig c;
-  c.agents = "4";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(4);
   c.hours = HourSet::kTest;
   PvEnv three_days(FeederSpec{}, testing::builtin_load_data(3), c);
   three_days.reset(1);
@@ -360,7 +360,7 @@ namespace {
 
 TEST(PvEnv, VoltageSensitivityLeavesTheStateAndIsPositiveOnTheDiagonal) {
   EnvConfig c;
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   PvEnv env(FeederSpec{}, testing::builtin_load_data(28), c);
   env.reset(5);
   const std::vector<double> obs = env.observation();

@@ -16,7 +16,7 @@ namespace {
 
 EnvConfig moving(double step_s) {
   EnvConfig c;
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   c.episode_steps = 12;
   c.episode_time_step_s = step_s;
   return c;

@@ -46,7 +46,7 @@ class HourlyCache : public ::testing::Test {
   FeederSpec feeder() const { return FeederSpec{dir_.path("feeder.dss"), 1}; }
   static EnvConfig config() {
     EnvConfig c;
-    c.agents = "6";
+    c.agents = gridrl::env::AgentChoice::evenly_spread(6);
     return c;
   }
   std::shared_ptr<const HourlyControls> pass(

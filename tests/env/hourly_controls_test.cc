@@ -54,7 +54,7 @@ FeederSpec compensated_feeder() {
 
 EnvConfig config() {
   EnvConfig c;
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   c.episode_steps = 5;
   return c;
 }

@@ -21,7 +21,7 @@ std::shared_ptr<const data::LoadData> builtin_data() { return testing::builtin_l
 
 EnvConfig config_with_ratio(double ratio, ScenarioMode scenario = ScenarioMode::kPaper) {
   EnvConfig c;
-  c.agents = "8";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(8);
   c.episode_steps = 5;
   c.inverter_ratio = ratio;
   c.scenario = scenario;

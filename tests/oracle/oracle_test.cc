@@ -52,7 +52,7 @@ std::shared_ptr<const data::LoadData> constant_load_data() {
 
 EnvConfig two_bus_config(double pv_scale) {
   EnvConfig c;
-  c.agents = "all";
+  c.agents = gridrl::env::AgentChoice{};
   c.pv_scale = pv_scale;
   c.episode_steps = 5;
   c.delta = 0.03;
@@ -155,7 +155,7 @@ TEST(Oracle, ItsVoltagesAndRewardAreTheEnvironmentsOwn) {
 
 TEST(Oracle, ProbesLeaveTheEnvironmentAsItWas) {
   EnvConfig c;
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   c.episode_steps = 10;
   c.pv_scale = 4;
   PvEnv probed(env::FeederSpec{}, testing::builtin_load_data(28), c);
@@ -173,7 +173,7 @@ TEST(Oracle, ProbesLeaveTheEnvironmentAsItWas) {
 
 TEST(Oracle, NoBaselineBeatsItOnTheSameEpisodes) {
   EnvConfig c;
-  c.agents = "12";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(12);
   c.episode_steps = 30;
   c.pv_scale = 4;
   c.delta = 0.02;
@@ -227,7 +227,7 @@ void into_limits(const PvEnv& env, int i, double* p, double* q) {
 // (up to 1% and 5% of S), each solved exactly, never raise the oracle's own objective.
 TEST(Oracle, NoFeasiblePerturbationImprovesItsOptimum) {
   EnvConfig c;
-  c.agents = "10";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(10);
   c.pv_scale = 4;
   c.delta = 0.02;
   PvEnv env(env::FeederSpec{}, testing::builtin_load_data(28), c);

@@ -15,7 +15,7 @@ constexpr int kEnvs = 2;
 
 env::EnvConfig small_config() {
   env::EnvConfig c;
-  c.agents = "6";
+  c.agents = gridrl::env::AgentChoice::evenly_spread(6);
   c.episode_steps = 20;
   return c;
 }

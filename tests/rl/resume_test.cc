@@ -80,7 +80,7 @@ TEST(Resume, TheRunKeepsItsSettingsAndOnlyGivenOnesAreCompared) {
   // The agents spec is compared by load name (check_resumed_agents), not as text.
   requested.problem.config.pv_scale = 6;
   requested.seed = 3;
-  requested.problem.config.agents = "all";
+  requested.problem.config.agents = gridrl::env::AgentChoice{};
   EXPECT_EQ(error_of([&] { resumed_settings(kRun, requested, {"agents"}); }), "");
 }
 
@@ -110,7 +110,10 @@ TEST(Resume, GivenAgentsMustSelectTheRunsLoads) {
                                           "load_076", "load_101", "load_126"};
   EXPECT_EQ(
       error_of([&] { check_resumed_agents(kRun, *instance, s.problem.config.agents, names); }), "");
-  EXPECT_EQ(error_of([&] { check_resumed_agents(kRun, *instance, "5", names); }),
+  EXPECT_EQ(error_of([&] {
+              check_resumed_agents(kRun, *instance, gridrl::env::AgentChoice::evenly_spread(5),
+                                   names);
+            }),
             "--resume " + kRun + ": --agents 5 selects 5 loads, not the run's 6 (omit --agents " +
                 "to continue the run)");
 }

@@ -20,7 +20,7 @@ namespace {
 // steps: two truncations each and an episode the collection's end cuts.
 TrainSettings settings(bool bootstrap) {
   TrainSettings s;
-  s.problem.config.agents = "6";
+  s.problem.config.agents = gridrl::env::AgentChoice::evenly_spread(6);
   s.problem.config.episode_steps = 20;
   s.policy = PolicyKind::kDeadband;
   s.ppo.reward = RewardMode::kLocal;

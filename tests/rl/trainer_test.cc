@@ -31,7 +31,7 @@ std::shared_ptr<const env::Instance> instance_of(const TrainSettings& s) {
 // Small and fast: 6 agents, 20-step episodes, 256 steps per update on 2 envs, 2 epochs.
 TrainSettings small_settings(PolicyKind kind = PolicyKind::kDecentralized) {
   TrainSettings s;
-  s.problem.config.agents = "6";
+  s.problem.config.agents = gridrl::env::AgentChoice::evenly_spread(6);
   s.problem.config.episode_steps = 20;
   s.policy = kind;
   s.ppo.steps_per_update = 256;
@@ -277,7 +277,7 @@ TEST_F(TrainerTest, TrainedPolicyEvaluatesDeterministicallyAndChecksAgents) {
   const torch::Tensor m = t.actor().mean(torch::from_blob(obs.data(), {1, 12}).clone());
   for (int i = 0; i < 12; ++i) EXPECT_FLOAT_EQ(static_cast<float>(a[i]), m[0][i].item<float>());
 
-  config.agents = "5";
+  config.agents = gridrl::env::AgentChoice::evenly_spread(5);
   env::PvEnv other(env::FeederSpec{}, builtin_data(), config);
   EXPECT_THROW(control::evaluate(&other, &policy, eo), Error);
 }
