@@ -23,6 +23,9 @@ void to_json(nlohmann::json& j, const ScenarioMode& mode);
 void from_json(const nlohmann::json& j, ScenarioMode& mode);
 void to_json(nlohmann::json& j, const HourSet& set);
 void from_json(const nlohmann::json& j, HourSet& set);
+// The agent choice as its text ("all", "16", "a,b"); read from that text or a whole number.
+void to_json(nlohmann::json& j, const AgentChoice& choice);
+void from_json(const nlohmann::json& j, AgentChoice& choice);
 }  // namespace gridrl::env
 
 namespace gridrl::data {
@@ -32,12 +35,6 @@ void from_json(const nlohmann::json& j, LoadSource& source);
 void to_json(nlohmann::json& j, const ProfileSource& source);
 void from_json(const nlohmann::json& j, ProfileSource& source);
 }  // namespace gridrl::data
-
-namespace gridrl::env {
-// The agent choice as its text ("all", "16", "a,b"); read from that text or a whole number.
-void to_json(nlohmann::json& j, const AgentChoice& choice);
-void from_json(const nlohmann::json& j, AgentChoice& choice);
-}  // namespace gridrl::env
 
 namespace gridrl::problem {
 
