@@ -47,7 +47,8 @@ ProfileSource parse_profile_source(const std::string& text) {
   ProfileSource s;
   if (trim(text).empty()) return s;
   const size_t colon = text.find(':');
-  const std::string kind = to_lower(trim(text.substr(0, colon == std::string::npos ? 0 : colon + 1)));
+  const std::string kind =
+      to_lower(trim(text.substr(0, colon == std::string::npos ? 0 : colon + 1)));
   const std::string path = colon == std::string::npos ? "" : trim(text.substr(colon + 1));
   if (kind == kIowaPrefix && !path.empty()) {
     s.kind = ProfileSource::Kind::kIowaIndex;

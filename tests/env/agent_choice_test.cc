@@ -31,8 +31,9 @@ TEST(AgentChoice, EachFormReadsToItsKindAndWritesBackTheSameText) {
 
 TEST(AgentChoice, ABadCountOrAnEmptyGroupIsRefusedWhereItIsRead) {
   for (const char* text : {"0", "1.5", "-3"}) {
-    EXPECT_NE(test_support::error_of([&] { parse_agent_choice(text); })
-                  .find(std::string("--agents ") + text + ": need a whole number from 1"),
+    EXPECT_NE(test_support::error_of([&] {
+                parse_agent_choice(text);
+              }).find(std::string("--agents ") + text + ": need a whole number from 1"),
               std::string::npos)
         << text;
   }
