@@ -125,7 +125,9 @@ gridrl_module(gridrl_control control src/control/curves.cc src/control/baselines
               src/control/stability.cc src/control/spectral_radius.cc src/control/evaluate.cc
               src/control/comparison.cc
               src/control/series_metrics.cc src/control/simulation.cc)
-target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common)
+# Dense eigenvalues (stability edges, small loops' spectral radius): LAPACK's dgeev.
+find_package(LAPACK REQUIRED)
+target_link_libraries(gridrl_control PUBLIC gridrl_env PRIVATE gridrl_common ${LAPACK_LIBRARIES})
 # GCC 12 warns falsely of a use after free inside Eigen's destructors as Spectra's
 # UpperHessenbergEigen inlines them (-Wuse-after-free); only this file includes Spectra.
 set_source_files_properties(src/control/spectral_radius.cc PROPERTIES COMPILE_OPTIONS

@@ -8,8 +8,37 @@
 #include <complex>
 #include <optional>
 #include <stdexcept>
+#include <vector>
+
+// LAPACK (Debian liblapack-dev; OpenBLAS's where libopenblas0 is installed).
+extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a,
+                       const int* lda, double* wr, double* wi, double* vl, const int* ldvl,
+                       double* vr, const int* ldvr, double* work, const int* lwork, int* info);
 
 namespace gridrl::control {
+
+Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& m) {
+  const int n = static_cast<int>(m.rows());
+  if (n == 0) return Eigen::VectorXcd();
+  Eigen::MatrixXd a = m;  // dgeev overwrites its matrix
+  std::vector<double> wr(static_cast<size_t>(n)), wi(static_cast<size_t>(n));
+  double no_vectors = 0, work_size = 0;
+  const int one = 1;
+  int lwork = -1, info = 0;
+  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &no_vectors, &one, &no_vectors, &one,
+         &work_size, &lwork, &info);
+  if (info == 0) {
+    lwork = static_cast<int>(work_size);
+    std::vector<double> work(static_cast<size_t>(std::max(lwork, 1)));
+    dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &no_vectors, &one, &no_vectors, &one,
+           work.data(), &lwork, &info);
+  }
+  if (info != 0) return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues();
+  Eigen::VectorXcd ev(n);
+  for (int k = 0; k < n; ++k) ev[k] = {wr[static_cast<size_t>(k)], wi[static_cast<size_t>(k)]};
+  return ev;
+}
+
 namespace {
 
 // The largest |mu| over the eigenvalues mu given, leaving out those within `neutral` of 1.
@@ -25,7 +54,7 @@ std::optional<double> largest_non_neutral(const Eigen::VectorXcd& mu, double neu
 }
 
 double dense(const Eigen::MatrixXd& m, double shift, bool skip_neutral) {
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues();
+  const Eigen::VectorXcd ev = dense_eigenvalues(m);
   double scale = 0;
   for (Eigen::Index k = 0; k < ev.size(); ++k) scale = std::max(scale, std::abs(ev[k]));
   const Eigen::VectorXcd mu = ev.array() + shift;

@@ -24,6 +24,12 @@ inline constexpr Eigen::Index kArnoldiMinSize = 200;
 
 enum class EigenMethod { kAuto, kDense, kArnoldi };
 
+// Every eigenvalue of m (order unspecified): LAPACK's dgeev without eigenvectors (blocked
+// Hessenberg reduction and multishift QR; 1.3 s at n = 1,177 where Eigen's EigenSolver took
+// 12 s, both on one core), Eigen's EigenSolver where LAPACK reports no convergence. The two
+// agree to rounding (~1e-14 relative).
+Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& m);
+
 // max |lambda + shift| over the eigenvalues lambda of m, leaving out the neutral modes
 // (lambda + shift == 1) when skip_neutral. kAuto: Arnoldi from kArnoldiMinSize on.
 double max_abs_eigenvalue(const Eigen::MatrixXd& m, double shift, bool skip_neutral,

@@ -119,7 +119,7 @@ double stability_edge(const env::VoltageSensitivities& x, const std::vector<doub
     }
   }
   if (n == 0) return std::numeric_limits<double>::infinity();
-  const Eigen::VectorXcd mu = Eigen::EigenSolver<Eigen::MatrixXd>(xg, false).eigenvalues();
+  const Eigen::VectorXcd mu = dense_eigenvalues(xg);
   double scale = 0;
   for (Eigen::Index k = 0; k < mu.size(); ++k) scale = std::max(scale, std::abs(mu[k]));
   double edge = std::numeric_limits<double>::infinity();
