@@ -94,6 +94,7 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
                                      const powerflow::SolveOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const long long factorizations_before = pf->factorizations();
+  const long long columns_before = pf->factored_columns();
   HourlyControls out;
   out.states.reserve(static_cast<size_t>(hours));
   out.failed.assign(static_cast<size_t>(hours), 0);
@@ -111,9 +112,17 @@ HourlyControls settle_hours_in_order(powerflow::PowerFlow* pf, model::Circuit* c
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const long long factorizations = pf->factorizations() - factorizations_before;
+  const double columns_per_factorization =
+      factorizations > 0 ? static_cast<double>(pf->factored_columns() - columns_before) /
+                               static_cast<double>(factorizations)
+                         : 0.0;
+  char columns[96];
+  std::snprintf(columns, sizeof columns, " (%.0f of %d pivot columns computed in each)",
+                columns_per_factorization, pf->network().num_nodes());
   log::info("regulator pass: " + std::to_string(hours) + " rows in " + std::to_string(seconds) +
-            " s, " + std::to_string(pf->factorizations() - factorizations_before) +
-            " factorizations of Y, " + std::to_string(out.failures) + " failed");
+            " s, " + std::to_string(factorizations) + " factorizations of Y" + columns + ", " +
+            std::to_string(out.failures) + " failed");
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "powerflow/injections.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace gridrl::powerflow {
@@ -21,11 +22,18 @@ void Injection::set_power(double p_kw_total, double q_kvar_total) {
 }
 
 cplx Injection::current(cplx v) const {
-  const double x = std::abs(v);
+  if (model == 2) return yeq * v;
   const double vlow = vlowpu * vbase_v;
   const double v95 = vminpu * vbase_v;
   const double v105 = vmaxpu * vbase_v;
-  if (model == 2) return yeq * v;
+  // Far above every limit the current is constant-Z above vmaxpu and needs no |V|: decided on
+  // |V|^2 with a margin (1e-9) far wider than the rounding of |V|^2 and of hypot, so it picks
+  // the branch the |V| tests below pick, bitwise the same current without the hypot call
+  // (10% of an environment step on 8500-Node, where PV pushes most loads above vmaxpu).
+  const double top = std::max(v105, interpolate_low ? std::max(vlow, v95) : v95);
+  const double x2 = v.real() * v.real() + v.imag() * v.imag();
+  if (x2 > top * top * (1 + 1e-9)) return interpolate_low && model == 5 ? yeq105i * v : yeq105 * v;
+  const double x = std::abs(v);
   if (!interpolate_low) {  // PVSystem: constant Z outside [vminpu, vmaxpu]
     if (x <= v95) return yeq95 * v;
     if (x > v105) return yeq105 * v;

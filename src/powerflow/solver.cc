@@ -251,8 +251,21 @@ int PowerFlow::add_injection_like_load(size_t load_index) {
   inj.y_in_matrix = cplx(0, 0);
   inj.set_power(0, 0);
   injections_.push_back(inj);
-  rebuild_branch_kernels();
-  return static_cast<int>(injections_.size()) - 1;
+  // Only the new injection's kernels and nodes: a full rebuild per added injection made
+  // adding one PV per load quadratic (1,177 of them on 8500-Node).
+  const int k = static_cast<int>(injections_.size()) - 1;
+  append_branch_kernels(k);
+  for (int b = first_kernel_.back(); b < static_cast<int>(kernels_.size()); ++b) {
+    for (int node : {kernels_[static_cast<size_t>(b)].from, kernels_[static_cast<size_t>(b)].to}) {
+      const auto at = std::lower_bound(injection_nodes_.begin(), injection_nodes_.end(), node);
+      if (node >= 0 && (at == injection_nodes_.end() || *at != node)) {
+        injection_nodes_.insert(at, node);
+      }
+    }
+  }
+  mix_x_.assign(2 * injection_nodes_.size(), 0.0);
+  mix_g_.assign(2 * injection_nodes_.size(), 0.0);
+  return k;
 }
 
 int PowerFlow::load_injection(size_t load_index) const { return load_to_injection_.at(load_index); }
@@ -266,18 +279,7 @@ void PowerFlow::set_injection_power(int k, double p_kw, double q_kvar) {
 void PowerFlow::rebuild_branch_kernels() {
   kernels_.clear();
   first_kernel_.clear();
-  for (size_t k = 0; k < injections_.size(); ++k) {
-    const Injection& inj = injections_[k];
-    first_kernel_.push_back(static_cast<int>(kernels_.size()));
-    for (int b = 0; b < inj.branches; ++b) {
-      BranchKernel kb;
-      kb.from = inj.from[static_cast<size_t>(b)];
-      kb.to = inj.to[static_cast<size_t>(b)];
-      kb.injection = static_cast<int>(k);
-      kernels_.push_back(kb);
-    }
-    update_branch_kernels(static_cast<int>(k));
-  }
+  for (size_t k = 0; k < injections_.size(); ++k) append_branch_kernels(static_cast<int>(k));
   std::vector<char> seen(vbase_.size(), 0);
   injection_nodes_.clear();
   for (const BranchKernel& kb : kernels_) {
@@ -291,6 +293,19 @@ void PowerFlow::rebuild_branch_kernels() {
   std::sort(injection_nodes_.begin(), injection_nodes_.end());
   mix_x_.assign(2 * injection_nodes_.size(), 0.0);
   mix_g_.assign(2 * injection_nodes_.size(), 0.0);
+}
+
+void PowerFlow::append_branch_kernels(int k) {
+  const Injection& inj = injections_[static_cast<size_t>(k)];
+  first_kernel_.push_back(static_cast<int>(kernels_.size()));
+  for (int b = 0; b < inj.branches; ++b) {
+    BranchKernel kb;
+    kb.from = inj.from[static_cast<size_t>(b)];
+    kb.to = inj.to[static_cast<size_t>(b)];
+    kb.injection = k;
+    kernels_.push_back(kb);
+  }
+  update_branch_kernels(k);
 }
 
 void PowerFlow::update_branch_kernels(int k) {
@@ -341,6 +356,7 @@ void PowerFlow::refactor_if_needed() {
         "the admittance matrix is singular: some node is isolated or floating (check "
         "for buses connected to nothing but open or delta windings)");
   }
+  factored_columns_ += lu_.columns_refactored();
   needs_factor_ = false;
 }
 

@@ -115,6 +115,8 @@ class PowerFlow {
   // the two to bitwise-equal voltages and regulator states).
   void set_factor_reuse(bool on);
   long long factorizations() const { return factorizations_; }  // of Y, since construction
+  // Pivot columns those factorizations computed (each at most the node count: SparseLU).
+  long long factored_columns() const { return factored_columns_; }
   // Forgets the last solution: the next solve starts from the sources-only direct solve, as
   // the first one did (so that what follows does not depend on what was solved before).
   void reinitialize();
@@ -138,6 +140,7 @@ class PowerFlow {
   double convergence_measure(const std::vector<cplx>& v_new, bool* finite);
   bool accelerate();
   void rebuild_branch_kernels();
+  void append_branch_kernels(int k);  // the kernels of injection k, after all before it
   void update_branch_kernels(int k);
 
   // The hot-loop view of the injections, one entry per phase branch, kept in step with
@@ -161,6 +164,7 @@ class PowerFlow {
   bool needs_factor_ = true;
   bool factor_reuse_ = true;
   long long factorizations_ = 0;
+  long long factored_columns_ = 0;
   std::vector<size_t> changed_primitives_;  // refreshed since the last factorization
   std::vector<Injection> injections_;
   std::vector<BranchKernel> kernels_;

@@ -36,6 +36,9 @@ class SparseLU {
   // converted from scratch, as before; the two give bitwise the same factors (tested).
   void set_reuse_structure(bool reuse);
   bool factored() const;
+  // Pivot columns the last factor() computed: n for a factorization or KLU's refactorization,
+  // those a change reaches for the default refactorization (lu_refactor.h).
+  int columns_refactored() const;
   // Reciprocal condition estimate of the last factorization (cheap, KLU rcond).
   double rcond() const;
 

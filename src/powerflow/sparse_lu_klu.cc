@@ -17,6 +17,7 @@
 
 #include "common/error.h"
 #include "common/log.h"
+#include "powerflow/lu_refactor.h"
 #include "powerflow/sparse_lu.h"
 
 namespace gridrl::powerflow {
@@ -124,27 +125,6 @@ ScheduledRows schedule(const Triangle& t, const std::vector<int>& order) {
   return s;
 }
 
-// klu_z_extract's output (it fills L and U only when given split real and imaginary arrays).
-struct ExtractBuffers {
-  std::vector<int> lp, li, up, ui, fp, p, q, r;
-  std::vector<double> lx, lz, ux, uz, rs;
-  void size(size_t n, size_t lnz, size_t unz) {
-    lp.resize(n + 1);
-    li.resize(lnz);
-    up.resize(n + 1);
-    ui.resize(unz);
-    lx.resize(lnz);
-    lz.resize(lnz);
-    ux.resize(unz);
-    uz.resize(unz);
-    rs.resize(n);
-    fp.resize(n + 1);
-    p.resize(n);
-    q.resize(n);
-    r.resize(n + 1);
-  }
-};
-
 // Destination of each column-order entry of a factor in its scheduled (row, level order)
 // arrays, as schedule(to_rows(...), order) lays them out; diagonal entries map to
 // -1 - (scheduled row) so that U's can reach upper.coef.
@@ -193,7 +173,15 @@ struct SparseLU::Impl {
   // pivot row k (its scale factor). Filled by extract(), used by refresh_values().
   bool reuse_structure = true;
   std::vector<int> l_dest, u_dest, lower_row_of;
-  ExtractBuffers buffers;  // klu_z_extract's output arrays, kept between calls
+  ExtractedFactors buffers;  // klu_z_extract's output arrays, kept between calls
+
+  // Refactorizations of only the columns a change reaches (lu_refactor.h), on `buffers`; KLU's
+  // own numeric object is then behind (numeric_behind) until KLU refactors again.
+  ChangedColumnRefactor changed_columns;
+  bool changed_columns_ready = false;
+  bool numeric_behind = false;
+  std::vector<int> columns_done, scale_rows_done;
+  int columns_refactored = 0;
 
   ~Impl() {
     if (numeric) klu_z_free_numeric(&numeric, &common);
@@ -203,6 +191,9 @@ struct SparseLU::Impl {
   bool run_extract();
   void extract();
   void refresh_values();
+  bool refactor_changed_columns(const double* ax);
+  void write_changed_columns();
+  void sync_numeric();
   void solve_extracted(std::complex<double>* b) const;
   template <int K>
   void solve_extracted_many(std::complex<double>* const* b) const;
@@ -210,7 +201,7 @@ struct SparseLU::Impl {
 
 // klu_z_extract into `buffers`; false when KLU refuses.
 bool SparseLU::Impl::run_extract() {
-  ExtractBuffers& b = buffers;
+  ExtractedFactors& b = buffers;
   b.size(static_cast<size_t>(n), static_cast<size_t>(numeric->lnz),
          static_cast<size_t>(numeric->unz));
   return klu_z_extract(numeric, symbolic, b.lp.data(), b.li.data(), b.lx.data(), b.lz.data(),
@@ -239,7 +230,7 @@ void SparseLU::Impl::extract() {
   if (symbolic->nblocks != 1 || numeric->nzoff != 0) return;
   if (!run_extract()) return;
   const size_t nn = static_cast<size_t>(n);
-  const ExtractBuffers& b = buffers;
+  const ExtractedFactors& b = buffers;
   std::vector<double> diag(2 * nn);
   const Triangle l_rows = to_rows(n, b.lp, b.li, b.lx, b.lz, nullptr);
   const Triangle u_rows = to_rows(n, b.up, b.ui, b.ux, b.uz, &diag);
@@ -284,7 +275,7 @@ void SparseLU::Impl::refresh_values() {
     extract();
     return;
   }
-  const ExtractBuffers& b = buffers;
+  const ExtractedFactors& b = buffers;
   for (size_t p = 0; p < lnz; ++p) {
     const int q = l_dest[p];
     if (q < 0) continue;  // L's unit diagonal
@@ -427,6 +418,8 @@ void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector
   if (m.numeric) klu_z_free_numeric(&m.numeric, &m.common);
   if (m.symbolic) klu_free_symbolic(&m.symbolic, &m.common);
   m.extracted = false;
+  m.changed_columns_ready = false;
+  m.numeric_behind = false;
   m.n = n;
   m.col_ptr = col_ptr;
   m.row_idx = row_idx;
@@ -437,7 +430,18 @@ void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector
 bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
   Impl& m = *impl_;
   auto* ax = const_cast<double*>(reinterpret_cast<const double*>(values.data()));
-  if (m.numeric) {
+  m.columns_refactored = m.n;
+  if (m.numeric && m.changed_columns_ready && m.reuse_structure && !m.use_klu_solve) {
+    if (m.refactor_changed_columns(ax)) {
+      m.columns_refactored = static_cast<int>(m.columns_done.size());
+      return true;
+    }
+    m.changed_columns_ready = false;  // a zero pivot or bad conditioning: factor afresh
+    m.numeric_behind = false;
+    klu_z_free_numeric(&m.numeric, &m.common);
+  } else if (m.numeric) {
+    m.changed_columns_ready = false;
+    m.sync_numeric();
     // Same pattern: refactor reuses the pivot order, then check it stayed well conditioned.
     if (klu_z_refactor(m.col_ptr.data(), m.row_idx.data(), ax, m.symbolic, m.numeric, &m.common)) {
       klu_z_rcond(m.symbolic, m.numeric, &m.common);
@@ -460,7 +464,62 @@ bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
   }
   klu_z_rcond(m.symbolic, m.numeric, &m.common);
   m.extract();
+  m.numeric_behind = false;
+  m.changed_columns_ready = m.extracted && m.common.scale == 2 &&
+                            m.changed_columns.reset(m.n, m.col_ptr, m.row_idx, ax, m.buffers);
   return true;
+}
+
+// The columns a change reaches, refactored on the extracted factors and written into the
+// schedule; false (nothing usable) on a zero pivot or an rcond KLU's check would refuse.
+bool SparseLU::Impl::refactor_changed_columns(const double* ax) {
+  if (!changed_columns.refactor(ax, &buffers, &columns_done, &scale_rows_done)) return false;
+  common.rcond = changed_columns.rcond();
+  if (!(common.rcond > 1e-14)) return false;
+  numeric_behind = true;
+  write_changed_columns();
+  return true;
+}
+
+// refresh_values() for the recomputed columns and changed row scales only.
+void SparseLU::Impl::write_changed_columns() {
+  const ExtractedFactors& b = buffers;
+  for (int k : columns_done) {
+    for (int p = b.lp[static_cast<size_t>(k)]; p < b.lp[static_cast<size_t>(k) + 1]; ++p) {
+      const int q = l_dest[static_cast<size_t>(p)];
+      if (q < 0) continue;  // L's unit diagonal
+      lower.val[2 * static_cast<size_t>(q)] = b.lx[static_cast<size_t>(p)];
+      lower.val[2 * static_cast<size_t>(q) + 1] = b.lz[static_cast<size_t>(p)];
+    }
+    for (int p = b.up[static_cast<size_t>(k)]; p < b.up[static_cast<size_t>(k) + 1]; ++p) {
+      const int q = u_dest[static_cast<size_t>(p)];
+      if (q >= 0) {
+        upper.val[2 * static_cast<size_t>(q)] = b.ux[static_cast<size_t>(p)];
+        upper.val[2 * static_cast<size_t>(q) + 1] = b.uz[static_cast<size_t>(p)];
+      } else {
+        const size_t r = static_cast<size_t>(-1 - q);
+        const std::complex<double> d =
+            inverse_pivot(b.ux[static_cast<size_t>(p)], b.uz[static_cast<size_t>(p)]);
+        upper.coef[2 * r] = d.real();
+        upper.coef[2 * r + 1] = d.imag();
+      }
+    }
+  }
+  for (int k : scale_rows_done) {
+    lower.coef[static_cast<size_t>(lower_row_of[static_cast<size_t>(k)])] =
+        row_scale(common, b.rs, k);
+  }
+}
+
+// Brings KLU's numeric object up to the factors the changed-column refactorizations left
+// (before KLU's own solve or refactorization uses it): klu_z_refactor of the same values gives
+// the same numbers.
+void SparseLU::Impl::sync_numeric() {
+  if (!numeric_behind) return;
+  numeric_behind = false;
+  // The values last factored are the ones the changed-column state holds.
+  klu_z_refactor(col_ptr.data(), row_idx.data(), const_cast<double*>(changed_columns.values()),
+                 symbolic, numeric, &common);
 }
 
 void SparseLU::solve(std::complex<double>* b) const {
@@ -496,9 +555,13 @@ void SparseLU::solve_many(std::complex<double>* const* b, int k) const {
   }
 }
 
-void SparseLU::set_use_klu_solve(bool use_klu) { impl_->use_klu_solve = use_klu; }
+void SparseLU::set_use_klu_solve(bool use_klu) {
+  impl_->use_klu_solve = use_klu;
+  if (use_klu) impl_->sync_numeric();
+}
 void SparseLU::set_reuse_structure(bool reuse) { impl_->reuse_structure = reuse; }
 bool SparseLU::factored() const { return impl_->numeric != nullptr; }
+int SparseLU::columns_refactored() const { return impl_->columns_refactored; }
 double SparseLU::rcond() const { return impl_->common.rcond; }
 
 }  // namespace gridrl::powerflow

@@ -87,6 +87,50 @@ TEST(SparseLU, SolveManyIsBitwiseTheSingleSolve) {
   }
 }
 
+// A refactorization of only the columns a change reaches (the default) gives bitwise the
+// factors of KLU's full refactorization (reuse off): changed entries early and late in the
+// pivot order, one that raises its row's largest entry (so the row's scale), one back to
+// before; KLU's own solve after such refactorizations sees the same factors too.
+TEST(SparseLU, ChangedColumnRefactorIsBitwiseKlusRefactor) {
+  Session session_a, session_b;
+  SparseLU partial, full;
+  const size_t n = factor_feeder(&session_a, &partial);
+  factor_feeder(&session_b, &full);
+  full.set_reuse_structure(false);
+  const Network& net = session_a.powerflow().network();
+  std::vector<std::complex<double>> y;
+  net.assemble(&y);
+  const std::vector<std::complex<double>> y0 = y;
+  const size_t nnz = y.size();
+  const std::vector<std::vector<size_t>> rounds = {
+      {0}, {nnz - 1}, {nnz / 2, nnz / 3}, {7, nnz / 5, nnz - 10}, {}};
+  for (size_t r = 0; r < rounds.size(); ++r) {
+    for (size_t p : rounds[r]) y[p] *= std::complex<double>(1.0 + 0.25 * (r + 1), 0.1 * r);
+    if (r == 2) y[nnz / 4] *= 40.0;  // this row's largest entry now: its scale moves
+    if (r == rounds.size() - 1) y = y0;
+    ASSERT_TRUE(partial.factor(y));
+    ASSERT_TRUE(full.factor(y));
+    EXPECT_EQ(partial.rcond(), full.rcond()) << "round " << r;
+    EXPECT_EQ(full.columns_refactored(), static_cast<int>(n));
+    EXPECT_GT(partial.columns_refactored(), 0) << "round " << r;
+    EXPECT_LT(partial.columns_refactored(), static_cast<int>(n)) << "round " << r;
+    std::vector<std::complex<double>> a(n), b(n);
+    for (size_t k = 0; k < n; ++k) {
+      a[k] =
+          b[k] = {std::sin(2.0 + static_cast<double>(k)), std::cos(0.5 * static_cast<double>(k))};
+    }
+    partial.solve(a.data());
+    full.solve(b.data());
+    EXPECT_TRUE(a == b) << "round " << r;  // exact on purpose
+  }
+  partial.set_use_klu_solve(true);
+  full.set_use_klu_solve(true);
+  std::vector<std::complex<double>> a(n, {1.0, -0.5}), b = a;
+  partial.solve(a.data());
+  full.solve(b.data());
+  EXPECT_TRUE(a == b);
+}
+
 TEST(PowerFlow, RandomLoadStepsConvergeAndRestore) {
   Session session;
   load_feeder(&session);
