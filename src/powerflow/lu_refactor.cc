@@ -59,11 +59,14 @@ bool ChangedColumnRefactor::reset(int n, const std::vector<int>& col_ptr,
   for (int i : row_idx) ++row_ptr_[static_cast<size_t>(i) + 1];
   for (size_t i = 0; i < nn; ++i) row_ptr_[i + 1] += row_ptr_[i];
   row_pos_.assign(nnz, 0);
+  row_col_.assign(nnz, 0);
   std::vector<int> next(row_ptr_.begin(), row_ptr_.end() - 1);
   for (int c = 0; c < n; ++c) {
     for (int p = col_ptr[static_cast<size_t>(c)]; p < col_ptr[static_cast<size_t>(c) + 1]; ++p) {
-      row_pos_[static_cast<size_t>(next[static_cast<size_t>(row_idx[static_cast<size_t>(p)])]++)] =
-          p;
+      const size_t e =
+          static_cast<size_t>(next[static_cast<size_t>(row_idx[static_cast<size_t>(p)])]++);
+      row_pos_[e] = p;
+      row_col_[e] = c;
     }
   }
   ax_.assign(ax, ax + 2 * nnz);
@@ -72,9 +75,26 @@ bool ChangedColumnRefactor::reset(int n, const std::vector<int>& col_ptr,
     const size_t u1 = static_cast<size_t>(f.up[k + 1] - 1);
     abs_pivot_[k] = SuiteSparse_hypot(f.ux[u1], f.uz[u1]);
   }
+  // Each pivot column j's row of U: the columns whose U pattern names j.
+  urow_ptr_.assign(nn + 1, 0);
+  for (size_t k = 0; k < nn; ++k) {
+    for (int q = f.up[k]; q < f.up[k + 1] - 1; ++q) {
+      ++urow_ptr_[static_cast<size_t>(f.ui[static_cast<size_t>(q)]) + 1];
+    }
+  }
+  for (size_t j = 0; j < nn; ++j) urow_ptr_[j + 1] += urow_ptr_[j];
+  urow_col_.assign(static_cast<size_t>(urow_ptr_[nn]), 0);
+  std::vector<int> at(urow_ptr_.begin(), urow_ptr_.end() - 1);
+  for (size_t k = 0; k < nn; ++k) {
+    for (int q = f.up[k]; q < f.up[k + 1] - 1; ++q) {
+      urow_col_[static_cast<size_t>(at[static_cast<size_t>(f.ui[static_cast<size_t>(q)])]++)] =
+          static_cast<int>(k);
+    }
+  }
+  qinv_.assign(nn, 0);
+  for (size_t k = 0; k < nn; ++k) qinv_[static_cast<size_t>(f.q[k])] = static_cast<int>(k);
   x_.assign(2 * nn, 0.0);
-  col_dirty_.assign(nn, 0);
-  l_changed_.assign(nn, 0);
+  needed_.assign(nn, 0);
   row_dirty_.assign(nn, 0);
   return true;
 }
@@ -93,7 +113,8 @@ double ChangedColumnRefactor::row_max(const double* ax, int row) const {
 
 // Pivot column k as klu_refactor.c's COMPUTE_KTH_COLUMN_OF_L_AND_U computes it, on the
 // extracted arrays (L's strict part follows its unit diagonal, U's pivot ends its column).
-bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f) {
+bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f,
+                                   bool* l_changed) {
   double* x = x_.data();
   const std::vector<int>& cp = *col_ptr_;
   const std::vector<int>& ri = *row_idx_;
@@ -138,7 +159,7 @@ bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f)
     f->lx[static_cast<size_t>(p)] = lr;
     f->lz[static_cast<size_t>(p)] = lc;
   }
-  l_changed_[kk] = changed;
+  *l_changed = changed;
   abs_pivot_[kk] = SuiteSparse_hypot(kr, ki);
   return true;
 }
@@ -149,19 +170,32 @@ bool ChangedColumnRefactor::refactor(const double* ax, ExtractedFactors* f,
   scale_rows->clear();
   const std::vector<int>& cp = *col_ptr_;
   const std::vector<int>& ri = *row_idx_;
-  std::fill(col_dirty_.begin(), col_dirty_.end(), 0);
-  std::fill(row_dirty_.begin(), row_dirty_.end(), 0);
+  int first = n_;  // the first pivot column to compute
+  const auto mark = [&](int c) {
+    const int k = qinv_[static_cast<size_t>(c)];
+    needed_[static_cast<size_t>(k)] = 1;
+    first = std::min(first, k);
+  };
+  // Changed entries: a whole column compared at once, entry by entry only where it differs.
+  changed_cols_.clear();
+  changed_rows_.clear();
   for (int c = 0; c < n_; ++c) {
+    const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
+    const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
+    if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) == 0) continue;
+    changed_cols_.push_back(c);
+    mark(c);
     for (int p = cp[static_cast<size_t>(c)]; p < cp[static_cast<size_t>(c) + 1]; ++p) {
       const size_t e = 2 * static_cast<size_t>(p);
       if (same_bits(ax[e], ax_[e]) && same_bits(ax[e + 1], ax_[e + 1])) continue;
-      col_dirty_[static_cast<size_t>(c)] = 1;
-      row_dirty_[static_cast<size_t>(ri[static_cast<size_t>(p)])] = 1;
+      const size_t row = static_cast<size_t>(ri[static_cast<size_t>(p)]);
+      if (!row_dirty_[row]) changed_rows_.push_back(static_cast<int>(row));
+      row_dirty_[row] = 1;
     }
   }
   // A changed row scale changes every entry of its row as the factorization sees it.
-  for (int row = 0; row < n_; ++row) {
-    if (!row_dirty_[static_cast<size_t>(row)]) continue;
+  for (int row : changed_rows_) {
+    row_dirty_[static_cast<size_t>(row)] = 0;
     const double s = row_max(ax, row);
     if (same_bits(s, rs_[static_cast<size_t>(row)])) continue;
     rs_[static_cast<size_t>(row)] = s;
@@ -170,28 +204,32 @@ bool ChangedColumnRefactor::refactor(const double* ax, ExtractedFactors* f,
     scale_rows->push_back(k);
     for (int e = row_ptr_[static_cast<size_t>(row)]; e < row_ptr_[static_cast<size_t>(row) + 1];
          ++e) {
-      const int p = row_pos_[static_cast<size_t>(e)];
-      const auto at = std::upper_bound(cp.begin(), cp.end(), p);
-      col_dirty_[static_cast<size_t>(at - cp.begin() - 1)] = 1;
+      mark(row_col_[static_cast<size_t>(e)]);
     }
   }
-  for (int k = 0; k < n_; ++k) {
+  // In pivot order: a column is computed when marked; a changed column of L marks the columns
+  // whose U pattern names it (all later ones).
+  for (int k = first; k < n_; ++k) {
     const size_t kk = static_cast<size_t>(k);
-    bool needed = col_dirty_[static_cast<size_t>(f->q[kk])] != 0;
-    for (int q = f->up[kk]; !needed && q < f->up[kk + 1] - 1; ++q) {
-      needed = l_changed_[static_cast<size_t>(f->ui[static_cast<size_t>(q)])] != 0;
-    }
-    if (!needed) {
-      l_changed_[kk] = 0;
-      continue;
-    }
-    if (!column(k, ax, f)) {
+    if (!needed_[kk]) continue;
+    needed_[kk] = 0;
+    bool l_changed = false;
+    if (!column(k, ax, f, &l_changed)) {
       std::fill(x_.begin(), x_.end(), 0.0);
+      std::fill(needed_.begin(), needed_.end(), 0);
       return false;
     }
     columns->push_back(k);
+    if (!l_changed) continue;
+    for (int e = urow_ptr_[kk]; e < urow_ptr_[kk + 1]; ++e) {
+      needed_[static_cast<size_t>(urow_col_[static_cast<size_t>(e)])] = 1;
+    }
   }
-  std::copy(ax, ax + ax_.size(), ax_.begin());
+  for (int c : changed_cols_) {
+    const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
+    const size_t e = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]);
+    std::copy(ax + b, ax + e, ax_.begin() + static_cast<std::ptrdiff_t>(b));
+  }
   return true;
 }
 

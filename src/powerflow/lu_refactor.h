@@ -47,18 +47,20 @@ class ChangedColumnRefactor {
 
  private:
   double row_max(const double* ax, int row) const;
-  bool column(int k, const double* ax, ExtractedFactors* f);
+  bool column(int k, const double* ax, ExtractedFactors* f, bool* l_changed);
 
   int n_ = 0;
   const std::vector<int>* col_ptr_ = nullptr;
   const std::vector<int>* row_idx_ = nullptr;
-  std::vector<int> row_ptr_, row_pos_;  // each original row's entries (positions in ax)
-  std::vector<int> pinv_;               // pivot row of each original row
+  std::vector<int> row_ptr_, row_pos_, row_col_;  // each original row's entries: position, column
+  std::vector<int> urow_ptr_, urow_col_;          // U by rows: the pivot columns naming each j
+  std::vector<int> pinv_, qinv_;  // pivot row of each original row, pivot column of each column
   std::vector<double> ax_;              // the values factored last
   std::vector<double> rs_;              // row scales, original numbering
   std::vector<double> abs_pivot_;       // |U_kk|
   std::vector<double> x_;               // KLU's dense work column (2 per row), kept zero
-  std::vector<char> col_dirty_, l_changed_, row_dirty_;
+  std::vector<char> needed_, row_dirty_;        // kept all zero between refactorizations
+  std::vector<int> changed_cols_, changed_rows_;  // of the values
 };
 
 }  // namespace gridrl::powerflow
