@@ -113,8 +113,7 @@ double ChangedColumnRefactor::row_max(const double* ax, int row) const {
 
 // Pivot column k as klu_refactor.c's COMPUTE_KTH_COLUMN_OF_L_AND_U computes it, on the
 // extracted arrays (L's strict part follows its unit diagonal, U's pivot ends its column).
-bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f,
-                                   bool* l_changed) {
+bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f, bool* l_changed) {
   double* x = x_.data();
   const std::vector<int>& cp = *col_ptr_;
   const std::vector<int>& ri = *row_idx_;

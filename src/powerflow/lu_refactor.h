@@ -54,12 +54,12 @@ class ChangedColumnRefactor {
   const std::vector<int>* row_idx_ = nullptr;
   std::vector<int> row_ptr_, row_pos_, row_col_;  // each original row's entries: position, column
   std::vector<int> urow_ptr_, urow_col_;          // U by rows: the pivot columns naming each j
-  std::vector<int> pinv_, qinv_;  // pivot row of each original row, pivot column of each column
-  std::vector<double> ax_;              // the values factored last
-  std::vector<double> rs_;              // row scales, original numbering
-  std::vector<double> abs_pivot_;       // |U_kk|
-  std::vector<double> x_;               // KLU's dense work column (2 per row), kept zero
-  std::vector<char> needed_, row_dirty_;        // kept all zero between refactorizations
+  std::vector<int> pinv_, qinv_;   // pivot row of each original row, pivot column of each column
+  std::vector<double> ax_;         // the values factored last
+  std::vector<double> rs_;         // row scales, original numbering
+  std::vector<double> abs_pivot_;  // |U_kk|
+  std::vector<double> x_;          // KLU's dense work column (2 per row), kept zero
+  std::vector<char> needed_, row_dirty_;          // kept all zero between refactorizations
   std::vector<int> changed_cols_, changed_rows_;  // of the values
 };
 
