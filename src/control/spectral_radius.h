@@ -1,12 +1,12 @@
 // The spectral radius of a closed loop's linearized step matrix (stability.h), leaving out the
 // neutral modes of integrators.
 //
-// The dense eigensolver costs O(n^3): 5.5 s per episode on IEEE 8500-Node's 1,177 agents,
-// every episode of every controller evaluated. Only the largest eigenvalues matter, so large
-// matrices go to an implicitly restarted Arnoldi method (Spectra, Debian libspectra-dev:
-// O(n^2) per matrix-vector product, a few hundred of them), which agrees with the dense
-// solver to rounding; it falls back to the dense solver when it does not converge or finds
-// only neutral modes.
+// The dense eigensolver costs O(n^3): 5.5 s per episode on IEEE 8500-Node's 1,177 agents with
+// Eigen's, about a tenth of that with LAPACK's, every episode of every controller evaluated. Only
+// the largest eigenvalues matter, so large matrices go to an implicitly restarted Arnoldi method
+// (Spectra, Debian libspectra-dev: O(n^2) per matrix-vector product, a few hundred of them), which
+// agrees with the dense solver to rounding; it falls back to the dense solver when it does not
+// converge or finds only neutral modes.
 #pragma once
 
 #include <Eigen/Dense>
