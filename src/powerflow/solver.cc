@@ -255,16 +255,7 @@ int PowerFlow::add_injection_like_load(size_t load_index) {
   // adding one PV per load quadratic (1,177 of them on 8500-Node).
   const int k = static_cast<int>(injections_.size()) - 1;
   append_branch_kernels(k);
-  for (int b = first_kernel_.back(); b < static_cast<int>(kernels_.size()); ++b) {
-    for (int node : {kernels_[static_cast<size_t>(b)].from, kernels_[static_cast<size_t>(b)].to}) {
-      const auto at = std::lower_bound(injection_nodes_.begin(), injection_nodes_.end(), node);
-      if (node >= 0 && (at == injection_nodes_.end() || *at != node)) {
-        injection_nodes_.insert(at, node);
-      }
-    }
-  }
-  mix_x_.assign(2 * injection_nodes_.size(), 0.0);
-  mix_g_.assign(2 * injection_nodes_.size(), 0.0);
+  index_injection_nodes(static_cast<size_t>(first_kernel_.back()));
   return k;
 }
 
@@ -280,17 +271,21 @@ void PowerFlow::rebuild_branch_kernels() {
   kernels_.clear();
   first_kernel_.clear();
   for (size_t k = 0; k < injections_.size(); ++k) append_branch_kernels(static_cast<int>(k));
-  std::vector<char> seen(vbase_.size(), 0);
   injection_nodes_.clear();
-  for (const BranchKernel& kb : kernels_) {
-    for (int node : {kb.from, kb.to}) {
-      if (node >= 0 && !seen[static_cast<size_t>(node)]) {
-        seen[static_cast<size_t>(node)] = 1;
-        injection_nodes_.push_back(node);
+  index_injection_nodes(0);
+}
+
+// Adds the nodes of kernels_[first...] to the sorted set of nodes the injections touch (what
+// Anderson mixing iterates on) and sizes the mixer's vectors to it.
+void PowerFlow::index_injection_nodes(size_t first) {
+  for (size_t b = first; b < kernels_.size(); ++b) {
+    for (int node : {kernels_[b].from, kernels_[b].to}) {
+      const auto at = std::lower_bound(injection_nodes_.begin(), injection_nodes_.end(), node);
+      if (node >= 0 && (at == injection_nodes_.end() || *at != node)) {
+        injection_nodes_.insert(at, node);
       }
     }
   }
-  std::sort(injection_nodes_.begin(), injection_nodes_.end());
   mix_x_.assign(2 * injection_nodes_.size(), 0.0);
   mix_g_.assign(2 * injection_nodes_.size(), 0.0);
 }

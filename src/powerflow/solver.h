@@ -141,6 +141,7 @@ class PowerFlow {
   bool accelerate();
   void rebuild_branch_kernels();
   void append_branch_kernels(int k);  // the kernels of injection k, after all before it
+  void index_injection_nodes(size_t first);
   void update_branch_kernels(int k);
 
   // The hot-loop view of the injections, one entry per phase branch, kept in step with

@@ -192,7 +192,8 @@ struct SparseLU::Impl {
   void extract();
   void refresh_values();
   bool refactor_changed_columns(const double* ax);
-  void write_changed_columns();
+  void write_column(int k);
+  void write_row_scale(int k);
   void sync_numeric();
   void solve_extracted(std::complex<double>* b) const;
   template <int K>
@@ -275,29 +276,40 @@ void SparseLU::Impl::refresh_values() {
     extract();
     return;
   }
-  const ExtractedFactors& b = buffers;
-  for (size_t p = 0; p < lnz; ++p) {
-    const int q = l_dest[p];
-    if (q < 0) continue;  // L's unit diagonal
-    lower.val[2 * static_cast<size_t>(q)] = b.lx[p];
-    lower.val[2 * static_cast<size_t>(q) + 1] = b.lz[p];
+  for (int k = 0; k < n; ++k) {
+    write_column(k);
+    write_row_scale(k);
   }
-  for (size_t p = 0; p < unz; ++p) {
-    const int q = u_dest[p];
+}
+
+// Pivot column k of the extracted L and U into the schedule: L's entries, U's, and 1 / U_kk.
+void SparseLU::Impl::write_column(int k) {
+  const ExtractedFactors& b = buffers;
+  for (int p = b.lp[static_cast<size_t>(k)]; p < b.lp[static_cast<size_t>(k) + 1]; ++p) {
+    const int q = l_dest[static_cast<size_t>(p)];
+    if (q < 0) continue;  // L's unit diagonal
+    lower.val[2 * static_cast<size_t>(q)] = b.lx[static_cast<size_t>(p)];
+    lower.val[2 * static_cast<size_t>(q) + 1] = b.lz[static_cast<size_t>(p)];
+  }
+  for (int p = b.up[static_cast<size_t>(k)]; p < b.up[static_cast<size_t>(k) + 1]; ++p) {
+    const int q = u_dest[static_cast<size_t>(p)];
     if (q >= 0) {
-      upper.val[2 * static_cast<size_t>(q)] = b.ux[p];
-      upper.val[2 * static_cast<size_t>(q) + 1] = b.uz[p];
+      upper.val[2 * static_cast<size_t>(q)] = b.ux[static_cast<size_t>(p)];
+      upper.val[2 * static_cast<size_t>(q) + 1] = b.uz[static_cast<size_t>(p)];
     } else {
       const size_t r = static_cast<size_t>(-1 - q);
-      const std::complex<double> d = inverse_pivot(b.ux[p], b.uz[p]);
+      const std::complex<double> d =
+          inverse_pivot(b.ux[static_cast<size_t>(p)], b.uz[static_cast<size_t>(p)]);
       upper.coef[2 * r] = d.real();
       upper.coef[2 * r + 1] = d.imag();
     }
   }
-  for (int k = 0; k < n; ++k) {
-    lower.coef[static_cast<size_t>(lower_row_of[static_cast<size_t>(k)])] =
-        row_scale(common, b.rs, k);
-  }
+}
+
+// The scale of pivot row k into the forward solve's row.
+void SparseLU::Impl::write_row_scale(int k) {
+  lower.coef[static_cast<size_t>(lower_row_of[static_cast<size_t>(k)])] =
+      row_scale(common, buffers.rs, k);
 }
 
 // x = Q U^-1 L^-1 P R^-1 b with plain real arithmetic (no std::complex operator*, which
@@ -477,38 +489,9 @@ bool SparseLU::Impl::refactor_changed_columns(const double* ax) {
   common.rcond = changed_columns.rcond();
   if (!(common.rcond > 1e-14)) return false;
   numeric_behind = true;
-  write_changed_columns();
+  for (int k : columns_done) write_column(k);
+  for (int k : scale_rows_done) write_row_scale(k);
   return true;
-}
-
-// refresh_values() for the recomputed columns and changed row scales only.
-void SparseLU::Impl::write_changed_columns() {
-  const ExtractedFactors& b = buffers;
-  for (int k : columns_done) {
-    for (int p = b.lp[static_cast<size_t>(k)]; p < b.lp[static_cast<size_t>(k) + 1]; ++p) {
-      const int q = l_dest[static_cast<size_t>(p)];
-      if (q < 0) continue;  // L's unit diagonal
-      lower.val[2 * static_cast<size_t>(q)] = b.lx[static_cast<size_t>(p)];
-      lower.val[2 * static_cast<size_t>(q) + 1] = b.lz[static_cast<size_t>(p)];
-    }
-    for (int p = b.up[static_cast<size_t>(k)]; p < b.up[static_cast<size_t>(k) + 1]; ++p) {
-      const int q = u_dest[static_cast<size_t>(p)];
-      if (q >= 0) {
-        upper.val[2 * static_cast<size_t>(q)] = b.ux[static_cast<size_t>(p)];
-        upper.val[2 * static_cast<size_t>(q) + 1] = b.uz[static_cast<size_t>(p)];
-      } else {
-        const size_t r = static_cast<size_t>(-1 - q);
-        const std::complex<double> d =
-            inverse_pivot(b.ux[static_cast<size_t>(p)], b.uz[static_cast<size_t>(p)]);
-        upper.coef[2 * r] = d.real();
-        upper.coef[2 * r + 1] = d.imag();
-      }
-    }
-  }
-  for (int k : scale_rows_done) {
-    lower.coef[static_cast<size_t>(lower_row_of[static_cast<size_t>(k)])] =
-        row_scale(common, b.rs, k);
-  }
 }
 
 // Brings KLU's numeric object up to the factors the changed-column refactorizations left
