@@ -106,7 +106,14 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
   }
   rl::Trainer trainer(settings, instance, o.threads, comm);
   if (!o.resume.empty()) {
-    trainer.load_checkpoint(out + "/checkpoint.pt");
+    if (std::filesystem::exists(out + "/checkpoint.pt")) {
+      trainer.load_checkpoint(out + "/checkpoint.pt");
+    } else if (!quiet) {  // stopped before its first iteration was saved: run it from the start
+      std::fprintf(stderr,
+                   "train: %s holds no finished iteration yet; starting at iteration 0 with its "
+                   "saved settings\n",
+                   out.c_str());
+    }
     if (given(cmd, "--agents")) {
       rl::check_resumed_agents(o.resume, *instance, o.problem.config.agents,
                                trainer.facts().load_names);
@@ -144,7 +151,6 @@ void run_train(const CLI::App* cmd, const TrainOptions& o) {
                      " of " + std::to_string(settings.target_iterations) +
                      "; continue with: gridrl train --resume " + out);
   };
-  if (writer) note(trainer.iteration());
   trainer.train(settings.target_iterations, out, quiet, note);
   if (!quiet) {
     std::fprintf(stderr, "train: wrote %s/metrics.csv, %s/policy.json, %s/checkpoint.pt\n",

@@ -175,10 +175,14 @@ void Trainer::load_checkpoint(const std::string& path) {
   progress_ = read_checkpoint(path, checkpoint_identity(), learner());
 }
 
+void Trainer::write_settings(const std::string& out_dir) const {
+  write_file_atomic(out_dir + "/policy.json", to_json(settings_, facts()).dump(2) + "\n");
+}
+
 void Trainer::write_outputs(const std::string& out_dir) const {
   // The checkpoint first: it is the authority on resume (it carries the metrics rows too).
   save_checkpoint(out_dir + "/checkpoint.pt");
-  write_file_atomic(out_dir + "/policy.json", to_json(settings_, facts()).dump(2) + "\n");
+  write_settings(out_dir);
   write_file_atomic(out_dir + "/metrics.csv", metrics_csv());
 }
 
@@ -192,6 +196,11 @@ void Trainer::train(int iterations, const std::string& out_dir, bool quiet,
     if (writer) write_outputs(out_dir);
     return;
   }
+  // The settings before the first checkpoint: a run stopped at any moment leaves a directory
+  // --resume can continue (it reads policy.json's settings; without checkpoint.pt it starts
+  // at iteration 0).
+  if (writer) write_settings(out_dir);
+  if (writer && saved) saved(progress_.iteration);
   const int first = progress_.iteration;
   const Clock::time_point start = Clock::now();
   while (progress_.iteration < iterations) {

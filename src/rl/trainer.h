@@ -64,8 +64,9 @@ class Trainer {
   void save_checkpoint(const std::string& path) const;
   // One iteration: rollout, GAE, update; returns its metrics (and keeps them).
   IterationMetrics run_iteration();
-  // Runs until `iterations` are done, process 0 writing DIR's files after each and, unless
-  // quiet, progress on stderr; `saved(iteration)` runs on process 0 once DIR holds it.
+  // Runs until `iterations` are done, process 0 writing DIR/policy.json first and DIR's files
+  // after each iteration and, unless quiet, progress on stderr; `saved(iteration)` runs on
+  // process 0 once DIR holds it (the first time before any iteration).
   void train(int iterations, const std::string& out_dir, bool quiet,
              const std::function<void(int)>& saved = {});
 
@@ -91,6 +92,7 @@ class Trainer {
   std::uint64_t iteration_seed(int iteration) const;
   CheckpointIdentity checkpoint_identity() const;
   LearnerState learner() const;
+  void write_settings(const std::string& out_dir) const;  // DIR/policy.json
   void write_outputs(const std::string& out_dir) const;
 
   TrainSettings settings_;
