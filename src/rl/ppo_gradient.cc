@@ -131,11 +131,16 @@ void PpoGradient::policy_gradient(int64_t batch, double ent_coef, Actor& actor) 
   const int64_t d = 2 * int64_t{n_}, h_count = heads_, per_head = d / h_count;
   float* dlog_std = actor.block().grad_data(log_std_index(actor));
   dls_.assign(d, 0.0);
+  // Head by head, not j / per_head per action: a 64-bit division per action was most of this
+  // loop's time at 1,177 heads. The same operations on each action in the same order.
   for (int64_t b = 0; b < batch; ++b) {
-    for (int64_t j = 0; j < d; ++j) {
-      const double z = dmean_[b * d + j], g = glogp_[b * h_count + j / per_head];
-      dmean_[b * d + j] = static_cast<float>(g * z * inv_std_[j]);
-      dls_[j] += g * (z * z - 1);
+    for (int64_t h = 0; h < h_count; ++h) {
+      const double g = glogp_[b * h_count + h];
+      for (int64_t j = h * per_head; j < (h + 1) * per_head; ++j) {
+        const double z = dmean_[b * d + j];
+        dmean_[b * d + j] = static_cast<float>(g * z * inv_std_[j]);
+        dls_[j] += g * (z * z - 1);
+      }
     }
   }
   for (int64_t j = 0; j < d; ++j) dlog_std[j] = static_cast<float>(dls_[j] - ent_coef);
