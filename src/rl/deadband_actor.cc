@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "common/error.h"
 #include "control/stability.h"
@@ -19,10 +20,6 @@ struct Terms {
 inline Terms terms(float x, const float* e) {
   return {x - e[DeadbandActor::kBandHigh], -e[DeadbandActor::kBandLow] - x,
           e[DeadbandActor::kPThreshold] - x, x - e[DeadbandActor::kPThreshold]};
-}
-
-inline void exp_thetas(const float* theta, float* e) {
-  for (int k = 0; k < DeadbandActor::kThetas; ++k) e[k] = std::exp(theta[k]);
 }
 
 }  // namespace
@@ -186,23 +183,45 @@ torch::Tensor DeadbandActor::mean(const torch::Tensor& obs) const {
   return torch::stack({a_p, a_q}, 2).reshape({batch, 2 * n_});
 }
 
+namespace {
+
+// exp(theta) as kept in `scratch`, computed again only when theta's bytes differ from those it
+// was computed from (comparing 7n floats costs far less than 7n exponentials).
+const float* exp_theta(const float* theta, int64_t count, KernelScratch* scratch) {
+  const size_t size = static_cast<size_t>(count);
+  std::vector<float>& seen = scratch->theta_seen;
+  if (seen.size() != size || std::memcmp(seen.data(), theta, sizeof(float) * size) != 0) {
+    seen.assign(theta, theta + size);
+    scratch->exp_theta.resize(size);
+    deadband::exp_of(theta, count, scratch->exp_theta.data());
+  }
+  return scratch->exp_theta.data();
+}
+
+}  // namespace
+
 void DeadbandActor::forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
-                                 KernelScratch* /*scratch*/) const {
-  deadband::forward(obs, stride, batch, n_, block_->data(0), mean);
+                                 KernelScratch* scratch) const {
+  const float* e = exp_theta(block_->data(0), int64_t{n_} * kThetas, scratch);
+  deadband::forward(obs, stride, batch, n_, e, mean);
 }
 
 void DeadbandActor::backward_rows(const float* obs, int64_t stride, int64_t batch,
-                                  const float* dmean, KernelScratch* /*scratch*/) {
-  deadband::backward(obs, stride, batch, n_, block_->data(0), dmean, block_->grad_data(0));
+                                  const float* dmean, KernelScratch* scratch) {
+  const float* e = exp_theta(block_->data(0), int64_t{n_} * kThetas, scratch);
+  deadband::backward(obs, stride, batch, n_, e, dmean, block_->grad_data(0));
 }
 
 namespace deadband {
 
-void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+void exp_of(const float* theta, int64_t count, float* e) {
+  for (int64_t k = 0; k < count; ++k) e[k] = std::exp(theta[k]);
+}
+
+void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* e_theta,
              float* out) {
-  float e[DeadbandActor::kThetas];
   for (int64_t i = 0; i < n; ++i) {
-    exp_thetas(theta + i * DeadbandActor::kThetas, e);
+    const float* e = e_theta + i * DeadbandActor::kThetas;
     for (int64_t b = 0; b < batch; ++b) {
       const Terms t = terms(-x[b * x_stride + 2 * i + 1], e);
       float a_q = 0, a_p = 0;
@@ -216,12 +235,11 @@ void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const f
   }
 }
 
-void backward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+void backward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* e_theta,
               const float* g, float* dtheta) {
   using A = DeadbandActor;
-  float e[A::kThetas];
   for (int64_t i = 0; i < n; ++i) {
-    exp_thetas(theta + i * A::kThetas, e);
+    const float* e = e_theta + i * A::kThetas;
     double d[A::kThetas] = {0, 0, 0, 0, 0, 0, 0};
     for (int64_t b = 0; b < batch; ++b) {
       const Terms t = terms(-x[b * x_stride + 2 * i + 1], e);

@@ -55,7 +55,7 @@ class DeadbandActor : public Actor {
   std::string architecture() const override;
   // Through autograd (torch ops): rollouts and the reference for the hand-written gradient.
   torch::Tensor mean(const torch::Tensor& obs) const override;
-  // deadband::forward and backward (no activations to keep: the scratch stays unused).
+  // deadband::forward and backward, with exp(theta) kept in the scratch until theta changes.
   void forward_rows(const float* obs, int64_t stride, int64_t batch, float* mean,
                     KernelScratch* scratch) const override;
   void backward_rows(const float* obs, int64_t stride, int64_t batch, const float* dmean,
@@ -91,11 +91,14 @@ GainCaps stable_gain_caps(const env::VoltageSensitivities& x, const DeadbandInit
                           GainCapShape shape);
 
 namespace deadband {
-// theta [n, 7]; x rows of stride x_stride holding (s_P, s_V) per agent; out [batch, 2n].
-void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+// e = exp(theta) for `count` parameters.
+void exp_of(const float* theta, int64_t count, float* e);
+// e_theta = exp(theta) [n, 7]; x rows of stride x_stride holding (s_P, s_V) per agent;
+// out [batch, 2n].
+void forward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* e_theta,
              float* out);
 // Accumulates the gradient of sum(out * g) with respect to theta into dtheta [n, 7].
-void backward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* theta,
+void backward(const float* x, int64_t x_stride, int64_t batch, int64_t n, const float* e_theta,
               const float* g, float* dtheta);
 }  // namespace deadband
 

@@ -65,6 +65,9 @@ class ParameterBlock {
 // minibatch.
 struct KernelScratch {
   std::vector<float> h1, h2, work;
+  // The dead-band actor's exp(theta) and the theta they were computed from: a rollout's
+  // thousands of one-row passes, and a minibatch's forward and backward, share them.
+  std::vector<float> theta_seen, exp_theta;
 };
 
 // A Gaussian policy over the 2n incremental actions. Each kind implements the mean twice:

@@ -129,7 +129,9 @@ TEST(DeadbandActor, HandWrittenPassesEqualAutograd) {
   const torch::Tensor obs = torch::randn({batch, 2 * n});
   const torch::Tensor weights = torch::randn({batch, 2 * n});
   std::vector<float> out(static_cast<size_t>(batch * 2 * n));
-  deadband::forward(obs.data_ptr<float>(), 2 * n, batch, n, actor.block().data(0), out.data());
+  std::vector<float> e(static_cast<size_t>(n * DeadbandActor::kThetas));
+  deadband::exp_of(actor.block().data(0), n * DeadbandActor::kThetas, e.data());
+  deadband::forward(obs.data_ptr<float>(), 2 * n, batch, n, e.data(), out.data());
   const torch::Tensor fast = torch::from_blob(out.data(), {batch, 2 * n}, torch::kFloat32);
   EXPECT_TRUE(torch::allclose(fast, actor.mean(obs), 1e-5, 1e-6));
 
@@ -137,12 +139,45 @@ TEST(DeadbandActor, HandWrittenPassesEqualAutograd) {
   (actor.mean(obs) * weights).sum().backward();
   const torch::Tensor ref = actor.block().flat_grad().narrow(0, 0, n * DeadbandActor::kThetas);
   std::vector<float> dtheta(static_cast<size_t>(n * DeadbandActor::kThetas), 0.0f);
-  deadband::backward(obs.data_ptr<float>(), 2 * n, batch, n, actor.block().data(0),
-                     weights.data_ptr<float>(), dtheta.data());
+  deadband::backward(obs.data_ptr<float>(), 2 * n, batch, n, e.data(), weights.data_ptr<float>(),
+                     dtheta.data());
   const torch::Tensor got =
       torch::from_blob(dtheta.data(), {n * DeadbandActor::kThetas}, torch::kFloat32);
   EXPECT_TRUE(torch::allclose(got, ref, 1e-4, 1e-5));
   EXPECT_GT(ref.abs().sum().item<float>(), 0.0f);
+}
+
+// The actor keeps exp(theta) in the caller's scratch; a step that changes theta (Adam's, the
+// projection's) must be seen by the next pass through the same scratch, bitwise as a fresh one.
+TEST(DeadbandActor, KeptExponentialsFollowEveryChangeOfTheParameters) {
+  torch::manual_seed(4);
+  const int n = 5, batch = 3;
+  DeadbandActor actor(n, 0.0);
+  randomize(actor);
+  const torch::Tensor obs = torch::randn({batch, 2 * n});
+  const float* x = obs.data_ptr<float>();
+  KernelScratch kept;
+  auto mean_with = [&](KernelScratch* scratch) {
+    std::vector<float> mean(static_cast<size_t>(batch * 2 * n));
+    actor.forward_rows(x, 2 * n, batch, mean.data(), scratch);
+    return mean;
+  };
+  const std::vector<float> before = mean_with(&kept);
+  float* theta = actor.block().data(0);
+  theta[DeadbandActor::kGainHigh] += 0.5f;  // agent 0's Q gain
+  theta[n * DeadbandActor::kThetas - 1] -= 0.25f;  // the last agent's return gain
+  KernelScratch fresh;
+  const std::vector<float> after = mean_with(&kept);
+  EXPECT_EQ(after, mean_with(&fresh));
+  EXPECT_NE(after, before);
+  // And the backward pass through the kept scratch gives the fresh scratch's gradient.
+  const torch::Tensor g = torch::randn({batch, 2 * n});
+  auto gradient_with = [&](KernelScratch* scratch) {
+    actor.block().zero_grad();
+    actor.backward_rows(x, 2 * n, batch, g.data_ptr<float>(), scratch);
+    return actor.block().flat_grad().clone();
+  };
+  EXPECT_TRUE(torch::equal(gradient_with(&kept), gradient_with(&fresh)));
 }
 
 TEST(DeadbandActor, EachAgentSeesOnlyItsOwnVoltage) {
