@@ -164,7 +164,7 @@ TEST(DeadbandActor, KeptExponentialsFollowEveryChangeOfTheParameters) {
   };
   const std::vector<float> before = mean_with(&kept);
   float* theta = actor.block().data(0);
-  theta[DeadbandActor::kGainHigh] += 0.5f;  // agent 0's Q gain
+  theta[DeadbandActor::kGainHigh] += 0.5f;         // agent 0's Q gain
   theta[n * DeadbandActor::kThetas - 1] -= 0.25f;  // the last agent's return gain
   KernelScratch fresh;
   const std::vector<float> after = mean_with(&kept);
