@@ -346,10 +346,13 @@ namespace {
 TEST(CliTrain, AnInterruptedRunSaysHowToContinueAndResumes) {
   ScriptDir d;
   const std::string gridrl = "'" GRIDRL_BINARY_DIR "/gridrl'";
-  const std::string script = "cd '" + d.str() + "' && (" + gridrl + " train --iterations 500" +
-                             kTiny + "--out run --quiet 2>err.txt & pid=$!; " +
-                             "while [ ! -f run/checkpoint.pt ]; do sleep 0.1; done; " +
-                             "kill -TERM $pid; wait $pid; echo $? > status.txt)";
+  // A minute at most for the first checkpoint: a run that fails early ends the wait (and the
+  // status check says so) instead of hanging the suite.
+  const std::string script =
+      "cd '" + d.str() + "' && (" + gridrl + " train --iterations 500" + kTiny +
+      "--out run --quiet 2>err.txt & pid=$!; " +
+      "for i in $(seq 600); do [ -f run/checkpoint.pt ] && break; sleep 0.1; done; " +
+      "kill -TERM $pid; wait $pid; echo $? > status.txt)";
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_EQ(slurp(d.path("status.txt")), "143\n");
   const std::string err = slurp(d.path("err.txt"));
