@@ -56,6 +56,18 @@ std::string error_of(F f) {
   return "";
 }
 
+// The rows of a training run's metrics.csv (header included) without the two timing columns
+// at their end (steps_per_s, wall_s), the only ones that differ between identical runs.
+inline std::vector<std::string> metrics_without_timings(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    const size_t wall = line.rfind(',');
+    rows.push_back(line.substr(0, line.rfind(',', wall - 1)));
+  }
+  return rows;
+}
+
 inline bool path_exists(const std::string& path) {
   std::error_code ec;
   return !path.empty() && std::filesystem::exists(path, ec);

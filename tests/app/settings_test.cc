@@ -8,12 +8,13 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "cli_run.h"
 #include "problem/problem.h"
+#include "test_support.h"
 
 namespace {
 
@@ -370,30 +371,20 @@ TEST(CliTrain, AnInterruptedRunSaysHowToContinueAndResumes) {
   EXPECT_EQ(json_file(d.path("run/policy.json"))["iteration"], done + 1);
 }
 
-// Every metric of a metrics.csv but the two timings at the end of each row.
-std::string metrics_without_timings(const std::string& csv) {
-  std::string out, line;
-  std::istringstream in(csv);
-  while (std::getline(in, line)) {
-    const size_t wall = line.rfind(',');
-    out += line.substr(0, line.rfind(',', wall - 1)) + "\n";
-  }
-  return out;
-}
-
 // policy.json is written before the first iteration: a run stopped before its first checkpoint
 // leaves a directory --resume starts again from iteration 0 with the saved settings, to the
 // same numbers as the run uninterrupted.
 TEST(CliTrain, ARunStoppedBeforeItsFirstCheckpointResumesFromItsStart) {
   ScriptDir d;
   ASSERT_EQ(run_cli(d, "train --iterations 1 --seed 5 --out run" + kTiny + "--quiet").status, 0);
-  const std::string whole = metrics_without_timings(slurp(d.path("run/metrics.csv")));
+  const std::vector<std::string> whole =
+      gridrl::test_support::metrics_without_timings(slurp(d.path("run/metrics.csv")));
   std::filesystem::remove(d.path("run/checkpoint.pt"));
   std::filesystem::remove(d.path("run/metrics.csv"));
   const CliRun r = run_cli(d, "train --resume run");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(has(r.err, "holds no finished iteration yet; starting at iteration 0")) << r.err;
-  EXPECT_EQ(metrics_without_timings(slurp(d.path("run/metrics.csv"))), whole);
+  EXPECT_EQ(gridrl::test_support::metrics_without_timings(slurp(d.path("run/metrics.csv"))), whole);
   EXPECT_TRUE(std::filesystem::exists(d.path("run/checkpoint.pt")));
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/cli_run.h"
+#include "test_support.h"
 
 namespace {
 
@@ -53,21 +54,6 @@ CliRun train(const ScriptDir& d, int processes, const std::string& args) {
   return processes == 1 ? run_cli(d, all) : run_two_processes(d, all);
 }
 
-// metrics.csv without its two timing columns (steps_per_s, wall_s).
-std::vector<std::string> metrics_without_timing(const std::string& csv) {
-  std::vector<std::string> rows;
-  size_t begin = 0;
-  while (begin < csv.size()) {
-    const size_t end = csv.find('\n', begin);
-    std::string row = csv.substr(begin, end - begin);
-    for (int cut = 0; cut < 2; ++cut) row = row.substr(0, row.rfind(','));
-    rows.push_back(row);
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return rows;
-}
-
 torch::Tensor checkpoint_tensor(const std::string& path, const std::string& key) {
   torch::serialize::InputArchive a;
   a.load_from(path);
@@ -77,9 +63,10 @@ torch::Tensor checkpoint_tensor(const std::string& path, const std::string& key)
 }
 
 void expect_same_run(const ScriptDir& d, const std::string& a, const std::string& b) {
-  const std::vector<std::string> ma = metrics_without_timing(slurp(d.path(a + "/metrics.csv")));
+  const std::vector<std::string> ma =
+      gridrl::test_support::metrics_without_timings(slurp(d.path(a + "/metrics.csv")));
   ASSERT_GT(ma.size(), 1u);
-  EXPECT_EQ(ma, metrics_without_timing(slurp(d.path(b + "/metrics.csv"))));
+  EXPECT_EQ(ma, gridrl::test_support::metrics_without_timings(slurp(d.path(b + "/metrics.csv"))));
   for (const char* key : {"actor", "critic"}) {
     EXPECT_TRUE(torch::equal(checkpoint_tensor(d.path(a + "/checkpoint.pt"), key),
                              checkpoint_tensor(d.path(b + "/checkpoint.pt"), key)))

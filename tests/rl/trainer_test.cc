@@ -19,6 +19,7 @@
 #include "data/load_data.h"
 #include "feeders/builtin_feeder.h"
 #include "rl/policy_controller.h"
+#include "test_support.h"
 
 namespace gridrl::rl {
 namespace {
@@ -56,19 +57,6 @@ std::string read(const std::string& path) {
   return ss.str();
 }
 
-// metrics.csv without its timing columns (steps_per_s, wall_s: the last two), which are the
-// only ones that differ between identical runs.
-std::vector<std::string> deterministic_rows(const std::string& csv) {
-  std::vector<std::string> rows;
-  std::istringstream in(csv);
-  for (std::string line; std::getline(in, line);) {
-    size_t cut = line.rfind(',');
-    cut = line.rfind(',', cut - 1);
-    rows.push_back(line.substr(0, cut));
-  }
-  return rows;
-}
-
 class TrainerTest : public ::testing::Test {
  protected:
   void SetUp() override { at::set_num_threads(1); }
@@ -89,7 +77,8 @@ TEST_F(TrainerTest, TwoIterationSmokeRun) {
     EXPECT_GT(m.mean_p_over_penv, 0);
   }
   EXPECT_EQ(t.history().back().env_steps, 512);
-  const std::vector<std::string> rows = deterministic_rows(read(dir + "/metrics.csv"));
+  const std::vector<std::string> rows =
+      gridrl::test_support::metrics_without_timings(read(dir + "/metrics.csv"));
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[0].rfind("iteration,env_steps,mean_episode_reward", 0), 0u);
   const nlohmann::json j = read_json_file(dir + "/policy.json");
@@ -117,8 +106,8 @@ TEST_F(TrainerTest, SameSeedSameMetricsAndResumeEqualsUninterrupted) {
     EXPECT_EQ(t.iteration(), 1);
     t.train(3, part, true);
   }
-  EXPECT_EQ(deterministic_rows(read(full + "/metrics.csv")),
-            deterministic_rows(read(part + "/metrics.csv")));
+  EXPECT_EQ(gridrl::test_support::metrics_without_timings(read(full + "/metrics.csv")),
+            gridrl::test_support::metrics_without_timings(read(part + "/metrics.csv")));
   // The networks too, bit for bit.
   Trainer a(small_settings(), instance_of(small_settings()), 1);
   Trainer b(small_settings(), instance_of(small_settings()), 1);
@@ -180,8 +169,8 @@ TEST_F(TrainerTest, DeadbandWithPerAgentRewardsResumesExactly) {
     t.load_checkpoint(part + "/checkpoint.pt");
     t.train(2, part, true);
   }
-  EXPECT_EQ(deterministic_rows(read(full + "/metrics.csv")),
-            deterministic_rows(read(part + "/metrics.csv")));
+  EXPECT_EQ(gridrl::test_support::metrics_without_timings(read(full + "/metrics.csv")),
+            gridrl::test_support::metrics_without_timings(read(part + "/metrics.csv")));
   const nlohmann::json j = read_json_file(full + "/policy.json");
   EXPECT_EQ(j.at("policy"), "deadband");
   EXPECT_EQ(j.at("ppo").at("reward"), "local");
