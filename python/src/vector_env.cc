@@ -121,7 +121,7 @@ class VectorEnv {
     Doubles a = checked_doubles(actions, "actions", {num_envs(), n, 2}, false);
     const std::string bad = env::non_finite_action(*venv_, a.data());
     if (!bad.empty()) throw py::value_error("actions hold a non-finite value: " + bad);
-    return advance([&](int k, env::PvEnv& e) { return e.step(a.data() + k * 2 * n); });
+    return advance([&](int k, env::PvEnv& e) { e.begin_step(a.data() + k * 2 * n); });
   }
 
   // Direct setpoints (kW, kvar injected; each (num_envs, n)), as the baselines act: the same
@@ -132,7 +132,7 @@ class VectorEnv {
     Doubles p = checked_doubles(p_kw, "p_kw", {num_envs(), n});
     Doubles q = checked_doubles(q_kvar, "q_kvar", {num_envs(), n});
     return advance(
-        [&](int k, env::PvEnv& e) { return e.step_setpoints(p.data() + k * n, q.data() + k * n); });
+        [&](int k, env::PvEnv& e) { e.begin_step_setpoints(p.data() + k * n, q.data() + k * n); });
   }
 
   // The setpoints a baseline (control/baselines.h) chooses from each environment's present
@@ -181,13 +181,13 @@ class VectorEnv {
  private:
   const env::PvEnv& first() const { return venv_->env(0); }
 
-  // Steps the environments with step_env(k, env) -> StepResult without the GIL and returns
+  // Steps the environments, each begun by begin_env(k, env), without the GIL and returns
   // step()'s tuple.
-  py::tuple advance(const env::VectorEnv::StepFn& step_env) {
+  py::tuple advance(const env::VectorEnv::BeginFn& begin_env) {
     StepOutput out(num_envs(), num_agents());
     {
       py::gil_scoped_release release;
-      venv_->advance(step_env, recorder(out), out.obs.mutable_data());
+      venv_->advance(begin_env, recorder(out), out.obs.mutable_data());
     }
     return py::make_tuple(out.obs, out.reward, out.terminated, out.truncated, out.info());
   }

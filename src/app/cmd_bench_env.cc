@@ -19,10 +19,12 @@ struct EnvBench {
   long long single_steps = 0;
   double single_s = 0;
   int threads = 0, envs = 0;
-  long long vector_steps = 0;
-  double vector_s = 0;
+  long long vector_steps = 0;    // in each of the two modes
+  double vector_s = 0;           // solves shared (the vector env's default)
+  double vector_unshared_s = 0;  // each environment solving alone
   long long failures = 0;
-  long long single_iterations = 0;  // power-flow iterations over the single env's timed steps
+  long long single_iterations = 0;   // power-flow iterations over the single env's timed steps
+  double shared_solve_fraction = 0;  // the vector env's (VectorEnv::shared_solve_fraction)
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -59,15 +61,28 @@ EnvBench run(const problem::ProblemSettings& o, int steps, int threads) {
   std::unique_ptr<bool[]> done(new bool[static_cast<size_t>(b.envs)]);
   std::unique_ptr<bool[]> failed(new bool[static_cast<size_t>(b.envs)]);
   venv.reset(1, ob.data());
+  // Shared and unshared solves in alternating blocks of the same run, so that a machine whose
+  // speed drifts (a shared one) slows both alike: the ratio is what the sharing gains.
   const int rounds = std::max(1, steps / b.envs);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int t = 0; t < rounds; ++t) {
-    for (double& x : a) x = rng.uniform(-1, 1);
-    venv.step(a.data(), ob.data(), rw.data(), done.get(), failed.get());
-    for (int k = 0; k < b.envs; ++k) b.failures += failed[static_cast<size_t>(k)] ? 1 : 0;
+  auto run_rounds = [&](int n, bool shared) {
+    venv.set_solve_sharing(shared);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int t = 0; t < n; ++t) {
+      for (double& x : a) x = rng.uniform(-1, 1);
+      venv.step(a.data(), ob.data(), rw.data(), done.get(), failed.get());
+      for (int k = 0; k < b.envs; ++k) b.failures += failed[static_cast<size_t>(k)] ? 1 : 0;
+    }
+    (shared ? b.vector_s : b.vector_unshared_s) += seconds_since(t0);
+  };
+  for (int done_rounds = 0; done_rounds < rounds;) {
+    const int n = std::min(100, rounds - done_rounds);
+    run_rounds(n, true);
+    run_rounds(n, false);
+    done_rounds += n;
   }
-  b.vector_s = seconds_since(t0);
+  venv.set_solve_sharing(true);
   b.vector_steps = static_cast<long long>(rounds) * b.envs;
+  b.shared_solve_fraction = venv.shared_solve_fraction();
   return b;
 }
 
@@ -83,7 +98,11 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
       "env",
       "Environment steps per second with random actions on every agent (episode resets\n"
       "included): one environment on one thread (steps_per_s), then the vector env with two\n"
-      "environments per thread on --threads threads (vector_steps_per_s).");
+      "environments per thread on --threads threads (vector_steps_per_s), whose environments\n"
+      "with the same regulator and capacitor states solve in lockstep, sharing passes over\n"
+      "their factors (vector_shared_solve_fraction: the share of solves that did); timed in\n"
+      "alternating blocks against the same vector env with every environment solving alone\n"
+      "(vector_steps_per_s_unshared), so the ratio holds on a machine whose speed drifts.");
   add_problem_options(cmd, o.get());
   cmd->add_option("--steps", *steps, "Steps to time")
       ->capture_default_str()
@@ -96,6 +115,7 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
     const EnvBench b = run(*o, *steps, *threads);
     const double sps = b.single_steps / b.single_s;
     const double vsps = b.vector_steps / b.vector_s;
+    const double unshared_sps = b.vector_steps / b.vector_unshared_s;
     if (*json) {
       nlohmann::json j;
       j["agents"] = b.agents;
@@ -107,6 +127,8 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
       j["envs"] = b.envs;
       j["vector_steps_per_s"] = vsps;
       j["vector_steps_per_s_per_thread"] = vsps / b.threads;
+      j["vector_shared_solve_fraction"] = b.shared_solve_fraction;
+      j["vector_steps_per_s_unshared"] = unshared_sps;
       j["powerflow_failures"] = b.failures;
       std::printf("%s\n", j.dump().c_str());
     } else {
@@ -117,6 +139,14 @@ void register_bench_env(CLI::App& bench, int* exit_code) {
                   static_cast<double>(b.single_iterations) / b.single_steps);
       std::printf("vector env             %.0f steps/s on %d threads (%d envs), %.0f per thread\n",
                   vsps, b.threads, b.envs, vsps / b.threads);
+      std::printf(
+          "shared solves          %.3f of the vector env's triangular solves passed over\n"
+          "                       the factors with another environment's\n",
+          b.shared_solve_fraction);
+      std::printf(
+          "unshared               %.0f steps/s, the same vector env with every environment\n"
+          "                       solving alone (alternating blocks of the same run)\n",
+          unshared_sps);
       std::printf("power-flow failures    %lld\n", b.failures);
     }
     *exit_code = b.failures > 0 ? 1 : 0;

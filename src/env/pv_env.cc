@@ -142,11 +142,12 @@ void PvEnv::sample_p_env() {
   }
 }
 
-bool PvEnv::solve_state() {
-  powerflow::PowerFlow& pf = session_->powerflow();
-  const powerflow::SolveSummary s = pf.solve(solve_options_);
-  last_iterations_ = s.iterations;
-  if (!s.converged()) return false;
+bool PvEnv::solve_state() { return measure_solution(session_->powerflow().solve(solve_options_)); }
+
+bool PvEnv::measure_solution(const powerflow::SolveSummary& solved) {
+  const powerflow::PowerFlow& pf = session_->powerflow();
+  last_iterations_ = solved.iterations;
+  if (!solved.converged()) return false;
   for (size_t i = 0; i < agents_.size(); ++i) {
     const double v = measure_voltage_pu(pf, agents_[i]);
     if (!std::isfinite(v)) return false;
@@ -247,10 +248,10 @@ void PvEnv::apply_setpoints(const double* p_kw, const double* q_kvar) {
   }
 }
 
-StepResult PvEnv::finish_step() {
+StepResult PvEnv::end_step(const powerflow::SolveSummary& solved_flow) {
   StepResult r;
   ++t_;
-  const bool solved = solve_state();
+  const bool solved = measure_solution(solved_flow);
   r.iterations = last_iterations_;
   if (!solved) {
     ++failures_;
@@ -353,6 +354,16 @@ bool PvEnv::remeasure() {
 }
 
 StepResult PvEnv::step(const double* actions) {
+  begin_step(actions);
+  return end_step(powerflow().solve(solve_options_));
+}
+
+StepResult PvEnv::step_setpoints(const double* p_kw, const double* q_kvar) {
+  begin_step_setpoints(p_kw, q_kvar);
+  return end_step(powerflow().solve(solve_options_));
+}
+
+void PvEnv::begin_step(const double* actions) {
   if (config_.episode_time_step_s > 0 && !clock_external_) advance_clock();
   for (size_t i = 0; i < agents_.size(); ++i) {
     const double a_p = std::clamp(std::isfinite(actions[2 * i]) ? actions[2 * i] : 0.0, -1.0, 1.0);
@@ -370,13 +381,11 @@ StepResult PvEnv::step(const double* actions) {
     prev_load_q_[i] = load_q;
   }
   apply_setpoints(p_target_.data(), q_target_.data());
-  return finish_step();
 }
 
-StepResult PvEnv::step_setpoints(const double* p_kw, const double* q_kvar) {
+void PvEnv::begin_step_setpoints(const double* p_kw, const double* q_kvar) {
   if (config_.episode_time_step_s > 0 && !clock_external_) advance_clock();
   apply_setpoints(p_kw, q_kvar);
-  return finish_step();
 }
 
 bool PvEnv::violates(int i) const {

@@ -66,6 +66,13 @@ class PvEnv {
   // Direct setpoints (kW, kvar injected, per agent), for baseline controllers: the same
   // projection onto the inverter limits, delay and reward as step().
   StepResult step_setpoints(const double* p_kw, const double* q_kvar);
+  // A step in two halves, for a vector env that solves its environments' power flows together
+  // (powerflow/lockstep_solver.h): begin_step (or begin_step_setpoints) sets the new
+  // injections and solves nothing; the caller solves powerflow() with solve_options(); end_step
+  // takes that solve's summary and measures, scores and observes. step() is the three in a row.
+  void begin_step(const double* actions);
+  void begin_step_setpoints(const double* p_kw, const double* q_kvar);
+  StepResult end_step(const powerflow::SolveSummary& solved);
 
   const std::vector<double>& observation() const { return observation_; }
   // Per-agent quantities of the present state.
@@ -137,10 +144,10 @@ class PvEnv {
   void build_agents();
   void restore_control_state(int hour);
   bool solve_state();  // power flow of the present injections, then measure; false on failure
+  bool measure_solution(const powerflow::SolveSummary& solved);  // false on failure
   void sample_p_env();
   void apply_setpoints(const double* p_kw, const double* q_kvar);
   void update_observation();
-  StepResult finish_step();
   void score_state();  // the per-agent rewards of the measured state
   // begin_series without the throw: false when the start's power flow fails.
   bool start_series(double hours, const double* p_env_kw, bool settled, double load_scale);

@@ -15,6 +15,15 @@ VectorEnv::VectorEnv(const std::shared_ptr<const Instance>& instance, int num_en
   // Each environment compiles its own copy of the feeder (they change taps independently).
   pool_.parallel_for(
       num_envs, [&](int k) { envs_[static_cast<size_t>(k)] = std::make_unique<PvEnv>(instance); });
+  const size_t n = static_cast<size_t>(num_envs);
+  flows_.assign(n, nullptr);
+  solve_options_.assign(n, nullptr);
+  solved_.assign(n, powerflow::SolveSummary{});
+  solvers_.resize(static_cast<size_t>(pool_.size()));
+  for (int c = 0; c < pool_.size(); ++c) {
+    solvers_[static_cast<size_t>(c)].reserve(first_env(c + 1) - first_env(c),
+                                             envs_.front()->powerflow().network().num_nodes());
+  }
 }
 
 void VectorEnv::write_observation(int k, double* observations) const {
@@ -37,42 +46,71 @@ void VectorEnv::reset(std::optional<std::uint64_t> seed, double* observations,
   });
 }
 
-void VectorEnv::advance_env(int k, const StepFn& step_env, const Record& record,
-                            double* observations) {
-  PvEnv& e = *envs_[static_cast<size_t>(k)];
-  char& pending = needs_reset_[static_cast<size_t>(k)];
-  EnvStep s;
-  if (pending) {
-    e.reset();  // from its own stream
-    pending = 0;
-  } else {
-    s.stepped = true;
-    s.result = step_env(k, e);
+void VectorEnv::advance_share(int c, const BeginFn& begin_env, const Record& record,
+                              double* observations) {
+  const int first = first_env(c), end = first_env(c + 1);
+  int count = 0;  // environments of the share that step (the others reset)
+  for (int k = first; k < end; ++k) {
+    if (needs_reset_[static_cast<size_t>(k)]) continue;
+    PvEnv& e = *envs_[static_cast<size_t>(k)];
+    begin_env(k, e);
+    const size_t slot = static_cast<size_t>(first + count++);
+    flows_[slot] = &e.powerflow();
+    solve_options_[slot] = &e.solve_options();
   }
-  if (record) record(k, e, s);
-  if (s.stepped && s.result.done) {
-    if (autoreset_ == Autoreset::kSameStep) {
-      e.reset();
+  const size_t at = static_cast<size_t>(first);
+  solvers_[static_cast<size_t>(c)].solve(count, flows_.data() + at, solve_options_.data() + at,
+                                         solved_.data() + at);
+  int next = 0;
+  for (int k = first; k < end; ++k) {
+    PvEnv& e = *envs_[static_cast<size_t>(k)];
+    char& pending = needs_reset_[static_cast<size_t>(k)];
+    EnvStep s;
+    if (pending) {
+      e.reset();  // from its own stream
+      pending = 0;
     } else {
-      pending = 1;
+      s.stepped = true;
+      s.result = e.end_step(solved_[at + static_cast<size_t>(next++)]);
     }
+    if (record) record(k, e, s);
+    if (s.stepped && s.result.done) {
+      if (autoreset_ == Autoreset::kSameStep) {
+        e.reset();
+      } else {
+        pending = 1;
+      }
+    }
+    write_observation(k, observations);
   }
-  write_observation(k, observations);
 }
 
 // The callbacks of a step capture one pointer each: small enough for std::function's inline
 // storage, so that a step allocates nothing (tests/alloc counts it).
-void VectorEnv::advance(const StepFn& step_env, const Record& record, double* observations) {
+void VectorEnv::advance(const BeginFn& begin_env, const Record& record, double* observations) {
   struct Job {
     VectorEnv* self;
-    const StepFn* step_env;
+    const BeginFn* begin_env;
     const Record* record;
     double* observations;
   };
-  const Job job{this, &step_env, &record, observations};
-  pool_.parallel_for(num_envs(), [j = &job](int k) {
-    j->self->advance_env(k, *j->step_env, *j->record, j->observations);
+  const Job job{this, &begin_env, &record, observations};
+  pool_.parallel_for(pool_.size(), [j = &job](int c) {
+    j->self->advance_share(c, *j->begin_env, *j->record, j->observations);
   });
+}
+
+double VectorEnv::shared_solve_fraction() const {
+  long long solved = 0, shared = 0;
+  for (const powerflow::LockstepSolver& s : solvers_) {
+    solved += s.sides_solved();
+    shared += s.sides_shared();
+  }
+  return solved > 0 ? static_cast<double>(shared) / static_cast<double>(solved) : 0.0;
+}
+
+void VectorEnv::set_solve_sharing(bool on) {
+  for (powerflow::LockstepSolver& s : solvers_) s.set_sharing(on);
 }
 
 void VectorEnv::step(const double* actions, double* observations, double* rewards, bool* dones,
@@ -86,7 +124,7 @@ void VectorEnv::step(const double* actions, double* observations, double* reward
     int n;
   };
   const Out out{actions, rewards, dones, failed, &extras, num_agents()};
-  advance([o = &out](int k, PvEnv& e) { return e.step(o->actions + k * 2 * o->n); },
+  advance([o = &out](int k, PvEnv& e) { e.begin_step(o->actions + k * 2 * o->n); },
           [o = &out](int k, const PvEnv& e, const EnvStep& s) {
             const int n = o->n;
             o->rewards[k] = s.stepped ? s.result.reward : 0.0;

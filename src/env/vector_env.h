@@ -21,6 +21,7 @@
 #include "common/thread_pool.h"
 #include "env/pv_env.h"
 #include "env/step_metrics.h"
+#include "powerflow/lockstep_solver.h"
 
 namespace gridrl::env {
 
@@ -60,8 +61,9 @@ class VectorEnv {
   // What a caller reads of environment k right after its part of a step (or reset), on the
   // pool's thread, before a same-step reset: the environment and what it did.
   using Record = std::function<void(int k, const PvEnv& env, const EnvStep& step)>;
-  // How environment k takes a step (actions, or setpoints as the baselines give).
-  using StepFn = std::function<StepResult(int k, PvEnv& env)>;
+  // How environment k begins a step: PvEnv::begin_step with its actions, or
+  // begin_step_setpoints as the baselines give. The vector env solves and ends it.
+  using BeginFn = std::function<void(int k, PvEnv& env)>;
 
   // Resets every environment: with a seed env k restarts its stream at seed + k, without one
   // each continues its own; observations: num_envs x obs_size.
@@ -70,19 +72,36 @@ class VectorEnv {
   // (terminated): num_envs each. Allocates nothing (tests/alloc counts it).
   void step(const double* actions, double* observations, double* rewards, bool* dones, bool* failed,
             const StepExtras& extras = {});
-  // The general step: each environment steps by step_env (or is reset, see above), then
-  // record sees it, then its observation goes to row k of `observations`.
-  void advance(const StepFn& step_env, const Record& record, double* observations);
+  // The general step: each environment begins its step by begin_env (or is reset, see above),
+  // their power flows are solved (below), then record sees each, then its observation goes to
+  // row k of `observations`. Each thread takes a fixed share of the environments and solves
+  // theirs in lockstep (powerflow/lockstep_solver.h): environments with the same regulator
+  // and capacitor states share passes over their factors; every result is bitwise what
+  // PvEnv::step gives alone.
+  void advance(const BeginFn& begin_env, const Record& record, double* observations);
+  // The share of the steps' triangular solves so far that passed over the factors with
+  // another environment's (0 when no two environments' controls agreed, or one environment
+  // per thread).
+  double shared_solve_fraction() const;
+  // Off: each environment solves alone (LockstepSolver::set_sharing; the same results), for
+  // timing the two side by side (gridrl bench env).
+  void set_solve_sharing(bool on);
 
  private:
   void write_observation(int k, double* observations) const;
-  // Environment k's part of advance().
-  void advance_env(int k, const StepFn& step_env, const Record& record, double* observations);
+  // Thread share c of advance(): environments [first_env(c), first_env(c + 1)).
+  void advance_share(int c, const BeginFn& begin_env, const Record& record, double* observations);
+  int first_env(int share) const { return share * num_envs() / pool_.size(); }
 
   std::vector<std::unique_ptr<PvEnv>> envs_;
   Autoreset autoreset_;
   std::vector<char> needs_reset_;  // kNextStep: env k's last step ended its episode
   ThreadPool pool_;
+  // Per environment (each share uses its own range): what its share's solver solves.
+  std::vector<powerflow::PowerFlow*> flows_;
+  std::vector<const powerflow::SolveOptions*> solve_options_;
+  std::vector<powerflow::SolveSummary> solved_;
+  std::vector<powerflow::LockstepSolver> solvers_;  // one per share
 };
 
 }  // namespace gridrl::env

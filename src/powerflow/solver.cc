@@ -483,39 +483,55 @@ bool PowerFlow::accelerate() {
   return true;
 }
 
-SolveSummary PowerFlow::solve(const SolveOptions& options) {
+void PowerFlow::begin_solve(const SolveOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw Error("power-flow options: " + why);
   refactor_if_needed();
-  SolveSummary summary;
+  run_ =
+      SolveRun{options, SolveSummary{}, 0, options.acceleration && options.acceleration_depth > 0};
+  if (run_.mix) mixer_.reset(2 * injection_nodes_.size(), options.acceleration_depth);
+}
+
+cplx* PowerFlow::next_rhs() {
   const std::vector<cplx>& source = network_.source_currents();
-  const bool use_mix = options.acceleration && options.acceleration_depth > 0;
-  if (use_mix) mixer_.reset(2 * injection_nodes_.size(), options.acceleration_depth);
-  for (int it = 1; it <= options.max_iterations; ++it) {
-    std::copy(source.begin(), source.end(), rhs_.begin());
-    add_compensation(&rhs_);
-    lu_.solve(rhs_.data());
-    bool finite = true;
-    const double max_change = convergence_measure(rhs_, &finite);
-    summary.iterations = it;
-    summary.max_change_pu = max_change;
-    if (!finite || max_change > 1e6) {
-      summary.status = SolveStatus::kDiverged;
-      return summary;  // voltages keep the last finite iterate
-    }
-    const bool done = max_change <= options.tolerance && it >= options.min_iterations;
-    if (!done && use_mix && it < options.max_iterations && it >= options.acceleration_from - 1 &&
-        accelerate()) {
-      continue;
-    }
-    v_.swap(rhs_);
-    if (done) {
-      summary.status = SolveStatus::kConverged;
-      return summary;
-    }
+  std::copy(source.begin(), source.end(), rhs_.begin());
+  add_compensation(&rhs_);
+  ++run_.iteration;
+  return rhs_.data();
+}
+
+bool PowerFlow::end_iteration() {
+  const SolveOptions& options = run_.options;
+  const int it = run_.iteration;
+  SolveSummary& summary = run_.summary;
+  bool finite = true;
+  const double max_change = convergence_measure(rhs_, &finite);
+  summary.iterations = it;
+  summary.max_change_pu = max_change;
+  if (!finite || max_change > 1e6) {
+    summary.status = SolveStatus::kDiverged;
+    return true;  // voltages keep the last finite iterate
+  }
+  const bool done = max_change <= options.tolerance && it >= options.min_iterations;
+  if (!done && run_.mix && it < options.max_iterations && it >= options.acceleration_from - 1 &&
+      accelerate()) {
+    return false;
+  }
+  v_.swap(rhs_);
+  if (done) {
+    summary.status = SolveStatus::kConverged;
+    return true;
   }
   summary.status = SolveStatus::kMaxIterations;
-  return summary;
+  return it >= options.max_iterations;
+}
+
+SolveSummary PowerFlow::solve(const SolveOptions& options) {
+  begin_solve(options);
+  do {
+    lu_.solve(next_rhs());
+  } while (!end_iteration());
+  return run_.summary;
 }
 
 std::vector<cplx> PowerFlow::terminal_currents(model::ElementClass cls, size_t index) const {

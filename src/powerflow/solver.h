@@ -81,6 +81,15 @@ class PowerFlow {
   explicit PowerFlow(model::Circuit& circuit);
 
   [[nodiscard]] SolveSummary solve(const SolveOptions& options);
+  // solve() one iteration at a time, for power flows solved in lockstep (lockstep_solver.h):
+  //   begin_solve(options);
+  //   do factors().solve(next_rhs()); while (!end_iteration());
+  //   solve_summary();
+  // Each piece does what solve() does in that iteration, so the result is bitwise solve()'s.
+  void begin_solve(const SolveOptions& options);  // validates, refactors Y if a primitive changed
+  cplx* next_rhs();      // this iteration's I_src + comp(V), to be solved in place with factors()
+  bool end_iteration();  // after that solve: true when the solve has ended (any status)
+  const SolveSummary& solve_summary() const { return run_.summary; }
 
   const Network& network() const { return network_; }
   // The present factorization of Y (refactored by solve() when a primitive changed).
@@ -158,6 +167,14 @@ class PowerFlow {
     double lo2 = 0, hi2 = 0;
   };
 
+  // The solve under way (begin_solve .. end_iteration).
+  struct SolveRun {
+    SolveOptions options;
+    SolveSummary summary;
+    int iteration = 0;  // of the last next_rhs()
+    bool mix = false;   // Anderson acceleration on
+  };
+
   model::Circuit& circuit_;
   Network network_;
   SparseLU lu_;
@@ -181,6 +198,7 @@ class PowerFlow {
   std::vector<int> injection_nodes_;
   std::vector<double> mix_x_, mix_g_;  // their V as (re, im) pairs: iterate and image
   AndersonMixer mixer_;
+  SolveRun run_;
 };
 
 }  // namespace gridrl::powerflow

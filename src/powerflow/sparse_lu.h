@@ -4,6 +4,7 @@
 #pragma once
 
 #include <complex>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -28,6 +29,16 @@ class SparseLU {
   // sums are independent chains the core overlaps (the single solve waits on one chain per
   // row). For environments that share a factorization (docs/benchmarks.md).
   void solve_many(std::complex<double>* const* b, int k) const;
+  // The same with the caller's scratch space, resized when smaller than 2 n min(k, 4) doubles
+  // (so that a caller who sized it allocates nothing, whichever factors it solves with).
+  void solve_many(std::complex<double>* const* b, int k, std::vector<double>* scratch) const;
+  // True when solve() on these factors and on `other`'s computes bitwise the same x for every b:
+  // both solve with gridrl's triangular solves and their factors are the same bytes (what
+  // makes one pass of solve_many serve another matrix's right-hand sides). O(nnz) compares.
+  bool solves_like(const SparseLU& other) const;
+  // A number unique to the present factors over the process's life: it changes with every
+  // analyze(), factor() and set_use_klu_solve(), so solves_like() can be kept until it does.
+  std::uint64_t generation() const;
   // Uses klu_z_solve instead of gridrl's own triangular solves on the extracted factors (for
   // tests that compare the two, and for timing comparisons).
   void set_use_klu_solve(bool use_klu);

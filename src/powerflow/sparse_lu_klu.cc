@@ -13,6 +13,8 @@
 #include <klu.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <string>
 
 #include "common/error.h"
@@ -158,12 +160,14 @@ struct SparseLU::Impl {
   klu_symbolic* symbolic = nullptr;
   klu_numeric* numeric = nullptr;
   bool use_klu_solve = false;
+  std::uint64_t generation = 0;  // SparseLU::generation()
+  void new_generation();
 
   // Extracted factors: P (R \ A) Q = L U.
   bool extracted = false;
   ScheduledRows lower, upper;             // L (unit diagonal) and U, rows in level order
   mutable std::vector<double> work;       // permuted right-hand side, interleaved
-  mutable std::vector<double> work_many;  // solve_many: K of them, entry j's K side by side
+  mutable std::vector<double> work_many;  // solve_many's own scratch (see solve_extracted_many)
 
   // A refactorization keeps KLU's pivot order and the patterns of L and U, so the schedule
   // above stays valid and only its values change. These map klu_z_extract's output (column
@@ -197,7 +201,7 @@ struct SparseLU::Impl {
   void sync_numeric();
   void solve_extracted(std::complex<double>* b) const;
   template <int K>
-  void solve_extracted_many(std::complex<double>* const* b) const;
+  void solve_extracted_many(std::complex<double>* const* b, std::vector<double>* scratch) const;
 };
 
 // klu_z_extract into `buffers`; false when KLU refuses.
@@ -363,12 +367,13 @@ void SparseLU::Impl::solve_extracted(std::complex<double>* b) const {
 
 // solve_extracted for K right-hand sides at once: the same operations on each, in the same
 // order (so each result is bitwise solve_extracted's), with the factors' indices and values
-// loaded once for all K. Entry j of the K permuted vectors sits at work_many[2 K j ...].
+// loaded once for all K. Entry j of the K permuted vectors sits at scratch[2 K j ...].
 template <int K>
-void SparseLU::Impl::solve_extracted_many(std::complex<double>* const* b) const {
+void SparseLU::Impl::solve_extracted_many(std::complex<double>* const* b,
+                                          std::vector<double>* scratch) const {
   const size_t nn = static_cast<size_t>(n);
-  if (work_many.size() < 2 * nn * K) work_many.assign(2 * nn * K, 0.0);
-  double* y = work_many.data();
+  if (scratch->size() < 2 * nn * K) scratch->assign(2 * nn * K, 0.0);
+  double* y = scratch->data();
   double* bd[K];
   for (int q = 0; q < K; ++q) bd[q] = reinterpret_cast<double*>(b[q]);
   double re[K], im[K];
@@ -417,7 +422,15 @@ void SparseLU::Impl::solve_extracted_many(std::complex<double>* const* b) const 
   }
 }
 
+// Taken from one counter for all SparseLUs, so that no two factorizations in a process (even
+// of an object that reuses a destroyed one's address) ever share a generation.
+void SparseLU::Impl::new_generation() {
+  static std::atomic<std::uint64_t> next{1};
+  generation = next.fetch_add(1, std::memory_order_relaxed);
+}
+
 SparseLU::SparseLU() : impl_(std::make_unique<Impl>()) {
+  impl_->new_generation();
   klu_defaults(&impl_->common);
   // No block triangular form: a connected network's Y is one irreducible block anyway, and a
   // single block is what the extracted solve handles (KLU's own solve covers any other case).
@@ -427,6 +440,7 @@ SparseLU::~SparseLU() = default;
 
 void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_idx) {
   Impl& m = *impl_;
+  m.new_generation();
   if (m.numeric) klu_z_free_numeric(&m.numeric, &m.common);
   if (m.symbolic) klu_free_symbolic(&m.symbolic, &m.common);
   m.extracted = false;
@@ -442,6 +456,7 @@ void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector
 bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
   Impl& m = *impl_;
   auto* ax = const_cast<double*>(reinterpret_cast<const double*>(values.data()));
+  m.new_generation();
   m.columns_refactored = m.n;
   if (m.numeric && m.changed_columns_ready && m.reuse_structure && !m.use_klu_solve) {
     if (m.refactor_changed_columns(ax)) {
@@ -515,6 +530,11 @@ void SparseLU::solve(std::complex<double>* b) const {
 }
 
 void SparseLU::solve_many(std::complex<double>* const* b, int k) const {
+  solve_many(b, k, &impl_->work_many);
+}
+
+void SparseLU::solve_many(std::complex<double>* const* b, int k,
+                          std::vector<double>* scratch) const {
   const Impl& m = *impl_;
   if (!m.extracted || m.use_klu_solve) {  // KLU's own solve, one side after the other
     for (int q = 0; q < k; ++q) solve(b[q]);
@@ -522,13 +542,13 @@ void SparseLU::solve_many(std::complex<double>* const* b, int k) const {
   }
   // Blocks of at most 4 (a vector env has 2 environments per thread; wider is untried).
   int q = 0;
-  for (; q + 4 <= k; q += 4) m.solve_extracted_many<4>(b + q);
+  for (; q + 4 <= k; q += 4) m.solve_extracted_many<4>(b + q, scratch);
   switch (k - q) {
     case 3:
-      m.solve_extracted_many<3>(b + q);
+      m.solve_extracted_many<3>(b + q, scratch);
       break;
     case 2:
-      m.solve_extracted_many<2>(b + q);
+      m.solve_extracted_many<2>(b + q, scratch);
       break;
     case 1:
       m.solve_extracted(b[q]);
@@ -538,7 +558,35 @@ void SparseLU::solve_many(std::complex<double>* const* b, int k) const {
   }
 }
 
+namespace {
+
+// Bitwise equality (== would take 0.0 for -0.0, and those can give different sums).
+template <typename T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+bool same_rows(const ScheduledRows& a, const ScheduledRows& b) {
+  return same_bytes(a.row_ptr, b.row_ptr) && same_bytes(a.col, b.col) && same_bytes(a.row, b.row) &&
+         same_bytes(a.ext, b.ext) && same_bytes(a.val, b.val) && same_bytes(a.coef, b.coef);
+}
+
+}  // namespace
+
+bool SparseLU::solves_like(const SparseLU& other) const {
+  const Impl& a = *impl_;
+  const Impl& b = *other.impl_;
+  if (&a == &b) return true;
+  const auto own_solve = [](const Impl& m) { return m.extracted && !m.use_klu_solve; };
+  return own_solve(a) && own_solve(b) && a.n == b.n && same_rows(a.lower, b.lower) &&
+         same_rows(a.upper, b.upper);
+}
+
+std::uint64_t SparseLU::generation() const { return impl_->generation; }
+
 void SparseLU::set_use_klu_solve(bool use_klu) {
+  impl_->new_generation();
   impl_->use_klu_solve = use_klu;
   if (use_klu) impl_->sync_numeric();
 }

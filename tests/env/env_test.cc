@@ -194,6 +194,43 @@ TEST(VectorEnv, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_EQ(run(1), run(2));
 }
 
+// The vector env solves its environments' power flows in lockstep (those with the same
+// regulator states share passes over their factors): each environment's observations and
+// rewards are still bitwise those of the same environment stepped alone, resets included.
+TEST(VectorEnv, StepsBitwiseAsItsEnvironmentsAloneWhileSharingSolves) {
+  const auto instance = make_instance(FeederSpec{}, builtin_data(), small_config(5));
+  const int envs = 4;
+  for (int threads : {1, 2}) {
+    VectorEnv venv(instance, envs, threads);
+    std::vector<std::unique_ptr<PvEnv>> alone;
+    const int obs = venv.observation_size(), n = venv.num_agents();
+    std::vector<double> o(static_cast<size_t>(envs * obs)), r(envs);
+    bool d[envs], f[envs];
+    venv.reset(10, o.data());
+    for (int k = 0; k < envs; ++k) {
+      alone.push_back(std::make_unique<PvEnv>(instance));
+      alone.back()->reset(10 + static_cast<std::uint64_t>(k));
+    }
+    Rng rng(1);
+    std::vector<double> a(static_cast<size_t>(envs * 2 * n));
+    for (int t = 0; t < 45; ++t) {  // past two 20-step episodes: auto-resets included
+      for (double& x : a) x = rng.uniform(-1, 1);
+      venv.step(a.data(), o.data(), r.data(), d, f);
+      for (int k = 0; k < envs; ++k) {
+        PvEnv& e = *alone[static_cast<size_t>(k)];
+        const StepResult s = e.step(a.data() + 2 * n * k);
+        ASSERT_EQ(r[static_cast<size_t>(k)], s.reward) << "env " << k << ", step " << t;
+        ASSERT_EQ(d[k], s.done) << "env " << k << ", step " << t;
+        if (s.done) e.reset();
+        const std::vector<double> row(o.begin() + k * obs, o.begin() + (k + 1) * obs);
+        ASSERT_EQ(row, e.observation()) << "env " << k << ", step " << t;
+      }
+    }
+    // Two environments per thread share passes wherever their hours' regulator states agree.
+    EXPECT_GT(venv.shared_solve_fraction(), 0.0) << threads << " threads";
+  }
+}
+
 TEST(VectorEnv, EnvironmentKIsSeededSeedPlusK) {
   VectorEnv venv(make_instance(FeederSpec{}, builtin_data(), small_config(5)), 2, 1);
   std::vector<double> o(2 * venv.observation_size());
@@ -220,7 +257,7 @@ TEST(VectorEnv, NextStepAutoresetMeetsTheSameEpisodesOneStepLater) {
   ASSERT_EQ(os, on);
   EnvStep last;
   auto step_next = [&] {
-    next.advance([&](int, PvEnv& e) { return e.step(a.data()); },
+    next.advance([&](int, PvEnv& e) { e.begin_step(a.data()); },
                  [&](int, const PvEnv&, const EnvStep& s) { last = s; }, on.data());
   };
   Rng rng(3);
