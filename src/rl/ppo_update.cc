@@ -3,6 +3,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
+#include <cstring>
 
 #include "rl/ppo.h"
 
@@ -49,14 +50,19 @@ MinibatchLosses PpoUpdate::minibatch_step(const float* rows, int64_t batch,
   return l;
 }
 
-int PpoUpdate::epoch(const torch::Tensor& rows, const RowLayout& layout, UpdateStats* sum) {
-  const int64_t samples = rows.size(0);
+int PpoUpdate::epoch(const float* rows, const int64_t* order, int64_t samples,
+                     const RowLayout& layout, UpdateStats* sum) {
+  const size_t row_bytes = sizeof(float) * static_cast<size_t>(layout.width);
+  minibatch_rows_.resize(static_cast<size_t>(options_.minibatch_size * layout.width));
   int count = 0;
   for (int64_t start = 0; start < samples; start += options_.minibatch_size) {
     const int64_t size = std::min<int64_t>(options_.minibatch_size, samples - start);
     if (size < 2 && options_.norm_adv) continue;  // a 1-sample minibatch has no advantage spread
-    const MinibatchLosses l =
-        minibatch_step(rows.data_ptr<float>() + start * layout.width, size, layout);
+    for (int64_t b = 0; b < size; ++b) {
+      std::memcpy(minibatch_rows_.data() + b * layout.width, rows + order[start + b] * layout.width,
+                  row_bytes);
+    }
+    const MinibatchLosses l = minibatch_step(minibatch_rows_.data(), size, layout);
     sum->policy_loss += l.policy_loss;
     sum->value_loss += l.value_loss;
     sum->approx_kl += l.approx_kl;
@@ -73,17 +79,13 @@ UpdateStats PpoUpdate::run(RolloutBuffer* buffer, std::uint64_t seed_iter) {
   UpdateStats sum;
   int count = 0;
   for (int e = 0; e < options_.epochs; ++e) {
+    torch::Tensor order;
     {
       torch::NoGradGuard no_grad;
-      // One gather per epoch; minibatches are then contiguous row ranges.
-      const torch::Tensor perm =
-          torch::randperm(samples, shuffle, torch::TensorOptions().dtype(torch::kLong));
-      if (!shuffled_.defined() || shuffled_.sizes() != buffer->rows.sizes()) {
-        shuffled_ = torch::empty_like(buffer->rows);
-      }
-      torch::index_select_out(shuffled_, buffer->rows, 0, perm);
+      order = torch::randperm(samples, shuffle, torch::TensorOptions().dtype(torch::kLong));
     }
-    count += epoch(shuffled_, buffer->layout, &sum);
+    count += epoch(buffer->rows.data_ptr<float>(), order.data_ptr<int64_t>(), samples,
+                   buffer->layout, &sum);
   }
   if (sharded_) sharded_->share_optimizer_state();
   if (count > 0) {

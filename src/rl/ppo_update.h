@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "common/communicator.h"
 #include "rl/networks.h"
@@ -42,8 +43,10 @@ class PpoUpdate {
   const FlatAdam& critic_adam() const { return *critic_adam_; }
 
  private:
-  // One pass over `rows` (already shuffled) in minibatches; adds their losses to `sum`.
-  int epoch(const torch::Tensor& rows, const RowLayout& layout, UpdateStats* sum);
+  // One pass over the buffer's `samples` rows in minibatches, row order[i] as the i-th; adds
+  // their losses to `sum`.
+  int epoch(const float* rows, const int64_t* order, int64_t samples, const RowLayout& layout,
+            UpdateStats* sum);
 
   PpoOptions options_;
   Actor* actor_;
@@ -51,9 +54,10 @@ class PpoUpdate {
   std::unique_ptr<FlatAdam> actor_adam_, critic_adam_;
   PpoGradient gradient_;
   std::unique_ptr<ShardedStep> sharded_;  // update_shards > 1 only
-  // The epoch's shuffled copy of the update rows, kept between epochs and iterations: a fresh
-  // one each epoch (65 MB on 8500-Node) cost a page fault per 4 kB.
-  torch::Tensor shuffled_;
+  // The minibatch's rows, gathered from the buffer in the epoch's order just before its step,
+  // kept between steps. A shuffled copy of the whole buffer per epoch (77 MB on 8500-Node) went
+  // out to memory and was read back minibatch by minibatch; these few rows stay in cache.
+  std::vector<float> minibatch_rows_;
 };
 
 }  // namespace gridrl::rl
