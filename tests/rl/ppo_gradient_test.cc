@@ -3,13 +3,19 @@
 // clipping and an entropy bonus, with ratios inside and outside the clip range.
 #include "rl/ppo_gradient.h"
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "rl/ppo_minibatch.h"
 #include "rl/ppo_update.h"
+#include "rl/rollout_buffer.h"
 
 namespace gridrl::rl {
 namespace {
@@ -164,6 +170,60 @@ TEST(PpoUpdate, StepsOnAFixedBatchRaiseTheSurrogateAndLowerTheValueError) {
       << "before " << before.surrogate << ", after " << after.surrogate;
   EXPECT_LT(after.value_error, before.value_error)
       << "before " << before.value_error << ", after " << after.value_error;
+}
+
+// PpoUpdate::run gathers each minibatch's rows just before its step. Held to the plain
+// algorithm: per epoch one randperm from the shuffling stream (seed_iter ^ the salt of
+// docs/learning.md), the whole buffer copied in that order, consecutive minibatches of it.
+// A short last minibatch (20 samples in 6s) and its skip at one sample are both exercised.
+TEST(PpoUpdate, EachEpochStepsThroughTheBufferInItsShuffledOrder) {
+  const int n = 3, heads = n;
+  auto make_networks = [&] {
+    torch::manual_seed(5);
+    auto actor = make_actor(PolicyKind::kDeadband, n, -1.0);
+    auto critic = std::make_unique<Critic>(n, heads);
+    return std::make_pair(std::move(actor), std::move(critic));
+  };
+  auto [actor, critic] = make_networks();
+  auto [ref_actor, ref_critic] = make_networks();
+  ASSERT_TRUE(torch::equal(actor->block().flat(), ref_actor->block().flat()));
+
+  for (const int minibatch : {6, 19}) {  // 20 = 6 + 6 + 6 + 2; 20 = 19 + 1 (the 1 is skipped)
+    SCOPED_TRACE("minibatch " + std::to_string(minibatch));
+    RolloutBuffer buffer(10, 2, n, heads);
+    torch::manual_seed(11 + minibatch);
+    for (torch::Tensor* t : {&buffer.obs, &buffer.actions, &buffer.logprobs, &buffer.values,
+                             &buffer.rewards, &buffer.next_value}) {
+      t->copy_(torch::randn(t->sizes()) * 0.3);
+    }
+    buffer.dones.narrow(0, 4, 1).fill_(1.0f);
+    PpoOptions o;
+    o.minibatch_size = minibatch;
+    o.epochs = 3;
+    const std::uint64_t seed_iter = 77;
+
+    PpoUpdate update(o, actor.get(), critic.get());
+    update.run(&buffer, seed_iter);  // packs buffer.rows, then the epochs
+
+    PpoUpdate reference(o, ref_actor.get(), ref_critic.get());
+    at::Generator shuffle =
+        at::make_generator<at::CPUGeneratorImpl>(seed_iter ^ 0x9E3779B97F4A7C15ULL);
+    const int64_t samples = buffer.samples(), width = buffer.layout.width;
+    for (int e = 0; e < o.epochs; ++e) {
+      const torch::Tensor perm =
+          torch::randperm(samples, shuffle, torch::TensorOptions().dtype(torch::kLong));
+      const torch::Tensor shuffled = buffer.rows.index_select(0, perm).contiguous();
+      for (int64_t start = 0; start < samples; start += minibatch) {
+        const int64_t size = std::min<int64_t>(minibatch, samples - start);
+        if (size < 2) continue;
+        reference.minibatch_step(shuffled.data_ptr<float>() + start * width, size, buffer.layout);
+      }
+    }
+    EXPECT_TRUE(torch::equal(actor->block().flat(), ref_actor->block().flat()));
+    EXPECT_TRUE(torch::equal(critic->block().flat(), ref_critic->block().flat()));
+    EXPECT_FALSE(torch::equal(actor->block().flat(), make_networks().first->block().flat()))
+        << "the update moved the actor";
+  }
 }
 
 }  // namespace
