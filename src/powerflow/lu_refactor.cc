@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
+
+#include "common/error.h"
 
 namespace gridrl::powerflow {
 namespace {
@@ -163,35 +166,68 @@ bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f,
   return true;
 }
 
+// Column c of ax against the values factored last: a whole column compared at once, entry by
+// entry only where it differs; a changed column goes to changed_cols_, its changed entries' rows
+// to changed_rows_.
+void ChangedColumnRefactor::note_if_changed(int c, const double* ax) {
+  const std::vector<int>& cp = *col_ptr_;
+  const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
+  const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
+  if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) == 0) return;
+  changed_cols_.push_back(c);
+  for (int p = cp[static_cast<size_t>(c)]; p < cp[static_cast<size_t>(c) + 1]; ++p) {
+    const size_t e = 2 * static_cast<size_t>(p);
+    if (same_bits(ax[e], ax_[e]) && same_bits(ax[e + 1], ax_[e + 1])) continue;
+    const size_t row = static_cast<size_t>((*row_idx_)[static_cast<size_t>(p)]);
+    if (!row_dirty_[row]) changed_rows_.push_back(static_cast<int>(row));
+    row_dirty_[row] = 1;
+  }
+}
+
+// The caller's promise that no other column changed, checked in builds with assertions (the
+// sanitizer build runs the whole suite so): a broken promise would give wrong factors silently.
+void ChangedColumnRefactor::check_unchanged_outside(const std::vector<int>& candidates,
+                                                    const double* ax) const {
+  const std::vector<int>& cp = *col_ptr_;
+  size_t next = 0;
+  for (int c = 0; c < n_; ++c) {
+    if (next < candidates.size() && candidates[next] == c) {
+      ++next;
+      continue;
+    }
+    const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
+    const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
+    if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) != 0) {
+      throw Error("internal: column " + std::to_string(c) +
+                  " of the matrix changed outside the columns the refactorization was given");
+    }
+  }
+  if (next != candidates.size()) throw Error("internal: refactorization columns not ascending");
+}
+
 bool ChangedColumnRefactor::refactor(const double* ax, ExtractedFactors* f,
-                                     std::vector<int>* columns, std::vector<int>* scale_rows) {
+                                     std::vector<int>* columns, std::vector<int>* scale_rows,
+                                     const std::vector<int>* candidates) {
   columns->clear();
   scale_rows->clear();
   const std::vector<int>& cp = *col_ptr_;
-  const std::vector<int>& ri = *row_idx_;
   int first = n_;  // the first pivot column to compute
   const auto mark = [&](int c) {
     const int k = qinv_[static_cast<size_t>(c)];
     needed_[static_cast<size_t>(k)] = 1;
     first = std::min(first, k);
   };
-  // Changed entries: a whole column compared at once, entry by entry only where it differs.
   changed_cols_.clear();
   changed_rows_.clear();
-  for (int c = 0; c < n_; ++c) {
-    const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
-    const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
-    if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) == 0) continue;
-    changed_cols_.push_back(c);
-    mark(c);
-    for (int p = cp[static_cast<size_t>(c)]; p < cp[static_cast<size_t>(c) + 1]; ++p) {
-      const size_t e = 2 * static_cast<size_t>(p);
-      if (same_bits(ax[e], ax_[e]) && same_bits(ax[e + 1], ax_[e + 1])) continue;
-      const size_t row = static_cast<size_t>(ri[static_cast<size_t>(p)]);
-      if (!row_dirty_[row]) changed_rows_.push_back(static_cast<int>(row));
-      row_dirty_[row] = 1;
-    }
+  if (candidates != nullptr) {
+#ifndef NDEBUG
+    check_unchanged_outside(*candidates, ax);
+#endif
+    for (int c : *candidates) note_if_changed(c, ax);
+  } else {
+    for (int c = 0; c < n_; ++c) note_if_changed(c, ax);
   }
+  for (int c : changed_cols_) mark(c);
   // A changed row scale changes every entry of its row as the factorization sees it.
   for (int row : changed_rows_) {
     row_dirty_[static_cast<size_t>(row)] = 0;

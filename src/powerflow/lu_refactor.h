@@ -37,9 +37,11 @@ class ChangedColumnRefactor {
              const double* ax, const ExtractedFactors& f);
   // Refactors f in place for the values ax (same pattern). The pivot columns recomputed go to
   // *columns, the pivot rows whose scale changed to *scale_rows. False on a zero pivot: f is then
-  // partly updated and the caller factors from scratch.
+  // partly updated and the caller factors from scratch. `candidates`, when given: the only
+  // columns of ax (ascending) that may differ from the values factored last; without it every
+  // column is compared.
   bool refactor(const double* ax, ExtractedFactors* f, std::vector<int>* columns,
-                std::vector<int>* scale_rows);
+                std::vector<int>* scale_rows, const std::vector<int>* candidates = nullptr);
   // klu_z_rcond of f: min |U_kk| / max |U_kk|, 0 for a zero or NaN pivot.
   double rcond() const;
   // The values factored last (2 doubles per entry).
@@ -48,6 +50,8 @@ class ChangedColumnRefactor {
  private:
   double row_max(const double* ax, int row) const;
   bool column(int k, const double* ax, ExtractedFactors* f, bool* l_changed);
+  void note_if_changed(int c, const double* ax);
+  void check_unchanged_outside(const std::vector<int>& candidates, const double* ax) const;
 
   int n_ = 0;
   const std::vector<int>* col_ptr_ = nullptr;

@@ -314,13 +314,19 @@ void Network::build_contributions() const {
     }
   }
   slot_mark_.assign(row_idx_.size(), 0);
+  slot_column_.assign(row_idx_.size(), 0);
+  for (size_t c = 0; c + 1 < col_ptr_.size(); ++c) {
+    for (int s = col_ptr_[c]; s < col_ptr_[c + 1]; ++s)
+      slot_column_[static_cast<size_t>(s)] = static_cast<int>(c);
+  }
 }
 
-void Network::reassemble(const std::vector<size_t>& primitives,
-                         std::vector<std::complex<double>>* values) const {
+bool Network::reassemble(const std::vector<size_t>& primitives,
+                         std::vector<std::complex<double>>* values,
+                         std::vector<int>* columns) const {
   if (values->size() != row_idx_.size()) {
     assemble(values);
-    return;
+    return false;
   }
   if (contribution_ptr_.empty()) build_contributions();
   marked_slots_.clear();
@@ -343,6 +349,13 @@ void Network::reassemble(const std::vector<size_t>& primitives,
     (*values)[static_cast<size_t>(s)] = sum;
     slot_mark_[static_cast<size_t>(s)] = 0;
   }
+  if (columns != nullptr) {
+    columns->clear();
+    for (int s : marked_slots_) columns->push_back(slot_column_[static_cast<size_t>(s)]);
+    std::sort(columns->begin(), columns->end());
+    columns->erase(std::unique(columns->begin(), columns->end()), columns->end());
+  }
+  return true;
 }
 
 void Network::update_primitive(size_t primitive, CMatrix y) {

@@ -66,9 +66,11 @@ class Network {
   // Recomputes the entries of *values (assembled before) that the given primitives stamp,
   // each from all its contributions in assemble()'s order, so that *values is bitwise what
   // assemble() would give. A tap change touches a handful of Y's ~47,000 entries on 8500-Node;
-  // the full assembly was ~8% of its regulator pass.
-  void reassemble(const std::vector<size_t>& primitives,
-                  std::vector<std::complex<double>>* values) const;
+  // the full assembly was ~8% of its regulator pass. When `columns` is given it receives the
+  // columns of Y that hold the recomputed entries, ascending, and true is returned; false when
+  // *values was assembled whole (every column may have changed).
+  bool reassemble(const std::vector<size_t>& primitives, std::vector<std::complex<double>>* values,
+                  std::vector<int>* columns = nullptr) const;
   // Recomputes one primitive's Yprim (after a tap or capacitor step change).
   void update_primitive(size_t primitive, CMatrix y);
   // Index of the primitive of a given element, -1 if it has none (disabled).
@@ -128,6 +130,7 @@ class Network {
   mutable std::vector<std::pair<int, int>> contributions_;
   mutable std::vector<char> slot_mark_;
   mutable std::vector<int> marked_slots_;
+  mutable std::vector<int> slot_column_;  // the column of each value slot
   void build_contributions() const;
   std::vector<std::complex<double>> source_currents_;
   // Per class, per element: its (first) primitive or -1. primitive_of was a scan of every

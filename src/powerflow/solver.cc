@@ -339,14 +339,16 @@ double PowerFlow::vmag_pu(int node) const {
 
 void PowerFlow::refactor_if_needed() {
   if (!needs_factor_) return;
-  if (factor_reuse_) {
-    network_.reassemble(changed_primitives_, &y_values_);  // the first time: all of Y
+  // Only the columns reassemble() recomputes can differ from the values factored last.
+  bool only_changed_columns = false;
+  if (factor_reuse_) {  // the first time: all of Y
+    only_changed_columns = network_.reassemble(changed_primitives_, &y_values_, &changed_columns_);
   } else {
     network_.assemble(&y_values_);
   }
   changed_primitives_.clear();
   ++factorizations_;
-  if (!lu_.factor(y_values_)) {
+  if (!lu_.factor(y_values_, only_changed_columns ? &changed_columns_ : nullptr)) {
     throw Error(
         "the admittance matrix is singular: some node is isolated or floating (check "
         "for buses connected to nothing but open or delta windings)");

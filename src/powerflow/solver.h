@@ -184,6 +184,7 @@ class PowerFlow {
   long long factorizations_ = 0;
   long long factored_columns_ = 0;
   std::vector<size_t> changed_primitives_;  // refreshed since the last factorization
+  std::vector<int> changed_columns_;        // the columns of Y their reassembly recomputed
   std::vector<Injection> injections_;
   std::vector<BranchKernel> kernels_;
   std::vector<int> first_kernel_;  // per injection: index of its first branch in kernels_

@@ -21,7 +21,12 @@ class SparseLU {
   void analyze(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_idx);
   // Numeric factorization of `values` (nnz complex numbers in pattern order). Returns false
   // when the matrix is singular; the previous factorization is then discarded.
-  bool factor(const std::vector<std::complex<double>>& values);
+  // `changed_columns`, when given: the only columns (ascending) in which `values` may differ
+  // from the values of the last factor() call; every other column must be the same bytes.
+  // It spares the refactorization the comparison of every column (~4% of the 8500-Node
+  // regulator pass); the factors are bitwise those without it.
+  bool factor(const std::vector<std::complex<double>>& values,
+              const std::vector<int>* changed_columns = nullptr);
   // Solves A x = b in place (b has n entries).
   void solve(std::complex<double>* b) const;
   // Solves A x_r = b_r in place for k right-hand sides b[0..k) with these factors, each x_r

@@ -195,7 +195,7 @@ struct SparseLU::Impl {
   bool run_extract();
   void extract();
   void refresh_values();
-  bool refactor_changed_columns(const double* ax);
+  bool refactor_changed_columns(const double* ax, const std::vector<int>* candidates);
   void write_column(int k);
   void write_row_scale(int k);
   void sync_numeric();
@@ -453,13 +453,14 @@ void SparseLU::analyze(int n, const std::vector<int>& col_ptr, const std::vector
   if (m.symbolic == nullptr) throw Error("KLU could not analyze the admittance matrix");
 }
 
-bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
+bool SparseLU::factor(const std::vector<std::complex<double>>& values,
+                      const std::vector<int>* changed_columns) {
   Impl& m = *impl_;
   auto* ax = const_cast<double*>(reinterpret_cast<const double*>(values.data()));
   m.new_generation();
   m.columns_refactored = m.n;
   if (m.numeric && m.changed_columns_ready && m.reuse_structure && !m.use_klu_solve) {
-    if (m.refactor_changed_columns(ax)) {
+    if (m.refactor_changed_columns(ax, changed_columns)) {
       m.columns_refactored = static_cast<int>(m.columns_done.size());
       return true;
     }
@@ -499,8 +500,11 @@ bool SparseLU::factor(const std::vector<std::complex<double>>& values) {
 
 // The columns a change reaches, refactored on the extracted factors and written into the
 // schedule; false (nothing usable) on a zero pivot or an rcond KLU's check would refuse.
-bool SparseLU::Impl::refactor_changed_columns(const double* ax) {
-  if (!changed_columns.refactor(ax, &buffers, &columns_done, &scale_rows_done)) return false;
+bool SparseLU::Impl::refactor_changed_columns(const double* ax,
+                                              const std::vector<int>* candidates) {
+  if (!changed_columns.refactor(ax, &buffers, &columns_done, &scale_rows_done, candidates)) {
+    return false;
+  }
   common.rcond = changed_columns.rcond();
   if (!(common.rcond > 1e-14)) return false;
   numeric_behind = true;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/error.h"
 #include "feeders/builtin_feeder.h"
 #include "powerflow/sparse_lu.h"
 #include "session/session.h"
@@ -129,6 +130,54 @@ TEST(SparseLU, ChangedColumnRefactorIsBitwiseKlusRefactor) {
   partial.solve(a.data());
   full.solve(b.data());
   EXPECT_TRUE(a == b);
+}
+
+// Told which columns changed, the refactorization compares only those and gives bitwise the
+// factors it gives when it compares every column: the exact changed columns, and a superset
+// with unchanged columns among them. Where assertions are on (the sanitizer build) a list that
+// misses a changed column is an error, not a wrong factorization.
+TEST(SparseLU, ChangedColumnsGivenGiveTheFactorsOfComparingAll) {
+  Session session_a, session_b;
+  SparseLU told, compared;
+  const size_t n = factor_feeder(&session_a, &told);
+  factor_feeder(&session_b, &compared);
+  const Network& net = session_a.powerflow().network();
+  std::vector<std::complex<double>> y;
+  net.assemble(&y);
+  const size_t nnz = y.size();
+  const auto column_of = [&](size_t p) {
+    const auto& cp = net.col_ptr();
+    return static_cast<int>(std::upper_bound(cp.begin(), cp.end(), static_cast<int>(p)) -
+                            cp.begin() - 1);
+  };
+  const std::vector<std::vector<size_t>> rounds = {{0}, {nnz - 1, nnz / 2}, {7, nnz / 3}};
+  for (size_t r = 0; r < rounds.size(); ++r) {
+    std::vector<int> columns;
+    for (size_t p : rounds[r]) {
+      y[p] *= std::complex<double>(1.0 + 0.25 * (r + 1), 0.1 * r);
+      columns.push_back(column_of(p));
+    }
+    if (r == 2) columns.push_back(static_cast<int>(n) / 2);  // unchanged, told anyway
+    std::sort(columns.begin(), columns.end());
+    columns.erase(std::unique(columns.begin(), columns.end()), columns.end());
+    ASSERT_TRUE(told.factor(y, &columns));
+    ASSERT_TRUE(compared.factor(y));
+    EXPECT_EQ(told.columns_refactored(), compared.columns_refactored()) << "round " << r;
+    EXPECT_LT(told.columns_refactored(), static_cast<int>(n)) << "round " << r;
+    std::vector<std::complex<double>> a(n), b(n);
+    for (size_t k = 0; k < n; ++k) {
+      a[k] =
+          b[k] = {std::sin(2.0 + static_cast<double>(k)), std::cos(0.5 * static_cast<double>(k))};
+    }
+    told.solve(a.data());
+    compared.solve(b.data());
+    EXPECT_TRUE(a == b) << "round " << r;  // exact on purpose
+  }
+#ifndef NDEBUG
+  y[nnz / 5] *= 2.0;
+  const std::vector<int> wrong = {column_of(nnz / 5) == 0 ? 1 : 0};
+  EXPECT_THROW(told.factor(y, &wrong), Error);
+#endif
 }
 
 TEST(PowerFlow, RandomLoadStepsConvergeAndRestore) {
