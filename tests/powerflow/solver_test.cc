@@ -37,6 +37,18 @@ size_t factor_feeder(Session* session, SparseLU* lu) {
   return static_cast<size_t>(net.num_nodes());
 }
 
+// Both factorizations solve one right-hand side to exactly the same x (on purpose: the same
+// factors give the same operations in the same order).
+bool same_solves(const SparseLU& a_lu, const SparseLU& b_lu, size_t n) {
+  std::vector<std::complex<double>> a(n), b(n);
+  for (size_t k = 0; k < n; ++k) {
+    a[k] = b[k] = {std::sin(2.0 + static_cast<double>(k)), std::cos(0.5 * static_cast<double>(k))};
+  }
+  a_lu.solve(a.data());
+  b_lu.solve(b.data());
+  return a == b;
+}
+
 TEST(SparseLU, ExtractedSolveMatchesKluSolve) {
   Session session;
   SparseLU lu;
@@ -115,14 +127,7 @@ TEST(SparseLU, ChangedColumnRefactorIsBitwiseKlusRefactor) {
     EXPECT_EQ(full.columns_refactored(), static_cast<int>(n));
     EXPECT_GT(partial.columns_refactored(), 0) << "round " << r;
     EXPECT_LT(partial.columns_refactored(), static_cast<int>(n)) << "round " << r;
-    std::vector<std::complex<double>> a(n), b(n);
-    for (size_t k = 0; k < n; ++k) {
-      a[k] =
-          b[k] = {std::sin(2.0 + static_cast<double>(k)), std::cos(0.5 * static_cast<double>(k))};
-    }
-    partial.solve(a.data());
-    full.solve(b.data());
-    EXPECT_TRUE(a == b) << "round " << r;  // exact on purpose
+    EXPECT_TRUE(same_solves(partial, full, n)) << "round " << r;
   }
   partial.set_use_klu_solve(true);
   full.set_use_klu_solve(true);
@@ -164,14 +169,7 @@ TEST(SparseLU, ChangedColumnsGivenGiveTheFactorsOfComparingAll) {
     ASSERT_TRUE(compared.factor(y));
     EXPECT_EQ(told.columns_refactored(), compared.columns_refactored()) << "round " << r;
     EXPECT_LT(told.columns_refactored(), static_cast<int>(n)) << "round " << r;
-    std::vector<std::complex<double>> a(n), b(n);
-    for (size_t k = 0; k < n; ++k) {
-      a[k] =
-          b[k] = {std::sin(2.0 + static_cast<double>(k)), std::cos(0.5 * static_cast<double>(k))};
-    }
-    told.solve(a.data());
-    compared.solve(b.data());
-    EXPECT_TRUE(a == b) << "round " << r;  // exact on purpose
+    EXPECT_TRUE(same_solves(told, compared, n)) << "round " << r;
   }
 #ifndef NDEBUG
   y[nnz / 5] *= 2.0;
