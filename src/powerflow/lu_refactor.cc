@@ -166,14 +166,19 @@ bool ChangedColumnRefactor::column(int k, const double* ax, ExtractedFactors* f,
   return true;
 }
 
-// Column c of ax against the values factored last: a whole column compared at once, entry by
-// entry only where it differs; a changed column goes to changed_cols_, its changed entries' rows
-// to changed_rows_.
-void ChangedColumnRefactor::note_if_changed(int c, const double* ax) {
+// Column c of ax is the same bytes as in the values factored last (compared whole at once).
+bool ChangedColumnRefactor::column_unchanged(int c, const double* ax) const {
   const std::vector<int>& cp = *col_ptr_;
   const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
   const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
-  if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) == 0) return;
+  return std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) == 0;
+}
+
+// A changed column c goes to changed_cols_ and the rows of its changed entries (compared entry
+// by entry only there) to changed_rows_.
+void ChangedColumnRefactor::note_if_changed(int c, const double* ax) {
+  if (column_unchanged(c, ax)) return;
+  const std::vector<int>& cp = *col_ptr_;
   changed_cols_.push_back(c);
   for (int p = cp[static_cast<size_t>(c)]; p < cp[static_cast<size_t>(c) + 1]; ++p) {
     const size_t e = 2 * static_cast<size_t>(p);
@@ -188,16 +193,13 @@ void ChangedColumnRefactor::note_if_changed(int c, const double* ax) {
 // sanitizer build runs the whole suite so): a broken promise would give wrong factors silently.
 void ChangedColumnRefactor::check_unchanged_outside(const std::vector<int>& candidates,
                                                     const double* ax) const {
-  const std::vector<int>& cp = *col_ptr_;
   size_t next = 0;
   for (int c = 0; c < n_; ++c) {
     if (next < candidates.size() && candidates[next] == c) {
       ++next;
       continue;
     }
-    const size_t b = 2 * static_cast<size_t>(cp[static_cast<size_t>(c)]);
-    const size_t len = 2 * static_cast<size_t>(cp[static_cast<size_t>(c) + 1]) - b;
-    if (std::memcmp(ax + b, ax_.data() + b, len * sizeof(double)) != 0) {
+    if (!column_unchanged(c, ax)) {
       throw Error("internal: column " + std::to_string(c) +
                   " of the matrix changed outside the columns the refactorization was given");
     }

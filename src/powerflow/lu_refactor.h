@@ -50,6 +50,7 @@ class ChangedColumnRefactor {
  private:
   double row_max(const double* ax, int row) const;
   bool column(int k, const double* ax, ExtractedFactors* f, bool* l_changed);
+  bool column_unchanged(int c, const double* ax) const;
   void note_if_changed(int c, const double* ax);
   void check_unchanged_outside(const std::vector<int>& candidates, const double* ax) const;
 

@@ -314,11 +314,6 @@ void Network::build_contributions() const {
     }
   }
   slot_mark_.assign(row_idx_.size(), 0);
-  slot_column_.assign(row_idx_.size(), 0);
-  for (size_t c = 0; c + 1 < col_ptr_.size(); ++c) {
-    for (int s = col_ptr_[c]; s < col_ptr_[c + 1]; ++s)
-      slot_column_[static_cast<size_t>(s)] = static_cast<int>(c);
-  }
 }
 
 bool Network::reassemble(const std::vector<size_t>& primitives,
@@ -351,7 +346,10 @@ bool Network::reassemble(const std::vector<size_t>& primitives,
   }
   if (columns != nullptr) {
     columns->clear();
-    for (int s : marked_slots_) columns->push_back(slot_column_[static_cast<size_t>(s)]);
+    for (int s : marked_slots_) {  // slot s is in the column whose range holds it
+      const auto next_column = std::upper_bound(col_ptr_.begin(), col_ptr_.end(), s);
+      columns->push_back(static_cast<int>(next_column - col_ptr_.begin()) - 1);
+    }
     std::sort(columns->begin(), columns->end());
     columns->erase(std::unique(columns->begin(), columns->end()), columns->end());
   }

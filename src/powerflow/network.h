@@ -130,7 +130,6 @@ class Network {
   mutable std::vector<std::pair<int, int>> contributions_;
   mutable std::vector<char> slot_mark_;
   mutable std::vector<int> marked_slots_;
-  mutable std::vector<int> slot_column_;  // the column of each value slot
   void build_contributions() const;
   std::vector<std::complex<double>> source_currents_;
   // Per class, per element: its (first) primitive or -1. primitive_of was a scan of every
